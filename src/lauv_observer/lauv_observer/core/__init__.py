@@ -1,0 +1,1 @@
+"""Pure core: numpy only, never imports rclpy."""
