@@ -1,0 +1,166 @@
+"""Reduced steering and diving models of the LAUV at a forward speed u (Healey & Lienard 1993).
+
+The 6-DOF model (Fossen 2021, eqs. 2.25-2.55 / 6.x) split into two decoupled subsystems, with
+surge speed ``u`` held constant, roll neglected (phi = p = 0) and the other subsystem at rest:
+
+- steering: x = [v, r, psi] (m/s, rad/s, rad), input rudder delta_r (rad);
+- diving:   x = [w, q, theta, z] (m/s, rad/s, rad, m down), input elevator delta_s (rad).
+
+Both are written as mass matrix times acceleration = hydrodynamic + Coriolis + restoring + fin
+force, with the same terms and signs as the full model of ``model.py``:
+
+steering (origin at CB, r_g = [x_g, 0, z_g]):
+    [m - Y_vdot, m x_g; m x_g, I_zz - N_rdot] [v_dot; r_dot] =
+      [ (Y_v + Y_uv u) v + Y_vv|v|v + (Y_r + Y_ur u) r + Y_rr|r|r - (m - c_A X_udot) u r + Y_uudr u|u| dr ;
+        (N_v + N_uv u) v + N_vv|v|v + (N_r + N_ur u) r + N_rr|r|r + c_A (Y_vdot - X_udot) u v
+        - m x_g u r + N_uudr u|u| dr ]
+    psi_dot = r
+diving:
+    [m - Z_wdot, -m x_g; -m x_g, I_yy - M_qdot] [w_dot; q_dot] =
+      [ (Z_w + Z_uw u) w + Z_ww|w|w + (Z_q + Z_uq u) q + Z_qq|q|q + (m - c_A X_udot) u q
+        + m z_g q^2 + (W - B) cos(theta) + Z_uuds u|u| ds ;
+        (M_w + M_uw u) w + M_ww|w|w + (M_q + M_uq u) q + M_qq|q|q + c_A (X_udot - Z_wdot) u w
+        - m z_g q w - m x_g u q - z_g W sin(theta) - x_g W cos(theta) + M_uuds u|u| ds ]
+    theta_dot = q,  z_dot = -u sin(theta) + w cos(theta)
+
+``c_A`` (argument ``added_mass_coriolis``, default ``ADDED_MASS_CORIOLIS``) switches the
+added-mass Coriolis/centripetal terms C_A(nu) nu (Fossen 2021 eq. 6.43; the Munk moments
+(Y_vdot - X_udot) u v and (X_udot - Z_wdot) u w). The default (off: the LAUV lift coefficients
+Y_uv.. N_ur of da Silva et al. 2007 already lump them; PARAMETERS.md's 9.3 deg/s turn-rate check
+holds without them) must equal what ``model.py`` uses; a test compares with the full model.
+
+API (all pure functions, inputs never mutated, float arrays returned):
+- ``steering_accel(v, r, u, p) -> (f (2,), g (2,))`` with [v_dot, r_dot] = f + g * rudder;
+- ``diving_accel(w, q, theta, u, p) -> (f (2,), g (2,))`` with [w_dot, q_dot] = f + g * elevator;
+- ``steering_rhs(x, rudder, u, p) -> (3,)``, ``diving_rhs(x, elevator, u, p) -> (4,)``: nonlinear;
+- ``steering_linear(p, u) -> LinearModel``, ``diving_linear(p, u) -> LinearModel``: the
+  linearisation about v = r = psi = 0 (resp. w = q = theta = 0) x_dot = A x + B delta + d, where
+  the constant d carries the net buoyancy (diving only).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: added-mass Coriolis terms included by default (must agree with model.py; a test checks)
+ADDED_MASS_CORIOLIS = False
+
+STEERING_STATES = ("v", "r", "psi")
+DIVING_STATES = ("w", "q", "theta", "z")
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """Affine linear reduced model x_dot = A x + B delta + d at forward speed u."""
+
+    A: np.ndarray        # (n, n) state matrix, SI
+    B: np.ndarray        # (n,) input vector, per rad of fin angle
+    d: np.ndarray        # (n,) constant term (net buoyancy), SI
+    u: float             # m/s, forward speed of the linearisation
+    states: tuple        # state names, e.g. ("v", "r", "psi")
+
+
+def _c_a(added_mass_coriolis) -> float:
+    flag = ADDED_MASS_CORIOLIS if added_mass_coriolis is None else added_mass_coriolis
+    return 1.0 if flag else 0.0
+
+
+def steering_mass(p) -> np.ndarray:
+    """Sway-yaw mass matrix M_RB + M_A (2, 2), kg and kg m^2 (Fossen 2021 eqs. 2.27, 2.31)."""
+    return np.array([[p.m - p.Y_vdot, p.m * p.x_g],
+                     [p.m * p.x_g, p.Izz - p.N_rdot]], dtype=float)
+
+
+def diving_mass(p) -> np.ndarray:
+    """Heave-pitch mass matrix M_RB + M_A (2, 2), kg and kg m^2."""
+    return np.array([[p.m - p.Z_wdot, -p.m * p.x_g],
+                     [-p.m * p.x_g, p.Iyy - p.M_qdot]], dtype=float)
+
+
+def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
+    """[v_dot, r_dot] = f + g * rudder for the steering subsystem (see module docstring).
+
+    v sway (m/s), r yaw rate (rad/s), u surge (m/s). Returns (f (2,), g (2,)).
+    """
+    c = _c_a(added_mass_coriolis)
+    Y = ((p.Y_v + p.Y_uv * u) * v + p.Y_vv * abs(v) * v
+         + (p.Y_r + p.Y_ur * u) * r + p.Y_rr * abs(r) * r
+         - (p.m - c * p.X_udot) * u * r)
+    N = ((p.N_v + p.N_uv * u) * v + p.N_vv * abs(v) * v
+         + (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
+         + c * (p.Y_vdot - p.X_udot) * u * v - p.m * p.x_g * u * r)
+    minv = np.linalg.inv(steering_mass(p))
+    f = minv @ np.array([Y, N])
+    g = minv @ np.array([p.Y_uudr, p.N_uudr]) * (u * abs(u))
+    return f, g
+
+
+def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None):
+    """[w_dot, q_dot] = f + g * elevator for the diving subsystem (see module docstring).
+
+    w heave (m/s), q pitch rate (rad/s), theta pitch (rad), u surge (m/s).
+    """
+    c = _c_a(added_mass_coriolis)
+    Z = ((p.Z_w + p.Z_uw * u) * w + p.Z_ww * abs(w) * w
+         + (p.Z_q + p.Z_uq * u) * q + p.Z_qq * abs(q) * q
+         + (p.m - c * p.X_udot) * u * q + p.m * p.z_g * q * q
+         + (p.W - p.B) * np.cos(theta))
+    M = ((p.M_w + p.M_uw * u) * w + p.M_ww * abs(w) * w
+         + (p.M_q + p.M_uq * u) * q + p.M_qq * abs(q) * q
+         + c * (p.X_udot - p.Z_wdot) * u * w - p.m * p.z_g * q * w - p.m * p.x_g * u * q
+         - p.z_g * p.W * np.sin(theta) - p.x_g * p.W * np.cos(theta))
+    minv = np.linalg.inv(diving_mass(p))
+    f = minv @ np.array([Z, M])
+    g = minv @ np.array([p.Z_uuds, p.M_uuds]) * (u * abs(u))
+    return f, g
+
+
+def steering_rhs(x, rudder: float, u: float, p, added_mass_coriolis=None) -> np.ndarray:
+    """Nonlinear steering right-hand side: x = [v, r, psi] -> x_dot (3,)."""
+    v, r, _ = (float(a) for a in x)
+    f, g = steering_accel(v, r, u, p, added_mass_coriolis)
+    acc = f + g * float(rudder)
+    return np.array([acc[0], acc[1], r])
+
+
+def diving_rhs(x, elevator: float, u: float, p, added_mass_coriolis=None) -> np.ndarray:
+    """Nonlinear diving right-hand side: x = [w, q, theta, z] -> x_dot (4,)."""
+    w, q, theta, _ = (float(a) for a in x)
+    f, g = diving_accel(w, q, theta, u, p, added_mass_coriolis)
+    acc = f + g * float(elevator)
+    return np.array([acc[0], acc[1], q, -u * np.sin(theta) + w * np.cos(theta)])
+
+
+def steering_linear(p, u: float, added_mass_coriolis=None) -> LinearModel:
+    """Linear steering model about v = r = 0 at speed u (Healey & Lienard 1993, eq. 3)."""
+    c = _c_a(added_mass_coriolis)
+    minv = np.linalg.inv(steering_mass(p))
+    D = np.array([[p.Y_v + p.Y_uv * u, p.Y_r + p.Y_ur * u - (p.m - c * p.X_udot) * u],
+                  [p.N_v + p.N_uv * u + c * (p.Y_vdot - p.X_udot) * u,
+                   p.N_r + p.N_ur * u - p.m * p.x_g * u]])
+    A = np.zeros((3, 3))
+    A[:2, :2] = minv @ D
+    A[2, 1] = 1.0
+    B = np.zeros(3)
+    B[:2] = minv @ np.array([p.Y_uudr, p.N_uudr]) * (u * abs(u))
+    return LinearModel(A=A, B=B, d=np.zeros(3), u=float(u), states=STEERING_STATES)
+
+
+def diving_linear(p, u: float, added_mass_coriolis=None) -> LinearModel:
+    """Linear diving model about w = q = theta = 0 at speed u (Healey & Lienard 1993, eq. 5)."""
+    c = _c_a(added_mass_coriolis)
+    minv = np.linalg.inv(diving_mass(p))
+    D = np.array([[p.Z_w + p.Z_uw * u, p.Z_q + p.Z_uq * u + (p.m - c * p.X_udot) * u, 0.0],
+                  [p.M_w + p.M_uw * u + c * (p.X_udot - p.Z_wdot) * u,
+                   p.M_q + p.M_uq * u - p.m * p.x_g * u, -p.z_g * p.W]])
+    A = np.zeros((4, 4))
+    A[:2, :3] = minv @ D
+    A[2, 1] = 1.0
+    A[3, 0] = 1.0
+    A[3, 2] = -float(u)
+    B = np.zeros(4)
+    B[:2] = minv @ np.array([p.Z_uuds, p.M_uuds]) * (u * abs(u))
+    d = np.zeros(4)
+    d[:2] = minv @ np.array([p.W - p.B, -p.x_g * p.W])
+    return LinearModel(A=A, B=B, d=d, u=float(u), states=DIVING_STATES)
