@@ -1,0 +1,192 @@
+"""Tracking and actuator metrics of the report (DESIGN.md, "Report JSON"), defined once here.
+
+Inputs are plain 1-D arrays of equal length: sample times ``t`` (s, non-decreasing), the
+reference ``r(t)`` (piecewise constant: a setpoint schedule held between steps) and the
+measured output ``y(t)`` (in the report: the TRUE state). Units are those of the arrays
+(rad, m); the report converts to degrees. ``angle=True`` makes every difference the smallest
+signed angle (``wrap_angle``), for heading: a 170 -> -170 deg step is a +20 deg step.
+
+Definitions (error e = r - y, DESIGN.md: setpoint minus true state):
+- a *step* is a sample k > 0 where r changes: r[k] != r[k-1] (for angles: |wrap(r[k]-r[k-1])| > 1e-9);
+  its size is Delta = r[k] - r[k-1] (wrapped for angles); it lasts until the next step or the
+  end of the record. A *hold* is any constant-reference segment (the first one included).
+- ``rms_error``: sqrt(mean(e^2)) over all samples (samples taken as equally spaced).
+- ``max_abs_error``: max |e|.
+- ``overshoot`` (absolute, e.g. ``overshoot_m``): per step max(0, max over the step of
+  sign(Delta) (y - r[k])); the worst step. ``overshoot_pct``: the same divided by |Delta|, in %,
+  worst step.
+- ``settling_time_s``: per step, time from the step sample to the first sample after which
+  |e| <= band * |Delta| (band = 2 %) holds until the next step; ``math.inf`` if the last sample
+  of the step is outside the band (never settles); the worst step.
+- ``steady_state_error``: per hold, mean |e| over the last ``window_s`` seconds of the hold
+  (default 5 s; at most the last half of a shorter hold); the worst hold.
+- ``total_variation_rate``: sum |diff(cmd)| / (t[-1] - t[0]) (rad/s for a fin command).
+- ``saturation_pct``: 100 * share of samples with |cmd| >= limit - tol (tol default 1e-3 * limit).
+Functions over steps return ``None`` when the record contains no step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lauv_msgs_py.core.errors import LauvValueError
+
+SETTLING_BAND = 0.02
+STEADY_WINDOW_S = 5.0
+_ANGLE_TOL = 1e-9
+
+
+def _wrap(a):
+    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _check(t, *arrays):
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise LauvValueError(f"metrics: t must be 1-D with >= 2 samples, got shape {t.shape}")
+    out = [t]
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        if a.shape != t.shape:
+            raise LauvValueError(f"metrics: array of shape {a.shape} does not match t {t.shape}")
+        out.append(a)
+    for a in out:
+        if not np.all(np.isfinite(a)):
+            raise LauvValueError("metrics: non-finite sample")
+    if np.any(np.diff(t) < 0):
+        raise LauvValueError("metrics: t must be non-decreasing")
+    return out
+
+
+def _diff(a, b, angle: bool):
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return _wrap(d) if angle else d
+
+
+def error(r, y, angle: bool = False) -> np.ndarray:
+    """Tracking error e = r - y (wrapped to [-pi, pi) if ``angle``)."""
+    return _diff(r, y, angle)
+
+
+def find_steps(r, angle: bool = False):
+    """Steps of a piecewise-constant reference: list of (index k, size Delta, end index)."""
+    r = np.asarray(r, dtype=float)
+    d = _diff(r[1:], r[:-1], angle)
+    idx = np.flatnonzero(np.abs(d) > (_ANGLE_TOL if angle else 0.0)) + 1
+    ends = list(idx[1:]) + [r.size]
+    return [(int(k), float(d[k - 1]), int(e)) for k, e in zip(idx, ends)]
+
+
+def holds(r, angle: bool = False):
+    """Constant-reference segments as (start, end) index pairs, the first one included."""
+    starts = [0] + [k for k, _, _ in find_steps(r, angle)]
+    ends = starts[1:] + [len(r)]
+    return list(zip(starts, ends))
+
+
+def rms_error(t, r, y, angle: bool = False) -> float:
+    """Root-mean-square of e = r - y over all samples."""
+    t, r, y = _check(t, r, y)
+    return float(np.sqrt(np.mean(error(r, y, angle) ** 2)))
+
+
+def max_abs_error(t, r, y, angle: bool = False) -> float:
+    """Maximum |r - y|."""
+    t, r, y = _check(t, r, y)
+    return float(np.max(np.abs(error(r, y, angle))))
+
+
+def _overshoots(r, y, angle):
+    out = []
+    for k, delta, end in find_steps(r, angle):
+        past = np.sign(delta) * _diff(y[k:end], r[k], angle)
+        out.append((max(0.0, float(np.max(past))), abs(delta)))
+    return out
+
+
+def overshoot(t, r, y, angle: bool = False):
+    """Worst absolute overshoot beyond the new setpoint over all steps (units of y); None if no step."""
+    t, r, y = _check(t, r, y)
+    os_ = _overshoots(r, y, angle)
+    return max(o for o, _ in os_) if os_ else None
+
+
+def overshoot_pct(t, r, y, angle: bool = False):
+    """Worst overshoot relative to the step size, in percent; None if no step."""
+    t, r, y = _check(t, r, y)
+    os_ = _overshoots(r, y, angle)
+    return max(100.0 * o / s for o, s in os_) if os_ else None
+
+
+def settling_times(t, r, y, angle: bool = False, band: float = SETTLING_BAND) -> list:
+    """Per-step settling time (s) into a band of ``band * |Delta|``; math.inf if never settled."""
+    t, r, y = _check(t, r, y)
+    out = []
+    for k, delta, end in find_steps(r, angle):
+        e = np.abs(_diff(r[k:end], y[k:end], angle))
+        outside = np.flatnonzero(e > band * abs(delta))
+        if outside.size == 0:
+            out.append(0.0)
+        elif outside[-1] == e.size - 1:
+            out.append(math.inf)
+        else:
+            out.append(float(t[k + outside[-1] + 1] - t[k]))
+    return out
+
+
+def settling_time_s(t, r, y, angle: bool = False, band: float = SETTLING_BAND):
+    """Worst-step settling time (s), math.inf if a step never settles, None if no step."""
+    ts = settling_times(t, r, y, angle, band)
+    return max(ts) if ts else None
+
+
+def steady_state_error(t, r, y, angle: bool = False, window_s: float = STEADY_WINDOW_S) -> float:
+    """Worst hold's mean |e| over its last ``window_s`` seconds (at most its last half)."""
+    t, r, y = _check(t, r, y)
+    worst = 0.0
+    for a, b in holds(r, angle):
+        if b - a < 1:
+            continue
+        dur = t[b - 1] - t[a]
+        t0 = t[b - 1] - min(window_s, 0.5 * dur)
+        sel = slice(a, b)
+        mask = t[sel] >= t0
+        e = np.abs(error(r[sel][mask], y[sel][mask], angle))
+        worst = max(worst, float(np.mean(e)))
+    return worst
+
+
+def total_variation_rate(t, cmd) -> float:
+    """Total variation of a command per unit time, sum |diff(cmd)| / duration (rad/s for fins)."""
+    t, cmd = _check(t, cmd)
+    dur = t[-1] - t[0]
+    if dur <= 0:
+        raise LauvValueError("metrics: zero duration")
+    return float(np.sum(np.abs(np.diff(cmd))) / dur)
+
+
+def saturation_pct(cmd, limit: float, tol: float | None = None) -> float:
+    """Percent of samples with |cmd| >= limit - tol (tol default 1e-3 * limit)."""
+    cmd = np.asarray(cmd, dtype=float)
+    if cmd.size == 0 or not np.all(np.isfinite(cmd)):
+        raise LauvValueError("metrics: empty or non-finite command")
+    if not limit > 0:
+        raise LauvValueError(f"metrics: limit must be > 0, got {limit}")
+    tol = 1e-3 * limit if tol is None else tol
+    return float(100.0 * np.mean(np.abs(cmd) >= limit - tol))
+
+
+def tracking_metrics(t, r, y, angle: bool = False) -> dict:
+    """All tracking metrics at once (units of y, percent, s); keys as DESIGN.md less the unit."""
+    return {"rms_error": rms_error(t, r, y, angle),
+            "max_abs_error": max_abs_error(t, r, y, angle),
+            "overshoot": overshoot(t, r, y, angle),
+            "overshoot_pct": overshoot_pct(t, r, y, angle),
+            "settling_time_s": settling_time_s(t, r, y, angle),
+            "steady_state_error": steady_state_error(t, r, y, angle)}
+
+
+def actuator_metrics(t, cmd, limit: float) -> dict:
+    """Fin command total variation rate (rad/s) and saturation share (%)."""
+    return {"tv_rad_s": total_variation_rate(t, cmd), "saturation_pct": saturation_pct(cmd, limit)}
