@@ -1,0 +1,431 @@
+"""6-DOF LAUV equations of motion (design source ch. 2; Fossen 2021 ch. 2-6, 10).
+
+    eta_dot = J(eta) nu                                                   (eq. 2.6)
+    M_RB nu_dot + M_A nu_r_dot + C_RB(nu) nu + C_A(nu_r) nu_r
+                + D(nu_r) nu_r + g(eta) = tau + tau_d                     (eqs. 2.25-2.55)
+    nu_r = nu - nu_c,  nu_c = [R^T v_c, 0, 0, 0]                          (eqs. 2.29, 2.62-2.65)
+
+NED earth frame, FRD body frame with origin at the centre of buoyancy (CB), r_G = [x_g, y_g,
+z_g]. State x = [eta (6), nu (6)]; actuators = [rudder_rad, elevator_rad, rpm] (ACTUAL
+positions after the servo, see actuators.py). M = M_RB + M_A is constant, so nu_dot is
+M^-1 times the right-hand side. The ocean current v_c is irrotational and constant in NED
+during an evaluation, so nu_c_dot = -omega x (R^T v_c) (Fossen 2021, Property 10.1 setting).
+
+Terms (each a small function below, also usable alone):
+- C_RB(nu), C_A(nu_r): Fossen 2021 Theorem 3.2 / design eqs. 2.28, 2.32-2.33, the form
+  C = [[0, -S(M11 v1 + M12 v2)], [-S(M11 v1 + M12 v2), -S(M21 v1 + M22 v2)]], which is
+  skew-symmetric for every argument, so nu^T C nu = 0 exactly (the energy test relies on it).
+- damping: linear + quadratic diagonal and the cross terms Y_r, Z_q, M_w, N_v, Y_r|r|, ...
+- lift (body + fin, speed scaled): Y_uv u v, Y_ur u r, ... (times u_r).
+- fins (eq. 2.51): Y = Y_uudr u|u| delta_r, N = N_uudr u|u| delta_r, Z/M likewise with delta_s.
+  Sign: +rudder -> N < 0 -> turns to PORT; +elevator -> M < 0 -> NOSE DOWN.
+- thruster (eqs. 2.45-2.50): see thruster.py; along body x, on the centre line (no moment;
+  propeller torque is neglected).
+- restoring g(eta) (eq. 2.40) with the surface model: buoyancy B_eff = B * f(z), f the
+  submerged fraction of the circular hull section of diameter d when the CB is at depth z
+  (waterline at z above/below the axis; pitch and the shift of the CB at the surface are
+  neglected). Fully submerged (z >= d/2): f = 1; out of the water (z <= -d/2): f = 0, so a
+  vehicle that leaves the water only feels its weight and falls back: it never flies. With
+  B - W = 1 N the stopped LAUV floats with its CB at z = 0.0716 m (see ``floating_depth``).
+
+Pitch singularity: J_2 has 1/cos(theta). The LAUV never gets near +/-90 deg (pitch
+restoring z_G W, pitch references <= 15 deg); if |cos(theta)| < 1e-6 the model RAISES
+``GimbalLockError`` (a ValueError) rather than returning inf (the simulator then logs the
+last good state and exits non-zero).
+
+One source of truth for two evaluation modes: ``_derivative`` is written on components, so
+it runs on Python floats (one vehicle, ~10 us: ``state_derivative``) or on (N,) arrays
+(``state_derivative_batch`` over (N, 12) states for N vehicles at once).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+
+from .params import VehicleParams, added_mass, mass_matrix, rigid_body_mass
+
+COS_THETA_MIN = 1e-6
+
+
+class GimbalLockError(LauvValueError):
+    """Pitch reached +/-90 deg, where the ZYX Euler kinematics J_2(eta) is singular."""
+
+
+def _ro(a, shape, name) -> np.ndarray:
+    arr = np.array(a, dtype=float).reshape(shape)
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, a, "must be finite")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class Environment:
+    """What the water does to the vehicle during one evaluation.
+
+    current_ned: (3,) m/s, earth-frame (NED) current velocity, the direction the water flows TO.
+    tau_disturbance: (6,) body-frame generalised force [X, Y, Z, K, M, N] (N, N m), added to tau.
+    """
+
+    current_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))  # m/s, NED
+    tau_disturbance: np.ndarray = field(default_factory=lambda: np.zeros(6))  # N, N m, FRD
+
+    def __post_init__(self):
+        object.__setattr__(self, "current_ned", _ro(self.current_ned, (3,), "current_ned"))
+        object.__setattr__(self, "tau_disturbance", _ro(self.tau_disturbance, (6,), "tau_disturbance"))
+
+    @classmethod
+    def calm(cls) -> "Environment":
+        """No current, no disturbance."""
+        return cls()
+
+
+@dataclass(frozen=True)
+class Terms:
+    """Switches for the model terms (all on by default; tests switch some off)."""
+
+    coriolis: bool = True      # C_RB(nu) nu + C_A(nu_r) nu_r
+    damping: bool = True       # linear + quadratic damping incl. cross terms
+    lift: bool = True          # body + fin lift times u_r
+    restoring: bool = True     # g(eta)
+    surface: bool = True       # buoyancy falls with the emerged hull fraction
+    fins: bool = True          # fin forces times u_r |u_r|
+    thrust: bool = True        # propeller thrust
+    current: bool = True       # nu_r = nu - nu_c
+    disturbance: bool = True   # tau_d
+
+
+ALL_TERMS = Terms()
+
+
+class _Consts:
+    """Per-VehicleParams constants of the evaluation (cached on the params instance)."""
+
+    def __init__(self, p: VehicleParams):
+        self.p = p
+        Minv = np.linalg.inv(mass_matrix(p))
+        Minv[np.abs(Minv) < 1e-15 * np.abs(Minv).max()] = 0.0
+        self.Minv = Minv
+        self.minv_rows = tuple(
+            tuple((j, float(Minv[i, j])) for j in range(6) if Minv[i, j] != 0.0) for i in range(6))
+        A = np.diag(added_mass(p))
+        self.A = tuple(float(a) for a in A)
+        self.r_hull = 0.5 * p.diameter
+        self.one_minus_w = 1.0 - p.wake_fraction
+
+
+def consts(p: VehicleParams) -> _Consts:
+    """Cached constants (M^-1 etc.) of ``p``; the params are frozen, so the cache stays valid."""
+    c = p.__dict__.get("_lauv_consts")
+    if c is None:
+        c = _Consts(p)
+        object.__setattr__(p, "_lauv_consts", c)
+    return c
+
+
+class _ScalarLib:
+    cos = staticmethod(math.cos)
+    sin = staticmethod(math.sin)
+    sqrt = staticmethod(math.sqrt)
+    acos = staticmethod(math.acos)
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return lo if x < lo else (hi if x > hi else x)
+
+    @staticmethod
+    def check_pitch(cth):
+        if abs(cth) < COS_THETA_MIN:
+            raise GimbalLockError(f"pitch at +/-90 deg (cos theta = {cth:.3g}): Euler kinematics singular")
+
+    @staticmethod
+    def submerged(z, r):
+        if z >= r:
+            return 1.0
+        if z <= -r:
+            return 0.0
+        s = z / r
+        return (math.acos(-s) + s * math.sqrt(1.0 - s * s)) / math.pi
+
+
+class _ArrayLib:
+    cos = staticmethod(np.cos)
+    sin = staticmethod(np.sin)
+    sqrt = staticmethod(np.sqrt)
+    acos = staticmethod(np.arccos)
+    clip = staticmethod(np.clip)
+
+    @staticmethod
+    def check_pitch(cth):
+        if np.any(np.abs(cth) < COS_THETA_MIN):
+            raise GimbalLockError("pitch at +/-90 deg for some vehicle: Euler kinematics singular")
+
+    @staticmethod
+    def submerged(z, r):
+        s = np.clip(z / r, -1.0, 1.0)
+        return (np.arccos(-s) + s * np.sqrt(1.0 - s * s)) / np.pi
+
+
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
+    """Components of x_dot from components of x (floats or (N,) arrays); see module doc."""
+    p = K.p
+    _, _, z, phi, theta, psi, u, v, w, pp, q, r = x
+    dr, ds, rpm = act
+    cphi, sphi = L.cos(phi), L.sin(phi)
+    cth, sth = L.cos(theta), L.sin(theta)
+    cpsi, spsi = L.cos(psi), L.sin(psi)
+    L.check_pitch(cth)
+    # R_b^n (eq. 2.18)
+    R00 = cpsi * cth
+    R01 = -spsi * cphi + cpsi * sth * sphi
+    R02 = spsi * sphi + cpsi * cphi * sth
+    R10 = spsi * cth
+    R11 = cpsi * cphi + sphi * sth * spsi
+    R12 = -cpsi * sphi + sth * spsi * cphi
+    R20 = -sth
+    R21 = cth * sphi
+    R22 = cth * cphi
+    # kinematics (eq. 2.6)
+    xd = R00 * u + R01 * v + R02 * w
+    yd = R10 * u + R11 * v + R12 * w
+    zd = R20 * u + R21 * v + R22 * w
+    qs_rc = q * sphi + r * cphi
+    phid = pp + qs_rc * sth / cth
+    thetad = q * cphi - r * sphi
+    psid = qs_rc / cth
+    # relative velocity (eq. 2.29): nu_c = [R^T v_c, 0]
+    if terms.current and vc is not None:
+        cn, ce, cd = vc
+        uc = R00 * cn + R10 * ce + R20 * cd
+        vcb = R01 * cn + R11 * ce + R21 * cd
+        wc = R02 * cn + R12 * ce + R22 * cd
+        ur, vr, wr = u - uc, v - vcb, w - wc
+    else:
+        uc = vcb = wc = 0.0
+        ur, vr, wr = u, v, w
+    F0 = F1 = F2 = F3 = F4 = F5 = 0.0
+    if terms.coriolis:
+        # C_RB(nu) nu (eq. 2.28): a1 = m (v1 + v2 x r_g), a2 = m r_g x v1 + I_o v2
+        m, xg, yg, zg = p.m, p.x_g, p.y_g, p.z_g
+        b0, b1, b2 = _cross(pp, q, r, xg, yg, zg)
+        a10, a11, a12 = m * (u + b0), m * (v + b1), m * (w + b2)
+        g0, g1, g2 = _cross(xg, yg, zg, u, v, w)
+        a20, a21, a22 = m * g0 + p.Ixx * pp, m * g1 + p.Iyy * q, m * g2 + p.Izz * r
+        c0, c1, c2 = _cross(pp, q, r, a10, a11, a12)
+        d0, d1, d2 = _cross(u, v, w, a10, a11, a12)
+        e0, e1, e2 = _cross(pp, q, r, a20, a21, a22)
+        # C_A(nu_r) nu_r (eqs. 2.32-2.33), diagonal M_A
+        A = K.A
+        f10, f11, f12 = A[0] * ur, A[1] * vr, A[2] * wr
+        f20, f21, f22 = A[3] * pp, A[4] * q, A[5] * r
+        h0, h1, h2 = _cross(pp, q, r, f10, f11, f12)
+        k0, k1, k2 = _cross(ur, vr, wr, f10, f11, f12)
+        l0, l1, l2 = _cross(pp, q, r, f20, f21, f22)
+        F0 -= c0 + h0
+        F1 -= c1 + h1
+        F2 -= c2 + h2
+        F3 -= d0 + e0 + k0 + l0
+        F4 -= d1 + e1 + k1 + l1
+        F5 -= d2 + e2 + k2 + l2
+        if terms.current and vc is not None:
+            # + M_A nu_c_dot, nu_c_dot = -omega x (R^T v_c) for a constant NED current
+            n0, n1, n2 = _cross(pp, q, r, uc, vcb, wc)
+            F0 -= A[0] * n0
+            F1 -= A[1] * n1
+            F2 -= A[2] * n2
+    if terms.damping:
+        au, av, aw, ap, aq, ar = abs(ur), abs(vr), abs(wr), abs(pp), abs(q), abs(r)
+        F0 += (p.X_u + p.X_uu * au) * ur
+        F1 += (p.Y_v + p.Y_vv * av) * vr + (p.Y_r + p.Y_rr * ar) * r
+        F2 += (p.Z_w + p.Z_ww * aw) * wr + (p.Z_q + p.Z_qq * aq) * q
+        F3 += (p.K_p + p.K_pp * ap) * pp
+        F4 += (p.M_q + p.M_qq * aq) * q + (p.M_w + p.M_ww * aw) * wr
+        F5 += (p.N_r + p.N_rr * ar) * r + (p.N_v + p.N_vv * av) * vr
+    if terms.lift:
+        F1 += ur * (p.Y_uv * vr + p.Y_ur * r)
+        F2 += ur * (p.Z_uw * wr + p.Z_uq * q)
+        F4 += ur * (p.M_uw * wr + p.M_uq * q)
+        F5 += ur * (p.N_uv * vr + p.N_ur * r)
+    if terms.fins:
+        uu = ur * abs(ur)
+        F1 += p.Y_uudr * uu * dr
+        F5 += p.N_uudr * uu * dr
+        F2 += p.Z_uuds * uu * ds
+        F4 += p.M_uuds * uu * ds
+    if terms.thrust:
+        n = rpm / 60.0
+        T = abs(n) * (p.T_nn * n + p.T_nVa * K.one_minus_w * ur)
+        F0 += L.clip(T, 0.0, p.thrust_max_n)
+    if terms.restoring:
+        Be = p.B * L.submerged(z, K.r_hull) if terms.surface else p.B
+        WB = p.W - Be
+        W = p.W
+        F0 -= WB * sth
+        F1 += WB * cth * sphi
+        F2 += WB * cth * cphi
+        F3 -= -p.y_g * W * cth * cphi + p.z_g * W * cth * sphi
+        F4 -= p.z_g * W * sth + p.x_g * W * cth * cphi
+        F5 -= -p.x_g * W * cth * sphi - p.y_g * W * sth
+    if terms.disturbance and td is not None:
+        F0 += td[0]
+        F1 += td[1]
+        F2 += td[2]
+        F3 += td[3]
+        F4 += td[4]
+        F5 += td[5]
+    F = (F0, F1, F2, F3, F4, F5)
+    nd = []
+    for row in K.minv_rows:
+        s = 0.0
+        for j, mij in row:
+            s = s + mij * F[j]
+        nd.append(s)
+    return [xd, yd, zd, phid, thetad, psid, *nd]
+
+
+def _env_parts(env: Environment | None):
+    if env is None:
+        return None, None
+    vc = env.current_ned
+    td = env.tau_disturbance
+    return (vc.tolist() if vc.any() else None), (td.tolist() if td.any() else None)
+
+
+def state_derivative(x, actuators, p: VehicleParams, env: Environment | None = None,
+                     terms: Terms = ALL_TERMS) -> np.ndarray:
+    """x_dot (12,) of one vehicle: x = [eta, nu] (NED/FRD), actuators = [rudder_rad, elevator_rad, rpm]."""
+    vc, td = _env_parts(env)
+    out = _derivative(consts(p), _ScalarLib, np.asarray(x, dtype=float).tolist(),
+                      np.asarray(actuators, dtype=float).tolist(), vc, td, terms)
+    return np.array(out)
+
+
+def nu_dot(eta, nu, actuators, p: VehicleParams, env: Environment | None = None,
+           terms: Terms = ALL_TERMS) -> np.ndarray:
+    """Body acceleration nu_dot (6,) (FRD, m/s^2 and rad/s^2) from the equations of motion."""
+    x = np.concatenate([np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)])
+    return state_derivative(x, actuators, p, env, terms)[6:]
+
+
+def state_derivative_batch(X, actuators, p: VehicleParams, env: Environment | None = None,
+                           terms: Terms = ALL_TERMS) -> np.ndarray:
+    """x_dot for N vehicles at once: X (N, 12), actuators (N, 3) (or (3,) shared) -> (N, 12).
+
+    Same equations as :func:`state_derivative` (same code), vectorised over the first axis;
+    the environment is shared by all vehicles.
+    """
+    X = np.asarray(X, dtype=float)
+    U = np.broadcast_to(np.asarray(actuators, dtype=float), (X.shape[0], 3))
+    vc, td = _env_parts(env)
+    out = _derivative(consts(p), _ArrayLib, [X[:, i] for i in range(12)],
+                      [U[:, i] for i in range(3)], vc, td, terms)
+    return np.stack([np.broadcast_to(o, X.shape[:1]) for o in out], axis=1)
+
+
+# --- the individual terms, as matrices (for tests, the reduced models and documentation) ------
+
+def skew(a) -> np.ndarray:
+    """S(a), S(a) b = a x b (eq. 2.10)."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def coriolis_from_mass(M, nu) -> np.ndarray:
+    """C(nu) of a symmetric mass matrix M, skew-symmetric form (Fossen 2021 Thm 3.2; eq. 2.28/2.33)."""
+    M = np.asarray(M, dtype=float)
+    nu = np.asarray(nu, dtype=float)
+    a1 = M[:3, :3] @ nu[:3] + M[:3, 3:] @ nu[3:]
+    a2 = M[3:, :3] @ nu[:3] + M[3:, 3:] @ nu[3:]
+    C = np.zeros((6, 6))
+    C[:3, 3:] = -skew(a1)
+    C[3:, :3] = -skew(a1)
+    C[3:, 3:] = -skew(a2)
+    return C
+
+
+def coriolis_rb(p: VehicleParams, nu) -> np.ndarray:
+    """C_RB(nu), (6, 6), about CB with r_G (design eq. 2.28)."""
+    return coriolis_from_mass(rigid_body_mass(p), nu)
+
+
+def coriolis_added(p: VehicleParams, nu_r) -> np.ndarray:
+    """C_A(nu_r), (6, 6), of the diagonal M_A (design eqs. 2.32-2.33)."""
+    return coriolis_from_mass(added_mass(p), nu_r)
+
+
+def damping_force(p: VehicleParams, nu_r) -> np.ndarray:
+    """-D(nu_r) nu_r (6,): linear, quadratic and cross damping terms (force ON the vehicle)."""
+    x = np.zeros(12)
+    x[6:] = nu_r
+    return _term(p, x, np.zeros(3), Terms(coriolis=False, lift=False, restoring=False, fins=False,
+                                          thrust=False, current=False, disturbance=False))
+
+
+def restoring_force(p: VehicleParams, eta) -> np.ndarray:
+    """g(eta) (6,) (eq. 2.40) with the surface buoyancy model; appears as +g on the left side."""
+    x = np.zeros(12)
+    x[:6] = eta
+    return -_term(p, x, np.zeros(3), Terms(coriolis=False, damping=False, lift=False, fins=False,
+                                           thrust=False, current=False, disturbance=False))
+
+
+def _term(p, x, act, terms) -> np.ndarray:
+    """M times nu_dot for the selected terms: the generalised force they produce."""
+    return mass_matrix(p) @ state_derivative(x, act, p, None, terms)[6:]
+
+
+def rotation(eta) -> np.ndarray:
+    """R_b^n(Theta) (3, 3) (eq. 2.18)."""
+    phi, theta, psi = eta[3], eta[4], eta[5]
+    cphi, sphi, cth, sth = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    return np.array([
+        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
+        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
+        [-sth, cth * sphi, cth * cphi]])
+
+
+def jacobian(eta) -> np.ndarray:
+    """J(eta) = blockdiag(R_b^n, T(Theta)) (6, 6) (eq. 2.6); raises GimbalLockError at +/-90 deg."""
+    phi, theta = eta[3], eta[4]
+    cth = math.cos(theta)
+    if abs(cth) < COS_THETA_MIN:
+        raise GimbalLockError("pitch at +/-90 deg: T(Theta) singular")
+    cphi, sphi, tth = math.cos(phi), math.sin(phi), math.tan(theta)
+    J = np.zeros((6, 6))
+    J[:3, :3] = rotation(eta)
+    J[3:, 3:] = [[1.0, sphi * tth, cphi * tth], [0.0, cphi, -sphi], [0.0, sphi / cth, cphi / cth]]
+    return J
+
+
+def submerged_fraction(z_m: float, p: VehicleParams) -> float:
+    """Submerged fraction of the hull section for the CB at depth z_m (surface model)."""
+    return _ScalarLib.submerged(float(z_m), 0.5 * p.diameter)
+
+
+def floating_depth(p: VehicleParams) -> float:
+    """Depth (m) of the CB where B * f(z) = W, by bisection; the stopped vehicle floats there."""
+    if p.B <= p.W:
+        raise ParameterError("B", p.B, "not positively buoyant: the vehicle does not float")
+    r = 0.5 * p.diameter
+    lo, hi = -r, r
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        if p.B * submerged_fraction(mid, p) > p.W:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def kinetic_energy(p: VehicleParams, nu) -> float:
+    """0.5 nu^T M nu (J), M = M_RB + M_A."""
+    nu = np.asarray(nu, dtype=float)
+    return 0.5 * float(nu @ mass_matrix(p) @ nu)
