@@ -67,15 +67,31 @@ def test_linear_models_stable_and_values(p):
 
 
 def test_steady_turn_rate_full_rudder(p):
-    """PARAMETERS.md: about 9.3 deg/s at 1.2 m/s with 25 deg rudder (linear model check)."""
+    """25 deg rudder at 1.2 m/s: ~25 deg/s linear, ~17 deg/s with quadratic damping (Munk moment on)."""
     st = R.steering_linear(p, U)
     xs = -np.linalg.solve(st.A[:2, :2], st.B[:2] * np.radians(25.0))
-    assert -10.0 < np.degrees(xs[1]) < -8.0
+    assert -26.0 < np.degrees(xs[1]) < -24.0
     x = np.zeros(3)
     dt = 0.01
     for _ in range(3000):
         x = x + dt * R.steering_rhs(x, np.radians(25.0), U, p)
-    assert -10.0 < np.degrees(x[1]) < -7.5          # quadratic damping lowers it a little
+    assert -18.5 < np.degrees(x[1]) < -16.5
+    # without the added-mass Coriolis terms: PARAMETERS.md's ~9 deg/s figure
+    st0 = R.steering_linear(p, U, added_mass_coriolis=False)
+    xs0 = -np.linalg.solve(st0.A[:2, :2], st0.B[:2] * np.radians(25.0))
+    assert -9.5 < np.degrees(xs0[1]) < -8.5
+
+
+def test_agrees_with_full_model(p):
+    """Reduced right-hand sides equal model.nu_dot at trim thrust (roll/surge coupling aside)."""
+    from lauv_dynamics.core import model, thruster
+    n = thruster.steady_rpm(U, p)
+    f, g = R.steering_accel(0.1, 0.05, U, p)
+    nd = model.nu_dot([0, 0, 5, 0, 0, 0], [U, 0.1, 0, 0, 0, 0.05], [0.1, 0, n], p)
+    np.testing.assert_allclose(f + 0.1 * g, nd[[1, 5]], rtol=0.02, atol=1e-4)
+    f, g = R.diving_accel(0.1, 0.05, 0.0, U, p)
+    nd = model.nu_dot([0, 0, 5, 0, 0, 0], [U, 0, 0.1, 0, 0.05, 0], [0, 0.1, n], p)
+    np.testing.assert_allclose(f + 0.1 * g, nd[[2, 4]], rtol=0.02, atol=1e-4)
 
 
 def test_inputs_not_mutated(p):

@@ -25,9 +25,10 @@ diving:
 
 ``c_A`` (argument ``added_mass_coriolis``, default ``ADDED_MASS_CORIOLIS``) switches the
 added-mass Coriolis/centripetal terms C_A(nu) nu (Fossen 2021 eq. 6.43; the Munk moments
-(Y_vdot - X_udot) u v and (X_udot - Z_wdot) u w). The default (off: the LAUV lift coefficients
-Y_uv.. N_ur of da Silva et al. 2007 already lump them; PARAMETERS.md's 9.3 deg/s turn-rate check
-holds without them) must equal what ``model.py`` uses; a test compares with the full model.
+(Y_vdot - X_udot) u v and (X_udot - Z_wdot) u w). The default (on) equals what ``model.py`` uses
+(C_A(nu_r) nu_r in full); a test compares these right-hand sides with ``model.nu_dot``. With the
+Munk moment the steady full-rudder turn at 1.2 m/s is ~17 deg/s (PARAMETERS.md's 9.3 deg/s is
+the figure without it).
 
 API (all pure functions, inputs never mutated, float arrays returned):
 - ``steering_accel(v, r, u, p) -> (f (2,), g (2,))`` with [v_dot, r_dot] = f + g * rudder;
@@ -44,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 #: added-mass Coriolis terms included by default (must agree with model.py; a test checks)
-ADDED_MASS_CORIOLIS = False
+ADDED_MASS_CORIOLIS = True
 
 STEERING_STATES = ("v", "r", "psi")
 DIVING_STATES = ("w", "q", "theta", "z")
