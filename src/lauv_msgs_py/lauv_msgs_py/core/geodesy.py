@@ -11,13 +11,13 @@ altitude, so a vehicle at constant depth follows the curved sea surface (what it
 sees), not the tangent plane.
 
 Accuracy, measured against the exact tangent-plane NED via ECEF (tests/test_geodesy_pressure.py;
-worst over all bearings, horizontal range s): the horizontal error is dominated by meridian
-convergence, about ``s^2 tan|lat0| / 2R``: at lat0 = 41.185 deg (default origin) 0.8 mm at
-100 m, 7.9 cm at 1 km, 7.9 m at 10 km (range error one third of that, bearing error 75 urad at
-1 km); at 60 deg twice that; at the equator 6 um at 1 km. The vertical difference between
-``h = h0 - d`` and the tangent plane is the curvature drop ``s^2 / 2R`` (7.9 cm at 1 km) by
-design. ``geodetic_to_ned(ned_to_geodetic(p))`` round-trips to 1e-9 m, so a simulator and an
-observer using the same origin agree exactly.
+worst over all bearings at horizontal range s): the horizontal error comes from meridian
+convergence, about ``s^2 tan|lat0| / (sqrt(3) R)``. At lat0 = 41.185 deg (the default origin):
+0.8 mm at 100 m, 7.9 cm at 1 km, 7.9 m at 10 km (range error a third of that; bearing error
+75 urad at 1 km); at 60 deg twice that; at the equator 6 um at 1 km. The vertical difference
+between ``h = h0 - d`` and the tangent plane is the curvature drop ``s^2 / 2R`` (7.9 cm at
+1 km), by design. ``geodetic_to_ned(ned_to_geodetic(p))`` round-trips to 1e-9 m, so a simulator
+and an observer using the same origin agree exactly.
 Exact helpers (``geodetic_to_ecef``, ``ecef_to_geodetic``, ``geodetic_to_ned_exact``) are here
 for reference and tests. Angles at this boundary are degrees (as in sensor_msgs/NavSatFix).
 """
