@@ -55,12 +55,9 @@ def ns_to_stamp(ns: int) -> Time:
 
 def sec_to_stamp(sec: float) -> Time:
     """Seconds (float, >= 0) -> new ``builtin_interfaces/Time`` (rounded to the nanosecond)."""
-    if isinstance(sec, bool):
+    if isinstance(sec, bool) or not isinstance(sec, (int, float, np.integer, np.floating)):
         raise ConversionError(f"stamp: seconds must be a number, got {sec!r}")
-    try:
-        s = float(sec)
-    except (TypeError, ValueError):
-        raise ConversionError(f"stamp: seconds must be a number, got {sec!r}") from None
+    s = float(sec)
     if not math.isfinite(s):
         raise ConversionError(f"stamp: non-finite time {sec!r}")
     if isinstance(sec, (int, np.integer)):
