@@ -1,0 +1,180 @@
+"""Pure sensor models of the LAUV suite (seeded numpy Generator passed in; no global RNG).
+
+All inputs are the TRUE state x = [eta (NED), nu (FRD)] at a time t (s). Outputs are in
+NED/FRD; the node converts them with lauv_msgs_py.converters. Every model returns the
+measurement AND the covariance of the noise it actually added (scaled by ``noise_scale``;
+0 gives exact measurements with zero covariance).
+
+- IMU/AHRS: Euler angles + white noise (roll/pitch sigma, yaw sigma; yaw wrapped), rates
+  omega + b + white noise, with the gyro bias a random walk b_{k+1} = b_k + s_b sqrt(dt) n_k
+  (b_0 ~ N(0, s_b0^2)); the rate covariance is sigma_g^2 + s_b0^2 + s_b^2 t (the bias variance
+  reached at t, as the bias is part of the error). Specific force f = a_b - R^T [0, 0, g]
+  (FRD; at rest (0, 0, -g)), with a_b = nu_dot_lin + omega x v the CB acceleration, + noise.
+- depth: z + white noise (pressure sensor at the CB; the node converts depth -> Pa).
+- DVL: bottom-track velocity over ground in the body frame, nu[:3] + white noise; valid only
+  while the altitude (bottom_depth - z) is in [min_altitude, max_altitude] and the vehicle is
+  submerged deeper than min_depth (transducers in the water).
+- GPS: NED position + white noise (horizontal, vertical sigmas), only while the antenna is
+  above water: depth of the CB z < antenna_max_depth_m (the surface model floats the stopped
+  LAUV at z = 0.072 m); after each surfacing the first fix comes only after fix_delay_s;
+  ``nav_mode = 'dead_reckoning'`` never gives a fix.
+Rates: IMU and depth at every truth message; DVL and GPS decimated by stamp (``due``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.frames import wrap_angle
+
+NAV_MODES = ("gps", "dead_reckoning")
+
+
+def _check_nonneg(obj):
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, str):
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ParameterError(f.name, v, "must be a finite number")
+        if v < 0.0:
+            raise ParameterError(f.name, v, "must be >= 0")
+        object.__setattr__(obj, f.name, float(v))
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """Noise levels, rates and validity ranges of the suite (SI, radians)."""
+
+    noise_scale: float = 1.0                    # -, multiplies every noise std (0 = exact)
+    attitude_sigma_rad: float = math.radians(0.1)   # rad, roll/pitch AHRS noise
+    yaw_sigma_rad: float = math.radians(0.5)        # rad, yaw AHRS noise
+    gyro_sigma_rad_s: float = math.radians(0.05)    # rad/s, rate white noise
+    gyro_bias_sigma0_rad_s: float = math.radians(0.01)   # rad/s, initial bias std
+    gyro_bias_walk_rad_s_sqrt_s: float = math.radians(0.001)  # rad/s/sqrt(s), bias random walk
+    accel_sigma_m_s2: float = 0.02              # m/s^2, accelerometer white noise
+    depth_sigma_m: float = 0.02                 # m, pressure-sensor depth noise
+    dvl_rate_hz: float = 5.0                    # Hz
+    dvl_sigma_m_s: float = 0.01                 # m/s, per axis
+    dvl_bottom_depth_m: float = 50.0            # m, flat bottom depth
+    dvl_min_altitude_m: float = 0.3             # m
+    dvl_max_altitude_m: float = 80.0            # m
+    dvl_min_depth_m: float = 0.0                # m, transducer must be below this depth
+    gps_rate_hz: float = 1.0                    # Hz
+    gps_sigma_m: float = 1.5                    # m, horizontal per axis
+    gps_vertical_sigma_m: float = 3.0           # m
+    gps_antenna_max_depth_m: float = 0.2        # m, CB depth below which the antenna is wet
+    gps_fix_delay_s: float = 5.0                # s, time to the first fix after surfacing
+    nav_mode: str = "gps"                       # gps | dead_reckoning
+
+    def __post_init__(self):
+        if self.nav_mode not in NAV_MODES:
+            raise ParameterError("nav_mode", self.nav_mode, f"must be one of {NAV_MODES}")
+        _check_nonneg(self)
+        for k in ("dvl_rate_hz", "gps_rate_hz"):
+            if getattr(self, k) <= 0.0:
+                raise ParameterError(k, getattr(self, k), "must be > 0")
+        if self.dvl_min_altitude_m >= self.dvl_max_altitude_m:
+            raise ParameterError("dvl_min_altitude_m", self.dvl_min_altitude_m, "must be < dvl_max_altitude_m")
+
+
+def due(last_index: int, t_ns: int, rate_hz: float) -> tuple[bool, int]:
+    """Decimation by stamp: (is a new period of 1/rate_hz started at t_ns?, its index).
+
+    Index = floor(t * rate); due when it differs from ``last_index`` (start with -1).
+    """
+    idx = int((int(t_ns) * float(rate_hz)) // 1_000_000_000)
+    return idx != last_index, idx
+
+
+def _n(rng, k):
+    return rng.standard_normal(k) if rng is not None else np.zeros(k)
+
+
+def gyro_bias_initial(params: SensorParams, rng: np.random.Generator) -> np.ndarray:
+    """b_0 (3,) rad/s."""
+    return params.noise_scale * params.gyro_bias_sigma0_rad_s * _n(rng, 3)
+
+
+def gyro_bias_step(bias, dt: float, params: SensorParams, rng: np.random.Generator) -> np.ndarray:
+    """Random-walk step of the gyro bias over dt (s): new (3,) array."""
+    s = params.noise_scale * params.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(max(dt, 0.0))
+    return np.asarray(bias, dtype=float) + s * _n(rng, 3)
+
+
+def specific_force(x, nu_dot_lin, g: float = 9.81) -> np.ndarray:
+    """True specific force (3,) FRD, m/s^2: a_b - R^T [0, 0, g], a_b = nu_dot[:3] + omega x v."""
+    x = np.asarray(x, dtype=float)
+    phi, theta = x[3], x[4]
+    v, w = x[6:9], x[9:12]
+    a = np.asarray(nu_dot_lin, dtype=float) + np.cross(w, v)
+    g_body = g * np.array([-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi)])
+    return a - g_body
+
+
+def imu_measure(x, nu_dot_lin, bias, t: float, params: SensorParams, rng, g: float = 9.81):
+    """(euler (3,), omega (3,), accel (3,), euler_cov, omega_cov, accel_cov) of the AHRS."""
+    k = params.noise_scale
+    x = np.asarray(x, dtype=float)
+    sig_e = k * np.array([params.attitude_sigma_rad, params.attitude_sigma_rad, params.yaw_sigma_rad])
+    euler = x[3:6] + sig_e * _n(rng, 3)
+    euler[2] = wrap_angle(euler[2])
+    sg = k * params.gyro_sigma_rad_s
+    omega = x[9:12] + np.asarray(bias, dtype=float) + sg * _n(rng, 3)
+    sa = k * params.accel_sigma_m_s2
+    accel = specific_force(x, nu_dot_lin, g) + sa * _n(rng, 3)
+    bias_var = (k * params.gyro_bias_sigma0_rad_s) ** 2 + (k * params.gyro_bias_walk_rad_s_sqrt_s) ** 2 * max(t, 0.0)
+    return (euler, omega, accel, np.diag(sig_e ** 2), np.eye(3) * (sg * sg + bias_var),
+            np.eye(3) * sa * sa)
+
+
+def depth_measure(x, params: SensorParams, rng):
+    """(depth_m, variance_m2) of the pressure sensor."""
+    s = params.noise_scale * params.depth_sigma_m
+    return float(x[2] + s * _n(rng, 1)[0]), s * s
+
+
+def dvl_valid(x, params: SensorParams) -> bool:
+    """Bottom lock: altitude within range and transducers in the water."""
+    z = float(x[2])
+    alt = params.dvl_bottom_depth_m - z
+    return params.dvl_min_altitude_m <= alt <= params.dvl_max_altitude_m and z >= params.dvl_min_depth_m
+
+
+def dvl_measure(x, params: SensorParams, rng):
+    """(velocity over ground FRD (3,), cov (3, 3), valid) of the DVL."""
+    s = params.noise_scale * params.dvl_sigma_m_s
+    v = np.asarray(x, dtype=float)[6:9] + s * _n(rng, 3)
+    return v, np.eye(3) * s * s, dvl_valid(x, params)
+
+
+def antenna_above_water(x, params: SensorParams) -> bool:
+    """GPS antenna out of the water (CB depth < gps_antenna_max_depth_m)."""
+    return float(x[2]) < params.gps_antenna_max_depth_m
+
+
+@dataclass(frozen=True)
+class GpsState:
+    """Surfacing bookkeeping: time the antenna last came out of the water (None = under water)."""
+
+    surfaced_at_s: float | None = None
+
+
+def gps_step(state: GpsState, x, t: float, params: SensorParams) -> tuple[GpsState, bool]:
+    """(new state, fix available at t): antenna up for at least fix_delay_s, nav_mode gps."""
+    if not antenna_above_water(x, params):
+        return GpsState(None), False
+    since = state.surfaced_at_s if state.surfaced_at_s is not None else float(t)
+    ok = params.nav_mode == "gps" and (t - since) >= params.gps_fix_delay_s - 1e-9
+    return GpsState(since), ok
+
+
+def gps_measure(x, params: SensorParams, rng):
+    """(NED position (3,), cov (3, 3)) of a GPS fix."""
+    k = params.noise_scale
+    sig = k * np.array([params.gps_sigma_m, params.gps_sigma_m, params.gps_vertical_sigma_m])
+    pos = np.asarray(x, dtype=float)[0:3] + sig * _n(rng, 3)
+    return pos, np.diag(sig ** 2)
