@@ -1,0 +1,403 @@
+"""``lauv_recorder``: record every topic of the design (and extras) to one MCAP file.
+
+ROS 2 profile as rosbag2's MCAP storage writes it (:mod:`lauv_msgs_py.bag`). Messages are taken
+serialised (``raw=True``) and written unchanged; ``log_time`` = receive time on the node's
+clock (simulated time with ``use_sim_time``), ``publish_time`` = header stamp where one exists.
+Counts per topic, detects loss (DDS publication sequence gaps, QoS message-lost events) and, on
+SIGINT/SIGTERM, writes the ``lauv_recorder`` metadata record, the summary, and logs the counts.
+
+Run metadata: parameter ``metadata_file`` (JSON or YAML file) or ``metadata_json`` (string),
+both an object ``{record_name: {key: value}}``, e.g. ``{"lauv_run": {"scenario": "default",
+"law": "smc", "nav": "gps", "seed": 1, "software_version": "0.1.0"}}``; written at start.
+"""
+from __future__ import annotations
+
+import fnmatch
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import rclpy
+from rcl_interfaces.msg import IntegerRange, FloatingPointRange, ParameterDescriptor
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from lauv_msgs_py import bag as bagmod
+from lauv_msgs_py.core import msgdef
+from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.topics import TOPIC_TABLE, QosSpec
+
+NODE_NAME = "lauv_recorder"
+_IGNORED = ("/rosout", "/parameter_events")
+
+DEFAULTS = {
+    "output": "run.mcap",
+    "extra_topics": "",
+    "record_all": False,
+    "compression": "zstd",
+    "chunk_size": 32768,
+    "max_chunk_age_s": 0.1,
+    "queue_depth": 1000,
+    "discovery_period_s": 0.5,
+    "metadata_file": "",
+    "metadata_json": "",
+}
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """Recorder settings (the node's parameters)."""
+
+    output: str = DEFAULTS["output"]                   # path of the MCAP file written
+    extra_topics: tuple = ()                           # more topics (names or globs), relative or absolute
+    record_all: bool = DEFAULTS["record_all"]          # also every topic under the node namespace
+    compression: str = DEFAULTS["compression"]         # zstd | lz4 | none
+    chunk_size: int = DEFAULTS["chunk_size"]           # bytes (uncompressed) per chunk
+    max_chunk_age_s: float = DEFAULTS["max_chunk_age_s"]  # s wall, a chunk is closed after this
+    queue_depth: int = DEFAULTS["queue_depth"]         # messages, subscription history depth
+    discovery_period_s: float = DEFAULTS["discovery_period_s"]  # s, graph poll for extras
+    metadata: dict = field(default_factory=dict)       # {record: {key: value}} written at start
+
+    def __post_init__(self):
+        if not self.output:
+            raise ParameterError("output", self.output, "must name a file")
+        if self.compression not in ("zstd", "lz4", "none"):
+            raise ParameterError("compression", self.compression, "must be zstd, lz4 or none")
+        if not 1024 <= int(self.chunk_size) <= 64 * 2**20:
+            raise ParameterError("chunk_size", self.chunk_size, "must be in [1024, 64 MiB]")
+        if not 0.01 <= float(self.max_chunk_age_s) <= 60.0:
+            raise ParameterError("max_chunk_age_s", self.max_chunk_age_s, "must be in [0.01, 60] s")
+        if not 1 <= int(self.queue_depth) <= 100000:
+            raise ParameterError("queue_depth", self.queue_depth, "must be in [1, 100000]")
+        if not 0.05 <= float(self.discovery_period_s) <= 60.0:
+            raise ParameterError("discovery_period_s", self.discovery_period_s, "must be in [0.05, 60] s")
+        for name, rec in self.metadata.items():
+            if not isinstance(rec, dict):
+                raise ParameterError("metadata_json", name, "each record must be an object of key: value")
+
+
+def load_metadata(metadata_file: str, metadata_json: str) -> dict:
+    """Merge the records of ``metadata_file`` (JSON/YAML) and ``metadata_json`` (string)."""
+    out: dict = {}
+    if metadata_file:
+        try:
+            text = Path(metadata_file).read_text()
+        except OSError as exc:
+            raise ParameterError("metadata_file", metadata_file, f"cannot read: {exc.strerror}") from None
+        try:
+            import yaml
+
+            data = yaml.safe_load(text) or {}
+        except Exception as exc:  # noqa: BLE001 - report any YAML/JSON error by name
+            raise ParameterError("metadata_file", metadata_file, f"not JSON/YAML: {exc}") from None
+        if not isinstance(data, dict):
+            raise ParameterError("metadata_file", metadata_file, "must hold an object {record: {key: value}}")
+        out.update(data)
+    if metadata_json:
+        try:
+            data = json.loads(metadata_json)
+        except ValueError as exc:
+            raise ParameterError("metadata_json", metadata_json, f"not JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise ParameterError("metadata_json", metadata_json, "must be an object {record: {key: value}}")
+        for k, v in data.items():
+            out.setdefault(k, {}).update(v) if isinstance(v, dict) else out.__setitem__(k, v)
+    return out
+
+
+def qos_to_dict(qos) -> dict:
+    """rclpy QoSProfile -> profile mapping for :func:`msgdef.qos_profiles_yaml` (integer enums)."""
+    def ns(d):
+        try:
+            return int(d.nanoseconds)
+        except AttributeError:
+            return None
+    return {"history": int(qos.history), "depth": int(qos.depth),
+            "reliability": int(qos.reliability), "durability": int(qos.durability),
+            "liveliness": int(qos.liveliness), "deadline_ns": ns(qos.deadline),
+            "lifespan_ns": ns(qos.lifespan),
+            "liveliness_lease_duration_ns": ns(qos.liveliness_lease_duration),
+            "avoid_ros_namespace_conventions": bool(qos.avoid_ros_namespace_conventions)}
+
+
+@dataclass
+class TopicStats:
+    """What the recorder saw on one topic."""
+
+    type_name: str
+    received: int = 0
+    written: int = 0
+    gaps: int = 0          # messages missing in publication sequence numbers
+    lost_events: int = 0   # QoS message-lost reports
+    write_errors: int = 0
+    last_seq: int | None = None
+    spec: QosSpec | None = None
+
+
+class RecorderNode(Node):
+    """Subscribes to every topic of ``TOPIC_TABLE`` (+ extras) and writes them to MCAP."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self.config = self._read_parameters()
+        self._stats: dict[str, TopicStats] = {}
+        self._subs = {}
+        self._first = None  # (ros_ns, wall_ns) of the first message on a running clock
+        self._last = None
+        self._wall_start_ns = time.time_ns()
+        try:
+            Path(self.config.output).parent.mkdir(parents=True, exist_ok=True)
+            self._bag = bagmod.BagWriter(self.config.output, self.config.compression,
+                                         self.config.chunk_size, self.config.max_chunk_age_s)
+        except (bagmod.BagError, OSError) as exc:
+            raise ParameterError("output", self.config.output, str(exc)) from None
+        for name, record in self.config.metadata.items():
+            self._bag.add_metadata(str(name), record)
+        for topic, type_name, spec in TOPIC_TABLE:
+            self._subscribe(self.resolve_topic_name(topic), type_name, spec)
+        self._patterns = [p for p in self.config.extra_topics if p]
+        for p in self._patterns:
+            if not any(ch in p for ch in "*?["):
+                pass  # plain names are subscribed once their type is known from the graph
+        self._discover()
+        self.create_timer(0.05, self._bag.flush_if_due)
+        if self._patterns or self.config.record_all:
+            self.create_timer(self.config.discovery_period_s, self._discover)
+        self.get_logger().info(
+            f"recording {len(self._subs)} topics to {self.config.output}"
+            + (f" (+ extras {self._patterns})" if self._patterns else "")
+            + (" (+ all under namespace)" if self.config.record_all else ""))
+
+    # ------------------------------------------------------------------ parameters
+    def _read_parameters(self) -> RecorderConfig:
+        def d(desc, **kw):
+            return ParameterDescriptor(description=desc, read_only=True, **kw)
+        p = {}
+        p["output"] = self.declare_parameter("output", DEFAULTS["output"], d("MCAP file written")).value
+        p["extra_topics"] = self.declare_parameter(
+            "extra_topics", DEFAULTS["extra_topics"],
+            d("more topics to record: names or globs separated by spaces or commas")).value
+        p["record_all"] = self.declare_parameter(
+            "record_all", DEFAULTS["record_all"], d("also record every topic under the node namespace")).value
+        p["compression"] = self.declare_parameter(
+            "compression", DEFAULTS["compression"], d("chunk compression: zstd, lz4 or none")).value
+        p["chunk_size"] = self.declare_parameter(
+            "chunk_size", DEFAULTS["chunk_size"],
+            d("uncompressed bytes per chunk", integer_range=[IntegerRange(from_value=1024, to_value=64 * 2**20, step=1)])).value
+        p["max_chunk_age_s"] = self.declare_parameter(
+            "max_chunk_age_s", DEFAULTS["max_chunk_age_s"],
+            d("s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss",
+              floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0, step=0.0)])).value
+        p["queue_depth"] = self.declare_parameter(
+            "queue_depth", DEFAULTS["queue_depth"],
+            d("subscription history depth, messages", integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
+        p["discovery_period_s"] = self.declare_parameter(
+            "discovery_period_s", DEFAULTS["discovery_period_s"],
+            d("s, graph poll period for extra topics",
+              floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0, step=0.0)])).value
+        mfile = self.declare_parameter(
+            "metadata_file", DEFAULTS["metadata_file"],
+            d("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start")).value
+        mjson = self.declare_parameter(
+            "metadata_json", DEFAULTS["metadata_json"],
+            d("JSON string {record: {key: value}} stored as MCAP metadata at start")).value
+        extras = tuple(t for t in str(p["extra_topics"]).replace(",", " ").split() if t)
+        return RecorderConfig(output=p["output"], extra_topics=extras, record_all=p["record_all"],
+                              compression=p["compression"], chunk_size=p["chunk_size"],
+                              max_chunk_age_s=p["max_chunk_age_s"], queue_depth=p["queue_depth"],
+                              discovery_period_s=p["discovery_period_s"],
+                              metadata=load_metadata(mfile, mjson))
+
+    # ----------------------------------------------------------------- subscriptions
+    def _subscribe(self, topic: str, type_name: str, spec: QosSpec | None) -> None:
+        if topic in self._subs:
+            return
+        cls = bagmod.message_class(type_name)
+        if spec is None:
+            spec = self._adapted_spec(topic)
+        depth = max(int(spec.depth), int(self.config.queue_depth))
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                         reliability=ReliabilityPolicy.RELIABLE if spec.reliable else ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else DurabilityPolicy.VOLATILE)
+        st = TopicStats(msgdef.normalize_type(type_name), spec=spec)
+        self._stats[topic] = st
+
+        def on_lost(info, topic=topic):
+            n = int(getattr(info, "total_count_change", 0))
+            self._stats[topic].lost_events += n
+            self.get_logger().warning(f"{topic}: {n} messages lost (QoS event)")
+
+        def on_incompatible(info, topic=topic):
+            self.get_logger().warning(f"{topic}: a publisher's QoS is incompatible with the "
+                                      f"recorder's request (policy {info.last_policy_kind}); not recorded")
+
+        events = SubscriptionEventCallbacks(message_lost=on_lost, incompatible_qos=on_incompatible)
+
+        def callback(data, info, topic=topic, st=st):
+            self._on_message(topic, st, data, info)
+        try:
+            sub = self.create_subscription(cls, topic, callback, qos, raw=True,
+                                           event_callbacks=events)
+        except Exception:  # noqa: BLE001 - an rmw without the message-lost event
+            sub = self.create_subscription(cls, topic, callback, qos, raw=True)
+        self._subs[topic] = sub
+
+    def _adapted_spec(self, topic: str) -> QosSpec:
+        """rosbag2-style adaptation: reliable / transient-local only if every publisher is."""
+        infos = self.get_publishers_info_by_topic(topic)
+        if not infos:
+            return QosSpec(reliable=True, transient_local=False, depth=10)
+        rel = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        tl = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return QosSpec(reliable=rel, transient_local=tl, depth=10)
+
+    def _discover(self) -> None:
+        if not self._patterns and not self.config.record_all:
+            return
+        ns = self.get_namespace().rstrip("/") + "/"
+        for name, types in self.get_topic_names_and_types():
+            if name in self._subs or name in _IGNORED or not types:
+                continue
+            if name.endswith("/rosout") or name.endswith("/parameter_events") or "/_" in name:
+                continue
+            wanted = self.config.record_all and name.startswith(ns)
+            for p in self._patterns:
+                full = self.resolve_topic_name(p) if not any(c in p for c in "*?[") else (
+                    p if p.startswith("/") else ns + p)
+                if fnmatch.fnmatchcase(name, full):
+                    wanted = True
+            if wanted:
+                try:
+                    self._subscribe(name, types[0], None)
+                    self.get_logger().info(f"recording extra topic {name} [{types[0]}]")
+                except bagmod.BagError as exc:
+                    self.get_logger().warning(f"cannot record {name}: {exc}")
+
+    def _on_message(self, topic: str, st: TopicStats, data: bytes, info: dict) -> None:
+        now = self.get_clock().now().nanoseconds
+        st.received += 1
+        seq = info.get("publication_sequence_number") if isinstance(info, dict) else None
+        if seq is not None:
+            if st.last_seq is not None and seq > st.last_seq + 1:
+                # a gap is loss only if one publisher owns the sequence (checked on gaps only)
+                if self.count_publishers(topic) <= 1:
+                    st.gaps += seq - st.last_seq - 1
+                    self.get_logger().warning(
+                        f"{topic}: {seq - st.last_seq - 1} messages missing before sequence {seq}",
+                        throttle_duration_sec=1.0)
+            st.last_seq = seq
+        try:
+            if not self._bag.has_topic(topic):
+                infos = self.get_publishers_info_by_topic(topic)
+                profiles = [qos_to_dict(i.qos_profile) for i in infos]
+                if not profiles and st.spec is not None:
+                    profiles = [msgdef.spec_profile(st.spec.reliable, st.spec.transient_local, st.spec.depth)]
+                self._bag.add_topic(topic, st.type_name, profiles)
+            self._bag.write(topic, data, now)
+            st.written += 1
+        except Exception as exc:  # noqa: BLE001 - never lose silently: count and log
+            st.write_errors += 1
+            self.get_logger().error(f"{topic}: write failed: {exc}", throttle_duration_sec=1.0)
+        if now > 0:
+            wall = time.time_ns()
+            if self._first is None:
+                self._first = (now, wall)
+            self._last = (now, wall)
+
+    # --------------------------------------------------------------------- stop
+    def summary(self) -> dict:
+        """Counts and loss figures as stored in the ``lauv_recorder`` record."""
+        counts = {t: s.received for t, s in self._stats.items()}
+        written = {t: s.written for t, s in self._stats.items()}
+        gaps = {t: s.gaps for t, s in self._stats.items() if s.gaps}
+        lost = {t: s.lost_events for t, s in self._stats.items() if s.lost_events}
+        errors = {t: s.write_errors for t, s in self._stats.items() if s.write_errors}
+        dropped = sum(gaps.values()) + sum(lost.values()) + sum(errors.values())
+        rtf = None
+        if self._first and self._last and self._last[1] > self._first[1]:
+            rtf = (self._last[0] - self._first[0]) / (self._last[1] - self._first[1])
+        use_sim = bool(self.get_parameter("use_sim_time").value)
+        return {"counts": counts, "written": written, "gaps": gaps, "lost_events": lost,
+                "write_errors": errors, "messages_received": sum(counts.values()),
+                "messages_written": sum(written.values()), "messages_dropped": dropped,
+                "first_ros_ns": self._first[0] if self._first else None,
+                "last_ros_ns": self._last[0] if self._last else None,
+                "first_wall_ns": self._first[1] if self._first else None,
+                "last_wall_ns": self._last[1] if self._last else None,
+                "real_time_factor": rtf, "use_sim_time": use_sim,
+                "wall_start_ns": self._wall_start_ns, "wall_stop_ns": time.time_ns(),
+                "output": self.config.output}
+
+    def drain(self, executor, quiet_s: float = 0.3, max_s: float = 3.0) -> None:
+        """Take what is still queued: spin until no message arrived for ``quiet_s`` (wall)."""
+        t_end = time.monotonic() + max_s
+        last_n, last_change = -1, time.monotonic()
+        while time.monotonic() < t_end and rclpy.ok():
+            executor.spin_once(timeout_sec=0.02)
+            n = sum(s.received for s in self._stats.values())
+            if n != last_n:
+                last_n, last_change = n, time.monotonic()
+            elif time.monotonic() - last_change >= quiet_s:
+                break
+
+    def close(self) -> dict:
+        """Write the ``lauv_recorder`` record and the summary; log the counts. Idempotent."""
+        if self._bag.closed:
+            return {}
+        s = self.summary()
+        try:
+            self._bag.add_metadata(bagmod.RECORDER_RECORD, s)
+        finally:
+            self._bag.close()
+        log = self.get_logger()
+        for t in sorted(self._stats):
+            st = self._stats[t]
+            lost = st.gaps + st.lost_events + st.write_errors
+            log.info(f"{t}: received {st.received}, written {st.written}"
+                     + (f", LOST {lost}" if lost else ""))
+        log.info(f"closed {self.config.output}: {s['messages_written']} messages, "
+                 f"{s['messages_dropped']} dropped")
+        return s
+
+
+def main(args=None) -> int:
+    """Console script ``lauv_recorder``; SIGINT/SIGTERM drain the queues and close cleanly."""
+    import signal
+    import threading
+
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    node = None
+    code = 0
+    try:
+        node = RecorderNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        node.drain(executor)
+    except ParameterError as exc:
+        rclpy.logging.get_logger(NODE_NAME).error(f"bad parameter: {exc}")
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,404 @@
+"""``lauv report RUN.mcap [--json] [--plots DIR]``: the DESIGN.md metrics from a recording alone.
+
+No ROS graph is needed: messages are decoded with ``rclpy.serialization`` and converted back to
+NED/FRD with ``lauv_msgs_py.converters.eta_nu_from_odometry``; every metric is a function of
+``lauv_control.core.metrics``.
+
+Time base: truth and nav odometry by header stamp; setpoints and actuator commands by log time
+(receive time on the recorder's clock, simulated time in simulation). The reference of an axis
+is the last setpoint received at or before each truth sample (held between setpoints), from
+the axis' first setpoint on. Pitch is exercised from a pitch setpoint until the next depth
+setpoint, depth from a depth setpoint until the next pitch setpoint (the first such window is
+evaluated). Errors are setpoint minus TRUE state; the observer block is nav minus truth
+(position error = 3-D Euclidean norm). ``settling_time_s`` of a step that never settles is
+reported as null (JSON has no infinity). Timing: ``real_time_factor`` (simulated / wall time
+between the first and last message) and ``messages_dropped`` come from the recorder's
+``lauv_recorder`` record (null if absent); ``control_period_jitter_ms_p99`` is the 99th
+percentile of |interval - median interval| of the actuator log times, ms.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lauv_msgs_py import bag as bagmod
+from lauv_msgs_py.core import topics
+
+DEFAULT_FIN_LIMIT_RAD = math.radians(25.0)
+
+
+class ReportError(bagmod.BagError):
+    """The recording cannot give a report (one-line message)."""
+
+
+@dataclass
+class Series:
+    """Time series: ``t`` (s) and values (N,) or (N, k)."""
+
+    t: np.ndarray
+    v: np.ndarray
+
+    @property
+    def empty(self) -> bool:
+        return self.t.size == 0
+
+
+def _empty(k: int = 0) -> Series:
+    return Series(np.zeros(0), np.zeros((0, k)) if k else np.zeros(0))
+
+
+@dataclass
+class RunData:
+    """Everything the report and the plots use, in NED/FRD, SI (s, m, rad)."""
+
+    info: dict = field(default_factory=dict)
+    recorder: dict = field(default_factory=dict)
+    truth_eta: Series = field(default_factory=lambda: _empty(6))
+    truth_nu: Series = field(default_factory=lambda: _empty(6))
+    nav_eta: Series = field(default_factory=lambda: _empty(6))
+    nav_nu: Series = field(default_factory=lambda: _empty(6))
+    setpoints: dict = field(default_factory=dict)   # name -> Series (heading, depth, pitch, speed)
+    actuators: dict = field(default_factory=dict)   # name -> Series (rudder, elevator, propeller)
+    t0: float = 0.0                                  # s, the time origin of the plots
+    fin_limit_rad: float = DEFAULT_FIN_LIMIT_RAD
+    messages_recorded: int = 0
+    complete: bool = True
+
+
+# ------------------------------------------------------------------------- extraction
+def _float_series(reader: bagmod.BagReader, rel: str) -> Series:
+    topic = reader.find_topic(rel)
+    if topic is None:
+        return _empty()
+    rows = [(m.log_time_ns * 1e-9, float(msg.data)) for m, msg in reader.decoded(topic)]
+    rows = [r for r in rows if math.isfinite(r[1])]
+    if not rows:
+        return _empty()
+    a = np.asarray(rows, dtype=float)
+    return Series(a[:, 0], a[:, 1])
+
+
+def _odometry(reader: bagmod.BagReader, rel: str) -> tuple[Series, Series]:
+    from lauv_msgs_py.converters import eta_nu_from_odometry, stamp_to_ns
+
+    topic = reader.find_topic(rel)
+    if topic is None:
+        return _empty(6), _empty(6)
+    ts, etas, nus = [], [], []
+    for _, msg in reader.decoded(topic):
+        try:
+            eta, nu, _, _ = eta_nu_from_odometry(msg)
+        except ValueError:
+            continue  # a non-finite message is skipped (it never reached a consumer either)
+        ts.append(stamp_to_ns(msg.header.stamp) * 1e-9)
+        etas.append(eta)
+        nus.append(nu)
+    if not ts:
+        return _empty(6), _empty(6)
+    t = np.asarray(ts)
+    order = np.argsort(t, kind="stable")
+    t = t[order]
+    return Series(t, np.asarray(etas)[order]), Series(t, np.asarray(nus)[order])
+
+
+def _fin_limit(reader: bagmod.BagReader) -> float:
+    import yaml
+
+    text = reader.metadata.get(bagmod.VEHICLE_RECORD, {}).get("yaml", "")
+    if not text:
+        try:
+            from lauv_msgs_py.core.paths import config_dir
+
+            text = (config_dir() / "lauv.yaml").read_text()
+        except (FileNotFoundError, OSError):
+            text = ""
+    try:
+        data = yaml.safe_load(text) or {}
+        return math.radians(float(data["vehicle"]["fin_max_deg"]))
+    except (KeyError, TypeError, ValueError, yaml.YAMLError):
+        return DEFAULT_FIN_LIMIT_RAD
+
+
+def load_run(path: str | Path, partial: bool = False) -> RunData:
+    """Read a recording into :class:`RunData`; raises ReportError (one line) on bad input."""
+    try:
+        reader = bagmod.BagReader(path)
+    except bagmod.BagError as exc:
+        raise ReportError(str(exc)) from None
+    if reader.truncated and not partial:
+        raise ReportError(f"{path} is truncated ({reader.count()} messages recoverable; the "
+                          "recorder did not stop cleanly): use --partial to report on them")
+    if reader.profile and reader.profile != bagmod.PROFILE:
+        raise ReportError(f"{path} is MCAP with profile '{reader.profile}', not ros2")
+    truth = reader.find_topic(topics.TRUTH_ODOMETRY)
+    if truth is None or reader.count(truth) < 2:
+        raise ReportError(f"{path} has no truth/odometry (needed for every metric)")
+    data = RunData(info=reader.run_info(), recorder=reader.recorder_info(),
+                   messages_recorded=reader.count(), complete=reader.complete)
+    data.truth_eta, data.truth_nu = _odometry(reader, topics.TRUTH_ODOMETRY)
+    data.nav_eta, data.nav_nu = _odometry(reader, topics.NAV_ODOMETRY)
+    for name, rel in (("heading", topics.SETPOINT_HEADING), ("depth", topics.SETPOINT_DEPTH),
+                      ("pitch", topics.SETPOINT_PITCH), ("speed", topics.SETPOINT_SPEED)):
+        data.setpoints[name] = _float_series(reader, rel)
+    for name, rel in (("rudder", topics.ACTUATOR_RUDDER), ("elevator", topics.ACTUATOR_ELEVATOR),
+                      ("propeller", topics.ACTUATOR_PROPELLER)):
+        data.actuators[name] = _float_series(reader, rel)
+    data.t0 = float(data.truth_eta.t[0]) if not data.truth_eta.empty else 0.0
+    data.fin_limit_rad = _fin_limit(reader)
+    return data
+
+
+# ---------------------------------------------------------------------------- metrics
+def held_reference(sp: Series, t: np.ndarray) -> np.ndarray:
+    """Setpoint held from each log time on, sampled at ``t`` (NaN before the first one)."""
+    idx = np.searchsorted(sp.t, t, side="right") - 1
+    out = np.full(t.shape, np.nan)
+    ok = idx >= 0
+    out[ok] = sp.v[idx[ok]]
+    return out
+
+
+def _window(own: Series, other: Series | None, t_end: float) -> tuple[float, float] | None:
+    """[first own setpoint, first other-mode setpoint after it) or None if not exercised."""
+    if own.empty:
+        return None
+    a = float(own.t[0])
+    b = t_end
+    if other is not None and not other.empty:
+        later = other.t[other.t > a]
+        if later.size:
+            b = float(later[0])
+    return a, b
+
+
+def _none_if_inf(x):
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: float,
+          fin: str | None) -> dict | None:
+    from lauv_control.core import metrics as M
+
+    if window is None:
+        return None
+    t_all = data.truth_eta.t
+    a, b = window
+    sel = (t_all >= a) & ((t_all <= b) if b >= t_all[-1] else (t_all < b))
+    t = t_all[sel]
+    if t.size < 2:
+        return None
+    y = data.truth_eta.v[sel, y_col]
+    r = held_reference(data.setpoints[name], t)
+    ok = np.isfinite(r)
+    t, y, r = t[ok], y[ok], r[ok]
+    if t.size < 2:
+        return None
+    out = {
+        "rms_error": M.rms_error(t, r, y, angle) * scale,
+        "max_abs_error": M.max_abs_error(t, r, y, angle) * scale,
+        "overshoot_pct": M.overshoot_pct(t, r, y, angle),
+        "overshoot": None if M.overshoot(t, r, y, angle) is None else M.overshoot(t, r, y, angle) * scale,
+        "settling_time_s": _none_if_inf(M.settling_time_s(t, r, y, angle)),
+        "steady_state_error": M.steady_state_error(t, r, y, angle) * scale,
+    }
+    if fin is not None:
+        a = data.actuators.get(fin, _empty())
+        m = (a.t >= t[0]) & (a.t <= t[-1]) if not a.empty else np.zeros(0, bool)
+        if a.empty or np.count_nonzero(m) < 2:
+            out["tv"], out["sat"] = None, None
+        else:
+            out["tv"] = M.total_variation_rate(a.t[m], a.v[m])
+            out["sat"] = M.saturation_pct(a.v[m], data.fin_limit_rad)
+    return out
+
+
+def _observer(data: RunData) -> dict | None:
+    from lauv_control.core import metrics as M
+
+    if data.nav_eta.empty or data.nav_eta.t.size < 2:
+        return None
+    tt = data.truth_eta.t
+    t = data.nav_eta.t
+    m = (t >= tt[0]) & (t <= tt[-1])
+    t = t[m]
+    if t.size < 2:
+        return None
+    nav_e, nav_n = data.nav_eta.v[m], data.nav_nu.v[m]
+
+    def truth(col, arr, unwrap=False):
+        v = arr.v[:, col]
+        if unwrap:
+            v = np.unwrap(v)
+        return np.interp(t, tt, v)
+
+    psi_t = truth(5, data.truth_eta, unwrap=True)
+    th_t = truth(4, data.truth_eta)
+    r_t = truth(5, data.truth_nu)
+    pos_rms2 = 0.0
+    for c in range(3):
+        pos_rms2 += M.rms_error(t, nav_e[:, c], truth(c, data.truth_eta)) ** 2
+    final = float(np.linalg.norm([nav_e[-1, c] - truth(c, data.truth_eta)[-1] for c in range(3)]))
+    return {
+        "yaw_rms_error_deg": math.degrees(M.rms_error(t, nav_e[:, 5], psi_t, angle=True)),
+        "yaw_rate_rms_error_deg_s": math.degrees(M.rms_error(t, nav_n[:, 5], r_t)),
+        "position_rms_error_m": math.sqrt(pos_rms2),
+        "final_position_error_m": final,
+        "pitch_rms_error_deg": math.degrees(M.rms_error(t, nav_e[:, 4], th_t)),
+    }
+
+
+def control_jitter_ms_p99(actuators: dict) -> float | None:
+    """99th percentile of |dt - median dt| over the actuator log-time intervals, ms."""
+    devs = []
+    for name in ("rudder", "elevator", "propeller"):
+        s = actuators.get(name)
+        if s is None or s.t.size < 3:
+            continue
+        dt = np.diff(s.t)
+        devs.append(np.abs(dt - np.median(dt)))
+    if not devs:
+        return None
+    return float(np.percentile(np.concatenate(devs), 99.0) * 1e3)
+
+
+def compute_report(data: RunData) -> dict:
+    """The DESIGN.md report dict of a loaded run."""
+    t_end = float(data.truth_eta.t[-1])
+    sp = data.setpoints
+    deg = math.degrees(1.0)
+    h = _axis(data, "heading", _window(sp["heading"], None, t_end), 5, True, deg, "rudder")
+    p = _axis(data, "pitch", _window(sp["pitch"], sp["depth"], t_end), 4, False, deg, "elevator")
+    d = _axis(data, "depth", _window(sp["depth"], sp["pitch"], t_end), 2, False, 1.0, None)
+    info = data.info
+    rec = data.recorder
+
+    def opt_float(v):
+        try:
+            return None if v is None else float(v)
+        except (TypeError, ValueError):
+            return None
+
+    def opt_int(v):
+        try:
+            return None if v is None else int(v)
+        except (TypeError, ValueError):
+            return None
+
+    return {
+        "scenario": str(info.get("scenario", "unknown")),
+        "law": str(info.get("law", "unknown")),
+        "nav": str(info.get("nav", "unknown")),
+        "duration_s": float(t_end - data.truth_eta.t[0]),
+        "heading": None if h is None else {
+            "rms_error_deg": h["rms_error"], "max_abs_error_deg": h["max_abs_error"],
+            "overshoot_pct": h["overshoot_pct"], "settling_time_s": h["settling_time_s"],
+            "steady_state_error_deg": h["steady_state_error"],
+            "rudder_tv_rad_s": h["tv"], "rudder_saturation_pct": h["sat"]},
+        "pitch": None if p is None else {
+            "rms_error_deg": p["rms_error"], "max_abs_error_deg": p["max_abs_error"],
+            "overshoot_pct": p["overshoot_pct"], "settling_time_s": p["settling_time_s"],
+            "steady_state_error_deg": p["steady_state_error"],
+            "elevator_tv_rad_s": p["tv"], "elevator_saturation_pct": p["sat"]},
+        "depth": None if d is None else {
+            "rms_error_m": d["rms_error"], "max_abs_error_m": d["max_abs_error"],
+            "overshoot_m": d["overshoot"], "settling_time_s": d["settling_time_s"],
+            "steady_state_error_m": d["steady_state_error"]},
+        "observer": _observer(data),
+        "timing": {
+            "real_time_factor": opt_float(rec.get("real_time_factor")),
+            "control_period_jitter_ms_p99": control_jitter_ms_p99(data.actuators),
+            "messages_recorded": int(data.messages_recorded),
+            "messages_dropped": opt_int(rec.get("messages_dropped")),
+        },
+    }
+
+
+def report_from_mcap(path: str | Path, partial: bool = False) -> dict:
+    """The DESIGN.md report of a recording (raises ReportError, a one-line message)."""
+    return compute_report(load_run(path, partial=partial))
+
+
+# ----------------------------------------------------------------------------- output
+_UNITS = {"_deg_s": "deg/s", "_deg": "deg", "_pct": "%", "_s": "s", "_m": "m", "_rad_s": "rad/s"}
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def format_table(report: dict) -> str:
+    """The report as a plain-text table (one block per axis; '-' = not available)."""
+    lines = [f"scenario {report.get('scenario')}   law {report.get('law')}   "
+             f"nav {report.get('nav')}   duration {_fmt(report.get('duration_s'))} s"]
+    for block in ("heading", "pitch", "depth", "observer", "timing"):
+        val = report.get(block)
+        lines.append(f"{block}:")
+        if val is None:
+            lines.append("  (not exercised)")
+            continue
+        width = max(len(k) for k in val)
+        for k, v in val.items():
+            lines.append(f"  {k:<{width}}  {_fmt(v)}")
+    return "\n".join(lines)
+
+
+class _ArgParser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2, no usage dump
+        raise ReportError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _ArgParser(prog="lauv report", description="Metrics (DESIGN.md) of a recorded run.")
+    p.add_argument("mcap", help="the recording (run.mcap)")
+    p.add_argument("--json", action="store_true", help="print the report JSON instead of the table")
+    p.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR")
+    p.add_argument("--partial", action="store_true",
+                   help="accept a truncated recording (report on the recoverable messages)")
+    return p
+
+
+def cli_main(argv=None) -> int:
+    """``lauv report``: 0 on success, 2 (one line on stderr) on bad input."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        data = load_run(args.mcap, partial=args.partial)
+        report = compute_report(data)
+        if args.plots:
+            from lauv_bringup import plots
+
+            try:
+                plots.write_plots(data, report, args.plots)
+            except OSError as exc:
+                raise ReportError(f"cannot write plots to {args.plots}: {exc.strerror}") from None
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    except ReportError as exc:
+        print(f"lauv report: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - never a traceback for a bad file
+        print(f"lauv report: error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}",
+              file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(format_table(report))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(cli_main())
