@@ -1,0 +1,215 @@
+"""The ``lauv`` command: run, scenarios, report, replay, bench, campaign.
+
+Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
+2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
+on one line before any process is started.
+
+DDS: every process started sets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the user set
+it; the ROS_DOMAIN_ID is the user's (default 0) unless ``--domain-id N`` is given.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from lauv_bringup.core.scenario import LAWS, NAV_MODES, ScenarioError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit code 2."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def _fail(prog: str, msg: str, code: int) -> int:
+    sys.stderr.write(f"{prog}: error: {' '.join(str(msg).split())}\n")
+    return code
+
+
+# ----------------------------------------------------------------------------- formatting
+
+
+def format_report(rep: dict) -> str:
+    """The report as a plain-text table (null axes omitted)."""
+    try:
+        from lauv_bringup import report as _r
+
+        fmt = getattr(_r, "format_report", None) or getattr(_r, "format_table", None)
+    except ImportError:
+        fmt = None
+    if fmt is not None:
+        try:
+            return fmt(rep)
+        except Exception:  # fall back to ours on any formatter mismatch
+            pass
+    lines = [f"scenario {rep.get('scenario')}  law {rep.get('law')}  nav {rep.get('nav')}  "
+             f"duration {rep.get('duration_s', 0):.1f} s"]
+    for block in ("heading", "pitch", "depth", "observer", "timing"):
+        b = rep.get(block)
+        if not b:
+            continue
+        lines.append(f"  {block}:")
+        for k, v in b.items():
+            vs = "null" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+            lines.append(f"    {k:32s} {vs}")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- subcommands
+
+
+def _cmd_scenarios(args) -> int:
+    from lauv_bringup.core.scenario import list_scenarios
+
+    try:
+        scs = list_scenarios()
+    except (ScenarioError, FileNotFoundError) as exc:
+        return _fail("lauv scenarios", exc, 2)
+    if args.json:
+        print(json.dumps([{"name": s.name, "description": s.description, "duration_s": s.duration_s,
+                           "nav": s.nav, "axes": list(s.axes)} for s in scs], indent=1))
+        return 0
+    width = max(len(s.name) for s in scs) if scs else 0
+    for s in scs:
+        print(f"{s.name:{width}s}  {s.duration_s:6.0f} s  {s.nav:14s}  {s.description}")
+    return 0
+
+
+def _run_options(args, scenario_name: str | None = None):
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.run import RunOptions
+
+    name = scenario_name or args.scenario or "default"
+    sc = load_scenario(name)
+    sc = sc.with_changes(law=args.law, nav=args.nav, seed=args.seed, duration_s=args.duration)
+    speed = 0.0
+    if args.realtime:
+        speed = 1.0
+    elif args.speed_factor is not None:
+        speed = args.speed_factor
+    out = Path(args.out) if args.out else Path("runs") / sc.name
+    return RunOptions(scenario=sc, out_dir=out, lockstep=(speed == 0.0), speed_factor=speed,
+                      domain_id=args.domain_id, progress=(not args.json and sys.stderr.isatty()),
+                      measure_latency=(speed > 0.0))
+
+
+def _cmd_run(args) -> int:
+    from lauv_bringup.run import RunError, run
+
+    prog = "lauv run"
+    try:
+        opts = _run_options(args)
+    except ScenarioError as exc:
+        return _fail(prog, exc, 2)
+    if args.speed_factor is not None and args.speed_factor < 0:
+        return _fail(prog, f"--speed-factor must be >= 0, got {args.speed_factor}", 2)
+    try:
+        res = run(opts, on_event=(None if args.json else
+                                  (lambda s: sys.stderr.write(f"lauv run: {s}\n"))))
+    except RunError as exc:
+        return _fail(prog, exc, exc.exit_code)
+    for w in res.warnings:
+        sys.stderr.write(f"lauv run: warning: {w}\n")
+    if args.json:
+        print(json.dumps(res.report, indent=2))
+    else:
+        print(format_report(res.report))
+        print(f"recorded {res.mcap} ({res.wall_s:.1f} s wall); logs in {res.out_dir}/")
+    return 0
+
+
+def _delegate(module: str, argv: list[str]) -> int:
+    import importlib
+
+    try:
+        mod = importlib.import_module(f"lauv_bringup.{module}")
+    except ImportError as exc:
+        return _fail(f"lauv {module}", f"not available: {exc}", 1)
+    return int(mod.cli_main(argv) or 0)
+
+
+def _cmd_bench(args) -> int:
+    from lauv_bringup.bench import main as bench_main
+
+    return bench_main(quick=args.quick, as_json=args.json, realtime_s=args.realtime_s,
+                      domain_id=args.domain_id)
+
+
+def _cmd_campaign(args) -> int:
+    from lauv_bringup.campaign import campaign_main
+
+    return campaign_main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="lauv", description="LAUV GNC: run scenarios of the ROS 2 node graph, "
+                "report, replay, benchmarks.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("run", help="run the whole node graph on a scenario")
+    r.add_argument("scenario", nargs="?", help="scenario name (see `lauv scenarios`) or YAML path; "
+                   "default: default")
+    r.add_argument("--law", choices=LAWS, help="heading/pitch control law (default: the scenario's)")
+    r.add_argument("--nav", choices=NAV_MODES, help="navigation mode (default: the scenario's)")
+    r.add_argument("--out", help="output directory (default runs/<scenario>)")
+    r.add_argument("--seed", type=int, help="seed of uncertainty, noise, disturbance")
+    r.add_argument("--duration", type=float, help="override the scenario's simulated duration, s")
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--realtime", action="store_true", help="pace at real time (no lockstep)")
+    g.add_argument("--speed-factor", type=float, metavar="X",
+                   help="pace at X times real time (no lockstep); default: lockstep, as fast as "
+                   "the graph allows")
+    r.add_argument("--domain-id", type=int, metavar="N",
+                   help="ROS_DOMAIN_ID for the run (default: the environment's)")
+    r.add_argument("--json", action="store_true", help="print the report as JSON")
+    r.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser("scenarios", help="list the scenarios")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_scenarios)
+
+    for name, helptext in (("report", "metrics (and plots) from a recorded run.mcap"),
+                           ("replay", "republish a recording on its topics")):
+        q = sub.add_parser(name, help=helptext, add_help=False)
+        q.add_argument("rest", nargs=argparse.REMAINDER)
+        q.set_defaults(func=(lambda a, m=name: _delegate(m, a.rest)))
+
+    b = sub.add_parser("bench", help="performance benchmarks (cores and the node graph)")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--quick", action="store_true", help="short versions")
+    b.add_argument("--realtime-s", type=float, default=None,
+                   help="length of the real-time run for jitter/latency (default 120, quick 20)")
+    b.add_argument("--domain-id", type=int, metavar="N")
+    b.set_defaults(func=_cmd_bench)
+
+    c = sub.add_parser("campaign", help="every scenario x every law -> docs/results.md/.csv")
+    c.add_argument("--laws", nargs="+", choices=LAWS, default=list(LAWS))
+    c.add_argument("--scenarios", nargs="+", help="scenario names (default: all but default/ci_*)")
+    c.add_argument("--out", default="runs/campaign", help="run directories")
+    c.add_argument("--md", default="docs/results.md")
+    c.add_argument("--csv", default="docs/results.csv")
+    c.add_argument("--domain-id", type=int, metavar="N")
+    c.set_defaults(func=_cmd_campaign)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    # report/replay take their own options: hand everything after the subcommand over
+    if argv and argv[0] in ("report", "replay"):
+        return _delegate(argv[0], argv[1:])
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,423 @@
+"""Scenarios of ``lauv run``: YAML schema, validation, setpoint schedule (pure, no rclpy).
+
+A scenario file (``config/scenarios/<name>.yaml`` or any user path) is a mapping::
+
+    description: one line shown by `lauv scenarios`
+    extends: heading_nominal      # optional: start from another scenario of the same directory
+    duration_s: 95.0              # simulated seconds
+    nav: gps                      # gps | dead_reckoning (the default of `lauv run --nav`)
+    law: smc                      # smc | mss | dsc | pid (the default of `lauv run --law`)
+    seed: 1                       # seeds plant uncertainty, sensor noise, disturbance
+    control_rate_hz: 50.0         # lockstep period = 1 / control_rate_hz
+    initial: {depth_m: 0.0, heading_deg: 0.0, surge_m_s: 0.0}
+    conditions:
+      uncertainty: 0.0            # relative plant-coefficient perturbation (0.2 = +/-20 %)
+      current_speed_m_s: 0.0      # constant, irrotational ocean current speed
+      current_direction_deg: 90.0 # compass direction the current flows TOWARDS
+      sensor_noise: false         # sensor noise on/off
+      disturbance_n_m: 0.0        # amplitude of the slowly varying yaw/pitch disturbance moment
+      disturbance_period_s: 60.0  # its period
+    schedule:                     # setpoints, published when simulated time reaches t_s
+      - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
+      - {t_s: 5.0, heading_deg: 90.0}
+    overrides:                    # raw parameters per node, applied last
+      lauv_observer: {use_gyro: true}
+
+Every error is a :class:`ScenarioError` (a ParameterError, so a ValueError) whose ``key`` is
+the dotted path of the offending key, e.g. ``schedule[2].heading_deg``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import ParameterError
+
+LAWS = ("smc", "mss", "dsc", "pid")
+NAV_MODES = ("gps", "dead_reckoning")
+NODES = (
+    "lauv_simulator",
+    "lauv_sensors",
+    "lauv_observer",
+    "lauv_heading_controller",
+    "lauv_pitch_controller",
+    "lauv_speed_controller",
+    "lauv_recorder",
+)
+#: schedule key -> (setpoint topic, factor to SI)
+SETPOINT_KEYS = {
+    "heading_deg": (topics.SETPOINT_HEADING, math.pi / 180.0),
+    "pitch_deg": (topics.SETPOINT_PITCH, math.pi / 180.0),
+    "depth_m": (topics.SETPOINT_DEPTH, 1.0),
+    "speed_m_s": (topics.SETPOINT_SPEED, 1.0),
+}
+_TOP_KEYS = ("description", "extends", "duration_s", "nav", "law", "seed", "control_rate_hz",
+             "initial", "conditions", "schedule", "overrides")
+_INITIAL_KEYS = ("depth_m", "heading_deg", "surge_m_s", "north_m", "east_m")
+_CONDITION_KEYS = ("uncertainty", "current_speed_m_s", "current_direction_deg", "sensor_noise",
+                   "disturbance_n_m", "disturbance_period_s")
+
+
+class ScenarioError(ParameterError):
+    """A scenario file is unreadable, malformed or has a bad key; ``key`` is its dotted path."""
+
+    def __init__(self, source: str, key: str, value, reason: str):
+        self.source = source
+        ParameterError.__init__(self, key, value, reason)
+        self.args = (f"scenario {source}: key '{key}' = {value!r}: {reason}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Initial vehicle state given to the simulator (NED earth frame)."""
+
+    depth_m: float = 0.0      # m, positive down
+    heading_deg: float = 0.0  # deg, compass
+    surge_m_s: float = 0.0    # m/s, body x
+    north_m: float = 0.0      # m
+    east_m: float = 0.0       # m
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """The DESIGN.md test conditions: uncertainty, current, sensor noise, disturbance."""
+
+    uncertainty: float = 0.0            # 1, relative perturbation amplitude of plant coefficients
+    current_speed_m_s: float = 0.0      # m/s
+    current_direction_deg: float = 90.0  # deg, compass direction the current flows towards
+    sensor_noise: bool = False          # sensor noise on/off
+    disturbance_n_m: float = 0.0        # N m, amplitude of the slowly varying moment
+    disturbance_period_s: float = 60.0  # s
+
+    def __post_init__(self):
+        if not 0.0 <= self.uncertainty <= 0.9:
+            raise ParameterError("conditions.uncertainty", self.uncertainty, "must be in [0, 0.9]")
+        if not 0.0 <= self.current_speed_m_s <= 3.0:
+            raise ParameterError("conditions.current_speed_m_s", self.current_speed_m_s,
+                                 "must be in [0, 3] m/s")
+        if self.disturbance_n_m < 0.0:
+            raise ParameterError("conditions.disturbance_n_m", self.disturbance_n_m, "must be >= 0")
+        if self.disturbance_period_s <= 0.0:
+            raise ParameterError("conditions.disturbance_period_s", self.disturbance_period_s,
+                                 "must be > 0")
+
+
+@dataclass(frozen=True)
+class SetpointEvent:
+    """One setpoint: publish ``value`` (SI: rad, m, m/s) on ``topic`` at simulated ``t_s``."""
+
+    t_s: float   # s, simulated time
+    topic: str   # relative setpoint topic
+    value: float  # SI value
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (see module docstring for the YAML form)."""
+
+    name: str
+    description: str
+    duration_s: float                 # s, simulated
+    nav: str = "gps"
+    law: str = "smc"
+    seed: int = 1
+    control_rate_hz: float = 50.0     # Hz
+    initial: InitialState = field(default_factory=InitialState)
+    conditions: Conditions = field(default_factory=Conditions)
+    schedule: tuple[SetpointEvent, ...] = ()
+    overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def period_s(self) -> float:
+        """Control (lockstep) period, s."""
+        return 1.0 / self.control_rate_hz
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """Axes the schedule exercises: subset of heading, pitch, depth, speed."""
+        used = {e.topic for e in self.schedule}
+        names = (("heading", topics.SETPOINT_HEADING), ("pitch", topics.SETPOINT_PITCH),
+                 ("depth", topics.SETPOINT_DEPTH), ("speed", topics.SETPOINT_SPEED))
+        return tuple(n for n, t in names if t in used)
+
+    def due(self, t_prev: float, t_now: float) -> list[SetpointEvent]:
+        """Events with t_prev < t_s <= t_now (t_prev = -inf for the first call), in order."""
+        eps = 1e-9
+        return [e for e in self.schedule if t_prev + eps < e.t_s <= t_now + eps]
+
+    def initial_setpoints(self) -> list[SetpointEvent]:
+        """Events due at or before t = 0."""
+        return [e for e in self.schedule if e.t_s <= 1e-9]
+
+    def with_changes(self, *, law: str | None = None, nav: str | None = None,
+                     seed: int | None = None, duration_s: float | None = None) -> "Scenario":
+        """A copy with the command-line choices applied (validated)."""
+        import dataclasses
+
+        src = self.source or self.name
+        if law is not None and law not in LAWS:
+            raise ScenarioError(src, "law", law, f"unknown law (expected one of {', '.join(LAWS)})")
+        if nav is not None and nav not in NAV_MODES:
+            raise ScenarioError(src, "nav", nav,
+                                f"unknown nav mode (expected one of {', '.join(NAV_MODES)})")
+        if seed is not None and (not isinstance(seed, int) or seed < 0):
+            raise ScenarioError(src, "seed", seed, "must be an integer >= 0")
+        if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0):
+            raise ScenarioError(src, "duration_s", duration_s, "must be > 0")
+        return dataclasses.replace(
+            self,
+            law=self.law if law is None else law,
+            nav=self.nav if nav is None else nav,
+            seed=self.seed if seed is None else seed,
+            duration_s=self.duration_s if duration_s is None else duration_s)
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def scenario_dir(config: Path | None = None) -> Path:
+    """``config/scenarios`` of the installed or source tree."""
+    if config is None:
+        from lauv_msgs_py.core.paths import config_dir
+
+        config = config_dir()
+    return Path(config) / "scenarios"
+
+
+def list_scenarios(directory: Path | None = None) -> list[Scenario]:
+    """Every shipped scenario, sorted by name (raises ScenarioError on a bad file)."""
+    d = scenario_dir() if directory is None else Path(directory)
+    return [load_scenario(p) for p in sorted(d.glob("*.yaml"))]
+
+
+def resolve(name_or_path: str, directory: Path | None = None) -> Path:
+    """Path of a scenario given by name (``config/scenarios/<name>.yaml``) or as a file path."""
+    d = scenario_dir() if directory is None else Path(directory)
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or "/" in name_or_path:
+        if not p.is_file():
+            raise ScenarioError(name_or_path, "scenario", name_or_path, "no such file")
+        return p
+    cand = d / f"{name_or_path}.yaml"
+    if not cand.is_file():
+        known = ", ".join(sorted(q.stem for q in d.glob("*.yaml")))
+        raise ScenarioError(name_or_path, "scenario", name_or_path,
+                            f"unknown scenario (known: {known}; or give a .yaml path)")
+    return cand
+
+
+def load_scenario(name_or_path: str | Path, directory: Path | None = None) -> Scenario:
+    """Load and validate a scenario by name or path."""
+    path = resolve(str(name_or_path), directory)
+    raw = _read_merged(path, directory if directory is not None else path.parent, ())
+    return parse_scenario(raw, name=path.stem, source=str(path))
+
+
+def _read_yaml(path: Path) -> dict:
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(str(path), "scenario", str(path), f"cannot read: {exc.strerror}")
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        raise ScenarioError(str(path), "<yaml>", None, f"malformed YAML{where}: {problem}")
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ScenarioError(str(path), "<top>", type(data).__name__, "must be a mapping")
+    return data
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def _read_merged(path: Path, directory: Path, seen: tuple) -> dict:
+    data = _read_yaml(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str):
+        raise ScenarioError(str(path), "extends", parent, "must be a scenario name")
+    if parent in seen or parent == path.stem:
+        raise ScenarioError(str(path), "extends", parent, "circular extends")
+    ppath = Path(directory) / f"{parent}.yaml"
+    if not ppath.is_file():
+        raise ScenarioError(str(path), "extends", parent, "no such scenario")
+    base = _read_merged(ppath, directory, seen + (path.stem,))
+    base.pop("description", None)
+    return _merge(base, data)
+
+
+def _num(src: str, key: str, v, *, lo: float | None = None, hi: float | None = None,
+         lo_open: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioError(src, key, v, "must be a number")
+    x = float(v)
+    if not math.isfinite(x):
+        raise ScenarioError(src, key, v, "must be finite")
+    if lo is not None and (x < lo or (lo_open and x == lo)):
+        raise ScenarioError(src, key, v, f"must be {'>' if lo_open else '>='} {lo:g}")
+    if hi is not None and x > hi:
+        raise ScenarioError(src, key, v, f"must be <= {hi:g}")
+    return x
+
+
+def _check_keys(src: str, prefix: str, d, allowed) -> dict:
+    if not isinstance(d, dict):
+        raise ScenarioError(src, prefix, d, "must be a mapping")
+    for k in d:
+        if k not in allowed:
+            raise ScenarioError(src, f"{prefix}.{k}" if prefix else str(k), d[k],
+                                f"unknown key (expected one of {', '.join(allowed)})")
+    return d
+
+
+def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scenario:
+    """Validate a scenario mapping (``extends`` already merged) into a :class:`Scenario`."""
+    src = source or name
+    raw = _check_keys(src, "", dict(raw), _TOP_KEYS)
+    if "duration_s" not in raw:
+        raise ScenarioError(src, "duration_s", None, "missing (simulated seconds)")
+    duration = _num(src, "duration_s", raw["duration_s"], lo=0.0, lo_open=True, hi=86400.0)
+    desc = raw.get("description", "")
+    if not isinstance(desc, str):
+        raise ScenarioError(src, "description", desc, "must be a string")
+    nav = raw.get("nav", "gps")
+    if nav not in NAV_MODES:
+        raise ScenarioError(src, "nav", nav, f"expected one of {', '.join(NAV_MODES)}")
+    law = raw.get("law", "smc")
+    if law not in LAWS:
+        raise ScenarioError(src, "law", law, f"expected one of {', '.join(LAWS)}")
+    seed = raw.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError(src, "seed", seed, "must be an integer >= 0")
+    rate = _num(src, "control_rate_hz", raw.get("control_rate_hz", 50.0), lo=1.0, hi=1000.0)
+
+    ini = _check_keys(src, "initial", raw.get("initial", {}) or {}, _INITIAL_KEYS)
+    initial = InitialState(**{k: _num(src, f"initial.{k}", v) for k, v in ini.items()})
+    if initial.depth_m < 0.0:
+        raise ScenarioError(src, "initial.depth_m", initial.depth_m, "must be >= 0 (positive down)")
+
+    cond = _check_keys(src, "conditions", raw.get("conditions", {}) or {}, _CONDITION_KEYS)
+    cargs: dict[str, Any] = {}
+    for k, v in cond.items():
+        if k == "sensor_noise":
+            if not isinstance(v, bool):
+                raise ScenarioError(src, "conditions.sensor_noise", v, "must be true or false")
+            cargs[k] = v
+        else:
+            cargs[k] = _num(src, f"conditions.{k}", v)
+    try:
+        conditions = Conditions(**cargs)
+    except ParameterError as exc:
+        raise ScenarioError(src, exc.key, exc.value, exc.reason) from None
+
+    sched = raw.get("schedule")
+    if not isinstance(sched, list) or not sched:
+        raise ScenarioError(src, "schedule", sched, "must be a non-empty list of setpoints")
+    events: list[SetpointEvent] = []
+    t_last = -math.inf
+    for i, entry in enumerate(sched):
+        key = f"schedule[{i}]"
+        _check_keys(src, key, entry, ("t_s", *SETPOINT_KEYS))
+        if "t_s" not in entry:
+            raise ScenarioError(src, f"{key}.t_s", None, "missing (simulated time of the setpoint)")
+        t = _num(src, f"{key}.t_s", entry["t_s"], lo=0.0)
+        if t < t_last:
+            raise ScenarioError(src, f"{key}.t_s", entry["t_s"], "times must not decrease")
+        if t > duration:
+            raise ScenarioError(src, f"{key}.t_s", entry["t_s"], f"after duration_s={duration:g}")
+        t_last = t
+        if len(entry) == 1:
+            raise ScenarioError(src, key, entry, "no setpoint given")
+        for k in SETPOINT_KEYS:
+            if k in entry:
+                topic, scale = SETPOINT_KEYS[k]
+                v = _num(src, f"{key}.{k}", entry[k])
+                if k == "depth_m" and v < 0.0:
+                    raise ScenarioError(src, f"{key}.{k}", entry[k], "depth must be >= 0 (down)")
+                if k == "speed_m_s" and not 0.0 <= v <= 3.0:
+                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be in [0, 3] m/s")
+                if k == "pitch_deg" and abs(v) > 30.0:
+                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be within +/-30 deg")
+                events.append(SetpointEvent(t, topic, v * scale))
+
+    ov = _check_keys(src, "overrides", raw.get("overrides", {}) or {}, NODES)
+    overrides: dict[str, dict[str, Any]] = {}
+    for node, params in ov.items():
+        if not isinstance(params, dict):
+            raise ScenarioError(src, f"overrides.{node}", params, "must be a mapping of parameters")
+        for pk, pv in params.items():
+            if not isinstance(pk, str) or not pk:
+                raise ScenarioError(src, f"overrides.{node}.{pk}", pv, "parameter name must be a string")
+            if not isinstance(pv, (bool, int, float, str, list)):
+                raise ScenarioError(src, f"overrides.{node}.{pk}", pv,
+                                    "must be a bool, number, string or list")
+        overrides[node] = dict(params)
+
+    return Scenario(name=name, description=desc.strip(), duration_s=duration, nav=nav, law=law,
+                    seed=seed, control_rate_hz=rate, initial=initial, conditions=conditions,
+                    schedule=tuple(events), overrides=overrides, source=src)
+
+
+def check_overrides_against(params: Mapping[str, Mapping[str, Any]],
+                            known: Mapping[str, Mapping[str, Any]], source: str) -> None:
+    """Raise ScenarioError if an override names a parameter absent from the node's config file.
+
+    ``known`` maps node name -> its ``config/<node>.yaml`` parameters (nodes without a file are
+    not checked).
+    """
+    for node, p in params.items():
+        if node not in known:
+            continue
+        for k, v in p.items():
+            if k not in known[node]:
+                raise ScenarioError(source, f"overrides.{node}.{k}", v,
+                                    f"{node} has no such parameter in config/{node}.yaml")
+
+
+def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
+    """Node parameters that realise the scenario's law, nav mode, seed, initial state and
+    conditions (before the scenario's raw ``overrides``). Names follow each node's
+    ``config/<node>.yaml``."""
+    c, ini = sc.conditions, sc.initial
+    sim = {
+        "control_rate_hz": float(sc.control_rate_hz),
+        "seed": int(sc.seed),
+        "uncertainty": float(c.uncertainty),
+        "current_speed_m_s": float(c.current_speed_m_s),
+        "current_direction_deg": float(c.current_direction_deg),
+        "disturbance_n_m": float(c.disturbance_n_m),
+        "disturbance_period_s": float(c.disturbance_period_s),
+        "initial_depth_m": float(ini.depth_m),
+        "initial_heading_deg": float(ini.heading_deg),
+        "initial_surge_m_s": float(ini.surge_m_s),
+        "initial_north_m": float(ini.north_m),
+        "initial_east_m": float(ini.east_m),
+    }
+    sensors = {"seed": int(sc.seed) + 1000, "noise": bool(c.sensor_noise), "nav_mode": sc.nav}
+    observer = {"nav_mode": sc.nav}
+    ctrl = {"law": sc.law}
+    return {"lauv_simulator": sim, "lauv_sensors": sensors, "lauv_observer": observer,
+            "lauv_heading_controller": dict(ctrl), "lauv_pitch_controller": dict(ctrl),
+            "lauv_speed_controller": {}}

@@ -1,0 +1,646 @@
+"""``lauv run``: the whole node graph on a scenario, each node its own OS process.
+
+Sequence: validate everything (scenario, law, nav, output directory) before any process
+starts; write one parameter file per node (``DIR/params/<node>.yaml``, keyed by the node's
+fully qualified name so it applies under ``__ns:=/lauv``); start every node but the simulator;
+wait until the graph is connected (every expected publisher/subscriber pair seen, the runner's
+own endpoints matched); publish the t = 0 setpoints; start the simulator; drive the schedule
+(lockstep: after the three actuator commands of period k, publish the setpoints due at
+t_{k+1}, then ``lockstep/ack`` = k); stop every process (SIGINT, timeout, SIGTERM, SIGKILL;
+the recorder last); report from ``DIR/run.mcap``.
+
+Any node exiting during the run makes it fail at once (:class:`NodeDied`, one line naming the
+node, its exit code and its log's tail); every child is stopped on every path out, and each
+child is started with a parent-death signal (``setpriv --pdeathsig KILL`` where available) so
+even a killed runner leaves nothing behind.
+
+Timing measured by the runner on the wall clock (``time.perf_counter``) with raw (undecoded)
+subscriptions: truth/odometry, sensors/imu, nav/odometry and the actuator topics. The
+sensor-to-actuator latency of period k is ``w(first rudder command received after the first
+nav/odometry that followed imu k) - (stamp_k + offset)``, where ``offset = min_k(w(truth k) -
+stamp_k)`` maps simulated stamps to wall time (exact in real-time pacing, where sim time runs
+at wall rate; the min removes the one-hop delivery delay of truth messages).
+"""
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from lauv_msgs_py.core import topics
+from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError
+from lauv_bringup import graph as graphspec
+
+NAMESPACE = topics.DEFAULT_NAMESPACE
+ACK_TOPIC = "lockstep/ack"
+#: order in which nodes are stopped (the recorder last, so it records everything in flight)
+STOP_ORDER = ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
+              "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder")
+EXECUTABLES = {n: n for n in NODES}
+
+
+class RunError(Exception):
+    """A run failed; ``str()`` is the one-line reason, ``exit_code`` the process exit code."""
+
+    exit_code = 1
+
+
+class BadInput(RunError):
+    """Bad input found before any process was started (exit code 2)."""
+
+    exit_code = 2
+
+
+class NodeDied(RunError):
+    """A node process exited while the run needed it."""
+
+    def __init__(self, node: str, code: int, tail: str, t_sim: float | None):
+        self.node, self.code, self.tail = node, code, tail
+        when = f" at t={t_sim:.2f} s" if t_sim is not None else " during start-up"
+        super().__init__(f"node {node} exited with code {code}{when}: {tail or '(empty log)'}")
+
+
+# ----------------------------------------------------------------------------- processes
+
+
+def find_executable(exe: str) -> str:
+    """Console script ``exe`` next to the running Python (the venv), else on PATH."""
+    here = Path(sys.executable).parent / exe
+    if here.is_file() and os.access(here, os.X_OK):
+        return str(here)
+    found = shutil.which(exe)
+    if found is None:
+        raise RunError(f"executable '{exe}' not found next to {sys.executable} or on PATH "
+                       "(is the package installed? run `make setup`)")
+    return found
+
+
+def log_tail(path: Path, lines: int = 3, width: int = 400) -> str:
+    """The last non-empty lines of a log, joined by ' | ' on one line."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            size = f.tell()
+            f.seek(max(0, size - 8192))
+            text = f.read().decode(errors="replace")
+    except OSError:
+        return ""
+    rows = [r.strip() for r in text.splitlines() if r.strip()]
+    out = " | ".join(rows[-lines:])
+    return out if len(out) <= width else "..." + out[-width:]
+
+
+_SETPRIV = shutil.which("setpriv")
+
+
+class NodeProcess:
+    """One child process with its log file; started in its own session."""
+
+    def __init__(self, name: str, cmd: list[str], log_path: Path, env: dict):
+        self.name = name
+        self.cmd = cmd
+        self.log_path = log_path
+        self.env = env
+        self.popen: subprocess.Popen | None = None
+        self._log = None
+
+    def start(self) -> None:
+        self._log = open(self.log_path, "wb")
+        cmd = self.cmd
+        if _SETPRIV is not None:
+            cmd = [_SETPRIV, "--pdeathsig", "KILL", "--", *cmd]
+        self.popen = subprocess.Popen(cmd, env=self.env, stdin=subprocess.DEVNULL,
+                                      stdout=self._log, stderr=subprocess.STDOUT,
+                                      start_new_session=True)
+
+    @property
+    def pid(self) -> int | None:
+        return None if self.popen is None else self.popen.pid
+
+    def poll(self) -> int | None:
+        return None if self.popen is None else self.popen.poll()
+
+    def signal(self, sig: int) -> None:
+        if self.popen is not None and self.popen.poll() is None:
+            try:
+                os.killpg(self.popen.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def close(self) -> None:
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+
+class ProcessSet:
+    """The run's child processes: start, watch, stop (SIGINT -> SIGTERM -> SIGKILL)."""
+
+    def __init__(self):
+        self.procs: dict[str, NodeProcess] = {}
+        self.stop_notes: list[str] = []
+
+    def start(self, proc: NodeProcess) -> None:
+        self.procs[proc.name] = proc
+        proc.start()
+
+    def check(self, t_sim: float | None = None) -> None:
+        """Raise NodeDied for the first node that has exited."""
+        for p in self.procs.values():
+            code = p.poll()
+            if code is not None:
+                raise NodeDied(p.name, code, log_tail(p.log_path), t_sim)
+
+    def pids(self) -> list[int]:
+        return [p.pid for p in self.procs.values() if p.pid is not None]
+
+    def stop(self, names=None, sigint_timeout: float = 10.0, sigterm_timeout: float = 3.0) -> None:
+        """Stop ``names`` (default all), each group SIGINT, wait, SIGTERM, wait, SIGKILL."""
+        group = [self.procs[n] for n in (names or list(self.procs)) if n in self.procs]
+        for sig, timeout in ((signal.SIGINT, sigint_timeout), (signal.SIGTERM, sigterm_timeout),
+                             (signal.SIGKILL, 5.0)):
+            alive = [p for p in group if p.poll() is None]
+            if not alive:
+                break
+            if sig != signal.SIGINT:
+                self.stop_notes.append(
+                    f"{', '.join(p.name for p in alive)} needed {signal.Signals(sig).name}")
+            for p in alive:
+                p.signal(sig)
+            deadline = time.monotonic() + timeout
+            for p in alive:
+                try:
+                    p.popen.wait(max(0.01, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
+        for p in group:
+            if p.popen is not None and p.popen.poll() is None:  # pragma: no cover - last resort
+                p.signal(signal.SIGKILL)
+                p.popen.wait()
+            p.close()
+
+    def stop_all(self, **kw) -> None:
+        order = [n for n in STOP_ORDER if n in self.procs]
+        order += [n for n in self.procs if n not in order]
+        rec = [n for n in order if n == "lauv_recorder"]
+        self.stop([n for n in order if n not in rec], **kw)
+        if rec:
+            self.stop(rec, **kw)
+
+
+# ----------------------------------------------------------------------------- parameters
+
+
+def read_node_config(config: Path, node: str) -> dict[str, Any]:
+    """The ``ros__parameters`` of ``config/<node>.yaml`` (empty if the file does not exist)."""
+    path = config / f"{node}.yaml"
+    if not path.is_file():
+        return {}
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise BadInput(f"config file {path} is malformed YAML: {exc}".splitlines()[0])
+    for key, block in data.items():
+        if isinstance(block, dict) and "ros__parameters" in block:
+            if str(key).strip("/").split("/")[-1] in (node, "**", "*"):
+                return dict(block["ros__parameters"] or {})
+    return {}
+
+
+def write_params_file(path: Path, node: str, params: dict[str, Any]) -> None:
+    """A parameter file keyed by the node's fully qualified name (``/lauv/<node>``)."""
+    path.write_text(yaml.safe_dump({f"{NAMESPACE}/{node}": {"ros__parameters": params}},
+                                   sort_keys=True))
+
+
+def check_out_dir(out: Path) -> Path:
+    """Create ``out`` and prove it writable, else BadInput."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "params").mkdir(exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise BadInput(f"output directory {out} cannot be written: "
+                       f"{exc.strerror or exc}") from None
+    return out
+
+
+# ----------------------------------------------------------------------------- the runner node
+
+
+def _stamp(raw: bytes) -> float:
+    """Header stamp of a CDR-serialised message whose first field is std_msgs/Header."""
+    sec, nsec = struct.unpack_from("<iI", raw, 4)
+    return sec + 1e-9 * nsec
+
+
+@dataclass
+class Timing:
+    """Wall-clock observations of the runner (perf_counter seconds)."""
+
+    truth: list = field(default_factory=list)       # (wall, stamp)
+    imu: list = field(default_factory=list)         # (wall, stamp)
+    nav: list = field(default_factory=list)         # wall
+    rudder: list = field(default_factory=list)      # wall
+    acks: int = 0
+    t_start_wall: float = 0.0   # first truth message
+    t_end_wall: float = 0.0     # end reached
+    t_start_sim: float = 0.0
+    t_end_sim: float = 0.0
+
+
+def latency_stats(timing: Timing, period_s: float) -> dict:
+    """Control period jitter p99 (ms) and sensor-to-actuator latency p50/p99 (ms)."""
+    import numpy as np
+
+    out = {"control_period_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
+           "sensor_to_actuator_latency_ms_p99": None, "samples": 0}
+    rud = np.asarray(timing.rudder, dtype=float)
+    if rud.size > 10:
+        d = np.diff(rud)
+        out["control_period_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
+        out["control_period_ms_mean"] = float(d.mean() * 1e3)
+    if len(timing.truth) > 10 and len(timing.imu) > 10 and len(timing.nav) > 10 and rud.size > 10:
+        tr = np.asarray(timing.truth, dtype=float)
+        offset = float(np.min(tr[:, 0] - tr[:, 1]))
+        imu = np.asarray(timing.imu, dtype=float)
+        nav = np.asarray(timing.nav, dtype=float)
+        i_nav = np.searchsorted(nav, imu[:, 0], side="right")
+        ok = i_nav < nav.size
+        nav_w = nav[i_nav[ok]]
+        i_rud = np.searchsorted(rud, nav_w, side="right")
+        ok2 = i_rud < rud.size
+        lat = rud[i_rud[ok2]] - (imu[ok][ok2, 1] + offset)
+        if lat.size:
+            out["sensor_to_actuator_latency_ms_p50"] = float(np.percentile(lat, 50) * 1e3)
+            out["sensor_to_actuator_latency_ms_p99"] = float(np.percentile(lat, 99) * 1e3)
+            out["samples"] = int(lat.size)
+    return out
+
+
+class _Driver:
+    """The runner's rclpy node: setpoint publishers, lockstep ack, raw timing subscriptions."""
+
+    def __init__(self, context, scenario: Scenario, lockstep: bool, measure: bool):
+        from rclpy.node import Node
+        from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
+        from std_msgs.msg import Float64, UInt64
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import Imu
+
+        from lauv_msgs_py.qos import qos_profile
+
+        self.Float64, self.UInt64 = Float64, UInt64
+        self.node = Node("lauv_runner", namespace=NAMESPACE, context=context,
+                         start_parameter_services=False)
+        self.scenario = scenario
+        self.lockstep = lockstep
+        self.period = scenario.period_s
+        self.timing = Timing()
+        self.setpoint_pubs = {t: self.node.create_publisher(Float64, t, qos_profile(topics.QOS_SETPOINT))
+                              for t in topics.SETPOINT_TOPICS}
+        ack_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+        self.ack_pub = self.node.create_publisher(UInt64, ACK_TOPIC, ack_qos)
+        stream = qos_profile(topics.QOS_STREAM)
+        act = qos_profile(topics.QOS_ACTUATOR)
+        self.subs = [self.node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth,
+                                                   stream, raw=True)]
+        self.seen = [False, False, False]
+        for i, t in enumerate(topics.ACTUATOR_TOPICS):
+            self.subs.append(self.node.create_subscription(
+                Float64, t, (lambda raw, i=i: self._on_actuator(i, raw)), act, raw=True))
+        if measure:
+            self.subs.append(self.node.create_subscription(Imu, topics.SENSOR_IMU, self._on_imu,
+                                                           stream, raw=True))
+            self.subs.append(self.node.create_subscription(Odometry, topics.NAV_ODOMETRY,
+                                                           self._on_nav, stream, raw=True))
+        # setpoint events by the period index at which they apply (ceil(t/dt))
+        self.events: dict[int, list] = {}
+        for e in scenario.schedule:
+            n = max(0, math.ceil(e.t_s / self.period - 1e-6))
+            self.events.setdefault(n, []).append(e)
+        self.next_event_step = 0
+        self.k = -1            # index of the last truth message
+        self.t_sim = 0.0
+        self.last_acked = -1
+        self.end_step = int(round(scenario.duration_s / self.period))
+        self.done = False
+        self.n_truth = 0
+
+    # -- setpoints
+    def publish_setpoints_through(self, step: int) -> None:
+        """Publish every not yet published event applying at period index <= step."""
+        while self.next_event_step <= step:
+            for e in self.events.get(self.next_event_step, ()):
+                self.setpoint_pubs[e.topic].publish(self.Float64(data=float(e.value)))
+            self.next_event_step += 1
+
+    # -- callbacks
+    def _on_truth(self, raw: bytes) -> None:
+        w = time.perf_counter()
+        t = _stamp(raw)
+        k = int(round(t / self.period))
+        if self.n_truth == 0:
+            self.timing.t_start_wall, self.timing.t_start_sim = w, t
+        self.n_truth += 1
+        self.timing.truth.append((w, t))
+        self.k, self.t_sim = k, t
+        self.seen = [False, False, False]
+        if k >= self.end_step:
+            if not self.done:
+                self.done = True
+                self.timing.t_end_wall, self.timing.t_end_sim = w, t
+            return
+        if not self.lockstep:
+            self.publish_setpoints_through(k)
+
+    def _on_actuator(self, i: int, raw: bytes) -> None:
+        if i == 0:
+            self.timing.rudder.append(time.perf_counter())
+        self.seen[i] = True
+        if self.lockstep and self.seen[0] and self.seen[1] and self.seen[2]:
+            k = self.k
+            if k > self.last_acked and not self.done:
+                self.publish_setpoints_through(k + 1)
+                self.ack_pub.publish(self.UInt64(data=k))
+                self.last_acked = k
+                self.timing.acks += 1
+
+    def _on_imu(self, raw: bytes) -> None:
+        self.timing.imu.append((time.perf_counter(), _stamp(raw)))
+
+    def _on_nav(self, raw: bytes) -> None:
+        self.timing.nav.append(time.perf_counter())
+
+
+# ----------------------------------------------------------------------------- the run
+
+
+@dataclass
+class RunOptions:
+    """What ``lauv run`` was asked for (validated by :func:`prepare`)."""
+
+    scenario: Scenario
+    out_dir: Path
+    lockstep: bool = True
+    speed_factor: float = 0.0        # 0 = as fast as lockstep allows; 1 = real time
+    domain_id: int | None = None     # None: keep the environment's ROS_DOMAIN_ID
+    progress: bool = False           # \r progress line on stderr
+    connect_timeout_s: float = 30.0  # wall s for the graph to connect
+    stall_timeout_s: float = 20.0    # wall s without a truth message = failure
+    measure_latency: bool = False    # subscribe to imu/nav for the latency figures
+    lockstep_timeout_s: float = 5.0  # simulator's wall timeout per period
+    report: bool = True              # build the report from run.mcap (tests of fakes: False)
+    #: node -> command prefix replacing the node's console script (tests use fake nodes)
+    executables: dict[str, list[str]] | None = None
+
+
+@dataclass
+class RunResult:
+    report: dict
+    out_dir: Path
+    mcap: Path
+    wall_s: float
+    timing: dict
+    warnings: list
+    samples: Timing | None = None   # the runner's raw wall-clock observations
+
+
+def child_env(domain_id: int | None) -> dict:
+    """Environment of every child: DDS on localhost unless the user chose otherwise."""
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["PYTHONUNBUFFERED"] = "1"
+    env["RCUTILS_COLORIZED_OUTPUT"] = "0"
+    env.setdefault("RCUTILS_CONSOLE_OUTPUT_FORMAT", "[{severity}] [{time}] [{name}]: {message}")
+    return env
+
+
+def node_parameters(opts: RunOptions, config: Path) -> dict[str, dict[str, Any]]:
+    """Every node's parameters for this run: config file + run settings + scenario overrides."""
+    from lauv_bringup.core.scenario import condition_parameters
+
+    sc = opts.scenario
+    run = condition_parameters(sc)
+    out: dict[str, dict[str, Any]] = {}
+    for node in NODES:
+        p = read_node_config(config, node)
+        p["use_sim_time"] = True
+        if node != "lauv_recorder":
+            p["lockstep"] = bool(opts.lockstep)
+        p.update(run.get(node, {}))
+        if node == "lauv_simulator":
+            p["lockstep_gate"] = bool(opts.lockstep)
+            p["lockstep_timeout_s"] = float(opts.lockstep_timeout_s)
+            p["speed_factor"] = float(opts.speed_factor)
+        if node == "lauv_recorder":
+            p["output"] = str((opts.out_dir / "run.mcap").resolve())
+        p.update(sc.overrides.get(node, {}))
+        out[node] = p
+    return out
+
+
+def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
+    """Validate and write the parameter files; return (node -> command, env). No process yet."""
+    from lauv_msgs_py.core.paths import config_dir
+
+    try:
+        config = config_dir()
+    except FileNotFoundError as exc:
+        raise BadInput(str(exc)) from None
+    out = check_out_dir(opts.out_dir)
+    if opts.speed_factor < 0 or not math.isfinite(opts.speed_factor):
+        raise BadInput(f"--speed-factor must be >= 0, got {opts.speed_factor}")
+    params = node_parameters(opts, config)
+    known = {n: read_node_config(config, n) for n in NODES if (config / f"{n}.yaml").is_file()}
+    from lauv_bringup.core.scenario import check_overrides_against
+
+    try:
+        check_overrides_against(opts.scenario.overrides, known, opts.scenario.source)
+    except ScenarioError as exc:
+        raise BadInput(str(exc)) from None
+    cmds: dict[str, list[str]] = {}
+    for node in NODES:
+        if opts.executables and node in opts.executables:
+            exe_cmd = list(opts.executables[node])
+        else:
+            exe_cmd = [find_executable(EXECUTABLES[node])]
+        pfile = out / "params" / f"{node}.yaml"
+        write_params_file(pfile, node, params[node])
+        cmd = [*exe_cmd, "--ros-args", "-r", f"__ns:={NAMESPACE}", "-r", f"__node:={node}"]
+        if (config / f"{node}.yaml").is_file():
+            cmd += ["--params-file", str(config / f"{node}.yaml")]
+        cmd += ["--params-file", str(pfile), "-p", "use_sim_time:=true"]
+        if node != "lauv_recorder":
+            cmd += ["-p", f"lockstep:={'true' if opts.lockstep else 'false'}"]
+        cmds[node] = cmd
+    (out / "run.yaml").write_text(yaml.safe_dump(
+        {"scenario": opts.scenario.name, "source": opts.scenario.source, "law": opts.scenario.law,
+         "nav": opts.scenario.nav, "seed": opts.scenario.seed, "lockstep": opts.lockstep,
+         "speed_factor": opts.speed_factor, "commands": cmds, "parameters": params},
+        sort_keys=False))
+    return cmds, child_env(opts.domain_id)
+
+
+def _progress_line(driver: _Driver, t0: float, duration: float) -> str:
+    wall = time.perf_counter() - t0
+    rtf = driver.t_sim / wall if wall > 0 else 0.0
+    return f"\r  t = {driver.t_sim:7.2f} / {duration:.1f} s sim   {wall:6.1f} s wall   {rtf:5.1f}x real time "
+
+
+def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunResult:
+    """Run the graph on ``opts.scenario``; raise RunError (BadInput before any start)."""
+    cmds, env = prepare(opts)
+    say = on_event or (lambda s: None)
+    procs = ProcessSet()
+    warnings: list[str] = []
+    wall0 = time.perf_counter()
+    old_term = signal.getsignal(signal.SIGTERM)
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _term)
+    ctx = None
+    driver = None
+    try:
+        for node in NODES:
+            if node != "lauv_simulator":
+                procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+
+        ctx = Context()
+        dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
+        rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
+        driver = _Driver(ctx, opts.scenario, opts.lockstep, opts.measure_latency)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(driver.node)
+
+        def spin_until(pred, timeout, what):
+            deadline = time.monotonic() + timeout
+            while not pred():
+                procs.check()
+                if time.monotonic() > deadline:
+                    raise RunError(f"graph not connected after {timeout:.0f} s: {what()}")
+                executor.spin_once(timeout_sec=0.05)
+
+        spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep)
+        pre = [e for e in spec if "lauv_simulator" not in (e.publisher, e.subscriber)]
+        say("waiting for the graph to connect")
+        spin_until(lambda: not graphspec.missing(driver.node, pre, NAMESPACE),
+                   opts.connect_timeout_s,
+                   lambda: graphspec.describe(graphspec.missing(driver.node, pre, NAMESPACE)))
+        # initial setpoints (transient local: also reach late joiners)
+        driver.publish_setpoints_through(0)
+        procs.start(NodeProcess("lauv_simulator", cmds["lauv_simulator"],
+                                opts.out_dir / "lauv_simulator.log", env))
+        spin_until(lambda: not graphspec.missing(driver.node, spec, NAMESPACE) or driver.n_truth > 0,
+                   opts.connect_timeout_s,
+                   lambda: graphspec.describe(graphspec.missing(driver.node, spec, NAMESPACE)))
+        graphspec.check_single_graph(driver.node, NAMESPACE)
+        say("graph connected; running")
+        t0 = time.perf_counter()
+        last_check = last_truth_wall = t0
+        last_n = 0
+        show = opts.progress
+        while not driver.done:
+            executor.spin_once(timeout_sec=0.05)
+            now = time.perf_counter()
+            if now - last_check > 0.1:
+                last_check = now
+                procs.check(driver.t_sim if driver.n_truth else None)
+                if driver.n_truth != last_n:
+                    last_n, last_truth_wall = driver.n_truth, now
+                elif now - last_truth_wall > opts.stall_timeout_s:
+                    raise RunError(f"no truth/odometry for {opts.stall_timeout_s:.0f} s "
+                                   f"(stalled at t={driver.t_sim:.2f} s); see the logs in {opts.out_dir}")
+                if show and int(now * 2) != int((now - 0.1) * 2):
+                    sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s))
+                    sys.stderr.flush()
+        if show:
+            sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
+        procs.check(driver.t_sim)
+    except KeyboardInterrupt:
+        procs.stop_all(sigint_timeout=5.0)
+        raise RunError("interrupted; all nodes stopped") from None
+    except BaseException:
+        procs.stop_all(sigint_timeout=3.0)
+        raise
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        if ctx is not None:
+            try:
+                if driver is not None:
+                    driver.node.destroy_node()
+                rclpy.shutdown(context=ctx)
+            except Exception:  # pragma: no cover
+                pass
+    procs.stop_all()
+    warnings += procs.stop_notes
+    for name, p in procs.procs.items():
+        code = p.poll()
+        if code not in (0, None, -signal.SIGINT, 130):
+            warnings.append(f"{name} exited with code {code} on stop: {log_tail(p.log_path, 1)}")
+    tm = driver.timing
+    sim_span = tm.t_end_sim - tm.t_start_sim
+    wall_span = tm.t_end_wall - tm.t_start_wall
+    timing = {"real_time_factor": (sim_span / wall_span) if wall_span > 0 else None,
+              "wall_s_graph": wall_span, "sim_s": sim_span, "acks": tm.acks,
+              **latency_stats(tm, opts.scenario.period_s)}
+    mcap = opts.out_dir / "run.mcap"
+    if opts.report:
+        report = build_report(mcap, opts, timing, warnings)
+    else:
+        report = {"scenario": opts.scenario.name, "timing": timing}
+    (opts.out_dir / "report.json").write_text(__import__("json").dumps(report, indent=2) + "\n")
+    return RunResult(report=report, out_dir=opts.out_dir, mcap=mcap,
+                     wall_s=time.perf_counter() - wall0, timing=timing, warnings=warnings,
+                     samples=tm)
+
+
+def build_report(mcap: Path, opts: RunOptions, timing: dict, warnings: list) -> dict:
+    """The DESIGN.md report from ``run.mcap`` (issue-6 ``report_from_mcap``) + runner timing."""
+    sc = opts.scenario
+    if not mcap.is_file():
+        raise RunError(f"the recorder wrote no {mcap}; see {opts.out_dir / 'lauv_recorder.log'}")
+    try:
+        from lauv_bringup.report import report_from_mcap
+    except ImportError as exc:
+        warnings.append(f"no report module yet ({exc}); timing only")
+        rep = {"heading": None, "pitch": None, "depth": None, "observer": None, "timing": {}}
+    else:
+        rep = report_from_mcap(str(mcap))
+    rep = dict(rep)
+    rep["scenario"], rep["law"], rep["nav"] = sc.name, sc.law, sc.nav
+    rep.setdefault("duration_s", sc.duration_s)
+    tblock = dict(rep.get("timing") or {})
+    tblock["real_time_factor"] = timing["real_time_factor"]
+    if not opts.lockstep and timing.get("control_period_jitter_ms_p99") is not None:
+        tblock["control_period_jitter_ms_p99"] = timing["control_period_jitter_ms_p99"]
+    tblock.setdefault("control_period_jitter_ms_p99", None)
+    tblock.setdefault("messages_recorded", None)
+    tblock.setdefault("messages_dropped", None)
+    rep["timing"] = tblock
+    order = ["scenario", "law", "nav", "duration_s", "heading", "pitch", "depth", "observer", "timing"]
+    return {k: rep[k] for k in order if k in rep} | {k: v for k, v in rep.items() if k not in order}
