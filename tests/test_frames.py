@@ -16,7 +16,7 @@ from lauv_msgs_py.core.errors import ConversionError
 pytestmark = pytest.mark.unit
 
 PI = math.pi
-PROPS = settings(max_examples=300, derandomize=True, deadline=None)
+PROPS = settings(max_examples=300, derandomize=True, deadline=None, database=None)
 
 
 def enu_rpy(q_wxyz):
