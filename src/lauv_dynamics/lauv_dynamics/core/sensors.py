@@ -100,9 +100,10 @@ def gyro_bias_initial(params: SensorParams, rng: np.random.Generator) -> np.ndar
 
 
 def gyro_bias_step(bias, dt: float, params: SensorParams, rng: np.random.Generator) -> np.ndarray:
-    """Random-walk step of the gyro bias over dt (s): new (3,) array."""
+    """Random-walk step of the gyro bias (3,) (or (N, 3)) over dt (s): a new array."""
+    b = np.asarray(bias, dtype=float)
     s = params.noise_scale * params.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(max(dt, 0.0))
-    return np.asarray(bias, dtype=float) + s * _n(rng, 3)
+    return b + s * (rng.standard_normal(b.shape) if rng is not None else 0.0)
 
 
 def specific_force(x, nu_dot_lin, g: float = 9.81) -> np.ndarray:
