@@ -76,7 +76,7 @@ def _float_series(reader: bagmod.BagReader, rel: str) -> Series:
     topic = reader.find_topic(rel)
     if topic is None:
         return _empty()
-    rows = [(m.log_time_ns * 1e-9, float(msg.data)) for m, msg in reader.decoded(topic)]
+    rows = [(m.log_time_ns / 1e9, float(msg.data)) for m, msg in reader.decoded(topic)]
     rows = [r for r in rows if math.isfinite(r[1])]
     if not rows:
         return _empty()
@@ -96,7 +96,7 @@ def _odometry(reader: bagmod.BagReader, rel: str) -> tuple[Series, Series]:
             eta, nu, _, _ = eta_nu_from_odometry(msg)
         except ValueError:
             continue  # a non-finite message is skipped (it never reached a consumer either)
-        ts.append(stamp_to_ns(msg.header.stamp) * 1e-9)
+        ts.append(stamp_to_ns(msg.header.stamp) / 1e9)
         etas.append(eta)
         nus.append(nu)
     if not ts:

@@ -38,8 +38,8 @@ def _full(rel: str) -> str:
 class SyntheticSpec:
     """Parameters of the synthetic run (SI, rad)."""
 
-    duration_s: float = 30.0       # s, last sample at duration_s
-    dt: float = 0.02               # s, 50 Hz
+    duration_s: float = 30.0       # s, last sample
+    dt: float = 1.0 / 64.0         # s, 64 Hz: every sample time is exact in binary
     t_step: float = 10.0           # s, time of both steps
     psi0: float = math.radians(170.0)   # rad, initial heading setpoint and yaw
     psi1: float = math.radians(-170.0)  # rad, heading setpoint after the step
