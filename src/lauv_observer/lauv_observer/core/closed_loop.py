@@ -1,0 +1,183 @@
+"""In-process closed loop for observer tests and benchmarks: plant + sensors + estimators.
+
+The vehicle is steered by a simple PD on the TRUE state (so the observer is assessed on its
+own, independently of the control laws); the estimators receive the sensor samples and the
+applied commands, exactly as the node would. Everything seeded; NED/FRD, SI.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from lauv_dynamics.core import plant as plantmod
+from lauv_dynamics.core import sensors
+from lauv_dynamics.core import thruster
+from lauv_dynamics.core.model import Environment
+from lauv_msgs_py.core.frames import wrap_angle
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Piecewise-constant references: (t_start s, value) pairs; heading/pitch rad, depth m."""
+
+    heading: tuple = ((0.0, 0.0),)
+    pitch: tuple | None = None      # direct pitch references (rad) ...
+    depth: tuple | None = None      # ... or depth references (m, down), then pitch from depth
+
+    @staticmethod
+    def _at(table, t):
+        val = table[0][1]
+        for t0, v in table:
+            if t >= t0:
+                val = v
+        return val
+
+    def refs(self, t: float):
+        psi = self._at(self.heading, t)
+        if self.pitch is not None:
+            return psi, self._at(self.pitch, t)
+        if self.depth is not None:
+            return psi, ("depth", self._at(self.depth, t))
+        return psi, 0.0
+
+
+def heading_schedule(step_s: float = 30.0) -> Schedule:
+    """DESIGN.md heading schedule (config/scenarios/heading_*.yaml): 0, then 90, -45, 180 deg."""
+    d = math.radians
+    return Schedule(heading=((0.0, 0.0), (5.0, d(90)), (5.0 + step_s, d(-45)), (5.0 + 2 * step_s, d(180))))
+
+
+def pitch_schedule(step_s: float = 30.0) -> Schedule:
+    """DESIGN.md pitch schedule (config/scenarios/pitch_*.yaml): +10, -10 and 0 deg, heading 0."""
+    d = math.radians
+    return Schedule(heading=((0.0, 0.0),),
+                    pitch=((0.0, 0.0), (5.0, d(10)), (5.0 + step_s, d(-10)), (5.0 + 2 * step_s, 0.0)))
+
+
+def pd_on_truth(x, psi_ref, pitch_ref, p, kp_psi=1.2, kd_psi=1.5, kp_th=1.5, kd_th=1.0):
+    """Rudder and elevator (rad) from a PD on the true heading/pitch (test controller only).
+
+    Positive rudder turns to port, positive elevator pitches nose down (project convention),
+    hence the minus signs. A depth reference is turned into a pitch reference (0.1 rad/m, +-15 deg).
+    """
+    eta, nu = x[:6], x[6:]
+    if isinstance(pitch_ref, tuple):
+        pitch_ref = float(np.clip(-0.1 * (pitch_ref[1] - eta[2]), -math.radians(15), math.radians(15)))
+    e_psi = wrap_angle(psi_ref - eta[5])
+    rudder = -(kp_psi * e_psi - kd_psi * nu[5])
+    elevator = -(kp_th * (pitch_ref - eta[4]) - kd_th * nu[4])
+    lim = p.fin_max_rad
+    return float(np.clip(rudder, -lim, lim)), float(np.clip(elevator, -lim, lim))
+
+
+class SensorSuite:
+    """The lauv_dynamics sensor models as the sensors node drives them (one call per truth
+    sample): gps, dvl decimated by stamp, depth and imu every sample; gyro bias random walk."""
+
+    def __init__(self, params=None, rng: np.random.Generator | None = None):
+        self.sp = params or sensors.SensorParams()
+        self.rng = rng
+        self.bias = sensors.gyro_bias_initial(self.sp, rng)
+        self.gps_state = sensors.GpsState()
+        self.last = {"dvl": -1, "gps": -1}
+        self.t_last = 0.0
+
+    def __call__(self, t: float, x, rng=None) -> dict:
+        rng = self.rng if rng is None else rng
+        sp = self.sp
+        self.bias = sensors.gyro_bias_step(self.bias, t - self.t_last, sp, rng)
+        self.t_last = t
+        out = {}
+        t_ns = int(round(t * 1e9))
+        self.gps_state, fix = sensors.gps_step(self.gps_state, x, t, sp)
+        due, self.last["gps"] = sensors.due(self.last["gps"], t_ns, sp.gps_rate_hz)
+        if fix and due:
+            out["gps"] = sensors.gps_measure(x, sp, rng)[0][:2]
+        due, self.last["dvl"] = sensors.due(self.last["dvl"], t_ns, sp.dvl_rate_hz)
+        if due:
+            v, _, valid = sensors.dvl_measure(x, sp, rng)
+            if valid:
+                out["dvl"] = v
+        out["depth"] = sensors.depth_measure(x, sp, rng)[0]
+        euler, omega, *_ = sensors.imu_measure(x, np.zeros(3), self.bias, t, sp, rng)
+        out["imu"] = (euler, omega)
+        return out
+
+
+@dataclass
+class Run:
+    """Recorded closed-loop run: time (K,), truth (K, 12), estimates name -> (K, 12) [eta, nu]."""
+
+    t: np.ndarray
+    truth: np.ndarray
+    est: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)
+
+
+def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
+             sense: Callable, rng: np.random.Generator, env: Environment | None = None,
+             speed_mps: float = 1.2, x0=None, dt: float = 0.02, substeps: int = 4,
+             hooks: Callable | None = None) -> Run:
+    """Run the loop for ``duration_s`` at control period dt (s), physics dt/substeps.
+
+    estimators: name -> (Estimator-like object, initial state); each gets
+    ``command``/``imu``/``depth``/``dvl``/``gps`` events from ``sense(t, x, rng)``, which
+    returns a dict with keys among 'gps' (2,), 'dvl' (3,), 'depth', 'imu' ((3,), (3,)).
+    ``hooks(k, t, samples) -> samples`` may tamper with the samples (faults).
+    """
+    state = plantmod.PlantState(x=np.zeros(12) if x0 is None else np.asarray(x0, dtype=float))
+    rpm = float(thruster.steady_rpm(speed_mps, p_plant))
+    n = int(round(duration_s / dt))
+    T = np.empty(n)
+    X = np.empty((n, 12))
+    est_out = {k: np.empty((n, 12)) for k in estimators}
+    states = {k: s0 for k, (_, s0) in estimators.items()}
+    for k in range(n):
+        t = k * dt
+        psi_ref, pitch_ref = schedule.refs(t)
+        rudder, elevator = pd_on_truth(state.x, psi_ref, pitch_ref, p_plant)
+        cmd = np.array([rudder, elevator, rpm])
+        for name, (obs, _) in estimators.items():
+            states[name] = obs.command(states[name], t, rudder, elevator, rpm)
+        for _ in range(substeps):
+            state = plantmod.step(state, cmd, dt / substeps, p_plant, env)
+        t1 = (k + 1) * dt
+        samples = sense(t1, state.x, rng)
+        if hooks is not None:
+            samples = hooks(k, t1, samples)
+        for name, (obs, _) in estimators.items():
+            s = states[name]
+            if "gps" in samples:
+                s = obs.gps(s, t1, samples["gps"])
+            if "dvl" in samples:
+                s = obs.dvl(s, t1, samples["dvl"])
+            if "depth" in samples:
+                s = obs.depth(s, t1, samples["depth"])
+            if "imu" in samples:
+                s = obs.imu(s, t1, *samples["imu"])
+            else:
+                s = obs.predict(s, t1)
+            states[name] = s
+            eta, nu, _, _ = obs.output(s)
+            est_out[name][k] = np.concatenate([eta, nu])
+        T[k] = t1
+        X[k] = state.x
+    return Run(t=T, truth=X, est=est_out, extra={"final_states": states})
+
+
+def rms_errors(run: Run, name: str, t_from: float = 0.0) -> dict:
+    """RMS estimate-minus-truth errors (deg, deg/s, m) from t_from on."""
+    m = run.t >= t_from
+    e = run.est[name][m] - run.truth[m]
+    yaw = wrap_angle(e[:, 5])
+    return {
+        "yaw_rms_deg": math.degrees(float(np.sqrt(np.mean(yaw ** 2)))),
+        "yaw_rate_rms_deg_s": math.degrees(float(np.sqrt(np.mean(e[:, 11] ** 2)))),
+        "pitch_rms_deg": math.degrees(float(np.sqrt(np.mean(wrap_angle(e[:, 4]) ** 2)))),
+        "pitch_rate_rms_deg_s": math.degrees(float(np.sqrt(np.mean(e[:, 10] ** 2)))),
+        "depth_rms_m": float(np.sqrt(np.mean(e[:, 2] ** 2))),
+        "position_rms_m": float(np.sqrt(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2))),
+    }

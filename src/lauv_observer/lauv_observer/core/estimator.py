@@ -1,0 +1,267 @@
+"""The LAUV state estimator: sliding-mode observers + navigation + bad-data handling.
+
+Event-driven and pure: every method takes an ``EstimatorState`` and returns a NEW one.
+Frames: NED earth, FRD body, ZYX Euler (Fossen 2021 ch. 2). Times in seconds (any epoch).
+
+- ``command(s, t, rudder, elevator, rpm)``: the applied actuator COMMANDS (rad, rad, rpm);
+- ``imu(s, t, euler, rates)``: AHRS attitude (phi, theta, psi) rad and gyro rates (p, q, r) rad/s;
+- ``depth(s, t, z)``: depth m (down); ``dvl(s, t, v_frd)``: body velocity over ground m/s;
+- ``gps(s, t, ne)``: horizontal NED position fix m;
+- ``predict(s, t)``: model prediction to t (coasting when the sensors are silent);
+- ``output(s)``: eta (6,), nu (6,) (ground velocity), pose and twist covariances 6x6 (NED/FRD).
+
+Sub-observers (``smo``): steering [v, r, psi] from psi, diving [w, q, theta, z] from (theta, z),
+roll [phi, p] (linear, from phi), surge u from the rpm model (+ DVL when valid); the fins follow
+the nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
+Bad data (non-finite or out of range) is dropped and counted in ``dropped``; a measurement is
+never allowed to turn the estimate non-finite (a last guard rejects any such step).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from lauv_dynamics.core import actuators as act
+from lauv_dynamics.core import thruster
+from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
+
+from . import navigation as navmod
+from . import smo
+from .params import ObserverParams
+
+SENSORS = ("imu", "depth", "dvl", "gps", "command")
+
+
+@dataclass(frozen=True)
+class EstimatorState:
+    """Everything the estimator carries between events (arrays are never mutated)."""
+
+    t: float                                # s, time of the estimate
+    steer: np.ndarray                       # [v_r, r, psi] m/s, rad/s, rad
+    dive: np.ndarray                        # [w_r, q, theta, z] m/s, rad/s, rad, m
+    roll: np.ndarray                        # [phi, p] rad, rad/s
+    u: float                                # m/s, water-relative surge
+    fins: np.ndarray                        # [rudder, elevator, rpm] actual (servo model)
+    cmd: np.ndarray                         # [rudder, elevator, rpm] latest command
+    nav: navmod.NavState
+    t_imu: float = -math.inf                # s, stamp of the last accepted IMU sample
+    t_depth: float = -math.inf
+    t_dvl: float = -math.inf
+    t_gps: float = -math.inf                # s, last ACCEPTED fix
+    z_meas: float | None = None             # m, latest accepted depth
+    v_dvl: np.ndarray | None = None         # (3,) m/s FRD, latest accepted DVL
+    gyro: np.ndarray | None = None          # (3,) rad/s, latest accepted gyro
+    dropped: dict = field(default_factory=lambda: {k: 0 for k in SENSORS})
+    coast_events: int = 0                   # IMU silences longer than imu_timeout_s
+
+
+class Estimator:
+    """Estimator for one vehicle model ``p`` (VehicleParams) and gains ``cfg`` (ObserverParams)."""
+
+    def __init__(self, p, cfg: ObserverParams | None = None):
+        self.p = p
+        self.cfg = cfg or ObserverParams()
+        m_roll = p.Ixx - p.K_pdot
+        A = np.array([[0.0, 1.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll]])
+        self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0]]), self.cfg.roll_poles)[:, 0]
+        self._design_cache: dict = {}
+
+    # ---------------------------------------------------------------- construction
+    def initial(self, t: float = 0.0, eta=None, u: float = 0.0) -> EstimatorState:
+        """State at rest at ``eta`` (default the origin, heading north) at time t."""
+        e = np.zeros(6) if eta is None else np.asarray(eta, dtype=float)
+        return EstimatorState(
+            t=float(t), steer=np.array([0.0, 0.0, e[5]] + [0.0] * (len(self.cfg.steering.poles) - 3)),
+            dive=np.array([0.0, 0.0, e[4], e[2]] + [0.0] * (len(self.cfg.diving.poles) - 4)),
+            roll=np.array([e[3], 0.0]), u=float(u), fins=np.zeros(3), cmd=np.zeros(3),
+            nav=navmod.NavState.initial(e[:2], self.cfg.navigation))
+
+    # ---------------------------------------------------------------- helpers
+    def _drop(self, s: EstimatorState, sensor: str) -> EstimatorState:
+        d = dict(s.dropped)
+        d[sensor] += 1
+        return replace(s, dropped=d)
+
+    def _fresh(self, s: EstimatorState, t_last: float, timeout: float, t: float | None = None) -> bool:
+        return (s.t if t is None else t) - t_last <= timeout
+
+    def _surge_dot(self, u: float, rpm: float) -> float:
+        p = self.p
+        T = thruster.thrust(rpm, u, p)
+        return (p.X_u * u + p.X_uu * abs(u) * u + T) / (p.m - p.X_udot)
+
+    def _roll_f(self, x):
+        p = self.p
+        m = p.Ixx - p.K_pdot
+        return np.array([x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1]
+                                - p.z_g * p.W * math.sin(x[0])) / m])
+
+    def _step_model(self, s: EstimatorState, dt: float) -> EstimatorState:
+        """Open-loop model prediction over dt (s) with the latest commands."""
+        p = self.p
+        fins = act.actuator_step(s.fins, s.cmd, dt, p)
+        u = s.u + dt * self._surge_dot(s.u, fins[2])
+        phi, theta = s.roll[0], s.dive[2]
+        steer = smo.rk4(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
+        dive = smo.rk4(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
+        roll = smo.rk4(lambda x: self._roll_f(x), s.roll, dt)
+        steer[2] = wrap_angle(steer[2])
+        # horizontal velocity for navigation
+        R = euler_to_rotation(phi, theta, s.steer[2])
+        dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
+        if dvl_ok:
+            nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
+        else:
+            v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+            nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
+        return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav)
+
+    def predict(self, s: EstimatorState, t: float) -> EstimatorState:
+        """Model prediction from s.t to t in steps of at most 0.02 s (no-op if t <= s.t).
+
+        A gap longer than ``max_gap_s`` is not integrated beyond it (the clock jumped).
+        """
+        dt_total = min(float(t) - s.t, self.cfg.faults.max_gap_s)
+        if not dt_total > 0.0:
+            return s
+        n = max(1, int(math.ceil(dt_total / 0.02 - 1e-9)))
+        out = s
+        for _ in range(n):
+            out = self._step_model(out, dt_total / n)
+        out = replace(out, t=float(t))
+        if s.t_imu > -math.inf and s.t - s.t_imu <= self.cfg.faults.imu_timeout_s < out.t - s.t_imu:
+            out = replace(out, coast_events=out.coast_events + 1)
+        return self._guard(s, out)
+
+    def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
+        total = (new.steer.sum() + new.dive.sum() + new.roll.sum() + new.fins.sum()
+                 + new.nav.s.sum() + new.nav.P.sum() + new.u)
+        if math.isfinite(total):
+            return new
+        return replace(old, t=new.t)
+
+    # ---------------------------------------------------------------- events
+    def command(self, s: EstimatorState, t: float, rudder=None, elevator=None, rpm=None) -> EstimatorState:
+        """Latest actuator commands (rad, rad, rpm); None keeps the previous value."""
+        s = self.predict(s, t)
+        cmd = s.cmd.copy()
+        for i, val in enumerate((rudder, elevator, rpm)):
+            if val is None:
+                continue
+            if not math.isfinite(val):
+                return self._drop(s, "command")
+            cmd[i] = val
+        return replace(s, cmd=cmd)
+
+    def imu(self, s: EstimatorState, t: float, euler, rates=None) -> EstimatorState:
+        """AHRS attitude (phi, theta, psi) rad, gyro (p, q, r) rad/s (optional)."""
+        e = np.asarray(euler, dtype=float)
+        w = None if rates is None else np.asarray(rates, dtype=float)
+        fl = self.cfg.faults
+        if e.shape != (3,) or not np.all(np.isfinite(e)) or abs(e[1]) > math.pi / 2:
+            return self._drop(self.predict(s, t), "imu")
+        if w is not None and (w.shape != (3,) or not np.all(np.isfinite(w))
+                              or np.any(np.abs(w) > fl.max_abs_rate_rad_s)):
+            if self.cfg.use_gyro:
+                return self._drop(self.predict(s, t), "imu")
+            w = None
+        dt_meas = min(t - s.t_imu, 0.1) if s.t_imu > -math.inf else 0.02
+        s = self.predict(s, t)
+        if dt_meas <= 0.0:
+            return s
+        st, dv = self._designs(s)
+        z_meas = s.z_meas if self._fresh(s, s.t_depth, fl.depth_timeout_s) else None
+        steer = smo.correct(s.steer, smo.steering_innovation(s.steer, e[2]), st, dt_meas)
+        steer[2] = wrap_angle(steer[2])
+        dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
+        ev = wrap_angle(e[0] - s.roll[0])
+        roll = s.roll + dt_meas * self._roll_L * ev
+        if self.cfg.use_gyro and w is not None:
+            roll[1], dive[1], steer[1] = w
+        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w)
+        return self._guard(s, new)
+
+    def depth(self, s: EstimatorState, t: float, z: float) -> EstimatorState:
+        """Depth (m, down). If the IMU is silent, the depth alone corrects the diving observer."""
+        fl = self.cfg.faults
+        s = self.predict(s, t)
+        if not math.isfinite(z) or not (fl.min_depth_m <= z <= fl.max_depth_m):
+            return self._drop(s, "depth")
+        dt_meas = min(t - s.t_depth, 0.1) if s.t_depth > -math.inf else 0.02
+        new = replace(s, z_meas=float(z), t_depth=float(t))
+        if not self._fresh(s, s.t_imu, fl.imu_timeout_s) and dt_meas > 0.0:
+            _, dv = self._designs(s)
+            dive = smo.correct(s.dive, smo.diving_innovation(s.dive, None, z), dv, dt_meas)
+            new = replace(new, dive=dive)
+        return self._guard(s, new)
+
+    def dvl(self, s: EstimatorState, t: float, v_frd) -> EstimatorState:
+        """DVL bottom-track body velocity over ground (3,) FRD m/s."""
+        v = np.asarray(v_frd, dtype=float)
+        dt_meas = min(t - s.t_dvl, 1.0) if s.t_dvl > -math.inf else 0.2
+        s = self.predict(s, t)
+        if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(np.abs(v) > self.cfg.faults.max_abs_velocity_mps):
+            return self._drop(s, "dvl")
+        R = euler_to_rotation(s.roll[0], s.dive[2], s.steer[2])
+        v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+        nav = navmod.update_current(s.nav, (R @ v)[:2], v_w[:2], self.cfg.navigation, max(dt_meas, 1e-3))
+        # surge: ground surge minus the current seen in the body frame
+        c_body = R.T @ np.array([nav.s[2], nav.s[3], 0.0])
+        u = s.u + min(1.0, self.cfg.surge_gain * dt_meas) * (v[0] - c_body[0] - s.u)
+        return self._guard(s, replace(s, nav=nav, v_dvl=v, t_dvl=float(t), u=u))
+
+    def gps(self, s: EstimatorState, t: float, ne) -> EstimatorState:
+        """GPS fix, horizontal NED position (2,) m (only sent near the surface)."""
+        z = np.asarray(ne, dtype=float)
+        s = self.predict(s, t)
+        if z.shape != (2,) or not np.all(np.isfinite(z)) or np.any(np.abs(z) > 1e7):
+            return self._drop(s, "gps")
+        nav, ok = navmod.update_gps(s.nav, z, self.cfg.navigation)
+        new = replace(s, nav=nav, t_gps=float(t) if ok else s.t_gps)
+        return self._guard(s, new)
+
+    # ---------------------------------------------------------------- output
+    def _designs(self, s: EstimatorState):
+        """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
+        key = smo.quantise_speed(s.u)
+        d = self._design_cache.get(key)
+        if d is None:
+            d = (smo.design_at("steering", key, self.p, self.cfg.steering),
+                 smo.design_at("diving", key, self.p, self.cfg.diving))
+            self._design_cache[key] = d
+        return d
+
+    def mode(self, s: EstimatorState, fix_timeout_s: float = 3.0) -> str:
+        """'gps' while fixes are being accepted, else 'dead_reckoning'."""
+        return "gps" if s.t - s.t_gps <= fix_timeout_s else "dead_reckoning"
+
+    def output(self, s: EstimatorState):
+        """(eta (6,), nu (6,), pose covariance (6,6), twist covariance (6,6)); NED/FRD, SI.
+
+        nu is the velocity over ground: the water-relative estimate plus the current estimate
+        rotated into the body frame. Attitude, rate and depth variances grow while their sensor
+        is silent (coasting), at the ``coast_*_growth`` rates (random-walk: sigma^2 + g^2 t).
+        """
+        c = self.cfg
+        fl = c.faults
+        phi, theta, psi = s.roll[0], s.dive[2], s.steer[2]
+        eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[3], phi, theta, psi])
+        R = euler_to_rotation(phi, theta, psi)
+        nu = np.array([s.u, s.steer[0], s.dive[0], s.roll[1], s.dive[1], s.steer[1]])
+        nu[:3] = nu[:3] + R.T @ np.array([s.nav.s[2], s.nav.s[3], 0.0])
+        t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
+        t_dep = max(0.0, s.t - s.t_depth - fl.depth_timeout_s) if s.t_depth > -math.inf else 1e3
+        pose = np.zeros((6, 6))
+        pose[:2, :2] = s.nav.P[:2, :2]
+        pose[2, 2] = c.depth_sigma_m ** 2 + fl.coast_depth_growth ** 2 * t_dep
+        att_var = fl.coast_angle_growth ** 2 * t_imu
+        pose[3, 3] = c.pitch_sigma_rad ** 2 + att_var
+        pose[4, 4] = c.pitch_sigma_rad ** 2 + att_var
+        pose[5, 5] = c.heading_sigma_rad ** 2 + att_var
+        twist = np.zeros((6, 6))
+        cur_var = float(np.trace(s.nav.P[2:, 2:])) / 2.0
+        twist[:3, :3] = np.eye(3) * (c.velocity_sigma_mps ** 2 + cur_var)
+        twist[3:, 3:] = np.eye(3) * (c.rate_sigma_rad_s ** 2 + fl.coast_rate_growth ** 2 * t_imu)
+        return eta, nu, pose, twist

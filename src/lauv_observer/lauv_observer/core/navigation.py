@@ -1,0 +1,143 @@
+"""Horizontal navigation: GPS fixes at the surface, dead reckoning below, water current estimate.
+
+A linear Kalman filter on ``s = [x_n, y_e, c_n, c_e]`` (NED position, m; earth-frame water
+current, m/s). Kinematics (Fossen 2021, eqs. 2.19 and 2.29, nu = nu_r + nu_c):
+
+- no DVL:  p_dot = R(Theta) nu_r (model + rpm, rotated by the estimated attitude) + c
+- DVL:     p_dot = R(Theta) v_dvl (bottom track is already over ground; adding c would count it twice)
+- current: c_dot = w_c (random walk)
+
+Measurements: a GPS fix observes p; a DVL sample observes the current as the difference between
+ground and water-relative velocity, ``R v_dvl - R nu_r = c``. At the surface without DVL, c becomes
+observable through successive fixes (cross-covariance of p and c). The covariance grows while
+dead reckoning (velocity noise, heading error times speed, current uncertainty) and shrinks at a fix.
+Fixes are gated (distance AND chi-square on the innovation); ``gps_reset_count`` consecutive
+rejected fixes that agree with each other force a reset (the estimate, not the GPS, was wrong).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .params import NavigationParams
+
+_I2 = np.eye(2)
+
+
+@dataclass(frozen=True)
+class NavState:
+    """Filter state: s = [x_n, y_e, c_n, c_e] (m, m, m/s, m/s) and its 4x4 covariance."""
+
+    s: np.ndarray
+    P: np.ndarray
+    fixes_accepted: int = 0
+    fixes_rejected: int = 0
+    rejected_streak: tuple = ()   # recent rejected fixes (each (2,) NED), for the reset rule
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.s[:2].copy()
+
+    @property
+    def current(self) -> np.ndarray:
+        return self.s[2:].copy()
+
+    @classmethod
+    def initial(cls, position_ne=(0.0, 0.0), params: NavigationParams | None = None) -> "NavState":
+        p = params or NavigationParams()
+        s = np.array([position_ne[0], position_ne[1], 0.0, 0.0], dtype=float)
+        P = np.diag([p.initial_position_sigma_m ** 2] * 2 + [p.initial_current_sigma_mps ** 2] * 2)
+        return cls(s=s, P=P)
+
+
+def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
+            over_ground: bool) -> NavState:
+    """Propagate by ``dt`` (s) with horizontal velocity ``v_ned`` (2,), m/s.
+
+    ``over_ground``: True when ``v_ned`` is a ground velocity (DVL), False when it is the model's
+    water-relative velocity (then the current estimate is added and its uncertainty integrated).
+    """
+    if dt <= 0.0:
+        return state
+    v = np.asarray(v_ned, dtype=float)
+    F = np.eye(4)
+    if not over_ground:
+        F[:2, 2:] = dt * _I2
+    s = F @ state.s
+    s[:2] = s[:2] + v * dt
+    speed = float(np.hypot(v[0], v[1]))
+    if over_ground:
+        q_vel = p.dvl_sigma_mps ** 2 * 0.2   # DVL white noise integrated at ~5 Hz
+    else:
+        q_vel = p.model_velocity_sigma_mps ** 2 * p.model_velocity_tau_s
+    q_att = (speed * p.attitude_sigma_rad) ** 2 * p.model_velocity_tau_s
+    Q = np.zeros((4, 4))
+    Q[:2, :2] = (q_vel + q_att) * dt * _I2
+    Q[2:, 2:] = p.current_random_walk ** 2 * dt * _I2
+    P = F @ state.P @ F.T + Q
+    return replace(state, s=s, P=0.5 * (P + P.T))
+
+
+def _kalman(state: NavState, H: np.ndarray, z: np.ndarray, R: np.ndarray, p: NavigationParams):
+    y = z - H @ state.s
+    S = H @ state.P @ H.T + R
+    K = state.P @ H.T @ np.linalg.inv(S)
+    s = state.s + K @ y
+    IKH = np.eye(4) - K @ H
+    P = IKH @ state.P @ IKH.T + K @ R @ K.T   # Joseph form
+    c = s[2:]
+    n = float(np.hypot(c[0], c[1]))
+    if n > p.current_max_mps:
+        s[2:] = c * (p.current_max_mps / n)
+    return s, 0.5 * (P + P.T)
+
+
+def gps_innovation(state: NavState, fix_ne: np.ndarray, p: NavigationParams):
+    """Return (distance m, Mahalanobis d^2) of a fix against the predicted position."""
+    y = np.asarray(fix_ne, dtype=float) - state.s[:2]
+    S = state.P[:2, :2] + p.gps_sigma_m ** 2 * _I2
+    return float(np.hypot(y[0], y[1])), float(y @ np.linalg.solve(S, y))
+
+
+def update_gps(state: NavState, fix_ne, p: NavigationParams) -> tuple[NavState, bool]:
+    """Correct with a GPS fix (2,) NED m; returns (new state, accepted).
+
+    Rejected when the fix is more than ``gps_gate_m`` away AND its d^2 exceeds ``gps_chi2_gate``.
+    ``gps_reset_count`` consecutive rejected fixes within ``gps_gate_m`` of each other reset the
+    position to the latest of them (with GPS covariance): recovery from a wrong estimate.
+    """
+    z = np.asarray(fix_ne, dtype=float)
+    dist, d2 = gps_innovation(state, z, p)
+    if dist > p.gps_gate_m and d2 > p.gps_chi2_gate:
+        streak = state.rejected_streak + (z.copy(),)
+        if len(streak) > 1 and np.hypot(*(streak[-1] - streak[-2])) > p.gps_gate_m:
+            streak = (z.copy(),)
+        if len(streak) >= p.gps_reset_count:
+            s = state.s.copy()
+            s[:2] = z
+            P = state.P.copy()
+            P[:2, :] = 0.0
+            P[:, :2] = 0.0
+            P[:2, :2] = p.gps_sigma_m ** 2 * _I2
+            return replace(state, s=s, P=P, rejected_streak=(),
+                           fixes_rejected=state.fixes_rejected + 1), True
+        return replace(state, rejected_streak=streak, fixes_rejected=state.fixes_rejected + 1), False
+    H = np.hstack([_I2, np.zeros((2, 2))])
+    s, P = _kalman(state, H, z, p.gps_sigma_m ** 2 * _I2, p)
+    return replace(state, s=s, P=P, rejected_streak=(), fixes_accepted=state.fixes_accepted + 1), True
+
+
+def update_current(state: NavState, v_ground_ned, v_water_ned, p: NavigationParams,
+                   dt: float) -> NavState:
+    """Current measurement c = v_ground - v_water (2,) each, m/s; noise from the model error.
+
+    The measurement noise is the model's water-velocity error, correlated over
+    ``model_velocity_tau_s``; with samples every ``dt`` its variance is scaled by tau/dt so a
+    stream of samples is not over-trusted.
+    """
+    z = np.asarray(v_ground_ned, dtype=float) - np.asarray(v_water_ned, dtype=float)
+    sig2 = (p.model_velocity_sigma_mps ** 2 + p.dvl_sigma_mps ** 2) * max(1.0, p.model_velocity_tau_s / max(dt, 1e-3))
+    H = np.hstack([np.zeros((2, 2)), _I2])
+    s, P = _kalman(state, H, z, sig2 * _I2, p)
+    return replace(state, s=s, P=P)

@@ -1,0 +1,206 @@
+"""Observer and navigation parameters: frozen dataclasses, SI units, validated on creation.
+
+``ObserverParams.from_mapping`` reads the flat ``ros__parameters`` dictionary of
+config/lauv_observer.yaml (``*_deg`` keys converted to radians there and only there).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from lauv_msgs_py.core.errors import ParameterError
+
+
+def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
+            lo_open: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(key, value, "must be a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(key, value, "must be finite")
+    if v < lo or v > hi or (lo_open and v <= lo):
+        side = "(" if lo_open else "["
+        raise ParameterError(key, value, f"must be in {side}{lo}, {hi}]")
+    return v
+
+
+def _poles(key: str, value, n: int) -> tuple[float, ...]:
+    try:
+        seq = tuple(value)
+    except TypeError:
+        raise ParameterError(key, value, f"must be a list of {n} numbers") from None
+    if len(seq) != n:
+        raise ParameterError(key, value, f"must have {n} entries")
+    out = tuple(_number(key, v) for v in seq)
+    if any(p >= 0.0 for p in out):
+        raise ParameterError(key, value, "observer poles must be negative real numbers, 1/s")
+    if len(set(out)) != n:
+        raise ParameterError(key, value, "poles must be distinct (pole placement)")
+    return out
+
+
+@dataclass(frozen=True)
+class SmoGains:
+    """Gains of one sliding-mode observer subsystem (Slotine, Hedrick & Misawa 1987).
+
+    ``poles`` place the Luenberger gain L (eig(A - L C) = poles); ``sliding_poles`` the total
+    linear gain inside the boundary layer, L + K/Phi, which fixes the switching gain
+    K = switching_scale * Phi (L_sliding - L). switching_scale = 0 gives the plain Luenberger
+    observer (the baseline).
+    """
+
+    poles: tuple             # 1/s, eigenvalues of A - L C (negative, distinct), one per state
+    sliding_poles: tuple     # 1/s, eigenvalues of A - (L + K/Phi) C inside the boundary layer
+    boundary_layer: tuple    # output units (rad, m), boundary layer half-width Phi per output
+    switching_scale: float = 1.0  # -, multiplies K; 0 switches the sliding term off
+
+    def __post_init__(self):
+        n = len(tuple(self.poles))
+        object.__setattr__(self, "poles", _poles("poles", self.poles, n))
+        object.__setattr__(self, "sliding_poles", _poles("sliding_poles", self.sliding_poles, n))
+        try:
+            bl = tuple(self.boundary_layer)
+        except TypeError:
+            raise ParameterError("boundary_layer", self.boundary_layer, "must be a list") from None
+        object.__setattr__(self, "boundary_layer",
+                           tuple(_number("boundary_layer", b, 0.0, 1e3, lo_open=True) for b in bl))
+        object.__setattr__(self, "switching_scale",
+                           _number("switching_scale", self.switching_scale, 0.0, 100.0))
+
+
+@dataclass(frozen=True)
+class NavigationParams:
+    """Horizontal navigation filter (position north/east and water current north/east)."""
+
+    gps_sigma_m: float = 1.5                 # m, 1-sigma horizontal GPS error per axis
+    gps_gate_m: float = 25.0                 # m, fixes further than this from the estimate ...
+    gps_chi2_gate: float = 13.82             # -, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected
+    gps_reset_count: int = 5                 # -, consecutive consistent rejected fixes that force a reset
+    dvl_sigma_mps: float = 0.02              # m/s, 1-sigma DVL velocity error per axis
+    model_velocity_sigma_mps: float = 0.05   # m/s, 1-sigma water-velocity error of the model + rpm
+    model_velocity_tau_s: float = 20.0       # s, correlation time of that error (process noise = sigma^2 tau)
+    current_random_walk: float = 0.002       # m/s/sqrt(s), random walk of the water current
+    current_max_mps: float = 3.0             # m/s, current estimates beyond this are clipped
+    initial_position_sigma_m: float = 10.0   # m, 1-sigma of the first position (before any fix)
+    initial_current_sigma_mps: float = 0.5   # m/s, 1-sigma of the initial (zero) current
+    attitude_sigma_rad: float = 0.005        # rad, heading error used to inflate dead-reckoning noise
+
+    def __post_init__(self):
+        pos = dict(lo=0.0, lo_open=True)
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "gps_reset_count":
+                if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                    raise ParameterError(f.name, v, "must be an integer >= 1")
+                continue
+            object.__setattr__(self, f.name, _number(f.name, v, hi=1e6, **pos))
+
+
+@dataclass(frozen=True)
+class FaultParams:
+    """Measurement validity ranges and sensor time-outs."""
+
+    imu_timeout_s: float = 0.5          # s, IMU older than this: coast on the model
+    dvl_timeout_s: float = 1.0          # s, DVL older than this: dead reckon on model + rpm
+    depth_timeout_s: float = 1.0        # s, depth older than this: coast on the model
+    max_abs_rate_rad_s: float = 5.0     # rad/s, gyro values beyond are dropped
+    max_abs_velocity_mps: float = 5.0   # m/s, DVL components beyond are dropped
+    max_depth_m: float = 500.0          # m, depth beyond (or above -max_altitude) is dropped
+    min_depth_m: float = -5.0           # m, depth above this (negative = above water) is dropped
+    max_gap_s: float = 1.0              # s, longer time steps are split / clipped in prediction
+    coast_angle_growth: float = 0.01    # rad/sqrt(s), attitude variance grows by this^2 per s while coasting
+    coast_rate_growth: float = 0.02     # rad/s/sqrt(s), rate variance growth while coasting
+    coast_depth_growth: float = 0.05    # m/sqrt(s), depth variance growth while the depth is silent
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "min_depth_m":
+                object.__setattr__(self, f.name, _number(f.name, v, -1e3, 0.0))
+            else:
+                object.__setattr__(self, f.name, _number(f.name, v, 0.0, 1e6, lo_open=True))
+
+
+def _default_steering() -> SmoGains:
+    return SmoGains(poles=(-1.5, -2.0, -2.5), sliding_poles=(-3.0, -4.0, -5.0),
+                    boundary_layer=(math.radians(0.5),))
+
+
+def _default_diving() -> SmoGains:
+    return SmoGains(poles=(-1.5, -2.0, -2.5, -3.0), sliding_poles=(-3.0, -4.0, -5.0, -6.0),
+                    boundary_layer=(math.radians(0.5), 0.05))
+
+
+@dataclass(frozen=True)
+class ObserverParams:
+    """Everything the estimator core needs besides the vehicle model."""
+
+    steering: SmoGains = field(default_factory=_default_steering)
+    diving: SmoGains = field(default_factory=_default_diving)
+    navigation: NavigationParams = field(default_factory=NavigationParams)
+    faults: FaultParams = field(default_factory=FaultParams)
+    use_gyro: bool = False               # -, True: rates from the gyro instead of the observer
+    roll_poles: tuple = (-3.0, -4.0)     # 1/s, linear roll observer (phi, p) from the AHRS roll
+    surge_gain: float = 1.0              # 1/s, surge correction from the DVL (when valid)
+    heading_sigma_rad: float = math.radians(0.3)  # rad, reported 1-sigma of the heading estimate
+    pitch_sigma_rad: float = math.radians(0.3)    # rad, reported 1-sigma of pitch and roll
+    rate_sigma_rad_s: float = math.radians(0.3)   # rad/s, reported 1-sigma of p, q, r
+    velocity_sigma_mps: float = 0.05              # m/s, reported 1-sigma of u, v, w
+    depth_sigma_m: float = 0.05                   # m, reported 1-sigma of the depth
+
+    def __post_init__(self):
+        if not isinstance(self.use_gyro, bool):
+            raise ParameterError("use_gyro", self.use_gyro, "must be a bool")
+        object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 2))
+        for key in ("surge_gain", "heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
+                    "velocity_sigma_mps", "depth_sigma_m"):
+            object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
+        if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:
+            raise ParameterError("steering_poles", self.steering.poles,
+                                 "steering observer has 3 states (v, r, psi; 4 with the yaw "
+                                 "disturbance) and 1 output (psi)")
+        if len(self.diving.poles) not in (4, 5) or len(self.diving.boundary_layer) != 2:
+            raise ParameterError("diving_poles", self.diving.poles,
+                                 "diving observer has 4 states (w, q, theta, z; 5 with the pitch "
+                                 "disturbance) and 2 outputs (theta, z)")
+
+    @classmethod
+    def from_mapping(cls, m: dict) -> "ObserverParams":
+        """Build from the flat node parameter names of config/lauv_observer.yaml."""
+        d = {k: v for k, v in m.items()}
+
+        def pop(key, default):
+            return d.get(key, default)
+
+        base = cls()
+        st = SmoGains(
+            poles=tuple(pop("steering_poles", base.steering.poles)),
+            sliding_poles=tuple(pop("steering_sliding_poles", base.steering.sliding_poles)),
+            boundary_layer=(math.radians(_number("steering_boundary_layer_deg",
+                                                 pop("steering_boundary_layer_deg", 0.5))),),
+            switching_scale=pop("steering_switching_scale", 1.0))
+        dv = SmoGains(
+            poles=tuple(pop("diving_poles", base.diving.poles)),
+            sliding_poles=tuple(pop("diving_sliding_poles", base.diving.sliding_poles)),
+            boundary_layer=(math.radians(_number("diving_boundary_layer_pitch_deg",
+                                                 pop("diving_boundary_layer_pitch_deg", 0.5))),
+                            pop("diving_boundary_layer_depth_m", 0.05)),
+            switching_scale=pop("diving_switching_scale", 1.0))
+        nav_kw = {f.name: pop(f.name, getattr(base.navigation, f.name))
+                  for f in fields(NavigationParams)}
+        fault_kw = {f.name: pop(f.name, getattr(base.faults, f.name)) for f in fields(FaultParams)}
+        deg = math.radians
+        return cls(
+            steering=st, diving=dv, navigation=NavigationParams(**nav_kw),
+            faults=FaultParams(**fault_kw),
+            use_gyro=pop("use_gyro", base.use_gyro),
+            roll_poles=tuple(pop("roll_poles", base.roll_poles)),
+            surge_gain=pop("surge_gain", base.surge_gain),
+            heading_sigma_rad=deg(pop("heading_sigma_deg", math.degrees(base.heading_sigma_rad))),
+            pitch_sigma_rad=deg(pop("pitch_sigma_deg", math.degrees(base.pitch_sigma_rad))),
+            rate_sigma_rad_s=deg(pop("rate_sigma_deg_s", math.degrees(base.rate_sigma_rad_s))),
+            velocity_sigma_mps=pop("velocity_sigma_mps", base.velocity_sigma_mps),
+            depth_sigma_m=pop("depth_sigma_m", base.depth_sigma_m),
+        )

@@ -1,0 +1,329 @@
+"""lauv_observer node: sensors/* + actuators/* -> nav/odometry (sliding-mode observer + navigation).
+
+Only message <-> core conversion lives here; the estimator is ``lauv_observer.core.estimator``.
+Wire frames ENU/FLU via ``lauv_msgs_py.converters``; the core works in NED/FRD.
+
+- Without ``lockstep``: measurements are applied as they arrive; a timer at ``publish_rate_hz``
+  (ROS time, so /clock under ``use_sim_time``) publishes the estimate predicted to now.
+- With ``lockstep``: exactly one nav/odometry per sensors/imu message, stamped with the IMU
+  stamp; the IMU callback only triggers a guard condition whose callback applies the IMU and
+  publishes, so depth/dvl/gps delivered in the same executor batch are applied first.
+GPS fixes are used only with ``nav_mode`` = gps and a NavSatFix status >= STATUS_FIX; the
+origin parameters must equal the sensors node's (same names, same defaults).
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+from std_msgs.msg import Float64
+
+from lauv_dynamics.core.params import VehicleParams, load_vehicle
+from lauv_msgs_py import converters as conv
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.geodesy import GeoOrigin
+from lauv_msgs_py.qos import qos_profile
+
+from lauv_observer.core.estimator import Estimator
+from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
+
+NODE_NAME = "lauv_observer"
+
+
+def _fr(lo, hi, step=0.0):
+    return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=float(step))]
+
+
+#: name -> (default, description, range or None, read_only); defaults equal config/lauv_observer.yaml
+_NAV = NavigationParams()
+_FAULT = FaultParams()
+_BASE = ObserverParams()
+PARAMS = {
+    "lockstep": (False, "one nav/odometry per imu message (issue 7 lockstep protocol)", None, True),
+    "publish_rate_hz": (50.0, "nav/odometry rate without lockstep, Hz (ROS time)", _fr(0.1, 1000.0), True),
+    "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
+    "origin_latitude_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
+    "origin_longitude_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
+    "vehicle_file": ("", "vehicle YAML of the observer's model ('' = built-in LAUV defaults)", None, True),
+    "use_gyro": (False, "rates from the gyro instead of the observer estimate", None, False),
+    "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
+    "steering_sliding_poles": (list(_BASE.steering.sliding_poles), "poles inside the boundary layer (fix the switching gain), 1/s", None, False),
+    "steering_boundary_layer_deg": (math.degrees(_BASE.steering.boundary_layer[0]), "heading boundary layer half-width, deg", _fr(1e-3, 45.0), False),
+    "steering_switching_scale": (_BASE.steering.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
+    "diving_poles": (list(_BASE.diving.poles), "Luenberger poles of the diving observer [w, q, theta, z, d_q], 1/s", None, False),
+    "diving_sliding_poles": (list(_BASE.diving.sliding_poles), "poles inside the boundary layer, 1/s", None, False),
+    "diving_boundary_layer_pitch_deg": (math.degrees(_BASE.diving.boundary_layer[0]), "pitch boundary layer half-width, deg", _fr(1e-3, 45.0), False),
+    "diving_boundary_layer_depth_m": (_BASE.diving.boundary_layer[1], "depth boundary layer half-width, m", _fr(1e-4, 100.0), False),
+    "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
+    "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p], 1/s", None, False),
+    "surge_gain": (_BASE.surge_gain, "surge correction gain from the DVL, 1/s", _fr(1e-6, 100.0), False),
+    "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad), "reported heading 1-sigma, deg", _fr(1e-6, 90.0), False),
+    "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad), "reported roll/pitch 1-sigma, deg", _fr(1e-6, 90.0), False),
+    "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s), "reported rate 1-sigma, deg/s", _fr(1e-6, 90.0), False),
+    "velocity_sigma_mps": (_BASE.velocity_sigma_mps, "reported velocity 1-sigma, m/s", _fr(1e-6, 10.0), False),
+    "depth_sigma_m": (_BASE.depth_sigma_m, "reported depth 1-sigma, m", _fr(1e-6, 100.0), False),
+}
+for _f, _desc in (
+    ("gps_sigma_m", "GPS horizontal 1-sigma, m"), ("gps_gate_m", "GPS jump gate distance, m"),
+    ("gps_chi2_gate", "GPS innovation chi-square gate (2 dof)"),
+    ("dvl_sigma_mps", "DVL 1-sigma per axis, m/s"),
+    ("model_velocity_sigma_mps", "model water-velocity 1-sigma, m/s"),
+    ("model_velocity_tau_s", "correlation time of the model velocity error, s"),
+    ("current_random_walk", "current random walk, m/s/sqrt(s)"), ("current_max_mps", "current clip, m/s"),
+    ("initial_position_sigma_m", "initial position 1-sigma, m"),
+    ("initial_current_sigma_mps", "initial current 1-sigma, m/s"),
+    ("attitude_sigma_rad", "heading error used in dead-reckoning noise, rad")):
+    PARAMS[_f] = (float(getattr(_NAV, _f)), _desc, _fr(1e-9, 1e6), False)
+PARAMS["gps_reset_count"] = (int(_NAV.gps_reset_count), "consecutive consistent rejected fixes that reset the position",
+                             [IntegerRange(from_value=1, to_value=1000, step=1)], False)
+for _f, _desc in (
+    ("imu_timeout_s", "IMU silent longer than this: coast, s"), ("dvl_timeout_s", "DVL timeout, s"),
+    ("depth_timeout_s", "depth timeout, s"), ("max_abs_rate_rad_s", "gyro values beyond are dropped, rad/s"),
+    ("max_abs_velocity_mps", "DVL components beyond are dropped, m/s"),
+    ("max_depth_m", "depth beyond is dropped, m"), ("max_gap_s", "longest prediction step, s"),
+    ("coast_angle_growth", "attitude sigma growth while coasting, rad/sqrt(s)"),
+    ("coast_rate_growth", "rate sigma growth while coasting, rad/s/sqrt(s)"),
+    ("coast_depth_growth", "depth sigma growth while the depth is silent, m/sqrt(s)")):
+    PARAMS[_f] = (float(getattr(_FAULT, _f)), _desc, _fr(1e-9, 1e6), False)
+PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped (negative = above water), m",
+                         _fr(-1000.0, 0.0), False)
+
+_NON_CORE = {"lockstep", "publish_rate_hz", "nav_mode", "origin_latitude_deg",
+             "origin_longitude_deg", "vehicle_file"}
+
+
+def observer_params_from(values: dict) -> ObserverParams:
+    """ObserverParams from node parameter values (raises ParameterError naming the key)."""
+    core = {k: v for k, v in values.items() if k not in _NON_CORE}
+    for k in ("steering_poles", "steering_sliding_poles", "diving_poles", "diving_sliding_poles", "roll_poles"):
+        if k in core:
+            core[k] = [float(x) for x in core[k]]
+    try:
+        return ObserverParams.from_mapping(core)
+    except ParameterError as e:
+        key = e.key if e.key in values else next((k for k in values if k.endswith(e.key)), e.key)
+        raise ParameterError(key, e.value, e.reason) from None
+
+
+class ObserverNode(Node):
+    """Estimates the vehicle state from sensors/* and actuators/*; publishes nav/odometry."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        for name, (default, desc, rng, ro) in PARAMS.items():
+            d = ParameterDescriptor(description=desc, read_only=ro)
+            if rng is not None:
+                if isinstance(rng[0], IntegerRange):
+                    d.integer_range = rng
+                else:
+                    d.floating_point_range = rng
+            self.declare_parameter(name, default, d)
+        v = self._values()
+        if v["nav_mode"] not in ("gps", "dead_reckoning"):
+            raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
+        self.cfg = observer_params_from(v)
+        self.origin = GeoOrigin(lat_deg=v["origin_latitude_deg"], lon_deg=v["origin_longitude_deg"])
+        try:
+            self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
+        except (OSError, LauvValueError) as e:
+            raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
+        self.lockstep = bool(v["lockstep"])
+        self.nav_mode = v["nav_mode"]
+        self.est = Estimator(self.vehicle, self.cfg)
+        self.state = None            # EstimatorState, created at the first valid IMU sample
+        self.pending = None          # (t, euler, omega) of the IMU waiting for the guard (lockstep)
+        self.counts = {"imu": 0, "nav": 0, "bad_msg": 0}
+        self.add_on_set_parameters_callback(self._on_set)
+
+        stream = qos_profile(topics.QOS_STREAM)
+        act = qos_profile(topics.QOS_ACTUATOR)
+        self.pub = self.create_publisher(Odometry, topics.NAV_ODOMETRY, stream)
+        self.create_subscription(Imu, topics.SENSOR_IMU, self._on_imu, stream)
+        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._on_depth, stream)
+        self.create_subscription(TwistWithCovarianceStamped, topics.SENSOR_DVL, self._on_dvl, stream)
+        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._on_gps, stream)
+        for i, name in enumerate(topics.ACTUATOR_TOPICS):
+            self.create_subscription(Float64, name, lambda m, i=i: self._on_actuator(i, m), act)
+        if self.lockstep:
+            self.guard = self.create_guard_condition(self._on_guard)
+        else:
+            self.create_timer(1.0 / v["publish_rate_hz"], self._on_timer)
+        self.get_logger().info(
+            f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
+
+    # ------------------------------------------------------------------ parameters
+    def _values(self) -> dict:
+        return {n: self.get_parameter(n).value for n in PARAMS}
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        vals = self._values()
+        for p in params:
+            if p.name in vals:
+                vals[p.name] = p.value
+        try:
+            if vals["nav_mode"] not in ("gps", "dead_reckoning"):
+                raise ParameterError("nav_mode", vals["nav_mode"], "must be 'gps' or 'dead_reckoning'")
+            cfg = observer_params_from(vals)
+            if (len(cfg.steering.poles) != len(self.cfg.steering.poles)
+                    or len(cfg.diving.poles) != len(self.cfg.diving.poles)):
+                raise ParameterError("steering_poles", cfg.steering.poles,
+                                     "the number of poles (observer order) cannot change at run time")
+        except (ParameterError, TypeError, ValueError) as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        self.cfg = cfg
+        self.nav_mode = vals["nav_mode"]
+        self.est = Estimator(self.vehicle, cfg)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ helpers
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _bad(self, what: str, err) -> None:
+        self.counts["bad_msg"] += 1
+        self.get_logger().warning(f"dropped {what}: {err}", throttle_duration_sec=5.0)
+
+    def _apply(self, fn, *args) -> None:
+        if self.state is None:
+            return
+        dropped = sum(self.state.dropped.values())
+        self.state = fn(self.state, *args)
+        if sum(self.state.dropped.values()) > dropped:
+            self.get_logger().warning(f"measurement rejected (counts {self.state.dropped})",
+                                      throttle_duration_sec=5.0)
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_actuator(self, i: int, msg: Float64) -> None:
+        if self.state is None:
+            return
+        val = float(msg.data)
+        args = [None, None, None]
+        args[i] = val
+        t = max(self._now(), self.state.t)
+        self._apply(self.est.command, t, *args)
+
+    def _on_depth(self, msg: FluidPressure) -> None:
+        try:
+            t = conv.stamp_to_sec(msg.header.stamp)
+            z = conv.depth_from_fluid_pressure(msg)
+        except LauvValueError as e:
+            z = math.nan
+            t = self.state.t if self.state is not None else 0.0
+            self._bad("depth", e)
+        self._apply(self.est.depth, t, z)
+
+    def _on_dvl(self, msg: TwistWithCovarianceStamped) -> None:
+        try:
+            t = conv.stamp_to_sec(msg.header.stamp)
+            v, _, valid = conv.velocity_from_dvl(msg)
+        except LauvValueError as e:
+            self._bad("dvl", e)
+            if self.state is not None:
+                self._apply(self.est.dvl, self.state.t, np.full(3, np.nan))
+            return
+        if valid:
+            self._apply(self.est.dvl, t, v)
+
+    def _on_gps(self, msg: NavSatFix) -> None:
+        if self.nav_mode != "gps" or not conv.navsatfix_has_fix(msg):
+            return
+        try:
+            t = conv.stamp_to_sec(msg.header.stamp)
+            ned = conv.ned_from_navsatfix(msg, self.origin)
+        except LauvValueError as e:
+            self._bad("gps", e)
+            if self.state is not None:
+                self._apply(self.est.gps, self.state.t, np.full(2, np.nan))
+            return
+        self._apply(self.est.gps, t, ned[:2])
+
+    def _on_imu(self, msg: Imu) -> None:
+        try:
+            t = conv.stamp_to_sec(msg.header.stamp)
+            data = conv.imu_to_arrays(msg)
+            euler = data.euler if data.euler is not None else np.full(3, np.nan)
+            omega = data.omega
+        except LauvValueError as e:
+            self._bad("imu", e)
+            t = self.state.t if self.state is not None else None
+            euler, omega = np.full(3, np.nan), None
+            if t is None:
+                return
+        self.counts["imu"] += 1
+        if self.state is None:
+            if not np.all(np.isfinite(euler)):
+                return
+            eta = np.array([0.0, 0.0, 0.0, *euler])
+            self.state = self.est.initial(t=t, eta=eta)
+        if self.lockstep:
+            self.pending = (t, euler, omega)
+            self.guard.trigger()
+        else:
+            self._apply(self.est.imu, t, euler, omega)
+
+    def _on_guard(self) -> None:
+        if self.pending is None or self.state is None:
+            return
+        t, euler, omega = self.pending
+        self.pending = None
+        self._apply(self.est.imu, t, euler, omega)
+        self._publish(self.state, t)
+
+    def _on_timer(self) -> None:
+        if self.state is None:
+            return
+        now = self._now()
+        s = self.est.predict(self.state, now) if now > self.state.t else self.state
+        self._publish(s, max(now, 0.0))
+
+    def _publish(self, s, t: float) -> None:
+        eta, nu, pose, twist = self.est.output(s)
+        try:
+            msg = conv.odometry_from_eta_nu(eta, nu, t, pose, twist)
+        except LauvValueError as e:
+            self._bad("nav output", e)
+            return
+        self.pub.publish(msg)
+        self.counts["nav"] += 1
+
+    def summary(self) -> str:
+        d = self.state.dropped if self.state is not None else {}
+        rej = self.state.nav.fixes_rejected if self.state is not None else 0
+        return (f"observer: {self.counts['imu']} imu, {self.counts['nav']} nav published, "
+                f"dropped {d}, bad messages {self.counts['bad_msg']}, gps rejected {rej}")
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = ObserverNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as e:
+        print(f"[{NODE_NAME}] bad parameter: {e}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.get_logger().info(node.summary())
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
