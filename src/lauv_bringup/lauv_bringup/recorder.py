@@ -289,6 +289,9 @@ class RecorderNode(Node):
                     self.get_logger().warning(
                         f"{topic}: {seq - st.last_seq - 1} messages missing before sequence {seq}",
                         throttle_duration_sec=1.0)
+            elif st.last_seq is None and seq > 1 and not (st.spec and st.spec.transient_local):
+                self.get_logger().info(f"{topic}: first message has publication sequence {seq}: "
+                                       f"{seq - 1} were published before the recorder matched")
             st.last_seq = seq
         try:
             if not self._bag.has_topic(topic):

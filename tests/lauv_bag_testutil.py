@@ -1,0 +1,114 @@
+"""Helpers of the recorder/replay tests: seeded random messages, field-by-field comparison with
+an independent decoder's output, publishers for every topic of the design."""
+from __future__ import annotations
+
+import re
+import time
+
+import numpy as np
+
+_INT_RANGES = {"int8": (-128, 127), "uint8": (0, 255), "octet": (0, 255), "byte": (0, 255),
+               "int16": (-2**15, 2**15 - 1), "uint16": (0, 2**16 - 1),
+               "int32": (-2**31, 2**31 - 1), "uint32": (0, 2**32 - 1),
+               "int64": (-2**62, 2**62), "uint64": (0, 2**63)}
+_ARRAY = re.compile(r"^(.*)\[(\d+)\]$")
+
+
+def _scalar(kind: str, rng):
+    if kind == "double":
+        return float(rng.normal() * 100.0)
+    if kind == "float":
+        return float(np.float32(rng.normal() * 100.0))
+    if kind in _INT_RANGES:
+        lo, hi = _INT_RANGES[kind]
+        return int(rng.integers(lo, hi, endpoint=True))
+    if kind == "boolean":
+        return bool(rng.integers(0, 2))
+    if kind == "string":
+        return "".join(rng.choice(list("abcdefxyz_/")) for _ in range(int(rng.integers(0, 12))))
+    raise KeyError(kind)
+
+
+def fill_random(msg, rng, stamp_ns: int | None = None):
+    """Set every field of ``msg`` (recursively) to a seeded random value; header stamps to
+    ``stamp_ns`` when given. Returns ``msg``."""
+    for name, kind in msg.get_fields_and_field_types().items():
+        m = _ARRAY.match(kind)
+        if m:
+            base, n = m.group(1), int(m.group(2))
+            setattr(msg, name, [_scalar(base, rng) for _ in range(n)])
+        elif kind.startswith("sequence<"):
+            base = kind[len("sequence<"):-1].split(",")[0]
+            setattr(msg, name, [_scalar(base, rng) for _ in range(int(rng.integers(0, 4)))])
+        elif "/" in kind:
+            sub = getattr(msg, name)
+            if kind == "builtin_interfaces/Time":
+                ns = int(rng.integers(0, 2**40)) if stamp_ns is None else stamp_ns
+                sub.sec, sub.nanosec = divmod(ns, 1_000_000_000)
+            else:
+                fill_random(sub, rng, stamp_ns)
+        else:
+            setattr(msg, name, _scalar(kind, rng))
+    return msg
+
+
+def assert_same_fields(ros_msg, decoded, path: str = "") -> None:
+    """Every field of ``ros_msg`` equals the same-named attribute of ``decoded`` (exactly)."""
+    for name, kind in ros_msg.get_fields_and_field_types().items():
+        a = getattr(ros_msg, name)
+        b = getattr(decoded, name)
+        where = f"{path}.{name}"
+        if "/" in kind and not kind.startswith("sequence<") and not _ARRAY.match(kind):
+            assert_same_fields(a, b, where)
+        elif _ARRAY.match(kind) or kind.startswith("sequence<"):
+            la = [x.item() if hasattr(x, "item") else x for x in list(a)]
+            assert la == list(b), where
+        else:
+            assert a == b, (where, a, b)
+
+
+def topic_publishers(node, table, qos_profile):
+    """{relative topic: (publisher, message class)} for every entry of ``table``."""
+    from lauv_msgs_py.bag import message_class
+
+    out = {}
+    for topic, type_name, spec in table:
+        cls = message_class(type_name)
+        out[topic] = (node.create_publisher(cls, topic, qos_profile(spec)), cls)
+    return out
+
+
+def wait_matched(pubs, timeout: float = 20.0) -> bool:
+    """True once every publisher has at least one matched subscription."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if all(p.get_subscription_count() > 0 for p, _ in pubs.values()):
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def warm_up(pubs, out_path, rng, timeout: float = 30.0) -> dict:
+    """Publish warm-up messages until the recording at ``out_path`` holds one on every topic
+    (proves both discovery sides matched, best-effort ones included). Returns the number of
+    warm-up messages per relative topic; they are the first ones of each topic in the file."""
+    from lauv_msgs_py.bag import BagError, BagReader
+
+    full = {t: (t if t.startswith("/") else "/lauv/" + t) for t in pubs}
+    counts = {t: 0 for t in pubs}
+    deadline = time.monotonic() + timeout
+    pending = set(pubs)
+    while pending and time.monotonic() < deadline:
+        for t in sorted(pending):
+            pub, cls = pubs[t]
+            pub.publish(fill_random(cls(), rng, stamp_ns=1))
+            counts[t] += 1
+        time.sleep(0.1)  # one recorder flush period; polling, not a discovery wait
+        try:
+            r = BagReader(out_path)
+        except BagError:
+            continue
+        pending = {t for t in pending if r.count(full[t]) < counts[t]}
+    if pending:
+        raise AssertionError(f"recorder never received {sorted(pending)}")
+    return counts
