@@ -1,0 +1,198 @@
+"""lauv_sensors: the LAUV sensor suite as a ROS 2 node (core: lauv_dynamics.core.sensors).
+
+Driven by ``truth/odometry`` (no timers): on every truth message it publishes what is due at
+that stamp, stamped with the truth stamp, in the order ``sensors/gps`` (NavSatFix, only while
+the antenna is above water, after the fix delay, in nav_mode ``gps``; at gps_rate_hz),
+``sensors/dvl`` (TwistWithCovarianceStamped, body velocity over ground; invalid beyond its
+altitude range; at dvl_rate_hz), ``sensors/depth`` (FluidPressure) and ``sensors/imu`` (Imu:
+AHRS orientation, rates with gyro bias random walk, specific force), the last two on every
+truth message. Covariances in the messages are those of the noise added (see the core).
+Acceleration for the specific force: finite difference of the truth body velocity between
+consecutive truth messages. Seeded (``seed``); ``noise_scale`` 0 = exact sensors.
+``lockstep`` is declared for uniformity: this node behaves the same either way.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import rclpy
+import rclpy.exceptions
+import rclpy.logging
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+
+from lauv_msgs_py import converters
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.geodesy import GeoOrigin
+from lauv_msgs_py.core.pressure import PressureParams
+from lauv_msgs_py.qos import STREAM_QOS
+
+from ..core import sensors as S
+from .simulator import declare_all, install_signal_handlers
+
+NAME = "lauv_sensors"
+_D = math.pi / 180.0
+# name: (default, description, (lo, hi) or None, read_only)
+PARAMS = {
+    "lockstep": (False, "lockstep protocol flag (no effect: output is always driven by truth)", None, True),
+    "seed": (0, "seed of the sensor noise generator", (0, 2**31 - 1), True),
+    "nav_mode": ("gps", "gps | dead_reckoning (no GPS fix is ever published)", None, True),
+    "noise_scale": (1.0, "multiplies every noise std (0 = exact sensors, zero covariances)", (0.0, 100.0), True),
+    "attitude_sigma_deg": (0.1, "AHRS roll/pitch noise std, deg", (0.0, 90.0), True),
+    "yaw_sigma_deg": (0.5, "AHRS yaw noise std, deg", (0.0, 90.0), True),
+    "gyro_sigma_deg_s": (0.05, "gyro white noise std, deg/s", (0.0, 90.0), True),
+    "gyro_bias_sigma0_deg_s": (0.01, "initial gyro bias std, deg/s", (0.0, 90.0), True),
+    "gyro_bias_walk_deg_s_sqrt_s": (0.001, "gyro bias random walk, deg/s/sqrt(s)", (0.0, 10.0), True),
+    "accel_sigma_m_s2": (0.02, "accelerometer white noise std, m/s^2", (0.0, 100.0), True),
+    "depth_sigma_m": (0.02, "pressure-sensor depth noise std, m", (0.0, 100.0), True),
+    "dvl_rate_hz": (5.0, "DVL rate, Hz (decimated by truth stamp)", (0.01, 1000.0), True),
+    "dvl_sigma_m_s": (0.01, "DVL velocity noise std per axis, m/s", (0.0, 10.0), True),
+    "dvl_bottom_depth_m": (50.0, "flat sea-bottom depth, m", (0.0, 12000.0), True),
+    "dvl_min_altitude_m": (0.3, "DVL minimum altitude for bottom lock, m", (0.0, 1000.0), True),
+    "dvl_max_altitude_m": (80.0, "DVL maximum altitude for bottom lock, m", (0.0, 10000.0), True),
+    "gps_rate_hz": (1.0, "GPS rate while fixed, Hz (decimated by truth stamp)", (0.01, 100.0), True),
+    "gps_sigma_m": (1.5, "GPS horizontal noise std per axis, m", (0.0, 1000.0), True),
+    "gps_vertical_sigma_m": (3.0, "GPS vertical noise std, m", (0.0, 1000.0), True),
+    "gps_antenna_max_depth_m": (0.2, "antenna above water while the CB depth is below this, m", (-1.0, 10.0), True),
+    "gps_fix_delay_s": (5.0, "time from surfacing to the first fix, s", (0.0, 3600.0), True),
+    "origin_lat_deg": (41.185, "latitude of the NED origin, deg", (-89.0, 89.0), True),
+    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg", (-180.0, 180.0), True),
+    "water_density": (1000.0, "density for depth -> pressure, kg/m^3 (as the plant)", (500.0, 2000.0), True),
+    "atmospheric_pressure_pa": (101325.0, "surface pressure, Pa", (0.0, 200000.0), True),
+}
+
+
+def sensor_params_from(v: dict) -> S.SensorParams:
+    """SensorParams from the node's parameter values (degrees converted to radians)."""
+    return S.SensorParams(
+        noise_scale=v["noise_scale"], attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
+        yaw_sigma_rad=v["yaw_sigma_deg"] * _D, gyro_sigma_rad_s=v["gyro_sigma_deg_s"] * _D,
+        gyro_bias_sigma0_rad_s=v["gyro_bias_sigma0_deg_s"] * _D,
+        gyro_bias_walk_rad_s_sqrt_s=v["gyro_bias_walk_deg_s_sqrt_s"] * _D,
+        accel_sigma_m_s2=v["accel_sigma_m_s2"], depth_sigma_m=v["depth_sigma_m"],
+        dvl_rate_hz=v["dvl_rate_hz"], dvl_sigma_m_s=v["dvl_sigma_m_s"],
+        dvl_bottom_depth_m=v["dvl_bottom_depth_m"], dvl_min_altitude_m=v["dvl_min_altitude_m"],
+        dvl_max_altitude_m=v["dvl_max_altitude_m"], gps_rate_hz=v["gps_rate_hz"],
+        gps_sigma_m=v["gps_sigma_m"], gps_vertical_sigma_m=v["gps_vertical_sigma_m"],
+        gps_antenna_max_depth_m=v["gps_antenna_max_depth_m"], gps_fix_delay_s=v["gps_fix_delay_s"],
+        nav_mode=v["nav_mode"])
+
+
+class SensorsNode(Node):
+    """Truth in, noisy sensor messages out (order gps, dvl, depth, imu)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NAME, **kwargs)
+        v = declare_all(self, PARAMS)
+        self.sp = sensor_params_from(v)
+        self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"], alt_m=0.0)
+        self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
+        self.rng = np.random.default_rng(int(v["seed"]))
+        self.bias = S.gyro_bias_initial(self.sp, self.rng)
+        self.gps_state = S.GpsState()
+        self.last_gps = -1
+        self.last_dvl = -1
+        self.prev = None          # (t_ns, nu) of the previous truth message
+        self.t0_ns = None
+        self.counts = {"truth": 0, "imu": 0, "depth": 0, "dvl": 0, "gps": 0, "rejected": 0}
+        self.pub_gps = self.create_publisher(NavSatFix, topics.SENSOR_GPS, STREAM_QOS)
+        self.pub_dvl = self.create_publisher(TwistWithCovarianceStamped, topics.SENSOR_DVL, STREAM_QOS)
+        self.pub_depth = self.create_publisher(FluidPressure, topics.SENSOR_DEPTH, STREAM_QOS)
+        self.pub_imu = self.create_publisher(Imu, topics.SENSOR_IMU, STREAM_QOS)
+        self.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth, STREAM_QOS)
+        self.add_on_set_parameters_callback(lambda params: SetParametersResult(successful=True))
+        self.get_logger().info(f"sensors ready: nav_mode={self.sp.nav_mode}, noise_scale={self.sp.noise_scale}, "
+                               f"dvl {self.sp.dvl_rate_hz} Hz, gps {self.sp.gps_rate_hz} Hz, seed={v['seed']}")
+
+    def _on_truth(self, msg: Odometry) -> None:
+        try:
+            eta, nu, _, _ = converters.eta_nu_from_odometry(msg)
+            t_ns = converters.stamp_to_ns(msg.header.stamp)
+        except LauvValueError as e:
+            self.counts["rejected"] += 1
+            self.get_logger().warning(f"rejecting truth message: {e}", throttle_duration_sec=2.0)
+            return
+        if self.prev is not None and t_ns <= self.prev[0]:
+            self.counts["rejected"] += 1
+            self.get_logger().warning("rejecting truth message with a non-increasing stamp", throttle_duration_sec=2.0)
+            return
+        self.counts["truth"] += 1
+        stamp = msg.header.stamp
+        x = np.concatenate([eta, nu])
+        t = t_ns * 1e-9
+        if self.prev is None:
+            nu_dot_lin = np.zeros(3)
+            dt = 0.0
+        else:
+            dt = (t_ns - self.prev[0]) * 1e-9
+            nu_dot_lin = (nu[:3] - self.prev[1][:3]) / dt
+            self.bias = S.gyro_bias_step(self.bias, dt, self.sp, self.rng)
+        if self.t0_ns is None:
+            self.t0_ns = t_ns
+        self.prev = (t_ns, nu)
+        # gps
+        self.gps_state, fix = S.gps_step(self.gps_state, x, t, self.sp)
+        due_gps, idx = S.due(self.last_gps, t_ns, self.sp.gps_rate_hz)
+        if fix and due_gps:
+            self.last_gps = idx
+            pos, cov = S.gps_measure(x, self.sp, self.rng)
+            self.pub_gps.publish(converters.navsatfix_from_ned(pos, stamp, self.origin, position_cov=cov))
+            self.counts["gps"] += 1
+        # dvl
+        due_dvl, idx = S.due(self.last_dvl, t_ns, self.sp.dvl_rate_hz)
+        if due_dvl:
+            self.last_dvl = idx
+            vel, cov, valid = S.dvl_measure(x, self.sp, self.rng)
+            self.pub_dvl.publish(converters.dvl_from_velocity(vel, stamp, cov=cov, valid=valid))
+            self.counts["dvl"] += 1
+        # depth
+        depth, var = S.depth_measure(x, self.sp, self.rng)
+        self.pub_depth.publish(converters.fluid_pressure_from_depth(depth, stamp, var, self.pressure))
+        self.counts["depth"] += 1
+        # imu
+        euler, omega, accel, ce, co, ca = S.imu_measure(x, nu_dot_lin, self.bias, (t_ns - self.t0_ns) * 1e-9,
+                                                        self.sp, self.rng)
+        self.pub_imu.publish(converters.imu_from_euler_rates(euler, omega, stamp, accel=accel, euler_cov=ce,
+                                                             omega_cov=co, accel_cov=ca))
+        self.counts["imu"] += 1
+
+    def summary(self) -> str:
+        c = self.counts
+        return (f"{c['truth']} truth messages -> {c['imu']} imu, {c['depth']} depth, {c['dvl']} dvl, "
+                f"{c['gps']} gps; {c['rejected']} rejected")
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    install_signal_handlers()
+    node = None
+    try:
+        try:
+            node = SensorsNode()
+        except (ParameterError, LauvValueError, rclpy.exceptions.ParameterException) as e:
+            rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            while rclpy.ok():           # short waits so signals get handled between messages
+                executor.spin_once(timeout_sec=0.1)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+    finally:
+        if node is not None:
+            node.get_logger().info(node.summary())
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,383 @@
+"""lauv_simulator: the 6-DOF LAUV plant as a ROS 2 node (core: lauv_dynamics.core.plant).
+
+Subscribes ``actuators/rudder``, ``actuators/elevator`` (std_msgs/Float64, rad; + rudder turns
+to port, + elevator pitches nose down) and ``actuators/propeller`` (rpm >= 0); publishes
+``/clock`` and ``truth/odometry`` (nav_msgs/Odometry, ENU/FLU, twist in the body frame) once per
+control period k at t_k = k / control_rate_hz (simulated time, from 0), integrating each period
+with physics_rate_hz / control_rate_hz RK4 substeps.
+
+Pacing: ``lockstep`` false -> wall-clock pacing by ``speed_factor`` (1 = real time, 0 = as fast
+as possible) with the latest commands. ``lockstep`` true -> after publishing truth k it waits
+for one NEW message on each actuator topic (and, with ``lockstep_gate``, a std_msgs/UInt64 on
+``lockstep/ack`` with data == k) or ``lockstep_timeout_s`` of wall time (counted), then
+integrates one period. Before truth 0 in lockstep it waits (up to lockstep_startup_timeout_s)
+until truth/odometry has a subscriber and each actuator topic a publisher.
+
+NaN/inf commands are dropped (throttled warning, counted); out-of-range ones are saturated to
+the actuator limits. A non-finite state (or pitch at +/-90 deg) logs the last good state and
+exits with code 3; NaN is never published. Bad parameters at start: error naming it, code 2.
+At exit the counts (steps, dropped commands, saturated commands, lockstep timeouts) are logged.
+The simulation runs in its own thread; the executor only moves messages.
+"""
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time
+
+import numpy as np
+import rclpy
+import rclpy.exceptions
+import rclpy.logging
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float64, UInt64
+
+from lauv_msgs_py import converters
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
+
+from ..core import current as cur
+from ..core import uncertainty as unc
+from ..core.model import Environment, floating_depth
+from ..core.params import VehicleParams, load_vehicle
+from ..core.plant import PlantState, step
+
+NAME = "lauv_simulator"
+ACK_TOPIC = "lockstep/ack"
+ACK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+_BIG = 1.0e9
+# name: (default, description, (lo, hi) or None, read_only)
+PARAMS = {
+    "vehicle_file": ("", "vehicle YAML (config/lauv.yaml format); '' = built-in LAUV defaults", None, True),
+    "control_rate_hz": (50.0, "control/publish rate: /clock and truth/odometry per period, Hz", (1.0, 1000.0), True),
+    "physics_rate_hz": (200.0, "RK4 rate, Hz; an integer multiple of control_rate_hz", (1.0, 10000.0), True),
+    "lockstep": (False, "wait for the commands of each period (see module doc)", None, True),
+    "lockstep_gate": (False, "in lockstep also wait for lockstep/ack == k", None, True),
+    "lockstep_timeout_s": (5.0, "wall time to wait for commands/ack in lockstep, s", (0.001, 3600.0), False),
+    "lockstep_startup_timeout_s": (30.0, "lockstep: wall time to wait for matched peers before truth 0, s", (0.0, 3600.0), True),
+    "speed_factor": (1.0, "pacing without lockstep: 1 = real time, 0 = as fast as possible", (0.0, 1000.0), False),
+    "seed": (0, "seed of the plant's random generators (uncertainty, current, disturbance)", (0, 2**31 - 1), True),
+    "uncertainty": (0.0, "relative perturbation of added mass, damping, lift, fin gains (uniform +/-)", (0.0, 0.9), True),
+    "current_speed_mps": (0.0, "mean ocean current speed, m/s", (0.0, 5.0), False),
+    "current_direction_deg": (0.0, "compass direction the current flows TOWARD, deg (90 = to the east)", (-720.0, 720.0), False),
+    "current_tau_s": (0.0, "Gauss-Markov time constant of the current, s (0 = constant)", (0.0, 1.0e6), True),
+    "current_speed_sigma_mps": (0.0, "stationary std of the current speed, m/s", (0.0, 5.0), True),
+    "current_direction_sigma_deg": (0.0, "stationary std of the current direction, deg", (0.0, 180.0), True),
+    "disturbance_kind": ("none", "additive body-frame disturbance: none|constant|sinusoidal|random", None, True),
+    "disturbance_amplitude": ([0.0] * 6, "disturbance amplitude [X, Y, Z, K, M, N], N and N m (FRD)", None, True),
+    "disturbance_period_s": (20.0, "sinusoidal disturbance period, s", (0.01, 1.0e6), True),
+    "disturbance_tau_s": (30.0, "random disturbance correlation time, s", (0.01, 1.0e6), True),
+    "start_at_surface": (True, "start at rest floating at the surface (initial_depth_m ignored)", None, True),
+    "initial_north_m": (0.0, "initial north position, m", (-_BIG, _BIG), True),
+    "initial_east_m": (0.0, "initial east position, m", (-_BIG, _BIG), True),
+    "initial_depth_m": (0.0, "initial depth of the CB, m (positive down)", (-1.0, 1000.0), True),
+    "initial_roll_deg": (0.0, "initial roll, deg", (-80.0, 80.0), True),
+    "initial_pitch_deg": (0.0, "initial pitch, deg (nose up positive)", (-80.0, 80.0), True),
+    "initial_heading_deg": (0.0, "initial compass heading, deg (0 = north)", (-720.0, 720.0), True),
+    "initial_surge_mps": (0.0, "initial surge speed (body x), m/s", (-5.0, 5.0), True),
+}
+
+
+def _descriptor(name, default, desc, rng, ro) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=desc, read_only=ro)
+    if rng is not None and isinstance(default, float):
+        d.floating_point_range = [FloatingPointRange(from_value=float(rng[0]), to_value=float(rng[1]))]
+    elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
+        d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]))]
+    return d
+
+
+def declare_all(node: Node, table: dict) -> dict:
+    """Declare every parameter of ``table`` with its descriptor; return name -> value."""
+    out = {}
+    for name, (default, desc, rng, ro) in table.items():
+        node.declare_parameter(name, default, _descriptor(name, default, desc, rng, ro))
+        out[name] = node.get_parameter(name).value
+    return out
+
+
+class SimulatorNode(Node):
+    """Holds the plant state; a simulation thread steps it and publishes truth and /clock."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NAME, **kwargs)
+        v = declare_all(self, PARAMS)
+        self.cfg = v
+        self.p_nominal = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
+        ratio = v["physics_rate_hz"] / v["control_rate_hz"]
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ParameterError("physics_rate_hz", v["physics_rate_hz"],
+                                 f"must be an integer multiple of control_rate_hz = {v['control_rate_hz']}")
+        self.substeps = int(round(ratio))
+        self.period_ns = int(round(1e9 / v["control_rate_hz"]))
+        self.dt = self.period_ns * 1e-9 / self.substeps
+        self.rng = np.random.default_rng(int(v["seed"]))
+        self.p = unc.perturb(self.p_nominal, float(v["uncertainty"]), self.rng)
+        self.current_params = cur.CurrentParams(
+            speed_mps=v["current_speed_mps"], direction_rad=math.radians(v["current_direction_deg"]),
+            tau_s=v["current_tau_s"], speed_sigma_mps=v["current_speed_sigma_mps"],
+            direction_sigma_rad=math.radians(v["current_direction_sigma_deg"]))
+        self.current_state = cur.initial_current(self.current_params)
+        amp = list(v["disturbance_amplitude"])
+        try:
+            self.dist_params = unc.DisturbanceParams(kind=v["disturbance_kind"], amplitude=tuple(amp),
+                                                     period_s=v["disturbance_period_s"], tau_s=v["disturbance_tau_s"])
+        except ParameterError as e:
+            raise ParameterError("disturbance_" + e.key, e.value, e.reason) from None
+        self.tau_d = unc.initial_disturbance(self.dist_params, self.rng)
+        self.state = self._initial_state(v)
+        self.lock = threading.Condition()
+        self.command = np.array([0.0, 0.0, 0.0])
+        self.rx = [0, 0, 0]
+        self.ack = -1
+        self.k = 0
+        self.counts = {"steps": 0, "dropped_commands": 0, "saturated_commands": 0, "lockstep_timeouts": 0}
+        self.fatal: str | None = None
+        self._stop = threading.Event()
+        self.pub_truth = self.create_publisher(Odometry, topics.TRUTH_ODOMETRY, STREAM_QOS)
+        self.pub_clock = self.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
+        for i, t in enumerate(topics.ACTUATOR_TOPICS):
+            self.create_subscription(Float64, t, lambda m, i=i: self._on_command(i, m), ACTUATOR_QOS)
+        self.create_subscription(UInt64, ACK_TOPIC, self._on_ack, ACK_QOS)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.thread = threading.Thread(target=self._run, name="lauv_simulator_loop", daemon=True)
+        self.get_logger().info(
+            f"plant ready: {self.substeps} x {self.dt * 1e3:.2f} ms RK4 per {self.period_ns / 1e6:.1f} ms period, "
+            f"lockstep={v['lockstep']} gate={v['lockstep_gate']} speed_factor={v['speed_factor']}, "
+            f"uncertainty={v['uncertainty']} seed={v['seed']}, current {self.current_params.speed_mps} m/s "
+            f"toward {v['current_direction_deg']} deg, disturbance {self.dist_params.kind}")
+
+    # --- setup ---------------------------------------------------------------------------------
+    def _initial_state(self, v) -> PlantState:
+        x = np.zeros(12)
+        x[0], x[1] = v["initial_north_m"], v["initial_east_m"]
+        x[2] = floating_depth(self.p) if v["start_at_surface"] else v["initial_depth_m"]
+        x[3] = math.radians(v["initial_roll_deg"])
+        x[4] = math.radians(v["initial_pitch_deg"])
+        x[5] = math.remainder(math.radians(v["initial_heading_deg"]), 2 * math.pi)
+        x[6] = v["initial_surge_mps"]
+        return PlantState(x=x, actuators=np.zeros(3))
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        for prm in params:
+            if prm.name in ("speed_factor", "lockstep_timeout_s", "current_speed_mps", "current_direction_deg"):
+                try:
+                    val = float(prm.value)
+                except (TypeError, ValueError):
+                    return SetParametersResult(successful=False, reason=f"{prm.name} must be a number")
+                if not math.isfinite(val):
+                    return SetParametersResult(successful=False, reason=f"{prm.name} must be finite")
+                if prm.name == "lockstep_timeout_s" and val <= 0.0:
+                    return SetParametersResult(successful=False, reason="lockstep_timeout_s must be > 0")
+                if prm.name in ("speed_factor", "current_speed_mps") and val < 0.0:
+                    return SetParametersResult(successful=False, reason=f"{prm.name} must be >= 0")
+        for prm in params:
+            if prm.name in ("speed_factor", "lockstep_timeout_s"):
+                self.cfg[prm.name] = float(prm.value)
+            elif prm.name in ("current_speed_mps", "current_direction_deg"):
+                with self.lock:
+                    self.cfg[prm.name] = float(prm.value)
+                    self.current_params = cur.CurrentParams(
+                        speed_mps=self.cfg["current_speed_mps"],
+                        direction_rad=math.radians(self.cfg["current_direction_deg"]),
+                        tau_s=self.current_params.tau_s, speed_sigma_mps=self.current_params.speed_sigma_mps,
+                        direction_sigma_rad=self.current_params.direction_sigma_rad)
+                    self.current_state = cur.initial_current(self.current_params)
+        return SetParametersResult(successful=True)
+
+    # --- inputs --------------------------------------------------------------------------------
+    def _on_command(self, i: int, msg: Float64) -> None:
+        val = msg.data
+        if not isinstance(val, float) or not math.isfinite(val):
+            with self.lock:
+                self.counts["dropped_commands"] += 1
+            self.get_logger().warning(
+                f"dropping non-finite command {val!r} on {topics.ACTUATOR_TOPICS[i]}", throttle_duration_sec=2.0)
+            return
+        lim = (-self.p.fin_max_rad, self.p.fin_max_rad) if i < 2 else (0.0, self.p.rpm_max)
+        if not lim[0] <= val <= lim[1]:
+            val = min(max(val, lim[0]), lim[1])
+            with self.lock:
+                self.counts["saturated_commands"] += 1
+            self.get_logger().warning(
+                f"saturating out-of-range command {msg.data!r} on {topics.ACTUATOR_TOPICS[i]} to {val}",
+                throttle_duration_sec=2.0)
+        with self.lock:
+            self.command[i] = val
+            self.rx[i] += 1
+            self.lock.notify_all()
+
+    def _on_ack(self, msg: UInt64) -> None:
+        with self.lock:
+            self.ack = int(msg.data)
+            self.lock.notify_all()
+
+    # --- simulation loop -------------------------------------------------------------------------
+    def start(self) -> None:
+        self.thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        with self.lock:
+            self.lock.notify_all()
+        if self.thread.is_alive():
+            self.thread.join(timeout=5.0)
+
+    def _publish(self) -> None:
+        ns = self.k * self.period_ns
+        stamp = converters.ns_to_stamp(ns)
+        self.pub_clock.publish(Clock(clock=stamp))
+        x = self.state.x
+        self.pub_truth.publish(converters.odometry_from_eta_nu(x[:6], x[6:], stamp))
+
+    def _wait_for_peers(self) -> None:
+        deadline = time.monotonic() + self.cfg["lockstep_startup_timeout_s"]
+        while not self._stop.is_set() and time.monotonic() < deadline:
+            ok = self.pub_truth.get_subscription_count() > 0 and all(
+                self.count_publishers(t) > 0 for t in topics.ACTUATOR_TOPICS)
+            if ok:
+                return
+            time.sleep(0.02)
+        if not self._stop.is_set():
+            self.get_logger().warning("lockstep: peers not all matched at start; starting anyway")
+
+    def _wait_lockstep(self, snapshot) -> None:
+        gate = self.cfg["lockstep_gate"]
+        deadline = time.monotonic() + self.cfg["lockstep_timeout_s"]
+        with self.lock:
+            while not self._stop.is_set():
+                if all(self.rx[i] > snapshot[i] for i in range(3)) and (not gate or self.ack >= self.k):
+                    return
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    self.counts["lockstep_timeouts"] += 1
+                    missing = [topics.ACTUATOR_TOPICS[i] for i in range(3) if self.rx[i] <= snapshot[i]]
+                    if gate and self.ack < self.k:
+                        missing.append(f"{ACK_TOPIC} == {self.k}")
+                    self.get_logger().warning(
+                        f"lockstep timeout at k={self.k} waiting for {missing} "
+                        f"({self.counts['lockstep_timeouts']} so far)", throttle_duration_sec=2.0)
+                    return
+                self.lock.wait(timeout=left)
+
+    def _integrate_period(self, command) -> None:
+        state = self.state
+        t0 = self.k * self.period_ns * 1e-9
+        for j in range(self.substeps):
+            with self.lock:
+                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
+                vc = cur.state_ned(self.current_state)
+            t_next = t0 + (j + 1) * self.dt
+            self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
+            env = Environment(current_ned=vc, tau_disturbance=self.tau_d)
+            state = step(state, command, self.dt, self.p, env)
+        self.state = state
+        self.counts["steps"] += self.substeps
+
+    def _run(self) -> None:
+        try:
+            lockstep = self.cfg["lockstep"]
+            if lockstep:
+                self._wait_for_peers()
+            wall0 = time.monotonic()
+            while not self._stop.is_set():
+                with self.lock:
+                    snapshot = list(self.rx)
+                self._publish()
+                if lockstep:
+                    self._wait_lockstep(snapshot)
+                else:
+                    sf = self.cfg["speed_factor"]
+                    if sf > 0.0:
+                        target = wall0 + (self.k + 1) * self.period_ns * 1e-9 / sf
+                        while not self._stop.is_set():
+                            left = target - time.monotonic()
+                            if left <= 0.0:
+                                break
+                            self._stop.wait(min(left, 0.1))
+                        if time.monotonic() - target > 1.0:
+                            wall0 = time.monotonic() - (self.k + 1) * self.period_ns * 1e-9 / sf  # re-anchor
+                if self._stop.is_set():
+                    break
+                with self.lock:
+                    command = self.command.copy()
+                last_good = self.state
+                try:
+                    self._integrate_period(command)
+                except LauvValueError as e:
+                    self.state = last_good
+                    self.fatal = (f"state became invalid at t={self.k * self.period_ns * 1e-9:.3f} s ({e}); "
+                                  f"last good x = {np.array2string(last_good.x, precision=6)}, "
+                                  f"actuators = {last_good.actuators.tolist()}")
+                    break
+                self.k += 1
+        except Exception as e:  # noqa: BLE001 - report any failure of the loop and stop the node
+            if self.context.ok() and not self._stop.is_set():   # not just shutting down
+                self.fatal = f"simulation loop failed: {e!r}"
+        finally:
+            if self.fatal:
+                self.get_logger().error(self.fatal)   # main() sees self.fatal, exits with code 3
+
+    def summary(self) -> str:
+        c = self.counts
+        return (f"simulated {self.k * self.period_ns * 1e-9:.2f} s: {c['steps']} physics steps, "
+                f"{self.k} periods, {c['dropped_commands']} dropped bad commands, "
+                f"{c['saturated_commands']} saturated commands, {c['lockstep_timeouts']} lockstep timeouts")
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def install_signal_handlers() -> None:
+    """SIGINT/SIGTERM -> KeyboardInterrupt in the main thread (also when SIGINT was ignored,
+    as for background jobs of a non-interactive shell)."""
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
+def main(args=None) -> int:
+    # SIGINT arrives as KeyboardInterrupt (no rclpy handler), so the context is still valid
+    # while the exit summary is logged
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    install_signal_handlers()
+    node = None
+    code = 0
+    try:
+        try:
+            node = SimulatorNode()
+        except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
+            rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        node.start()
+        try:
+            while rclpy.ok() and node.fatal is None:   # short waits so signals get handled
+                executor.spin_once(timeout_sec=0.1)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+    finally:
+        if node is not None:
+            node.stop()
+            node.get_logger().info(node.summary())
+            if node.fatal:
+                code = 3
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
