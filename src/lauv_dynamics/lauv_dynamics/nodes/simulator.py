@@ -13,8 +13,9 @@ for one NEW message on each actuator topic (and, with ``lockstep_gate``, a std_m
 integrates one period. Before truth 0 in lockstep it waits (up to lockstep_startup_timeout_s)
 until truth/odometry has a subscriber and each actuator topic a publisher.
 
-NaN/inf commands are dropped (throttled warning, counted); out-of-range ones are saturated to
-the actuator limits. A non-finite state (or pitch at +/-90 deg) logs the last good state and
+NaN/inf commands are dropped (throttled warning, counted; the previous command stays, and in
+lockstep the message still counts as the controller's answer); out-of-range ones are saturated
+to the actuator limits. A non-finite state (or pitch at +/-90 deg) logs the last good state and
 exits with code 3; NaN is never published. Bad parameters at start: error naming it, code 2.
 At exit the counts (steps, dropped commands, saturated commands, lockstep timeouts) are logged.
 The simulation runs in its own thread; the executor only moves messages.
@@ -201,6 +202,8 @@ class SimulatorNode(Node):
         if not isinstance(val, float) or not math.isfinite(val):
             with self.lock:
                 self.counts["dropped_commands"] += 1
+                self.rx[i] += 1          # lockstep: the controller answered, the old command stays
+                self.lock.notify_all()
             self.get_logger().warning(
                 f"dropping non-finite command {val!r} on {topics.ACTUATOR_TOPICS[i]}", throttle_duration_sec=2.0)
             return

@@ -1,0 +1,179 @@
+"""ros tier: lauv_simulator and lauv_sensors defaults equal their config files; bad parameters
+exit 2; over topics, in lockstep, a positive rudder turns the vehicle to port and NaN commands
+never reach the state; GPS fixes appear only while surfaced (after the fix delay)."""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import CONFIG, wait_until
+
+pytestmark = pytest.mark.ros
+NS = ["--ros-args", "-r", "__ns:=/lauv"]
+
+
+def _yaml_params(name):
+    return yaml.safe_load((CONFIG / f"{name}.yaml").read_text())[name]["ros__parameters"]
+
+
+@pytest.mark.parametrize("module,cls,name", [
+    ("lauv_dynamics.nodes.simulator", "SimulatorNode", "lauv_simulator"),
+    ("lauv_dynamics.nodes.sensors", "SensorsNode", "lauv_sensors"),
+])
+def test_defaults_equal_config_file(rclpy_context, module, cls, name):
+    import importlib
+
+    mod = importlib.import_module(module)
+    node = getattr(mod, cls)(context=rclpy_context)
+    try:
+        file_params = _yaml_params(name)
+        declared = set(mod.PARAMS)
+        assert set(file_params) == declared, (set(file_params) ^ declared)
+        for key, val in file_params.items():
+            got = node.get_parameter(key).value
+            if isinstance(val, list):
+                assert list(got) == val, key
+            else:
+                assert type(got) is type(val) and got == val, (key, got, val)
+            desc = node.describe_parameter(key)
+            assert desc.description
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize("exe,args,key", [
+    ("lauv_simulator", ["-p", "physics_rate_hz:=75.0"], "physics_rate_hz"),
+    ("lauv_simulator", ["-p", "control_rate_hz:=50"], "control_rate_hz"),
+    ("lauv_simulator", ["-p", "disturbance_kind:=wind"], "disturbance_kind"),
+    ("lauv_simulator", ["-p", "vehicle_file:=/nonexistent/lauv.yaml"], "lauv.yaml"),
+    ("lauv_sensors", ["-p", "nav_mode:=dr"], "nav_mode"),
+    ("lauv_sensors", ["-p", "gps_sigma_m:=-1.0"], "gps_sigma_m"),
+])
+def test_bad_parameter_exits_2(processes, exe, args, key):
+    p = processes.start(exe, *NS, *args)
+    assert p.wait(timeout=30) == 2
+    log = processes.log(len(processes.procs) - 1)
+    assert key in log and "bad parameter" in log
+
+
+class _Driver:
+    """Test-side controller: one rudder/elevator/propeller command per truth message."""
+
+    def __init__(self, ctx, rudder, rpm, nan_every=0):
+        import rclpy
+        from nav_msgs.msg import Odometry
+        from std_msgs.msg import Float64
+
+        from lauv_msgs_py.converters import eta_nu_from_odometry, stamp_to_ns
+        from lauv_msgs_py.qos import ACTUATOR_QOS, STREAM_QOS
+
+        self.node = rclpy.create_node("test_driver", namespace="/lauv", context=ctx)
+        self.Float64 = Float64
+        self.decode, self.to_ns = eta_nu_from_odometry, stamp_to_ns
+        self.pubs = [self.node.create_publisher(Float64, t, ACTUATOR_QOS)
+                     for t in ("actuators/rudder", "actuators/elevator", "actuators/propeller")]
+        self.node.create_subscription(Odometry, "truth/odometry", self._on_truth, STREAM_QOS)
+        self.rudder, self.rpm, self.nan_every = rudder, rpm, nan_every
+        self.truth = []
+        self.nan_sent = 0
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.ex = SingleThreadedExecutor(context=ctx)
+        self.ex.add_node(self.node)
+
+    def _on_truth(self, msg):
+        eta, nu, _, _ = self.decode(msg)
+        self.truth.append((self.to_ns(msg.header.stamp), eta, nu))
+        k = len(self.truth)
+        rud = self.rudder
+        if self.nan_every and k % self.nan_every == 0:
+            rud = float("nan")
+            self.nan_sent += 1
+        for pub, val in zip(self.pubs, (rud, 0.0, self.rpm)):
+            pub.publish(self.Float64(data=val))
+
+    def spin(self):
+        self.ex.spin_once(timeout_sec=0.05)
+
+
+def test_lockstep_rudder_turns_port_and_nan_dropped(rclpy_context, processes):
+    drv = _Driver(rclpy_context, rudder=math.radians(15), rpm=1067.0, nan_every=7)
+    sim = processes.start("lauv_simulator", *NS, "-p", "lockstep:=true", "-p", "start_at_surface:=false",
+                          "-p", "initial_depth_m:=5.0", "-p", "initial_surge_mps:=1.2",
+                          "-p", "lockstep_timeout_s:=5.0")
+    try:
+        assert wait_until(lambda: len(drv.truth) >= 751, timeout=120, spin=drv.spin), \
+            f"only {len(drv.truth)} truth messages\n{processes.log(0)}"
+    finally:
+        drv.ex.shutdown()
+    stamps = np.array([t for t, _, _ in drv.truth])
+    assert np.all(np.diff(stamps) == 20_000_000)        # one truth per 20 ms period, in order
+    X = np.array([np.r_[e, n] for _, e, n in drv.truth])
+    assert np.all(np.isfinite(X))
+    psi = np.unwrap(X[:, 5])
+    r = X[-50:, 11].mean()
+    print(f"node: after {stamps[-1] / 1e9:.1f} s heading change {math.degrees(psi[-1] - psi[0]):.1f} deg, "
+          f"yaw rate {math.degrees(r):.2f} deg/s; NaN rudder commands sent {drv.nan_sent}")
+    assert psi[-1] - psi[0] < -math.radians(90)        # + rudder: heading decreases (to port)
+    assert r < -math.radians(5)
+    sim.send_signal(2)
+    assert sim.wait(timeout=15) == 0
+    log = processes.log(0)
+    dropped = int(log.split(" dropped bad commands")[0].split()[-1])
+    timeouts = int(log.split(" lockstep timeouts")[0].split()[-1])
+    assert dropped >= drv.nan_sent - 1 and dropped > 50
+    assert timeouts == 0
+
+
+def test_gps_only_while_surfaced(rclpy_context, processes):
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import NavSatFix
+
+    from lauv_msgs_py.converters import eta_nu_from_odometry, ned_from_navsatfix, stamp_to_ns
+    from lauv_msgs_py.qos import STREAM_QOS
+
+    node = rclpy.create_node("test_gps_listener", namespace="/lauv", context=rclpy_context)
+    depth, gps, gps_dr = {}, [], []
+    node.create_subscription(Odometry, "truth/odometry",
+                             lambda m: depth.__setitem__(stamp_to_ns(m.header.stamp), eta_nu_from_odometry(m)[0][2]),
+                             STREAM_QOS)
+    node.create_subscription(NavSatFix, "sensors/gps", lambda m: gps.append(m), STREAM_QOS)
+    node.create_subscription(NavSatFix, "dr/gps", lambda m: gps_dr.append(m), STREAM_QOS)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    spin = lambda: ex.spin_once(timeout_sec=0.05)  # noqa: E731
+    processes.start("lauv_sensors", *NS, "-p", "gps_fix_delay_s:=1.0")
+    processes.start("lauv_sensors", *NS, "-r", "__node:=lauv_sensors_dr", "-p", "nav_mode:=dead_reckoning",
+                    "-r", "sensors/gps:=dr/gps", "-r", "sensors/imu:=dr/imu", "-r", "sensors/dvl:=dr/dvl",
+                    "-r", "sensors/depth:=dr/depth")
+    assert wait_until(lambda: node.count_publishers("sensors/gps") >= 1 and node.count_publishers("dr/gps") >= 1,
+                      timeout=20, spin=spin)
+    # rises from 0.6 m at ~0.04 m/s: antenna (CB < 0.2 m) out after ~10 s
+    processes.start("lauv_simulator", *NS, "-p", "start_at_surface:=false", "-p", "initial_depth_m:=0.6",
+                    "-p", "speed_factor:=4.0")
+    try:
+        assert wait_until(lambda: len(depth) > 0 and max(depth) > 22e9, timeout=60, spin=spin)
+        for _ in range(20):
+            spin()
+    finally:
+        ex.shutdown()
+    t_ns = np.array(sorted(depth))
+    z = np.array([depth[t] for t in t_ns])
+    surfaced = t_ns[np.argmax(z < 0.2)]
+    gps_t = np.array([stamp_to_ns(m.header.stamp) for m in gps])
+    print(f"node: surfaced (CB < 0.2 m) at {surfaced / 1e9:.2f} s; {len(gps)} GPS fixes from "
+          f"{gps_t.min() / 1e9 if len(gps) else float('nan'):.2f} s; dead-reckoning fixes {len(gps_dr)}")
+    assert len(gps) >= 5
+    assert gps_t.min() >= surfaced + 1.0e9 - 1
+    for m, t in zip(gps, gps_t):
+        assert depth[t] < 0.2
+        ned = ned_from_navsatfix(m)
+        assert np.all(np.isfinite(ned)) and m.position_covariance[0] == pytest.approx(1.5 ** 2)
+    assert len(gps_dr) == 0
