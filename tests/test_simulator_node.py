@@ -64,7 +64,7 @@ def test_bad_parameter_exits_2(processes, exe, args, key):
 class _Driver:
     """Test-side controller: one rudder/elevator/propeller command per truth message."""
 
-    def __init__(self, ctx, rudder, rpm, nan_every=0):
+    def __init__(self, ctx, rudder, rpm, nan_every=0, after=None):
         import rclpy
         from nav_msgs.msg import Odometry
         from std_msgs.msg import Float64
@@ -78,7 +78,7 @@ class _Driver:
         self.pubs = [self.node.create_publisher(Float64, t, ACTUATOR_QOS)
                      for t in ("actuators/rudder", "actuators/elevator", "actuators/propeller")]
         self.node.create_subscription(Odometry, "truth/odometry", self._on_truth, STREAM_QOS)
-        self.rudder, self.rpm, self.nan_every = rudder, rpm, nan_every
+        self.rudder, self.rpm, self.nan_every, self.after = rudder, rpm, nan_every, after
         self.truth = []
         self.nan_sent = 0
         from rclpy.executors import SingleThreadedExecutor
@@ -96,6 +96,8 @@ class _Driver:
             self.nan_sent += 1
         for pub, val in zip(self.pubs, (rud, 0.0, self.rpm)):
             pub.publish(self.Float64(data=val))
+        if self.after is not None:
+            self.after(k - 1)
 
     def spin(self):
         self.ex.spin_once(timeout_sec=0.05)
@@ -177,3 +179,41 @@ def test_gps_only_while_surfaced(rclpy_context, processes):
         ned = ned_from_navsatfix(m)
         assert np.all(np.isfinite(ned)) and m.position_covariance[0] == pytest.approx(1.5 ** 2)
     assert len(gps_dr) == 0
+
+
+def test_non_finite_state_exits_3_with_last_good_state(processes):
+    p = processes.start("lauv_simulator", *NS, "-p", "speed_factor:=0.0", "-p", "disturbance_kind:=constant",
+                        "-p", "disturbance_amplitude:=[1.0e300, 0.0, 0.0, 0.0, 0.0, 0.0]")
+    assert p.wait(timeout=30) == 3
+    log = processes.log(0)
+    assert "last good x = [" in log and "nan" not in log.split("last good x")[1].split("]")[0]
+
+
+def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
+    from std_msgs.msg import UInt64
+
+    acked = []
+
+    def send_ack(k):
+        if k != 30:                      # withhold one ack: the simulator must time out once
+            ack.publish(UInt64(data=k))
+            acked.append(k)
+
+    drv = _Driver(rclpy_context, rudder=0.0, rpm=900.0, after=send_ack)
+    ack = drv.node.create_publisher(UInt64, "lockstep/ack", 10)
+    sim = processes.start("lauv_simulator", *NS, "-p", "lockstep:=true", "-p", "lockstep_gate:=true",
+                          "-p", "lockstep_timeout_s:=1.0")
+    assert wait_until(lambda: drv.node.count_subscribers("lockstep/ack") >= 1, timeout=20, spin=drv.spin)
+    t0 = time.monotonic()
+    try:
+        assert wait_until(lambda: len(drv.truth) >= 60, timeout=60, spin=drv.spin)
+    finally:
+        drv.ex.shutdown()
+    wall = time.monotonic() - t0
+    stamps = [t for t, _, _ in drv.truth]
+    assert stamps[:60] == [k * 20_000_000 for k in range(60)]
+    sim.send_signal(2)
+    assert sim.wait(timeout=15) == 0
+    timeouts = int(processes.log(0).split(" lockstep timeouts")[0].split()[-1])
+    print(f"node: lockstep gate: 60 periods in {wall:.2f} s wall, {timeouts} timeout(s)")
+    assert timeouts == 1 and wall >= 1.0

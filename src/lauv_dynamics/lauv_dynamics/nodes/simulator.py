@@ -11,7 +11,8 @@ as possible) with the latest commands. ``lockstep`` true -> after publishing tru
 for one NEW message on each actuator topic (and, with ``lockstep_gate``, a std_msgs/UInt64 on
 ``lockstep/ack`` with data == k) or ``lockstep_timeout_s`` of wall time (counted), then
 integrates one period. Before truth 0 in lockstep it waits (up to lockstep_startup_timeout_s)
-until truth/odometry has a subscriber and each actuator topic a publisher.
+until truth/odometry has a subscriber and each actuator topic (and, gated, lockstep/ack) a
+publisher.
 
 NaN/inf commands are dropped (throttled warning, counted; the previous command stays, and in
 lockstep the message still counts as the controller's answer); out-of-range ones are saturated
@@ -247,7 +248,8 @@ class SimulatorNode(Node):
         deadline = time.monotonic() + self.cfg["lockstep_startup_timeout_s"]
         while not self._stop.is_set() and time.monotonic() < deadline:
             ok = self.pub_truth.get_subscription_count() > 0 and all(
-                self.count_publishers(t) > 0 for t in topics.ACTUATOR_TOPICS)
+                self.count_publishers(t) > 0 for t in topics.ACTUATOR_TOPICS) and (
+                not self.cfg["lockstep_gate"] or self.count_publishers(ACK_TOPIC) > 0)
             if ok:
                 return
             time.sleep(0.02)
@@ -320,7 +322,7 @@ class SimulatorNode(Node):
                 except LauvValueError as e:
                     self.state = last_good
                     self.fatal = (f"state became invalid at t={self.k * self.period_ns * 1e-9:.3f} s ({e}); "
-                                  f"last good x = {np.array2string(last_good.x, precision=6)}, "
+                                  f"last good x = {np.array2string(last_good.x, precision=6, max_line_width=400)}, "
                                   f"actuators = {last_good.actuators.tolist()}")
                     break
                 self.k += 1
