@@ -6,6 +6,7 @@ lauv_sensors:
     lockstep: false                   # declared for the protocol; no effect (always truth-driven)
     seed: 0                           # noise generator seed
     nav_mode: "gps"                   # gps | dead_reckoning (no GPS fix ever published)
+    noise: true                       # sensor noise on; false = exact sensors with zero covariances
     noise_scale: 1.0                  # x every noise std; 0 = exact sensors with zero covariances
     attitude_sigma_deg: 0.1           # AHRS roll/pitch noise std, deg
     yaw_sigma_deg: 0.5                # AHRS yaw noise std, deg

@@ -83,3 +83,10 @@ def test_seeded_repeatable(rclpy_context):
 def test_dead_reckoning_never_fixes(rclpy_context):
     out = _run(rclpy_context, n=400, nav_mode="dead_reckoning", gps_fix_delay_s=0.0)
     assert not any(n == "gps" for n, _ in out)
+
+
+def test_noise_off_exact_with_zero_covariance(rclpy_context):
+    out = _run(rclpy_context, n=10, depth=5.0, noise=False)
+    d = [converters.imu_to_arrays(m) for n, m in out if n == "imu"]
+    np.testing.assert_allclose(d[-1].euler, [0.02, -0.01, 1.0], atol=1e-12)
+    assert np.all(d[-1].euler_cov == 0) and np.all(d[-1].omega_cov == 0)

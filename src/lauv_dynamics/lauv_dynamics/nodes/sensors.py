@@ -8,7 +8,7 @@ altitude range; at dvl_rate_hz), ``sensors/depth`` (FluidPressure) and ``sensors
 AHRS orientation, rates with gyro bias random walk, specific force), the last two on every
 truth message. Covariances in the messages are those of the noise added (see the core).
 Acceleration for the specific force: finite difference of the truth body velocity between
-consecutive truth messages. Seeded (``seed``); ``noise_scale`` 0 = exact sensors.
+consecutive truth messages. Seeded (``seed``); ``noise`` false or ``noise_scale`` 0 = exact sensors.
 ``lockstep`` is declared for uniformity: this node behaves the same either way.
 """
 from __future__ import annotations
@@ -44,6 +44,7 @@ PARAMS = {
     "lockstep": (False, "lockstep protocol flag (no effect: output is always driven by truth)", None, True),
     "seed": (0, "seed of the sensor noise generator", (0, 2**31 - 1), True),
     "nav_mode": ("gps", "gps | dead_reckoning (no GPS fix is ever published)", None, True),
+    "noise": (True, "sensor noise on (false = exact sensors, zero covariances)", None, True),
     "noise_scale": (1.0, "multiplies every noise std (0 = exact sensors, zero covariances)", (0.0, 100.0), True),
     "attitude_sigma_deg": (0.1, "AHRS roll/pitch noise std, deg", (0.0, 90.0), True),
     "yaw_sigma_deg": (0.5, "AHRS yaw noise std, deg", (0.0, 90.0), True),
@@ -72,7 +73,7 @@ PARAMS = {
 def sensor_params_from(v: dict) -> S.SensorParams:
     """SensorParams from the node's parameter values (degrees converted to radians)."""
     return S.SensorParams(
-        noise_scale=v["noise_scale"], attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
+        noise_scale=v["noise_scale"] if v["noise"] else 0.0, attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
         yaw_sigma_rad=v["yaw_sigma_deg"] * _D, gyro_sigma_rad_s=v["gyro_sigma_deg_s"] * _D,
         gyro_bias_sigma0_rad_s=v["gyro_bias_sigma0_deg_s"] * _D,
         gyro_bias_walk_rad_s_sqrt_s=v["gyro_bias_walk_deg_s_sqrt_s"] * _D,
