@@ -9,7 +9,9 @@ NED earth frame, FRD body frame with origin at the centre of buoyancy (CB), r_G 
 z_g]. State x = [eta (6), nu (6)]; actuators = [rudder_rad, elevator_rad, rpm] (ACTUAL
 positions after the servo, see actuators.py). M = M_RB + M_A is constant, so nu_dot is
 M^-1 times the right-hand side. The ocean current v_c is irrotational and constant in NED
-during an evaluation, so nu_c_dot = -omega x (R^T v_c) (Fossen 2021, Property 10.1 setting).
+during an evaluation, so nu_c_dot = -omega x (R^T v_c) (Fossen 2021, Property 10.1 setting); a
+slowly varying (Gauss-Markov) current is held constant over each step and its own rate is
+neglected in nu_c_dot.
 
 Terms (each a small function below, also usable alone):
 - C_RB(nu), C_A(nu_r): Fossen 2021 Theorem 3.2 / design eqs. 2.28, 2.32-2.33, the form
