@@ -123,13 +123,16 @@ class FaultParams:
                 object.__setattr__(self, f.name, _number(f.name, v, 0.0, 1e6, lo_open=True))
 
 
+# Defaults (config/lauv_observer.yaml): the fast poles sit at the open-loop sway/yaw and
+# heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so placing them costs no gain
+# (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
 def _default_steering() -> SmoGains:
-    return SmoGains(poles=(-1.5, -2.0, -2.5), sliding_poles=(-3.0, -4.0, -5.0),
+    return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-1.6, -2.0, -2.5, -6.0),
                     boundary_layer=(math.radians(0.5),))
 
 
 def _default_diving() -> SmoGains:
-    return SmoGains(poles=(-1.5, -2.0, -2.5, -3.0), sliding_poles=(-3.0, -4.0, -5.0, -6.0),
+    return SmoGains(poles=(-0.8, -2.0, -3.0, -4.0, -6.0), sliding_poles=(-1.6, -2.5, -3.0, -4.0, -6.0),
                     boundary_layer=(math.radians(0.5), 0.05))
 
 
@@ -143,7 +146,8 @@ class ObserverParams:
     faults: FaultParams = field(default_factory=FaultParams)
     use_gyro: bool = False               # -, True: rates from the gyro instead of the observer
     roll_poles: tuple = (-3.0, -4.0)     # 1/s, linear roll observer (phi, p) from the AHRS roll
-    surge_gain: float = 1.0              # 1/s, surge correction from the DVL (when valid)
+    surge_gain: float = 0.0              # 1/s, surge correction from DVL minus current (0: rpm model only,
+                                         # which keeps the current observable along the body x axis)
     heading_sigma_rad: float = math.radians(0.3)  # rad, reported 1-sigma of the heading estimate
     pitch_sigma_rad: float = math.radians(0.3)    # rad, reported 1-sigma of pitch and roll
     rate_sigma_rad_s: float = math.radians(0.3)   # rad/s, reported 1-sigma of p, q, r
@@ -154,7 +158,8 @@ class ObserverParams:
         if not isinstance(self.use_gyro, bool):
             raise ParameterError("use_gyro", self.use_gyro, "must be a bool")
         object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 2))
-        for key in ("surge_gain", "heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
+        object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
+        for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
                     "velocity_sigma_mps", "depth_sigma_m"):
             object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
         if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:

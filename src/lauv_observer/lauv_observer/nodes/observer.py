@@ -67,7 +67,7 @@ PARAMS = {
     "diving_boundary_layer_depth_m": (_BASE.diving.boundary_layer[1], "depth boundary layer half-width, m", _fr(1e-4, 100.0), False),
     "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
     "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p], 1/s", None, False),
-    "surge_gain": (_BASE.surge_gain, "surge correction gain from the DVL, 1/s", _fr(1e-6, 100.0), False),
+    "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", _fr(0.0, 100.0), False),
     "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad), "reported heading 1-sigma, deg", _fr(1e-6, 90.0), False),
     "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad), "reported roll/pitch 1-sigma, deg", _fr(1e-6, 90.0), False),
     "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s), "reported rate 1-sigma, deg/s", _fr(1e-6, 90.0), False),

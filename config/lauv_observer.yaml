@@ -1,0 +1,61 @@
+# lauv_observer: sliding-mode observer (Slotine, Hedrick & Misawa 1987) + GPS / dead-reckoning
+# navigation. Defaults equal the node's declared defaults (tests/test_observer_node.py checks).
+# SI units; angles in degrees only where the key says _deg.
+lauv_observer:
+  ros__parameters:
+    lockstep: false                 # one nav/odometry per sensors/imu message, stamped with it
+    publish_rate_hz: 50.0           # Hz (ROS time), nav/odometry rate without lockstep
+    nav_mode: "gps"                 # gps | dead_reckoning (dead_reckoning ignores every fix)
+    origin_latitude_deg: 41.185     # deg, NED origin; MUST equal the sensors node's (Porto)
+    origin_longitude_deg: -8.706    # deg
+    vehicle_file: ""                # observer model YAML ("" = the built-in LAUV defaults)
+    use_gyro: false                 # true: rates from the gyro; false: rates ESTIMATED by the observer
+
+    # Steering SMO, states [v, r, psi, d_r] (d_r: yaw-acceleration disturbance), output psi.
+    steering_poles: [-0.8, -1.2, -2.0, -6.0]          # 1/s, eig(A - L C): Luenberger gain L
+    steering_sliding_poles: [-1.6, -2.0, -2.5, -6.0]  # 1/s, eig(A - (L + K/Phi) C) inside the layer
+    steering_boundary_layer_deg: 0.5                  # deg, Phi of the heading innovation
+    steering_switching_scale: 1.0                     # -, K factor; 0 = Luenberger only (baseline)
+    # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
+    diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]
+    diving_sliding_poles: [-1.6, -2.5, -3.0, -4.0, -6.0]
+    diving_boundary_layer_pitch_deg: 0.5              # deg
+    diving_boundary_layer_depth_m: 0.05               # m
+    diving_switching_scale: 1.0
+    roll_poles: [-3.0, -4.0]        # 1/s, linear roll observer [phi, p] from the AHRS roll
+    surge_gain: 0.0                 # 1/s, surge correction from DVL minus current (0 = rpm model only,
+                                    # so the current stays observable along the body x axis)
+
+    # Reported 1-sigma of the estimate (nav/odometry covariance), grown while coasting.
+    heading_sigma_deg: 0.3
+    pitch_sigma_deg: 0.3
+    rate_sigma_deg_s: 0.3
+    velocity_sigma_mps: 0.05
+    depth_sigma_m: 0.05
+
+    # Navigation filter [x_n, y_e, c_n, c_e] and GPS gates.
+    gps_sigma_m: 1.5                # m, horizontal per axis
+    gps_gate_m: 25.0                # m: a fix further than this ...
+    gps_chi2_gate: 13.82            # ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) is rejected
+    gps_reset_count: 5              # consecutive mutually consistent rejected fixes that reset the position
+    dvl_sigma_mps: 0.02             # m/s per axis
+    model_velocity_sigma_mps: 0.05  # m/s, water-velocity error of the model + rpm (no DVL)
+    model_velocity_tau_s: 20.0      # s, its correlation time
+    current_random_walk: 0.002      # m/s/sqrt(s)
+    current_max_mps: 3.0            # m/s
+    initial_position_sigma_m: 10.0  # m
+    initial_current_sigma_mps: 0.5  # m/s
+    attitude_sigma_rad: 0.005       # rad, heading error that inflates the dead-reckoning noise
+
+    # Bad data and sensor time-outs.
+    imu_timeout_s: 0.5              # s: IMU older than this -> coast on the model
+    dvl_timeout_s: 1.0              # s: DVL older -> dead reckon on the model + rpm + current
+    depth_timeout_s: 1.0            # s
+    max_abs_rate_rad_s: 5.0         # rad/s: gyro samples beyond are dropped
+    max_abs_velocity_mps: 5.0       # m/s: DVL samples beyond are dropped
+    max_depth_m: 500.0              # m: depth samples beyond are dropped
+    min_depth_m: -5.0               # m: depth samples above this are dropped
+    max_gap_s: 1.0                  # s: longest prediction (a clock jump is not integrated)
+    coast_angle_growth: 0.01        # rad/sqrt(s): attitude variance += growth^2 * t while coasting
+    coast_rate_growth: 0.02         # rad/s/sqrt(s)
+    coast_depth_growth: 0.05        # m/sqrt(s)

@@ -1,0 +1,127 @@
+"""Issue 5 "must show": the estimator against the lauv_dynamics plant and sensor models in-process.
+
+The vehicle is steered by a PD on the TRUE state (lauv_observer.core.closed_loop.pd_on_truth),
+so the figures are the observer's own. Scenarios as DESIGN.md / config/scenarios: heading
+schedule 0/90/-45/180 deg at 1.2 m/s, 2 m deep; pitch schedule +10/-10/0 deg from 25 m;
+scenario 2 = plant perturbed +/-20 % (uncertainty.perturb, seed 1), scenario 3 = 0.5 m/s
+current towards east (across the initial northward track). Default sensor noise
+(lauv_dynamics.core.sensors.SensorParams()).
+"""
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lauv_dynamics.core import sensors
+from lauv_dynamics.core.model import Environment
+from lauv_dynamics.core.params import VehicleParams
+from lauv_dynamics.core.uncertainty import perturb
+from lauv_observer.core import closed_loop as cl
+from lauv_observer.core.baselines import DerivativeBaseline
+from lauv_observer.core.estimator import Estimator
+from lauv_observer.core.params import ObserverParams
+
+pytestmark = pytest.mark.unit
+
+P = VehicleParams.default()
+CFG = ObserverParams()
+CFG_LUE = replace(CFG, steering=replace(CFG.steering, switching_scale=0.0),
+                  diving=replace(CFG.diving, switching_scale=0.0))
+DEG = np.degrees
+SUBSTEPS = 2   # physics at 100 Hz (RK4) under the 50 Hz loop: keeps the suite fast
+
+
+def _x0(depth, heading=0.0, u=1.2):
+    x = np.zeros(12)
+    x[2], x[5], x[6] = depth, heading, u
+    return x
+
+
+def _run(scenario: str, schedule: str, with_baselines: bool = False, seed: int = 1):
+    plant = perturb(P, 0.2, np.random.default_rng(seed)) if scenario == "2" else P
+    env = Environment(current_ned=np.array([0.0, 0.5, 0.0])) if scenario == "3" else None
+    sched, x0 = ((cl.heading_schedule(), _x0(2.0)) if schedule == "heading"
+                 else (cl.pitch_schedule(), _x0(25.0)))
+    if env is not None:
+        x0[7] = 0.5   # cruising in the current: ground sway = current, water-relative sway 0
+    E = Estimator(P, CFG)
+    ests = {"smo": (E, E.initial(eta=x0[:6], u=1.2))}
+    if with_baselines:
+        E0 = Estimator(P, CFG_LUE)
+        ests["luenberger"] = (E0, E0.initial(eta=x0[:6], u=1.2))
+        for tau in (0.1, 0.3, 1.0):
+            D = DerivativeBaseline(Estimator(P, CFG), tau)
+            ests[f"lpf_derivative_{tau}s"] = (D, D.initial(eta=x0[:6], u=1.2))
+    rng = np.random.default_rng(100 + seed)
+    suite = cl.SensorSuite(sensors.SensorParams(), rng)
+    run = cl.simulate(plant, sched, 95.0, ests, suite, rng, env=env, x0=x0, substeps=SUBSTEPS)
+    return {k: cl.rms_errors(run, k) for k in ests}
+
+
+@pytest.fixture(scope="module")
+def figures():
+    out = {
+        ("2", "heading"): _run("2", "heading", with_baselines=True),
+        ("2", "pitch"): _run("2", "pitch"),
+        ("3", "heading"): _run("3", "heading"),
+        ("3", "pitch"): _run("3", "pitch"),
+    }
+    print("\nobserver RMS errors (estimate - truth), default sensor noise:")
+    for (sc, sched), res in out.items():
+        for name, r in res.items():
+            print(f"  scenario {sc} {sched:7s} {name:22s} yaw {r['yaw_rms_deg']:.3f} deg  "
+                  f"yaw rate {r['yaw_rate_rms_deg_s']:.3f} deg/s  pitch {r['pitch_rms_deg']:.3f} deg  "
+                  f"pitch rate {r['pitch_rate_rms_deg_s']:.3f} deg/s")
+    return out
+
+
+def test_convergence_from_20_deg_and_5_deg_s_error_noise_free():
+    """Estimates enter 0.5 deg / 0.2 deg/s within 5 s and stay (20 s straight run at 1.2 m/s).
+
+    (In a saturated 16 deg/s turn the nominal reduced model alone leaves up to ~0.25 deg/s of
+    rate error, noise-free: see the report; the band is asserted on the straight run.)"""
+    x0 = _x0(2.0)
+    E = Estimator(P, CFG)
+    s0 = E.initial(eta=x0[:6], u=1.2)
+    steer = s0.steer.copy()
+    steer[2] += math.radians(20.0)
+    steer[1] += math.radians(5.0)
+    s0 = replace(s0, steer=steer)
+    rng = np.random.default_rng(0)
+    suite = cl.SensorSuite(sensors.SensorParams(noise_scale=0.0), rng)
+    run = cl.simulate(P, cl.Schedule(), 20.0, {"smo": (E, s0)}, suite, rng, x0=x0,
+                      substeps=SUBSTEPS)
+    e = run.est["smo"] - run.truth
+    yaw_err = np.abs(DEG((e[:, 5] + np.pi) % (2 * np.pi) - np.pi))
+    rate_err = np.abs(DEG(e[:, 11]))
+    out = (yaw_err > 0.5) | (rate_err > 0.2)
+    t_in = run.t[np.nonzero(out)[0][-1] + 1] if out.any() else run.t[0]
+    after = run.t >= 5.0
+    print(f"\nconvergence: in band from t = {t_in:.2f} s; after 5 s max yaw error "
+          f"{yaw_err[after].max():.3f} deg, max yaw-rate error {rate_err[after].max():.3f} deg/s")
+    assert t_in <= 5.0
+
+
+@pytest.mark.parametrize("scenario", ["2", "3"])
+def test_rms_errors_under_heading_schedule(figures, scenario):
+    r = figures[(scenario, "heading")]["smo"]
+    assert r["yaw_rms_deg"] <= 0.5
+    assert r["yaw_rate_rms_deg_s"] <= 0.3
+
+
+@pytest.mark.parametrize("scenario", ["2", "3"])
+def test_rms_errors_under_pitch_schedule(figures, scenario):
+    r = figures[(scenario, "pitch")]["smo"]
+    assert r["pitch_rms_deg"] <= 0.5
+    assert r["yaw_rms_deg"] <= 0.5
+    assert r["yaw_rate_rms_deg_s"] <= 0.3
+
+
+def test_smo_yaw_rate_lowest_against_baselines_scenario_2(figures):
+    res = figures[("2", "heading")]
+    smo = res["smo"]["yaw_rate_rms_deg_s"]
+    others = {k: v["yaw_rate_rms_deg_s"] for k, v in res.items() if k != "smo"}
+    print(f"\nyaw-rate RMS, scenario 2: smo {smo:.3f} deg/s vs "
+          + ", ".join(f"{k} {v:.3f}" for k, v in others.items()))
+    assert all(smo < v for v in others.values())

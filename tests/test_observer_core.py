@@ -1,0 +1,103 @@
+"""Sliding-mode observer core: observability, gains, switching term, parameters (no simulation)."""
+import math
+
+import numpy as np
+import pytest
+
+from lauv_dynamics.core import reduced
+from lauv_dynamics.core.params import VehicleParams
+from lauv_msgs_py.core.errors import ParameterError
+from lauv_observer.core import smo
+from lauv_observer.core.params import ObserverParams, SmoGains
+
+pytestmark = pytest.mark.unit
+
+P = VehicleParams.default()
+CFG = ObserverParams()
+
+
+@pytest.mark.parametrize("u", [0.0, 0.6, 1.2, 1.6])
+def test_steering_observable_from_heading(u):
+    """rank [C; CA; CA^2] = 3 for (v, r, psi) with y = psi, and 4 with the yaw disturbance."""
+    lin = reduced.steering_linear(P, u)
+    assert smo.observability_rank(lin.A, smo.C_STEERING) == 3
+    A, C = smo.augment(lin.A, smo.C_STEERING, 1)
+    assert smo.observability_rank(A, C) == 4
+
+
+@pytest.mark.parametrize("u", [0.0, 0.6, 1.2, 1.6])
+def test_diving_observable_from_pitch_and_depth(u):
+    lin = reduced.diving_linear(P, u)
+    assert smo.observability_rank(lin.A, smo.C_DIVING) == 4
+    A, C = smo.augment(lin.A, smo.C_DIVING, 1)
+    assert smo.observability_rank(A, C) == 5
+
+
+def test_depth_unobservable_from_pitch_alone_at_rest():
+    """The rank test is not vacuous: at u = 0 pitch alone says nothing about z (rank 3 < 4)."""
+    lin = reduced.diving_linear(P, 0.0)
+    assert smo.observability_rank(lin.A, smo.C_DIVING[:1]) == 3
+    with pytest.raises(ParameterError, match="not observable"):
+        smo.luenberger_gain(lin.A, smo.C_DIVING[:1], (-1.0, -2.0, -3.0, -4.0))
+
+
+@pytest.mark.parametrize("kind", ["steering", "diving"])
+def test_gains_place_the_poles(kind):
+    gains = CFG.steering if kind == "steering" else CFG.diving
+    d = smo.design_at(kind, 1.2, P, gains)
+    lin = reduced.steering_linear(P, 1.2) if kind == "steering" else reduced.diving_linear(P, 1.2)
+    C = smo.C_STEERING if kind == "steering" else smo.C_DIVING
+    A, C = smo.augment(lin.A, C, 1)
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(A - d.L @ C).real), np.sort(gains.poles), atol=1e-6)
+    inside = d.L + d.K / d.phi[None, :]
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(A - inside @ C).real),
+                               np.sort(gains.sliding_poles), atol=1e-6)
+
+
+def test_switching_term_is_bounded_and_zero_scale_is_luenberger():
+    d = smo.design_at("steering", 1.2, P, CFG.steering)
+    big = np.array([math.radians(60.0)])
+    sw = smo.injection(big, d) - d.L @ big
+    np.testing.assert_allclose(sw, d.K[:, 0])          # saturated: exactly K outside the layer
+    tiny = np.array([1e-4])
+    np.testing.assert_allclose(smo.injection(tiny, d), (d.L + d.K / d.phi) @ tiny)
+    g0 = SmoGains(CFG.steering.poles, CFG.steering.sliding_poles, CFG.steering.boundary_layer, 0.0)
+    d0 = smo.design_at("steering", 1.2, P, g0)
+    np.testing.assert_array_equal(d0.K, 0.0)
+
+
+def test_heading_innovation_wraps():
+    x = np.array([0.0, 0.0, math.radians(179.0), 0.0])
+    e = smo.steering_innovation(x, math.radians(-179.0))
+    assert e[0] == pytest.approx(math.radians(2.0))
+
+
+def test_correct_returns_new_array():
+    d = smo.design_at("steering", 1.2, P, CFG.steering)
+    x = np.array([0.1, 0.05, 0.3, 0.0])
+    x0 = x.copy()
+    y = smo.correct(x, np.array([0.01]), d, 0.02)
+    assert y is not x
+    np.testing.assert_array_equal(x, x0)
+
+
+@pytest.mark.parametrize("kw,key", [
+    (dict(poles=(-1.0, 2.0, -3.0, -4.0)), "poles"),
+    (dict(poles=(-1.0, -1.0, -3.0, -4.0)), "poles"),
+    (dict(boundary_layer=(0.0,)), "boundary_layer"),
+    (dict(switching_scale=-1.0), "switching_scale"),
+])
+def test_bad_gains_raise_named_parameter_error(kw, key):
+    base = dict(poles=(-1.0, -2.0, -3.0, -4.0), sliding_poles=(-2.0, -3.0, -4.0, -5.0),
+                boundary_layer=(0.01,))
+    base.update(kw)
+    with pytest.raises(ParameterError, match=key):
+        SmoGains(**base)
+
+
+def test_from_mapping_converts_degrees_and_rejects_wrong_order():
+    cfg = ObserverParams.from_mapping({"steering_boundary_layer_deg": 1.0, "heading_sigma_deg": 2.0})
+    assert cfg.steering.boundary_layer[0] == pytest.approx(math.radians(1.0))
+    assert cfg.heading_sigma_rad == pytest.approx(math.radians(2.0))
+    with pytest.raises(ParameterError, match="steering_poles"):
+        ObserverParams.from_mapping({"steering_poles": [-1.0, -2.0], "steering_sliding_poles": [-3.0, -4.0]})
