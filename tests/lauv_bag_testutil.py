@@ -88,27 +88,56 @@ def wait_matched(pubs, timeout: float = 20.0) -> bool:
     return False
 
 
-def warm_up(pubs, out_path, rng, timeout: float = 30.0) -> dict:
-    """Publish warm-up messages until the recording at ``out_path`` holds one on every topic
-    (proves both discovery sides matched, best-effort ones included). Returns the number of
-    warm-up messages per relative topic; they are the first ones of each topic in the file."""
+WARM_SENTINEL = -1.0e300   # Float64 data of warm-up messages (stamps of the others: 1 ns)
+
+
+def _warm_msg(cls, rng):
+    msg = fill_random(cls(), rng, stamp_ns=1)
+    if hasattr(msg, "data"):
+        msg.data = WARM_SENTINEL
+    return msg
+
+
+def is_warm(m) -> bool:
+    """True for a recorded warm-up message (see :func:`warm_up`)."""
+    from lauv_msgs_py.bag import deserialize, message_class
+
+    msg = deserialize(m.data, message_class(m.type_name))
+    if hasattr(msg, "header"):
+        return msg.header.stamp.sec == 0 and msg.header.stamp.nanosec == 1
+    if hasattr(msg, "clock"):
+        return msg.clock.sec == 0 and msg.clock.nanosec == 1
+    return getattr(msg, "data", None) == WARM_SENTINEL
+
+
+def recorded(reader, topic: str) -> list:
+    """Recorded messages of ``topic`` (relative to /lauv or absolute), warm-ups removed."""
+    full = topic if topic.startswith("/") else "/lauv/" + topic
+    return [m for m in reader.iter_messages([full]) if not is_warm(m)]
+
+
+def warm_up(pubs, out_path, rng, timeout: float = 30.0) -> None:
+    """Publish recognisable warm-up messages until the recording at ``out_path`` holds one on
+    every topic (proves both discovery sides matched, best-effort ones included).
+    Count the real messages afterwards with :func:`recorded`."""
     from lauv_msgs_py.bag import BagError, BagReader
 
     full = {t: (t if t.startswith("/") else "/lauv/" + t) for t in pubs}
-    counts = {t: 0 for t in pubs}
     deadline = time.monotonic() + timeout
     pending = set(pubs)
     while pending and time.monotonic() < deadline:
         for t in sorted(pending):
             pub, cls = pubs[t]
-            pub.publish(fill_random(cls(), rng, stamp_ns=1))
-            counts[t] += 1
+            pub.publish(_warm_msg(cls, rng))
         time.sleep(0.1)  # one recorder flush period; polling, not a discovery wait
         try:
             r = BagReader(out_path)
         except BagError:
             continue
-        pending = {t for t in pending if r.count(full[t]) < counts[t]}
+        pending = {t for t in pending if r.count(full[t]) == 0}
     if pending:
         raise AssertionError(f"recorder never received {sorted(pending)}")
-    return counts
+    for t, (pub, _) in pubs.items():  # the reliable warm-ups are all delivered before we go on
+        from rclpy.duration import Duration
+
+        pub.wait_for_all_acked(Duration(seconds=10))

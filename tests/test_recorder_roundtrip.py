@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import yaml
 
-from lauv_bag_testutil import assert_same_fields, fill_random, topic_publishers, wait_matched, warm_up
+from lauv_bag_testutil import (assert_same_fields, fill_random, is_warm, recorded, topic_publishers,
+                               wait_matched, warm_up)
 
 pytestmark = pytest.mark.ros
 
@@ -38,7 +39,7 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
     pubs = topic_publishers(node, TOPIC_TABLE, qos_profile)
     assert wait_matched(pubs), "recorder did not subscribe to every topic"
     rng = np.random.default_rng(1234)
-    warm = warm_up(pubs, out, rng)
+    warm_up(pubs, out, rng)
     sent: dict[str, list] = {t: [] for t in pubs}
     for i in range(N_PER_TOPIC):
         for topic, (pub, cls) in pubs.items():
@@ -57,14 +58,14 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
     assert r.complete and not r.truncated and r.profile == "ros2"
     full = {t: (t if t.startswith("/") else "/lauv/" + t) for t in pubs}
     for t, msgs in sent.items():
-        assert r.count(full[t]) == warm[t] + len(msgs), t
+        assert len(recorded(r, t)) == len(msgs), t
     assert r.run_info() == {"scenario": "rt", "law": "pid", "nav": "gps", "seed": 7}
     assert r.metadata["lauv_extra"] == {"note": "quoted"}
     stats = r.recorder_info()
     assert stats["messages_dropped"] == 0
-    assert stats["messages_written"] == sum(len(v) + warm[t] for t, v in sent.items())
+    assert stats["messages_written"] == r.count()
     assert r.statistics is not None and r.statistics.message_count == stats["messages_written"]
-    odo = [m for m in r.iter_messages([full["truth/odometry"]])][warm["truth/odometry"]:]
+    odo = recorded(r, "truth/odometry")
     assert [m.publish_time_ns for m in odo] == [1_000_000_000 * (i + 1) + 17 * i for i in range(N_PER_TOPIC)]
     assert all(m.log_time_ns > 1_600_000_000 * 10**9 for m in odo)  # wall ROS clock (no sim time)
 
@@ -77,10 +78,12 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
         got: dict[str, list] = {}
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
             assert channel.message_encoding == "cdr" and schema.encoding == "ros2msg"
+            if is_warm(_as_bag_message(schema, channel, message)):
+                continue
             got.setdefault(channel.topic, []).append(decoded)
     for t, msgs in sent.items():
-        assert len(got[full[t]]) == warm[t] + len(msgs)
-        for a, b in zip(msgs, got[full[t]][warm[t]:]):
+        assert len(got[full[t]]) == len(msgs)
+        for a, b in zip(msgs, got[full[t]]):
             assert_same_fields(a, b, t)
             assert type(a) is message_class(schemas_name(summary, full[t]))
 
@@ -105,6 +108,12 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
         assert p["reliability"] == (1 if spec.reliable else 2), ch.topic
         assert p["durability"] == (1 if spec.transient_local else 2), ch.topic
         assert p["deadline"] == {"sec": 9223372036, "nsec": 854775807}
+
+
+def _as_bag_message(schema, channel, message):
+    from lauv_msgs_py.bag import BagMessage
+
+    return BagMessage(channel.topic, schema.name, message.log_time, message.publish_time, message.data)
 
 
 def schemas_name(summary, topic):

@@ -3,7 +3,8 @@
 ROS 2 profile as rosbag2's MCAP storage writes it (:mod:`lauv_msgs_py.bag`). Messages are taken
 serialised (``raw=True``) and written unchanged; ``log_time`` = receive time on the node's
 clock (simulated time with ``use_sim_time``), ``publish_time`` = header stamp where one exists.
-Counts per topic, detects loss (DDS publication sequence gaps, QoS message-lost events) and, on
+Counts per topic, detects loss (DDS publication sequence gaps per single-publisher topic; QoS-
+incompatible publishers are warned about) and, on
 SIGINT/SIGTERM, writes the ``lauv_recorder`` metadata record, the summary, and logs the counts.
 
 Run metadata: parameter ``metadata_file`` (JSON or YAML file) or ``metadata_json`` (string),
@@ -132,7 +133,6 @@ class TopicStats:
     received: int = 0
     written: int = 0
     gaps: int = 0          # messages missing in publication sequence numbers
-    lost_events: int = 0   # QoS message-lost reports
     write_errors: int = 0
     last_seq: int | None = None
     spec: QosSpec | None = None
@@ -165,6 +165,8 @@ class RecorderNode(Node):
                 pass  # plain names are subscribed once their type is known from the graph
         self._discover()
         self.create_timer(0.05, self._bag.flush_if_due)
+        self._incompatible_seen: set = set()
+        self.create_timer(2.0, self._check_incompatible)
         if self._patterns or self.config.record_all:
             self.create_timer(self.config.discovery_period_s, self._discover)
         self.get_logger().info(
@@ -226,25 +228,29 @@ class RecorderNode(Node):
         st = TopicStats(msgdef.normalize_type(type_name), spec=spec)
         self._stats[topic] = st
 
-        def on_lost(info, topic=topic):
-            n = int(getattr(info, "total_count_change", 0))
-            self._stats[topic].lost_events += n
-            self.get_logger().warning(f"{topic}: {n} messages lost (QoS event)")
-
-        def on_incompatible(info, topic=topic):
-            self.get_logger().warning(f"{topic}: a publisher's QoS is incompatible with the "
-                                      f"recorder's request (policy {info.last_policy_kind}); not recorded")
-
-        events = SubscriptionEventCallbacks(message_lost=on_lost, incompatible_qos=on_incompatible)
-
         def callback(data, info, topic=topic, st=st):
             self._on_message(topic, st, data, info)
-        try:
-            sub = self.create_subscription(cls, topic, callback, qos, raw=True,
-                                           event_callbacks=events)
-        except Exception:  # noqa: BLE001 - an rmw without the message-lost event
-            sub = self.create_subscription(cls, topic, callback, qos, raw=True)
+            self._take_more(topic, st)
+        # no QoS event handlers (not even rclpy's defaults): each is a waitable the executor
+        # adds to every wait set, which halved the throughput; loss is detected from
+        # publication sequence gaps and incompatible publishers by the periodic graph check
+        sub = self.create_subscription(
+            cls, topic, callback, qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self._subs[topic] = sub
+
+    def _take_more(self, topic: str, st: TopicStats, limit: int = 256) -> None:
+        """Take what else is queued on ``topic`` in this callback (as the executor's own take
+        does), so a backlog costs one wait-set rebuild instead of one per message."""
+        sub = self._subs.get(topic)
+        if sub is None:
+            return
+        for _ in range(limit):
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, True)
+            if taken is None:
+                return
+            self._on_message(topic, st, taken[0], taken[1])
 
     def _adapted_spec(self, topic: str) -> QosSpec:
         """rosbag2-style adaptation: reliable / transient-local only if every publisher is."""
@@ -254,6 +260,25 @@ class RecorderNode(Node):
         rel = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
         tl = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
         return QosSpec(reliable=rel, transient_local=tl, depth=10)
+
+    def _check_incompatible(self) -> None:
+        """Warn once per publisher whose offered QoS cannot reach the recorder's request."""
+        for topic, st in self._stats.items():
+            if st.spec is None:
+                continue
+            for info in self.get_publishers_info_by_topic(topic):
+                q = info.qos_profile
+                bad = []
+                if st.spec.reliable and q.reliability != ReliabilityPolicy.RELIABLE:
+                    bad.append("reliability")
+                if st.spec.transient_local and q.durability != DurabilityPolicy.TRANSIENT_LOCAL:
+                    bad.append("durability")
+                key = (topic, bytes(info.endpoint_gid))
+                if bad and key not in self._incompatible_seen:
+                    self._incompatible_seen.add(key)
+                    self.get_logger().warning(
+                        f"{topic}: publisher {info.node_namespace}/{info.node_name} offers incompatible "
+                        f"{' and '.join(bad)}; its messages are NOT recorded")
 
     def _discover(self) -> None:
         if not self._patterns and not self.config.record_all:
@@ -317,14 +342,13 @@ class RecorderNode(Node):
         counts = {t: s.received for t, s in self._stats.items()}
         written = {t: s.written for t, s in self._stats.items()}
         gaps = {t: s.gaps for t, s in self._stats.items() if s.gaps}
-        lost = {t: s.lost_events for t, s in self._stats.items() if s.lost_events}
         errors = {t: s.write_errors for t, s in self._stats.items() if s.write_errors}
-        dropped = sum(gaps.values()) + sum(lost.values()) + sum(errors.values())
+        dropped = sum(gaps.values()) + sum(errors.values())
         rtf = None
         if self._first and self._last and self._last[1] > self._first[1]:
             rtf = (self._last[0] - self._first[0]) / (self._last[1] - self._first[1])
         use_sim = bool(self.get_parameter("use_sim_time").value)
-        return {"counts": counts, "written": written, "gaps": gaps, "lost_events": lost,
+        return {"counts": counts, "written": written, "gaps": gaps,
                 "write_errors": errors, "messages_received": sum(counts.values()),
                 "messages_written": sum(written.values()), "messages_dropped": dropped,
                 "first_ros_ns": self._first[0] if self._first else None,
@@ -359,7 +383,7 @@ class RecorderNode(Node):
         log = self.get_logger()
         for t in sorted(self._stats):
             st = self._stats[t]
-            lost = st.gaps + st.lost_events + st.write_errors
+            lost = st.gaps + st.write_errors
             log.info(f"{t}: received {st.received}, written {st.written}"
                      + (f", LOST {lost}" if lost else ""))
         log.info(f"closed {self.config.output}: {s['messages_written']} messages, "
