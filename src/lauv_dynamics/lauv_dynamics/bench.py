@@ -7,8 +7,9 @@
 - one RK4 step of the rigid body (``plant.rigid_body_step``, four model evaluations), us, against
   the generic ``integrator.rk4_step`` over the array model and against RK4 of the baseline;
 - one full plant step (servo + RK4 + new PlantState), us;
-- steps/s over 1e4 steps and (quick=False) 1e6 steps of ``plant.step``; the per-step time must
-  stay flat (ratio reported);
+- steps/s over 1e4 steps (best of 3) and (quick=False) 1e6 steps of ``plant.step``; the
+  per-step time must stay flat: reported as the ratio of the overall rates and, robust to load
+  from other processes, the median per-step time of the last vs the first ten 1e4-step chunks;
 - the vectorised model (``plant.step_batch``) over 1000 vehicles: vehicle-steps/s and the ratio
   to the scalar plant step;
 - the issue's reference: a well-known Python 6-DOF simulator runs one closed-loop REMUS step
@@ -72,13 +73,21 @@ def _time_per_call(fn, n: int) -> float:
     return best
 
 
-def _steps_per_second(n: int, p: VehicleParams, dt: float = 0.005) -> float:
+def _run_steps(n: int, p: VehicleParams, dt: float = 0.005, chunk: int = 10_000):
+    """Run n plant steps; returns (steps/s overall, per-step seconds of each chunk of steps)."""
     s = PlantState.at_rest_surface(p=p)
     cmd = np.array([0.1, -0.05, 1000.0])
-    t0 = time.perf_counter()
-    for _ in range(n):
-        s = step(s, cmd, dt, p)
-    return n / (time.perf_counter() - t0)
+    chunks = []
+    t_start = time.perf_counter()
+    done = 0
+    while done < n:
+        m = min(chunk, n - done)
+        t0 = time.perf_counter()
+        for _ in range(m):
+            s = step(s, cmd, dt, p)
+        chunks.append((time.perf_counter() - t0) / m)
+        done += m
+    return n / (time.perf_counter() - t_start), np.array(chunks)
 
 
 def run_benchmarks(quick: bool = False) -> dict:
@@ -99,8 +108,11 @@ def run_benchmarks(quick: bool = False) -> dict:
     t_rk4_base = _time_per_call(lambda: rk4_step(_baseline_derivative, x, dt, act, p), n_eval // 8)
     s0 = PlantState(x=x, actuators=act)
     t_plant = _time_per_call(lambda: step(s0, act, dt, p), n_eval // 4)
-    sps_1e4 = _steps_per_second(10_000, p)
-    sps_1e6 = None if quick else _steps_per_second(1_000_000, p)
+    sps_1e4 = max(_run_steps(10_000, p)[0] for _ in range(3))
+    if quick:
+        sps_1e6, chunks = None, None
+    else:
+        sps_1e6, chunks = _run_steps(1_000_000, p)
     N = 1000
     rng = np.random.default_rng(0)
     X = np.tile(x, (N, 1)) + rng.normal(scale=0.01, size=(N, 12))
@@ -128,6 +140,12 @@ def run_benchmarks(quick: bool = False) -> dict:
         "steps_per_s_1e4": sps_1e4,
         "steps_per_s_1e6": sps_1e6,
         "per_step_time_ratio_1e6_vs_1e4": (sps_1e4 / sps_1e6) if sps_1e6 else None,
+        # flatness robust to load from other processes: per-step time of each 1e4-step chunk
+        "per_step_us_1e6_chunk_median": float(np.median(chunks)) * us if chunks is not None else None,
+        "per_step_us_1e6_chunk_first_last": ([float(chunks[0]) * us, float(chunks[-1]) * us]
+                                             if chunks is not None else None),
+        "per_step_ratio_last_vs_first_chunk_median10": (float(np.median(chunks[-10:]) / np.median(chunks[:10]))
+                                                        if chunks is not None else None),
         "batch_vehicles": N,
         "batch_step_ms": t_batch * 1e3,
         "batch_vehicle_steps_per_s": vsps,
