@@ -107,3 +107,18 @@ def test_inputs_never_mutated():
     assert np.all(s0.actuators == 0) and not np.shares_memory(s0.x, s1.x)
     with pytest.raises(ValueError):
         s1.x[0] = 5.0   # frozen state arrays are read-only
+
+
+def test_terms_sum_to_the_model():
+    from lauv_dynamics.core.thruster import thrust
+
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        x = np.r_[rng.normal(size=2), rng.uniform(0.2, 5.0), rng.uniform(-0.5, 0.5, 3), rng.normal(size=6) * 0.4]
+        x[6] += 1.2
+        act = np.array([rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(0, 1700)])
+        nu = x[6:]
+        tau = (mdl.damping_force(P, nu) + mdl.lift_force(P, nu) + mdl.fin_force(P, nu[0], act[0], act[1])
+               - mdl.restoring_force(P, x[:6]) - (mdl.coriolis_rb(P, nu) + mdl.coriolis_added(P, nu)) @ nu)
+        tau[0] += thrust(act[2], nu[0], P)
+        np.testing.assert_allclose(mass_matrix(P) @ mdl.nu_dot(x[:6], nu, act, P), tau, atol=1e-9)

@@ -370,6 +370,21 @@ def damping_force(p: VehicleParams, nu_r) -> np.ndarray:
                                           thrust=False, current=False, disturbance=False))
 
 
+def lift_force(p: VehicleParams, nu_r) -> np.ndarray:
+    """Body + fin lift (6,), speed scaled: Y_uv u v + Y_ur u r, Z_uw u w + Z_uq u q, M.., N.. (u = u_r)."""
+    x = np.zeros(12)
+    x[6:] = nu_r
+    return _term(p, x, np.zeros(3), Terms(coriolis=False, damping=False, restoring=False, fins=False,
+                                          thrust=False, current=False, disturbance=False))
+
+
+def fin_force(p: VehicleParams, u_r: float, rudder_rad: float, elevator_rad: float) -> np.ndarray:
+    """Fin forces (6,) scaled by u_r |u_r| (design eq. 2.51): [0, Y_uudr d_r, Z_uuds d_s, 0, M_uuds d_s, N_uudr d_r] u|u|."""
+    uu = u_r * abs(u_r)
+    return np.array([0.0, p.Y_uudr * uu * rudder_rad, p.Z_uuds * uu * elevator_rad, 0.0,
+                     p.M_uuds * uu * elevator_rad, p.N_uudr * uu * rudder_rad])
+
+
 def restoring_force(p: VehicleParams, eta) -> np.ndarray:
     """g(eta) (6,) (eq. 2.40) with the surface buoyancy model; appears as +g on the left side."""
     x = np.zeros(12)
