@@ -26,6 +26,9 @@ class Schedule:
     heading: tuple = ((0.0, 0.0),)
     pitch: tuple | None = None      # direct pitch references (rad) ...
     depth: tuple | None = None      # ... or depth references (m, down), then pitch from depth
+    speed: tuple | None = None      # surge references (m/s) -> rpm by the steady map; None = speed_mps
+    surface_speed: float | None = None  # m/s cap while the true depth is < 0.5 m (the plant
+                                        # pitches up when driven fast at the surface)
 
     @staticmethod
     def _at(table, t):
@@ -129,7 +132,6 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
     ``hooks(k, t, samples) -> samples`` may tamper with the samples (faults).
     """
     state = plantmod.PlantState(x=np.zeros(12) if x0 is None else np.asarray(x0, dtype=float))
-    rpm = float(thruster.steady_rpm(speed_mps, p_plant))
     n = int(round(duration_s / dt))
     T = np.empty(n)
     X = np.empty((n, 12))
@@ -139,6 +141,10 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
         t = k * dt
         psi_ref, pitch_ref = schedule.refs(t)
         rudder, elevator = pd_on_truth(state.x, psi_ref, pitch_ref, p_plant)
+        speed = speed_mps if schedule.speed is None else schedule._at(schedule.speed, t)
+        if schedule.surface_speed is not None and state.x[2] < 0.5:
+            speed = min(speed, schedule.surface_speed)
+        rpm = float(thruster.steady_rpm(speed, p_plant))
         cmd = np.array([rudder, elevator, rpm])
         for name, (obs, _) in estimators.items():
             states[name] = obs.command(states[name], t, rudder, elevator, rpm)
