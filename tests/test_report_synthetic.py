@@ -13,7 +13,7 @@ import pytest
 from lauv_bringup import report as R
 from lauv_bringup.synthetic import SyntheticSpec, write_synthetic_run
 
-pytestmark = pytest.mark.unit
+pytestmark = pytest.mark.ros  # rclpy.serialization decodes (no ROS graph)
 
 REL = 1e-6
 

@@ -213,6 +213,7 @@ class ReplayNode(Node):
             self._clock_pub = self.create_publisher(
                 Clock, CLOCK_TOPIC, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         self.published = 0
+        self._last_clock = -1
         self.done = threading.Event()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="lauv_replay", daemon=True)
@@ -257,6 +258,7 @@ class ReplayNode(Node):
 
     # ------------------------------------------------------------------ playback
     def _publish_clock(self, ns: int) -> None:
+        self._last_clock = int(ns)
         msg = self._clock_cls()
         msg.clock.sec, msg.clock.nanosec = divmod(int(ns), 1_000_000_000)
         self._clock_pub.publish(msg)
@@ -274,18 +276,20 @@ class ReplayNode(Node):
         if missing:
             self.get_logger().warning(f"starting without subscribers on {missing}")
 
-    def _sleep_until(self, target: float, clock_from: tuple | None) -> None:
-        """Sleep (wall) until ``target``, publishing /clock ticks on the way if asked."""
+    def _sleep_until(self, target: float, clock_from: tuple | None, cap_ns: int = 0) -> None:
+        """Sleep (wall) until ``target``; with ``clock_from = (wall0, log0)`` publish /clock
+        ticks on the way, never beyond ``cap_ns`` (the next message's log time)."""
         period = 1.0 / CLOCK_RATE_HZ
         while not self._stop.is_set():
-            now = time.monotonic()
-            left = target - now
+            left = target - time.monotonic()
             if left <= 0:
                 return
             if clock_from is not None and left > period:
                 time.sleep(period)
                 wall0, log0 = clock_from
-                self._publish_clock(log0 + int((time.monotonic() - wall0) * self.config.rate * 1e9))
+                tick = log0 + int((time.monotonic() - wall0) * self.config.rate * 1e9)
+                if tick < cap_ns and tick > self._last_clock:
+                    self._publish_clock(tick)
             else:
                 time.sleep(left)
 
@@ -297,15 +301,15 @@ class ReplayNode(Node):
             while not self._stop.is_set():
                 wall0 = time.monotonic()
                 log0 = msgs[0].log_time_ns
-                last_clock = -1
+                self._last_clock = -1
                 for m in msgs:
                     if self._stop.is_set():
                         break
                     target = wall0 + (m.log_time_ns - log0) * 1e-9 / rate
-                    self._sleep_until(target, (wall0, log0) if self._clock_pub is not None else None)
-                    if self._clock_pub is not None and m.log_time_ns > last_clock:
+                    self._sleep_until(target, (wall0, log0) if self._clock_pub is not None else None,
+                                      m.log_time_ns)
+                    if self._clock_pub is not None and m.log_time_ns > self._last_clock:
                         self._publish_clock(m.log_time_ns)
-                        last_clock = m.log_time_ns
                     self._pubs[m.topic].publish(m.data)
                     self.published += 1
                 if not self.config.loop:
