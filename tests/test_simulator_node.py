@@ -217,3 +217,30 @@ def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
     timeouts = int(processes.log(0).split(" lockstep timeouts")[0].split()[-1])
     print(f"node: lockstep gate: 60 periods in {wall:.2f} s wall, {timeouts} timeout(s)")
     assert timeouts == 1 and wall >= 1.0
+
+
+def test_command_guard_and_runtime_parameters(rclpy_context):
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import Float64
+
+    from lauv_dynamics.nodes.simulator import SimulatorNode
+
+    node = SimulatorNode(context=rclpy_context)
+    try:
+        node._on_command(0, Float64(data=0.1))
+        node._on_command(0, Float64(data=float("nan")))
+        node._on_command(1, Float64(data=float("-inf")))
+        node._on_command(2, Float64(data=5000.0))
+        node._on_command(1, Float64(data=-2.0))
+        assert node.command[0] == 0.1                          # NaN dropped: old command kept
+        assert node.command[2] == node.p.rpm_max              # saturated
+        assert node.command[1] == -node.p.fin_max_rad
+        assert node.counts["dropped_commands"] == 2 and node.counts["saturated_commands"] == 2
+        assert not node.set_parameters([Parameter("speed_factor", value=-1.0)])[0].successful
+        assert not node.set_parameters([Parameter("seed", value=3)])[0].successful       # read-only
+        assert node.set_parameters([Parameter("current_speed_mps", value=0.3)])[0].successful
+        assert node.current_params.speed_mps == 0.3
+        assert node.set_parameters([Parameter("speed_factor", value=0.0)])[0].successful
+        assert node.cfg["speed_factor"] == 0.0
+    finally:
+        node.destroy_node()
