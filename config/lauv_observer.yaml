@@ -9,6 +9,8 @@ lauv_observer:
     origin_latitude_deg: 41.185     # deg, NED origin; MUST equal the sensors node's (Porto)
     origin_longitude_deg: -8.706    # deg
     vehicle_file: ""                # observer model YAML ("" = the built-in LAUV defaults)
+    water_density: 1000.0           # kg/m^3, pressure -> depth; MUST equal the sensors node's
+    atmospheric_pressure_pa: 101325.0  # Pa, likewise
     use_gyro: false                 # true: rates from the gyro; false: rates ESTIMATED by the observer
 
     # Steering SMO, states [v, r, psi, d_r] (d_r: yaw-acceleration disturbance), output psi.

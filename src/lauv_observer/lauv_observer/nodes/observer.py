@@ -33,6 +33,7 @@ from lauv_msgs_py import converters as conv
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
+from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import qos_profile
 
 from lauv_observer.core.estimator import Estimator
@@ -56,6 +57,8 @@ PARAMS = {
     "origin_latitude_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
     "origin_longitude_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
     "vehicle_file": ("", "vehicle YAML of the observer's model ('' = built-in LAUV defaults)", None, True),
+    "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", _fr(500.0, 2000.0), True),
+    "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", _fr(0.0, 2.0e5), True),
     "use_gyro": (False, "rates from the gyro instead of the observer estimate", None, False),
     "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
     "steering_sliding_poles": (list(_BASE.steering.sliding_poles), "poles inside the boundary layer (fix the switching gain), 1/s", None, False),
@@ -100,7 +103,7 @@ PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped
                          _fr(-1000.0, 0.0), False)
 
 _NON_CORE = {"lockstep", "publish_rate_hz", "nav_mode", "origin_latitude_deg",
-             "origin_longitude_deg", "vehicle_file"}
+             "origin_longitude_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa"}
 
 
 def observer_params_from(values: dict) -> ObserverParams:
@@ -134,6 +137,7 @@ class ObserverNode(Node):
             raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
         self.cfg = observer_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_latitude_deg"], lon_deg=v["origin_longitude_deg"])
+        self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
         try:
             self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
         except (OSError, LauvValueError) as e:
@@ -216,7 +220,7 @@ class ObserverNode(Node):
     def _on_depth(self, msg: FluidPressure) -> None:
         try:
             t = conv.stamp_to_sec(msg.header.stamp)
-            z = conv.depth_from_fluid_pressure(msg)
+            z = conv.depth_from_fluid_pressure(msg, self.pressure)
         except LauvValueError as e:
             z = math.nan
             t = self.state.t if self.state is not None else 0.0

@@ -1,0 +1,1 @@
+"""ROS 2 nodes of lauv_observer (message <-> core conversion only)."""

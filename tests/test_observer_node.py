@@ -1,0 +1,119 @@
+"""lauv_observer node: parameters = config/lauv_observer.yaml, bad parameters, lockstep protocol."""
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytestmark = pytest.mark.ros
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / "config" / "lauv_observer.yaml"
+BIN = Path(sys.executable).parent
+
+
+def _yaml_params() -> dict:
+    doc = yaml.safe_load(CONFIG.read_text())
+    return doc["lauv_observer"]["ros__parameters"]
+
+
+def test_declared_defaults_equal_config_file(rclpy_context):
+    from lauv_observer.nodes.observer import ObserverNode
+
+    node = ObserverNode(context=rclpy_context)
+    try:
+        expected = _yaml_params()
+        declared = {name: node.get_parameter(name).value
+                    for name in node._parameters
+                    if name not in ("use_sim_time", "start_type_description_service")}
+        assert set(expected) == set(declared), set(expected) ^ set(declared)
+        for k, v in expected.items():
+            got = declared[k]
+            if isinstance(v, list):
+                assert list(got) == pytest.approx(v), k
+            else:
+                assert got == v and type(got) is type(v), (k, got, v)
+    finally:
+        node.destroy_node()
+
+
+def test_bad_parameter_at_start_exits_2(ros_env):
+    cmd = [str(BIN / "lauv_observer"), "--ros-args", "-p", "steering_poles:=[1.0, -2.0, -3.0, -4.0]"]
+    r = subprocess.run(cmd, env=ros_env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert "steering_poles" in r.stderr
+
+
+def test_runtime_parameter_change_validated(rclpy_context):
+    from rclpy.parameter import Parameter
+
+    from lauv_observer.nodes.observer import ObserverNode
+
+    node = ObserverNode(context=rclpy_context)
+    try:
+        bad = node.set_parameters([Parameter("steering_sliding_poles", value=[-1.0, 0.5, -2.0, -3.0])])
+        assert not bad[0].successful and "poles" in bad[0].reason
+        bad = node.set_parameters([Parameter("nav_mode", value="sonar")])
+        assert not bad[0].successful and "nav_mode" in bad[0].reason
+        ok = node.set_parameters([Parameter("steering_switching_scale", value=0.0)])
+        assert ok[0].successful
+        assert node.cfg.steering.switching_scale == 0.0
+    finally:
+        node.destroy_node()
+
+
+def test_lockstep_one_nav_per_imu_with_its_stamp(rclpy_context):
+    """Lockstep: every sensors/imu gives exactly one nav/odometry stamped with the imu stamp,
+    and a depth sample published just before the imu (same stamp) is applied first."""
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import FluidPressure, Imu
+
+    from lauv_msgs_py import converters as conv
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+    from lauv_observer.nodes.observer import ObserverNode
+
+    node = ObserverNode(context=rclpy_context, parameter_overrides=[Parameter("lockstep", value=True)])
+    peer = __import__("rclpy").create_node("observer_peer", context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    qos = qos_profile(topics.QOS_STREAM)
+    got = []
+    peer.create_subscription(Odometry, topics.NAV_ODOMETRY, got.append, qos)
+    pub_imu = peer.create_publisher(Imu, topics.SENSOR_IMU, qos)
+    pub_depth = peer.create_publisher(FluidPressure, topics.SENSOR_DEPTH, qos)
+    try:
+        deadline = time.monotonic() + 15.0
+        while time.monotonic() < deadline and not (
+                pub_imu.get_subscription_count() and pub_depth.get_subscription_count()
+                and peer.count_publishers(topics.NAV_ODOMETRY)):
+            ex.spin_once(timeout_sec=0.05)
+        n = 20
+        for k in range(1, n + 1):
+            t = 0.02 * k
+            pub_depth.publish(conv.fluid_pressure_from_depth(3.0, t))
+            pub_imu.publish(conv.imu_from_euler_rates([0.0, 0.0, 0.5], [0.0, 0.0, 0.0], t))
+            end = time.monotonic() + 5.0
+            while len(got) < k and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.05)
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        stamps = [conv.stamp_to_sec(m.header.stamp) for m in got]
+        assert len(got) == n
+        np.testing.assert_allclose(stamps, 0.02 * np.arange(1, n + 1), atol=1e-9)
+        eta, nu, pose, twist = conv.eta_nu_from_odometry(got[-1])
+        assert eta[2] > 0.0                      # depth correction applied (started at 0 m)
+        assert math.isclose(eta[5], 0.5, abs_tol=0.05)
+        assert pose[0, 0] > 0.0 and np.all(np.isfinite(pose))
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
