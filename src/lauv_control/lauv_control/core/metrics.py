@@ -19,7 +19,8 @@ Definitions (error e = r - y, DESIGN.md: setpoint minus true state):
   |e| <= band * |Delta| (band = 2 %) holds until the next step; ``math.inf`` if the last sample
   of the step is outside the band (never settles); the worst step.
 - ``steady_state_error``: per hold, mean |e| over the last ``window_s`` seconds of the hold
-  (default 5 s; at most the last half of a shorter hold); the worst hold.
+  (default 5 s; at most the last half of a shorter hold); the worst hold (optionally holds
+  from the first step on only).
 - ``total_variation_rate``: sum |diff(cmd)| / (t[-1] - t[0]) (rad/s for a fin command).
 - ``saturation_pct``: 100 * share of samples with |cmd| >= limit - tol (tol default 1e-3 * limit).
 Functions over steps return ``None`` when the record contains no step.
@@ -141,11 +142,19 @@ def settling_time_s(t, r, y, angle: bool = False, band: float = SETTLING_BAND):
     return max(ts) if ts else None
 
 
-def steady_state_error(t, r, y, angle: bool = False, window_s: float = STEADY_WINDOW_S) -> float:
-    """Worst hold's mean |e| over its last ``window_s`` seconds (at most its last half)."""
+def steady_state_error(t, r, y, angle: bool = False, window_s: float = STEADY_WINDOW_S,
+                       from_first_step: bool = False) -> float:
+    """Worst hold's mean |e| over its last ``window_s`` seconds (at most its last half).
+
+    ``from_first_step`` skips the hold before the first step (e.g. a vehicle floating at the
+    surface under a 0 m depth setpoint it cannot reach).
+    """
     t, r, y = _check(t, r, y)
     worst = 0.0
-    for a, b in holds(r, angle):
+    hs = holds(r, angle)
+    if from_first_step and len(hs) > 1:
+        hs = hs[1:]
+    for a, b in hs:
         if b - a < 1:
             continue
         dur = t[b - 1] - t[a]

@@ -1,0 +1,123 @@
+"""In-process closed loop: the three controllers on the plant core (lauv_dynamics.core.plant).
+
+Used by the tests and the benchmarks: feedback from the TRUE state (no observer), control at
+1/dt_control (default 50 Hz) with ``substeps`` physics steps per control period (default 2,
+i.e. 100 Hz RK4). Setpoint schedules are piecewise-constant lists of (t_start_s, value).
+The environment may be a function of time (slowly varying disturbance).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lauv_dynamics.core import plant
+from lauv_dynamics.core.model import Environment
+from lauv_dynamics.core.thruster import steady_rpm
+
+from .controller import AttitudeController, AxisGains, PitchDepthController
+from .depth import DepthGains
+from .speed import SpeedController, SpeedGains, SurgeModel
+
+
+def schedule_value(schedule, t: float):
+    """Value of a piecewise-constant schedule [(t0, v0), (t1, v1), ...] at time t."""
+    v = schedule[0][1]
+    for t0, val in schedule:
+        if t >= t0 - 1e-9:
+            v = val
+    return v
+
+
+@dataclass
+class Result:
+    """Samples at the control rate: t (K,), x (K, 12), cmd (K, 3), references (K,)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    cmd: np.ndarray
+    heading_sp: np.ndarray
+    pitch_sp: np.ndarray       # pitch setpoint (direct mode) or NaN
+    depth_sp: np.ndarray       # depth setpoint (depth mode) or NaN
+    theta_ref: np.ndarray      # pitch reference fed to the pitch law
+    surface: np.ndarray = field(default_factory=lambda: np.zeros(0))   # heading law surface s
+
+
+def initial_state(p, depth_m: float = 10.0, heading_rad: float = 0.0, speed_mps: float = 1.2,
+                  current=None):
+    """Submerged, level, moving at ``speed_mps`` through the water with the trim rpm.
+
+    ``current`` (3,) NED m/s: the body velocity over ground then includes it (drifting with the
+    water from the start, no artificial impact of the current at t = 0).
+    """
+    x = np.zeros(12)
+    x[2] = depth_m
+    x[5] = heading_rad
+    x[6] = speed_mps
+    if current is not None:
+        c, s_ = math.cos(heading_rad), math.sin(heading_rad)
+        cn, ce, cd = (float(a) for a in current)
+        x[6] += c * cn + s_ * ce
+        x[7] += -s_ * cn + c * ce
+        x[8] += cd
+    return plant.PlantState(x=x, actuators=np.array([0.0, 0.0, float(steady_rpm(speed_mps, p))]))
+
+
+def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
+        heading=None, depth=None, pitch=None, speed=((0.0, 1.2),),
+        heading_gains: AxisGains | None = None, pitch_gains: AxisGains | None = None,
+        depth_gains: DepthGains | None = None, speed_gains: SpeedGains | None = None,
+        env=None, state=None, dt_control: float = 0.02, substeps: int = 2,
+        water_speed_model: bool = True) -> Result:
+    """Simulate; ``pitch`` schedule given -> direct pitch mode, else depth mode (``depth``)."""
+    from .gains import default_heading_gains, default_pitch_gains
+    hc = AttitudeController("heading", heading_gains or default_heading_gains(), ctrl_params, law)
+    pc = PitchDepthController(pitch_gains or default_pitch_gains(), depth_gains or DepthGains(),
+                              ctrl_params, law)
+    sc = SpeedController(speed_gains or SpeedGains(), ctrl_params)
+    state = state or initial_state(plant_params)
+    surge = SurgeModel(ctrl_params)
+    rpm_prev = float(state.actuators[2])
+    heading = heading or ((0.0, float(state.x[5])),)
+    if pitch is None and depth is None:
+        depth = ((0.0, float(state.x[2])),)
+    n = int(round(duration_s / dt_control))
+    K = n + 1
+    T = np.zeros(K)
+    X = np.zeros((K, 12))
+    C = np.zeros((K, 3))
+    H = np.zeros(K)
+    P = np.full(K, np.nan)
+    D = np.full(K, np.nan)
+    TH = np.zeros(K)
+    S = np.zeros(K)
+    h = dt_control / substeps
+    for k in range(K):
+        t = k * dt_control
+        x = state.x
+        if water_speed_model:
+            uw = surge.update(rpm_prev, dt_control)
+            hc.set_water_speed(uw)
+            pc.set_water_speed(uw)
+        hs = schedule_value(heading, t)
+        if pitch is not None:
+            ps = schedule_value(pitch, t)
+            el = pc.update(x, "pitch", ps, dt_control)
+            P[k] = ps
+        else:
+            ds = schedule_value(depth, t)
+            el = pc.update(x, "depth", ds, dt_control)
+            D[k] = ds
+        ru = hc.update(x, hs, dt_control)
+        rpm = sc.update(x, schedule_value(speed, t), dt_control)
+        cmd = np.array([ru, el, rpm])
+        rpm_prev = rpm
+        T[k], X[k], C[k], H[k], TH[k] = t, x, cmd, hs, pc.theta_ref
+        S[k] = getattr(hc.law, "s", math.nan)
+        if k == n:
+            break
+        for i in range(substeps):
+            e = env(t + i * h) if callable(env) else (env or Environment.calm())
+            state = plant.step(state, cmd, h, plant_params, e)
+    return Result(T, X, C, H, P, D, TH, S)

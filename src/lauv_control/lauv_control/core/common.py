@@ -1,0 +1,159 @@
+"""Shared pieces of the control laws: reference samples, saturation, validation, axis models.
+
+State convention of every law: ``estimate`` is the 12-vector x = [eta (6), nu (6)]
+(NED earth frame, FRD body frame, ZYX Euler angles; Fossen 2021 eq. 2.3). Commands are fin
+angles in rad (positive rudder turns to port, positive elevator pitches nose down).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from lauv_dynamics.core import reduced
+from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.frames import wrap_angle
+
+HEADING = "heading"
+PITCH = "pitch"
+AXES = (HEADING, PITCH)
+LAWS = ("smc", "mss", "dsc", "pid")
+
+#: speed range (m/s) used to evaluate the nominal model from the measured surge speed
+U_MODEL_MIN = 0.5
+U_MODEL_MAX = 2.0
+
+
+@dataclass(frozen=True)
+class RefSample:
+    """Reference at one instant: value (rad), its rate (rad/s) and acceleration (rad/s^2)."""
+
+    value: float
+    rate: float = 0.0
+    accel: float = 0.0
+
+
+def sat(x: float) -> float:
+    """Unit saturation sat(x) = clip(x, -1, 1) (boundary layer, Slotine & Li 1991 sec. 7.2)."""
+    return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
+
+
+def clip(x: float, lim: float) -> float:
+    """Symmetric clip to [-lim, lim]."""
+    return -lim if x < -lim else (lim if x > lim else x)
+
+
+def check_positive(obj, *names, allow_zero: bool = False) -> None:
+    """Raise ParameterError unless each named field of ``obj`` is finite and > 0 (>= 0)."""
+    for n in names:
+        v = getattr(obj, n)
+        ok = isinstance(v, (int, float)) and math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
+        if not ok:
+            raise ParameterError(n, v, "must be finite and " + (">= 0" if allow_zero else "> 0"))
+
+
+def check_finite(obj) -> None:
+    """Raise ParameterError if any float field of ``obj`` is not finite."""
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ParameterError(f.name, v, "must be finite")
+
+
+def angle_error(axis: str, value: float, ref: float) -> float:
+    """Tracking error value - ref (rad); the smallest signed angle for heading."""
+    d = value - ref
+    return wrap_angle(d) if axis == HEADING else d
+
+
+def check_axis(axis: str) -> str:
+    if axis not in AXES:
+        raise ParameterError("axis", axis, f"must be one of {AXES}")
+    return axis
+
+
+class AxisModel:
+    """Nominal rate dynamics of one axis: rate_dot = f + b * fin (Healey & Lienard 1993).
+
+    heading: r_dot from ``reduced.steering_accel(v, r, u)``; pitch: q_dot from
+    ``reduced.diving_accel(w, q, theta, u)``. ``u`` is the surge speed through the water,
+    ``water_speed`` (set by the owner from ``speed.SurgeModel``), or if unknown the measured
+    surge speed; clipped to [U_MODEL_MIN, U_MODEL_MAX] m/s.
+    Heading: the sway velocity relative to the WATER is not measured (DVL/odometry give the
+    velocity over ground, which a horizontal current biases by up to its full speed), and the
+    Munk moment makes r_dot very sensitive to it. It is estimated from the measured yaw rate
+    by a Luenberger observer on the nominal sway-yaw model (v_hat, r_hat; output r):
+        [v_hat, r_hat]_dot = f(v_hat, r) + g fin + L (r - r_hat)
+    with L placing the linearised error poles at ``observer_omega`` (critically damped), so
+    model error shows up in v_hat in the way that keeps the predicted r_dot consistent with
+    the measured r (off by default: ``observer_omega=None`` gives the open-loop model).
+    Pitch: the heave velocity through the water from the depth rate, which a horizontal current
+    does not change (z_dot = -u_r sin(theta) + v sin(phi) cos(theta) + w_r cos(phi) cos(theta)):
+        w_r = (z_dot + u_w sin(theta) - v sin(phi) cos(theta)) / (cos(phi) cos(theta))
+    with z_dot from the measured velocity and u_w the water speed; the measured body w itself
+    contains the current's component R^T v_c, which pitch modulates (a positive feedback through
+    the Munk moment if used as is).
+    Explicit state: ``vel`` = v_hat (m/s), ``rate_hat`` (rad/s), heading only.
+    """
+
+    def __init__(self, axis: str, params, observer_omega: float | None = None):
+        self.axis = check_axis(axis)
+        self.p = params
+        self.vel = 0.0
+        self.rate_hat = None
+        self.water_speed = None     # m/s, surge through the water if known
+        self.L = (0.0, 0.0)
+        if self.axis == HEADING and observer_omega:
+            A = reduced.steering_linear(params, 1.2).A
+            a11, a12, a21, a22 = A[0, 0], A[0, 1], A[1, 0], A[1, 1]
+            w = observer_omega
+            l2 = a11 + a22 + 2.0 * w
+            l1 = a12 - (a11 * (a22 - l2) - w * w) / a21
+            self.L = (float(l1), float(l2))
+
+    def reset(self) -> None:
+        self.vel = 0.0
+        self.rate_hat = None
+
+    def speed(self, x) -> float:
+        u = float(x[6]) if self.water_speed is None else self.water_speed
+        return min(max(u, U_MODEL_MIN), U_MODEL_MAX)
+
+    def angle(self, x) -> float:
+        return float(x[5] if self.axis == HEADING else x[4])
+
+    def rate(self, x) -> float:
+        return float(x[11] if self.axis == HEADING else x[10])
+
+    def _accel(self, x):
+        u = self.speed(x)
+        if self.axis == HEADING:
+            return reduced.steering_accel(self.vel, float(x[11]), u, self.p)
+        return reduced.diving_accel(self.heave(x, u), float(x[10]), float(x[4]), u, self.p)
+
+    @staticmethod
+    def heave(x, u_w: float) -> float:
+        """Heave velocity through the water w_r (m/s) from the depth rate (see class doc)."""
+        phi, theta = float(x[3]), float(x[4])
+        cphi, sphi, cth, sth = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        u, v, w = float(x[6]), float(x[7]), float(x[8])
+        z_dot = -sth * u + cth * sphi * v + cth * cphi * w
+        return (z_dot + u_w * sth - v * sphi * cth) / max(cphi * cth, 0.1)
+
+    def accel(self, x):
+        """(f, b) of rate_dot = f + b * fin at the estimate x (rad/s^2, rad/s^2 per rad)."""
+        f, g = self._accel(x)
+        return float(f[1]), float(g[1])
+
+    def advance(self, x, fin: float, dt: float) -> None:
+        """Observer step over dt with the applied rudder (heading only)."""
+        if self.axis != HEADING:
+            return
+        r = float(x[11])
+        if self.rate_hat is None:
+            self.rate_hat = r
+        f, g = self._accel(x)
+        innov = r - self.rate_hat
+        self.vel = float(np.clip(self.vel + dt * (f[0] + g[0] * fin + self.L[0] * innov), -1.0, 1.0))
+        self.rate_hat = self.rate_hat + dt * (f[1] + g[1] * fin + self.L[1] * innov)
