@@ -1,0 +1,102 @@
+"""ros tier: lauv_simulator + lauv_sensors + lauv_observer as processes; nav/odometry tracks
+truth/odometry within the issue-5 figures on a short submerged turning run (default noise).
+
+The test process plays the controllers: it publishes constant actuator commands (1.2 m/s rpm,
+-5 deg rudder = a slow starboard turn, 0 elevator) and records both odometry streams.
+"""
+import math
+import time
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ros
+
+NS = "/lauv"
+RUN_S = 25.0       # simulated seconds recorded
+SETTLE_S = 5.0     # first seconds skipped (observer initialisation from the first samples)
+
+
+def test_nav_tracks_truth(processes, rclpy_context):
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Float64
+
+    from lauv_dynamics.core import thruster
+    from lauv_dynamics.core.params import VehicleParams
+    from lauv_msgs_py import converters as conv
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.core.frames import wrap_angle
+    from lauv_msgs_py.qos import qos_profile
+
+    ros = ["--ros-args", "-r", f"__ns:={NS}"]
+    processes.start("lauv_simulator", *ros, "-p", "start_at_surface:=false", "-p", "initial_depth_m:=5.0",
+                    "-p", "initial_surge_mps:=1.2", "-p", "speed_factor:=1.0")
+    processes.start("lauv_sensors", *ros, "-p", "use_sim_time:=true", "-p", "seed:=3")
+    processes.start("lauv_observer", *ros, "-p", "use_sim_time:=true")
+
+    node = rclpy.create_node("observer_ros_test", namespace=NS, context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    truth, nav = {}, {}
+
+    def on_truth(m):
+        truth[round(conv.stamp_to_sec(m.header.stamp), 3)] = conv.eta_nu_from_odometry(m)[:2]
+
+    def on_nav(m):
+        nav[round(conv.stamp_to_sec(m.header.stamp), 3)] = conv.eta_nu_from_odometry(m)
+
+    qs = qos_profile(topics.QOS_STREAM)
+    node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, on_truth, qs)
+    node.create_subscription(Odometry, topics.NAV_ODOMETRY, on_nav, qs)
+    qa = qos_profile(topics.QOS_ACTUATOR)
+    pubs = {n: node.create_publisher(Float64, n, qa) for n in topics.ACTUATOR_TOPICS}
+    cmd = {topics.ACTUATOR_RUDDER: math.radians(-5.0), topics.ACTUATOR_ELEVATOR: 0.0,
+           topics.ACTUATOR_PROPELLER: float(thruster.steady_rpm(1.2, VehicleParams.default()))}
+
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline and not (
+            all(p.get_subscription_count() >= 2 for p in pubs.values())   # simulator + observer
+            and node.count_publishers(topics.NAV_ODOMETRY) >= 1
+            and node.count_publishers(topics.TRUTH_ODOMETRY) >= 1):
+        ex.spin_once(timeout_sec=0.05)
+    assert all(p.get_subscription_count() >= 2 for p in pubs.values()), "graph not discovered"
+
+    t_last_cmd = 0.0
+    deadline = time.monotonic() + RUN_S * 3 + 30.0
+    while time.monotonic() < deadline:
+        if time.monotonic() - t_last_cmd > 0.02:
+            for n, p in pubs.items():
+                p.publish(Float64(data=cmd[n]))
+            t_last_cmd = time.monotonic()
+        ex.spin_once(timeout_sec=0.01)
+        if nav and truth and min(max(nav), max(truth)) - min(truth) > RUN_S + SETTLE_S:
+            break
+    ex.shutdown()
+    node.destroy_node()
+
+    t0 = min(truth) + SETTLE_S
+    common = sorted(t for t in nav if t in truth and t >= t0)
+    assert len(common) > 0.5 * RUN_S * 50, f"only {len(common)} matched samples"
+    E = np.array([np.concatenate(nav[t][:2]) for t in common])
+    X = np.array([np.concatenate(truth[t]) for t in common])
+    yaw = np.degrees(np.sqrt(np.mean(wrap_angle(E[:, 5] - X[:, 5]) ** 2)))
+    rate = np.degrees(np.sqrt(np.mean((E[:, 11] - X[:, 11]) ** 2)))
+    pitch = np.degrees(np.sqrt(np.mean((E[:, 4] - X[:, 4]) ** 2)))
+    # the observer starts at the NED origin when its first IMU arrives; the simulator may have
+    # run for a moment before (no fix submerged), so the position is judged by its drift
+    dp = E[:, :2] - X[:, :2]
+    offset = float(np.hypot(*dp[0]))
+    pos = float(np.sqrt(np.mean(np.sum((dp - dp[0]) ** 2, axis=1))))
+    depth = float(np.sqrt(np.mean((E[:, 2] - X[:, 2]) ** 2)))
+    turn = np.degrees(np.abs(X[:, 11]).max())
+    print(f"\nros tier: {len(common)} samples over {common[-1] - common[0]:.1f} s (turn rate up to "
+          f"{turn:.1f} deg/s): yaw RMS {yaw:.3f} deg, yaw-rate RMS {rate:.3f} deg/s, pitch RMS "
+          f"{pitch:.3f} deg, depth RMS {depth:.3f} m, position drift RMS {pos:.2f} m (start offset "
+          f"{offset:.2f} m)")
+    assert yaw <= 0.5
+    assert rate <= 0.3
+    assert pitch <= 0.5
+    assert depth <= 0.2
+    assert pos <= 1.0
