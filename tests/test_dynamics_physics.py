@@ -171,3 +171,18 @@ def test_current_adds_to_water_velocity():
     np.testing.assert_allclose(vg_c, vg_0 + vc, atol=1e-3)
     np.testing.assert_allclose(Xc[-1, 3:6], X0[-1, 3:6], atol=1e-3)
     assert np.linalg.norm(vg_c) == pytest.approx(math.hypot(np.linalg.norm(vg_0), 0.5), rel=1e-3)
+
+
+def test_surface_running_stays_level():
+    # sliced-hull buoyancy: a bow out of the water pitches back; without it the Munk moment
+    # would pitch the surfaced vehicle up (CB pinned at the waterline)
+    Be, xb = mdl.buoyancy(P, mdl.floating_depth(P), math.radians(2))
+    assert Be < P.W and xb < 0.0                      # bow up: buoyancy lost forward
+    x = PlantState.at_rest_surface(p=P).x.copy()
+    x[6], x[4] = 1.2, math.radians(8)
+    t, X, _ = simulate(PlantState(x=x), [0, 0, steady_rpm(1.2, P)], 20.0, 0.005, P, record_every=20)
+    print(f"surface running: pitch 8 deg -> {math.degrees(X[-1, 4]):.3f} deg after 20 s, "
+          f"CB depth in [{X[:, 2].min():.4f}, {X[:, 2].max():.4f}] m")
+    assert abs(X[-1, 4]) < math.radians(0.5)
+    assert -0.075 < X[:, 2].min() and X[:, 2].max() < 0.2
+    assert X[-1, 6] == pytest.approx(1.2, rel=0.01)

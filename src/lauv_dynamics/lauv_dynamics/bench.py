@@ -47,13 +47,14 @@ def _baseline_derivative(x, act, p: VehicleParams) -> np.ndarray:
         [0, p.N_v + p.N_vv * abs(v) + p.N_uv * u, 0, 0, 0, p.N_r + p.N_rr * abs(r) + p.N_ur * u],
     ])
     phi, theta = eta[3], eta[4]
-    Be = p.B * mdl.submerged_fraction(eta[2], p)
+    Be, xb = mdl.buoyancy(p, eta[2], theta)
     WB = p.W - Be
     cth, sth, cphi, sphi = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
+    xm = p.x_g * p.W - xb * Be
     g = np.array([WB * sth, -WB * cth * sphi, -WB * cth * cphi,
                   -p.y_g * p.W * cth * cphi + p.z_g * p.W * cth * sphi,
-                  p.z_g * p.W * sth + p.x_g * p.W * cth * cphi,
-                  -p.x_g * p.W * cth * sphi - p.y_g * p.W * sth])
+                  p.z_g * p.W * sth + xm * cth * cphi,
+                  -xm * cth * sphi - p.y_g * p.W * sth])
     uu = u * abs(u)
     n = rpm / 60.0
     T = min(max(abs(n) * (p.T_nn * n + p.T_nVa * (1 - p.wake_fraction) * u), 0.0), p.thrust_max_n)

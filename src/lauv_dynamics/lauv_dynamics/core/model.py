@@ -23,12 +23,18 @@ Terms (each a small function below, also usable alone):
   Sign: +rudder -> N < 0 -> turns to PORT; +elevator -> M < 0 -> NOSE DOWN.
 - thruster (eqs. 2.45-2.50): see thruster.py; along body x, on the centre line (no moment;
   propeller torque is neglected).
-- restoring g(eta) (eq. 2.40) with the surface model: buoyancy B_eff = B * f(z), f the
-  submerged fraction of the circular hull section of diameter d when the CB is at depth z
-  (waterline at z above/below the axis; pitch and the shift of the CB at the surface are
-  neglected). Fully submerged (z >= d/2): f = 1; out of the water (z <= -d/2): f = 0, so a
-  vehicle that leaves the water only feels its weight and falls back: it never flies. With
-  B - W = 1 N the stopped LAUV floats with its CB at z = 0.0716 m (see ``floating_depth``).
+- restoring g(eta) (eq. 2.40) with the surface model: the hull is N_SECTIONS equal slices of a
+  cylinder of diameter d along body x (length L); a slice at x is at depth z - x sin(theta) and
+  contributes (B / N) f(depth), f the submerged fraction of a circular section whose centre is at
+  that depth (waterline across the circle; roll and the slant of the slice are neglected). So
+  B_eff = (B / N) sum f_i and the centre of buoyancy moves to x_b = sum x_i f_i / sum f_i along
+  the body axis: a bow that rises out of the water loses buoyancy and pitches back (waterplane
+  stiffness). Fully submerged (every slice deeper than d/2): B_eff = B at the CB; out of the water
+  B_eff = 0, so a vehicle that leaves the water only feels its weight and falls back: it never
+  flies. With B - W = 1 N the stopped LAUV floats level with its CB at z = 0.0716 m
+  (``floating_depth``), 3.4 mm of hull above water; waterplane stiffness there about 580 N/m in
+  heave and 55 N m/rad in pitch (vs z_G W = 1.77 N m/rad), which keeps the LAUV level when it
+  runs at the surface.
 
 Pitch singularity: J_2 has 1/cos(theta). The LAUV never gets near +/-90 deg (pitch
 restoring z_G W, pitch references <= 15 deg); if |cos(theta)| < 1e-6 the model RAISES
@@ -51,6 +57,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from .params import VehicleParams, added_mass, mass_matrix, rigid_body_mass
 
 COS_THETA_MIN = 1e-6
+N_SECTIONS = 10      # hull slices of the surface buoyancy model
 
 
 class GimbalLockError(LauvValueError):
@@ -117,6 +124,10 @@ class _Consts:
         A = np.diag(added_mass(p))
         self.A = tuple(float(a) for a in A)
         self.r_hull = 0.5 * p.diameter
+        self.half_length = 0.5 * p.length
+        xs = (np.arange(N_SECTIONS) + 0.5) / N_SECTIONS * p.length - 0.5 * p.length
+        self.x_sections = tuple(float(v) for v in xs)
+        self.x_sections_arr = xs
         self.one_minus_w = 1.0 - p.wake_fraction
 
 
@@ -154,6 +165,23 @@ class _ScalarLib:
         return (math.acos(-s) + s * math.sqrt(1.0 - s * s)) / math.pi
 
 
+    @staticmethod
+    def buoyancy(K, z, sth):
+        p = K.p
+        r = K.r_hull
+        half = K.half_length * abs(sth)
+        if z - half >= r:
+            return p.B, 0.0
+        if z + half <= -r:
+            return 0.0, 0.0
+        sub = _ScalarLib.submerged
+        fs = [sub(z - xi * sth, r) for xi in K.x_sections]
+        tot = sum(fs)
+        if tot <= 0.0:
+            return 0.0, 0.0
+        return p.B * tot / N_SECTIONS, sum(xi * fi for xi, fi in zip(K.x_sections, fs)) / tot
+
+
 class _ArrayLib:
     cos = staticmethod(np.cos)
     sin = staticmethod(np.sin)
@@ -170,6 +198,14 @@ class _ArrayLib:
     def submerged(z, r):
         s = np.clip(z / r, -1.0, 1.0)
         return (np.arccos(-s) + s * np.sqrt(1.0 - s * s)) / np.pi
+
+    @staticmethod
+    def buoyancy(K, z, sth):
+        zs = np.asarray(z)[..., None] - K.x_sections_arr * np.asarray(sth)[..., None]
+        f = _ArrayLib.submerged(zs, K.r_hull)
+        tot = f.sum(axis=-1)
+        xb = (f * K.x_sections_arr).sum(axis=-1) / np.where(tot > 0.0, tot, 1.0)
+        return K.p.B * tot / N_SECTIONS, xb
 
 
 def _cross(a0, a1, a2, b0, b1, b2):
@@ -267,15 +303,17 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
         T = abs(n) * (p.T_nn * n + p.T_nVa * K.one_minus_w * ur)
         F0 += L.clip(T, 0.0, p.thrust_max_n)
     if terms.restoring:
-        Be = p.B * L.submerged(z, K.r_hull) if terms.surface else p.B
+        # eq. 2.40 with r_b = [x_b, 0, 0] and B_eff from the surface model
+        Be, xb = L.buoyancy(K, z, sth) if terms.surface else (p.B, 0.0)
         WB = p.W - Be
         W = p.W
+        xm = p.x_g * W - xb * Be
         F0 -= WB * sth
         F1 += WB * cth * sphi
         F2 += WB * cth * cphi
         F3 -= -p.y_g * W * cth * cphi + p.z_g * W * cth * sphi
-        F4 -= p.z_g * W * sth + p.x_g * W * cth * cphi
-        F5 -= -p.x_g * W * cth * sphi - p.y_g * W * sth
+        F4 -= p.z_g * W * sth + xm * cth * cphi
+        F5 -= -xm * cth * sphi - p.y_g * W * sth
     if terms.disturbance and td is not None:
         F0 += td[0]
         F1 += td[1]
@@ -423,8 +461,13 @@ def jacobian(eta) -> np.ndarray:
 
 
 def submerged_fraction(z_m: float, p: VehicleParams) -> float:
-    """Submerged fraction of the hull section for the CB at depth z_m (surface model)."""
+    """Submerged fraction of one circular hull section whose centre is at depth z_m (m)."""
     return _ScalarLib.submerged(float(z_m), 0.5 * p.diameter)
+
+
+def buoyancy(p: VehicleParams, z_m: float, theta_rad: float = 0.0) -> tuple[float, float]:
+    """(B_eff (N), x_b (m) along body x) of the sliced hull, CB at depth z_m, pitch theta_rad."""
+    return _ScalarLib.buoyancy(consts(p), float(z_m), math.sin(theta_rad))
 
 
 def floating_depth(p: VehicleParams) -> float:
