@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from lauv_bringup.report import RunData, held_reference  # noqa: E402
 
 _AXES = {
-    # name: (eta column, angle, scale, unit, fin, report key of the block)
+    # name: (eta column, angle?, scale to display unit, display unit, fin command)
     "heading": (5, True, math.degrees(1.0), "deg", "rudder"),
     "pitch": (4, False, math.degrees(1.0), "deg", "elevator"),
     "depth": (2, False, 1.0, "m", "elevator"),
@@ -107,6 +107,8 @@ def _axis_figure(data: RunData, name: str, block: dict, out: Path) -> Path:
     a.set_xlabel("time (s)")
     a.set_ylabel(f"{fin} (deg)")
     a.grid(True, alpha=0.3)
+    for i in (0, 2, 3):  # one time axis for the whole-record panels
+        ax[i].set_xlim(t[0], t[-1])
     path = out / f"{name}.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -134,6 +136,7 @@ def _observer_figure(data: RunData, out: Path) -> Path:
     for a in ax:
         a.set_xlabel("time (s)")
         a.grid(True, alpha=0.3)
+        a.set_xlim(tn[0] - data.t0, tn[-1] - data.t0)
     path = out / "observer.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -105,8 +105,11 @@ def load_metadata(metadata_file: str, metadata_json: str) -> dict:
             raise ParameterError("metadata_json", metadata_json, f"not JSON: {exc}") from None
         if not isinstance(data, dict):
             raise ParameterError("metadata_json", metadata_json, "must be an object {record: {key: value}}")
-        for k, v in data.items():
-            out.setdefault(k, {}).update(v) if isinstance(v, dict) else out.__setitem__(k, v)
+        for name, record in data.items():
+            if isinstance(record, dict) and isinstance(out.get(name), dict):
+                out[name] = {**out[name], **record}
+            else:
+                out[name] = record
     return out
 
 
@@ -159,10 +162,8 @@ class RecorderNode(Node):
             self._bag.add_metadata(str(name), record)
         for topic, type_name, spec in TOPIC_TABLE:
             self._subscribe(self.resolve_topic_name(topic), type_name, spec)
+        # extras (names or globs) are subscribed once the graph tells their type
         self._patterns = [p for p in self.config.extra_topics if p]
-        for p in self._patterns:
-            if not any(ch in p for ch in "*?["):
-                pass  # plain names are subscribed once their type is known from the graph
         self._discover()
         self.create_timer(0.05, self._bag.flush_if_due)
         self._incompatible_seen: set = set()

@@ -273,7 +273,7 @@ class ReplayNode(Node):
                 return
             time.sleep(0.01)
         missing = [t for t, p in self._pubs.items() if p.get_subscription_count() == 0]
-        if missing:
+        if missing and not self._stop.is_set():
             self.get_logger().warning(f"starting without subscribers on {missing}")
 
     def _sleep_until(self, target: float, clock_from: tuple | None, cap_ns: int = 0) -> None:

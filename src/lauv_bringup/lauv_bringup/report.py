@@ -202,11 +202,12 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
     t, y, r = t[ok], y[ok], r[ok]
     if t.size < 2:
         return None
+    os_abs = M.overshoot(t, r, y, angle)
     out = {
         "rms_error": M.rms_error(t, r, y, angle) * scale,
         "max_abs_error": M.max_abs_error(t, r, y, angle) * scale,
         "overshoot_pct": M.overshoot_pct(t, r, y, angle),
-        "overshoot": None if M.overshoot(t, r, y, angle) is None else M.overshoot(t, r, y, angle) * scale,
+        "overshoot": None if os_abs is None else os_abs * scale,
         "settling_time_s": _none_if_inf(M.settling_time_s(t, r, y, angle)),
         "steady_state_error": M.steady_state_error(t, r, y, angle) * scale,
     }

@@ -163,6 +163,5 @@ def write_synthetic_run(path: str | Path, spec: SyntheticSpec = SyntheticSpec(),
             "real_time_factor": spec.rtf, "use_sim_time": True})
         w.close()
     else:
-        w.flush()
-        w._file.close()  # noqa: SLF001 - leave the file as a killed recorder would
+        w.abort()  # the file a killed recorder leaves: no summary, no recorder record
     return spec

@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Iterator
 
-from mcap.exceptions import McapError
 from mcap.records import Channel, DataEnd, Footer, Header, Metadata, Message, Schema, Statistics
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
@@ -178,6 +177,13 @@ class BagWriter:
         self._file.close()
         self._closed = True
 
+    def abort(self) -> None:
+        """Flush and close WITHOUT the summary: the file a killed recorder leaves (for tests)."""
+        if not self._closed:
+            self.flush()
+            self._file.close()
+            self._closed = True
+
     @property
     def closed(self) -> bool:
         return self._closed
@@ -287,12 +293,7 @@ class BagReader:
                     pass
                 elif isinstance(rec, Header):
                     self.profile = rec.profile
-        except (McapError, EOFError, struct.error, ValueError, KeyError, IndexError,
-                MemoryError, RuntimeError) as exc:
-            self.truncated = True
-            self.complete = False
-            self.error = f"{type(exc).__name__}: {exc}".splitlines()[0]
-        except Exception as exc:  # noqa: BLE001 - zstd/lz4 errors on a cut chunk
+        except Exception as exc:  # noqa: BLE001 - McapError, EOF, zstd/lz4 errors on a cut chunk
             self.truncated = True
             self.complete = False
             self.error = f"{type(exc).__name__}: {exc}".splitlines()[0]
