@@ -62,6 +62,22 @@ class LinearModel:
     states: tuple        # state names, e.g. ("v", "r", "psi")
 
 
+_MINV_CACHE: dict = {}
+
+
+def _minv(p, which: str) -> np.ndarray:
+    """Cached inverse of the steering/diving mass matrix of ``p`` (params are frozen)."""
+    key = (id(p), which)
+    hit = _MINV_CACHE.get(key)
+    if hit is None or hit[0] is not p:
+        m = steering_mass(p) if which == "s" else diving_mass(p)
+        if len(_MINV_CACHE) > 256:
+            _MINV_CACHE.clear()
+        hit = (p, np.linalg.inv(m))
+        _MINV_CACHE[key] = hit
+    return hit[1]
+
+
 def _c_a(added_mass_coriolis) -> float:
     flag = ADDED_MASS_CORIOLIS if added_mass_coriolis is None else added_mass_coriolis
     return 1.0 if flag else 0.0
@@ -91,7 +107,7 @@ def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
     N = ((p.N_v + p.N_uv * u) * v + p.N_vv * abs(v) * v
          + (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
          + c * (p.Y_vdot - p.X_udot) * u * v - p.m * p.x_g * u * r)
-    minv = np.linalg.inv(steering_mass(p))
+    minv = _minv(p, "s")
     f = minv @ np.array([Y, N])
     g = minv @ np.array([p.Y_uudr, p.N_uudr]) * (u * abs(u))
     return f, g
@@ -111,7 +127,7 @@ def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_corio
          + (p.M_q + p.M_uq * u) * q + p.M_qq * abs(q) * q
          + c * (p.X_udot - p.Z_wdot) * u * w - p.m * p.z_g * q * w - p.m * p.x_g * u * q
          - p.z_g * p.W * np.sin(theta) - p.x_g * p.W * np.cos(theta))
-    minv = np.linalg.inv(diving_mass(p))
+    minv = _minv(p, "d")
     f = minv @ np.array([Z, M])
     g = minv @ np.array([p.Z_uuds, p.M_uuds]) * (u * abs(u))
     return f, g
