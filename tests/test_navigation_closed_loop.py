@@ -205,3 +205,47 @@ def test_nan_and_out_of_range_inputs_never_produce_nan():
     eta, nu, pose, twist = E.output(s)
     assert s.dropped["command"] == 2
     assert all(np.all(np.isfinite(a)) for a in (eta, nu, pose, twist))
+
+
+@pytest.mark.parametrize("scenario", ["current", "uncertainty"])
+def test_dead_reckoning_without_dvl_uses_model_and_current_estimate(scenario):
+    """60 s with DVL (current learnt as ground minus model water velocity), then the DVL is lost
+    for 200 s: dead reckoning on the model + rpm + the last current estimate."""
+    t_lost = 60.0
+    sched = cl.Schedule(heading=((0.0, 0.0), (90.0, D2R(90)), (150.0, D2R(-90)), (210.0, 0.0)),
+                        depth=((0.0, 10.0),))
+    x0 = _x0(10.0)
+    env = None
+    if scenario == "current":
+        from lauv_dynamics.core.model import Environment
+        env = Environment(current_ned=np.array([0.0, 0.5, 0.0]))
+        x0[7] = 0.5
+    plant = P
+    if scenario == "uncertainty":
+        from lauv_dynamics.core.uncertainty import perturb
+        plant = perturb(P, 0.2, np.random.default_rng(1))
+    rec = Recorder(Estimator(P, CFG))
+    s0 = rec.est.initial(eta=x0[:6], u=1.2)
+    rng = np.random.default_rng(13)
+    suite = cl.SensorSuite(sensors.SensorParams(), rng)
+
+    def hooks(k, t, samples):
+        if t >= t_lost and "dvl" in samples:
+            samples = {k2: v for k2, v in samples.items() if k2 != "dvl"}
+        return samples
+
+    run = cl.simulate(plant, sched, t_lost + 200.0, {"est": (rec, s0)}, suite, rng, env=env, x0=x0,
+                      substeps=SUBSTEPS, hooks=hooks)
+    err = _pos_err(run)
+    lost = run.t >= t_lost
+    i0 = np.nonzero(lost)[0][0]
+    d = np.hypot(np.diff(run.truth[i0:, 0]), np.diff(run.truth[i0:, 1])).sum()
+    growth = float(err[-1] - err[i0])
+    c_est = rec.last.nav.current
+    sig = np.array(rec.sig_pos)
+    print(f"\ndead reckoning without DVL ({scenario}): current estimate {c_est.round(3)} m/s at loss; "
+          f"error {err[i0]:.2f} -> {err[-1]:.2f} m over {d:.0f} m ({100 * growth / d:.2f} %), "
+          f"sigma {sig[i0]:.2f} -> {sig[-1]:.2f} m")
+    assert growth <= 0.02 * d
+    assert sig[-1] > sig[i0] + 1.0           # model dead reckoning is less certain, and says so
+    assert np.all(err[lost] <= 3.0 * sig[lost] + 0.5)
