@@ -10,9 +10,10 @@ Frames: NED earth, FRD body, ZYX Euler (Fossen 2021 ch. 2). Times in seconds (an
 - ``predict(s, t)``: model prediction to t (coasting when the sensors are silent);
 - ``output(s)``: eta (6,), nu (6,) (ground velocity), pose and twist covariances 6x6 (NED/FRD).
 
-Sub-observers (``smo``): steering [v, r, psi] from psi, diving [w, q, theta, z] from (theta, z),
-roll [phi, p] (linear, from phi), surge u from the rpm model (+ DVL when valid); the fins follow
-the nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
+Sub-observers (``smo``): steering [v, r, psi, d_r] from psi, diving [w, q, theta, z, d_q] from
+(theta, z) (d_*: disturbance accelerations), roll [phi, p] (linear, from phi), surge u from the
+rpm model (optionally corrected by DVL minus current, ``surge_gain``); the fins follow the
+nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
 Bad data (non-finite or out of range) is dropped and counted in ``dropped``; a measurement is
 never allowed to turn the estimate non-finite (a last guard rejects any such step).
 """
@@ -39,8 +40,8 @@ class EstimatorState:
     """Everything the estimator carries between events (arrays are never mutated)."""
 
     t: float                                # s, time of the estimate
-    steer: np.ndarray                       # [v_r, r, psi] m/s, rad/s, rad
-    dive: np.ndarray                        # [w_r, q, theta, z] m/s, rad/s, rad, m
+    steer: np.ndarray                       # [v_r, r, psi, d_r] m/s, rad/s, rad, rad/s^2
+    dive: np.ndarray                        # [w_r, q, theta, z, d_q] m/s, rad/s, rad, m, rad/s^2
     roll: np.ndarray                        # [phi, p] rad, rad/s
     u: float                                # m/s, water-relative surge
     fins: np.ndarray                        # [rudder, elevator, rpm] actual (servo model)

@@ -48,7 +48,8 @@ class SmoGains:
     ``poles`` place the Luenberger gain L (eig(A - L C) = poles); ``sliding_poles`` the total
     linear gain inside the boundary layer, L + K/Phi, which fixes the switching gain
     K = switching_scale * Phi (L_sliding - L). switching_scale = 0 gives the plain Luenberger
-    observer (the baseline).
+    observer (the baseline). One pole per state: steering 4 = [v, r, psi, d_r] (3 without the
+    disturbance state), diving 5 = [w, q, theta, z, d_q] (or 4).
     """
 
     poles: tuple             # 1/s, eigenvalues of A - L C (negative, distinct), one per state

@@ -6,7 +6,11 @@ Meas. Control 109), in the practical form of Slotine & Li (1991, sec. 7.2 bounda
     x_hat_dot = f(x_hat, u_cmd) + L e + K sat(e / Phi),     e = y - C x_hat
 
 - ``f``: the reduced nonlinear model of ``lauv_dynamics.core.reduced`` driven by the applied fin
-  COMMANDS passed through the nominal servo model (the observer never sees the true fins);
+  COMMANDS passed through the nominal servo model (the observer never sees the true fins),
+  with the Euler kinematics of the other subsystem's estimates (Fossen 2021, eq. 2.41);
+- states: steering x = [v, r, psi, d_r], diving x = [w, q, theta, z, d_q]; d_r, d_q are
+  constant-acceleration disturbances (r_dot += d_r, q_dot += d_q) that absorb slowly varying
+  model error (the +-20 % plant of scenario 2); with 3 / 4 poles they are left out;
 - ``L``: a Luenberger gain placing eig(A - L C) of the linearisation at ``poles``;
 - ``K sat(e/Phi)``: the switching term. Outside the boundary layer |e| > Phi it is the bounded
   discontinuous injection +-K that forces e onto the sliding surface e = 0 in finite time
@@ -30,8 +34,12 @@ error gain lacks).
 Discretisation (measurement period dt): predict with RK4 of f, then inject
 ``x += dt (L e + K sat(e/Phi))`` with e the innovation of the new measurement.
 
+Gains are re-designed per 0.05 m/s of estimated speed on the linearisation of
+``reduced.steering_linear`` / ``diving_linear`` (augmented with the disturbance states).
+
 Observability: the rank of [C; C A; ...; C A^(n-1)] of the linearisation is checked
-(``observability_rank``) for steering with y = psi and diving with y = (theta, z).
+(``observability_rank``) for steering with y = psi and diving with y = (theta, z), with and
+without the disturbance states (tests/test_observer_core.py).
 """
 from __future__ import annotations
 
