@@ -1,6 +1,5 @@
 """Sensor models: noise statistics equal the covariances reported, GPS only when surfaced after
 the fix delay, dead reckoning never fixes, seeded reproducibility, decimation by stamp."""
-import math
 
 import numpy as np
 import pytest

@@ -11,7 +11,6 @@ pytestmark = pytest.mark.ros
 
 
 def _run(ctx, n=300, depth=0.07, **overrides):
-    import rclpy
     from rclpy.parameter import Parameter
 
     from lauv_dynamics.nodes.sensors import SensorsNode

@@ -10,7 +10,6 @@ centre line (no moment).
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
