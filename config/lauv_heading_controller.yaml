@@ -1,0 +1,60 @@
+# lauv_heading_controller: heading autopilot (lauv_control.nodes.heading). Defaults of the node.
+# law: smc | mss | dsc | pid (switchable at run time: ros2 param set ... law mss).
+# Gains SI (rad, rad/s, 1/s) unless the name says _deg...; see lauv_control/core/{smc,mss,dsc,pid,reference}.py.
+# smc: s = e_dot + lam e + lam_i int e; delta = (ref_acc - f_hat - lam e_dot - lam_i e - k sat(s/phi)) / b_hat,
+#      k from the reachability condition s s_dot <= -eta |s| (core/gains.py documents the numbers).
+# mss/dsc: S1 = e + lam_i int e -> virtual rate -> S2 = rate - rate_v -> fin; dsc filters rate_v (tau).
+# pid: cascaded angle P(I) -> rate PID, anti-windup.
+lauv_heading_controller:
+  ros__parameters:
+    lockstep: false
+    control_rate_hz: 50.0
+    stale_timeout_s: 0.5
+    vehicle_file: ''
+    law: smc
+    fin_max_deg: 25.0
+    reference:
+      omega: 0.6
+      zeta: 1.0
+      rate_max_deg_s: 10.0
+      accel_max_deg_s2: 5.0
+    smc:
+      lam: 1.0
+      lam_i: 0.2
+      k: 0.5
+      phi: 0.1
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+    mss:
+      k1: 0.8
+      eta1: 0.02
+      phi1: 0.05
+      lam_i: 0.2
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+      k2: 3.0
+      eta2: 0.3
+      phi2: 0.15
+      rate_max_deg_s: 20.0
+      tau: 0.1
+    dsc:
+      k1: 0.8
+      eta1: 0.02
+      phi1: 0.05
+      lam_i: 0.2
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+      k2: 3.0
+      eta2: 0.3
+      phi2: 0.15
+      rate_max_deg_s: 20.0
+      tau: 0.1
+    pid:
+      kp_angle: 0.8
+      ki_angle: 0.0
+      rate_i_max_deg_s: 2.0
+      kp_rate: 3.0
+      ki_rate: 2.0
+      kd_rate: 0.0
+      i_max_deg: 10.0
+      rate_max_deg_s: 20.0

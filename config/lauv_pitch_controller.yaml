@@ -1,0 +1,66 @@
+# lauv_pitch_controller: pitch / depth autopilot (lauv_control.nodes.pitch). Defaults of the node.
+# setpoint/depth -> depth loop (vertical LOS + integral trim) -> pitch reference (|.| <= depth.theta_max_deg <= 15)
+# -> selected pitch law; setpoint/pitch -> the law directly (until the next depth setpoint).
+# Same law parameters as the heading controller (pitch-axis values). Positive elevator = nose down.
+lauv_pitch_controller:
+  ros__parameters:
+    lockstep: false
+    control_rate_hz: 50.0
+    stale_timeout_s: 0.5
+    vehicle_file: ''
+    law: smc
+    fin_max_deg: 25.0
+    reference:
+      omega: 1.0
+      zeta: 1.0
+      rate_max_deg_s: 10.0
+      accel_max_deg_s2: 20.0
+    smc:
+      lam: 1.0
+      lam_i: 0.2
+      k: 0.5
+      phi: 0.1
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+    mss:
+      k1: 0.8
+      eta1: 0.02
+      phi1: 0.05
+      lam_i: 0.2
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+      k2: 3.0
+      eta2: 0.3
+      phi2: 0.15
+      rate_max_deg_s: 20.0
+      tau: 0.1
+    dsc:
+      k1: 0.8
+      eta1: 0.02
+      phi1: 0.05
+      lam_i: 0.2
+      sigma_max: 0.2
+      int_rate_gate: 0.02
+      k2: 3.0
+      eta2: 0.3
+      phi2: 0.15
+      rate_max_deg_s: 20.0
+      tau: 0.1
+    pid:
+      kp_angle: 1.2
+      ki_angle: 0.1
+      rate_i_max_deg_s: 2.0
+      kp_rate: 3.0
+      ki_rate: 2.0
+      kd_rate: 0.0
+      i_max_deg: 10.0
+      rate_max_deg_s: 20.0
+    max_depth_m: 100.0
+    pitch_max_deg: 15.0
+    depth:
+      lookahead_m: 4.0
+      kd: 0.2
+      ki: 0.01
+      theta_i_max_deg: 5.0
+      theta_max_deg: 15.0
+      aoa_feedforward: 0.0

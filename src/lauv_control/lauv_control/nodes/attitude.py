@@ -1,0 +1,76 @@
+"""Shared part of the heading and pitch nodes: law selection, gains, water-speed model."""
+from __future__ import annotations
+
+import math
+
+from std_msgs.msg import Float64
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.qos import qos_profile
+
+from ..core.common import LAWS
+from ..core.config import axis_gains_from, axis_param_defaults
+from ..core.controller import check_law
+from ..core.speed import SurgeModel
+from .base import ControllerNode, frange
+
+
+def attitude_params(axis: str) -> dict:
+    out = {
+        "law": ("smc", f"control law: {'|'.join(LAWS)} (switchable at run time)", None, False),
+        "fin_max_deg": (25.0, "fin command limit, deg", frange(0.1, 25.0), False),
+    }
+    for k, v in axis_param_defaults(axis).items():
+        out[k] = (float(v), f"{axis} gain {k} (see lauv_control.core, unit in the name or SI)", None, False)
+    return out
+
+
+class AttitudeNode(ControllerNode):
+    """Heading/pitch node base: law, gains, and the surge model fed by actuators/propeller."""
+
+    AXIS = ""
+
+    def build_gains(self, values: dict):
+        check_law(values["law"])
+        return axis_gains_from(self.AXIS, values, math.radians(float(values["fin_max_deg"])))
+
+    def configure(self, values: dict) -> None:
+        self.gains = self.build_gains(values)
+        self.surge = SurgeModel(self.vehicle)
+        self.rpm = None
+        self.make_controller(values)
+        self.create_subscription(Float64, topics.ACTUATOR_PROPELLER, self._on_rpm,
+                                 qos_profile(topics.QOS_ACTUATOR))
+
+    def validate(self, values: dict) -> None:
+        self.build_gains(values)
+
+    def apply(self, values: dict) -> None:
+        gains = self.build_gains(values)
+        if gains != self.gains:
+            self.gains = gains
+            self.make_controller(values)
+            self.get_logger().info("gains changed: controller rebuilt")
+        elif values["law"] != self.controller_law():
+            self.set_law(values["law"])
+            self.get_logger().info(f"law switched to {values['law']}")
+
+    def _on_rpm(self, msg: Float64) -> None:
+        if math.isfinite(msg.data):
+            self.rpm = float(msg.data)
+
+    def water_speed(self, dt: float):
+        """Surge speed through the water from the propeller command (None before any)."""
+        if self.rpm is None:
+            return None
+        return self.surge.update(self.rpm, dt)
+
+    # subclass: make_controller(values), controller_law(), set_law(name)
+    def make_controller(self, values: dict) -> None:
+        raise NotImplementedError
+
+
+def check_choice(key, value, choices):
+    if value not in choices:
+        raise ParameterError(key, value, f"must be one of {choices}")

@@ -1,0 +1,68 @@
+"""lauv_heading_controller: setpoint/heading + nav/odometry -> actuators/rudder.
+
+Heading setpoint: compass heading, rad, any finite real (wrapped); the error is the smallest
+signed angle. Law smc|mss|dsc|pid (parameter ``law``, switchable at run time). Before the
+first setpoint the node holds the heading it first measures. Rudder in rad, +/-fin_max_deg,
+positive turns to port.
+"""
+from __future__ import annotations
+
+from std_msgs.msg import Float64
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.qos import qos_profile
+
+from ..core.controller import AttitudeController
+from .attitude import AttitudeNode, attitude_params
+from .base import run_node
+
+NODE_NAME = "lauv_heading_controller"
+PARAMS = attitude_params("heading")
+
+
+class HeadingNode(AttitudeNode):
+    """Heading autopilot node."""
+
+    NODE_NAME = NODE_NAME
+    OUTPUT_TOPIC = topics.ACTUATOR_RUDDER
+    AXIS = "heading"
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, PARAMS, **kwargs)
+        self.setpoint = None
+        self.create_subscription(Float64, topics.SETPOINT_HEADING, self._on_setpoint,
+                                 qos_profile(topics.QOS_SETPOINT))
+        self.get_logger().info(f"heading controller up: law={self.ctrl.law_name} lockstep={self.lockstep}")
+
+    def make_controller(self, values: dict) -> None:
+        self.ctrl = AttitudeController("heading", self.gains, self.vehicle, values["law"])
+
+    def controller_law(self) -> str:
+        return self.ctrl.law_name
+
+    def set_law(self, name: str) -> None:
+        self.ctrl.set_law(name)
+
+    def reset_controller(self) -> None:
+        self.ctrl.reset()
+
+    def _on_setpoint(self, msg: Float64) -> None:
+        if not self.finite(msg.data):
+            self.reject("setpoint/heading", msg.data, "not finite")
+            return
+        self.setpoint = wrap_angle(float(msg.data))
+
+    def compute(self, x, dt: float) -> float:
+        if self.setpoint is None:
+            self.setpoint = float(x[5])
+        self.ctrl.set_water_speed(self.water_speed(dt))
+        return self.ctrl.update(x, self.setpoint, dt)
+
+
+def main(args=None) -> int:
+    return run_node(HeadingNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

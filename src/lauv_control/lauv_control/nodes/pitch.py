@@ -1,0 +1,104 @@
+"""lauv_pitch_controller: setpoint/depth | setpoint/pitch + nav/odometry -> actuators/elevator.
+
+Depth mode (setpoint/depth, m, positive down, in [0, max_depth_m]): the depth loop turns the
+depth error into a pitch reference limited to +/-15 deg for the selected pitch law. Pitch mode
+(setpoint/pitch, rad, nose up, |pitch| <= pitch_max_deg): direct, until the next depth
+setpoint. Before any setpoint the elevator is neutral. Elevator in rad, positive = nose down.
+"""
+from __future__ import annotations
+
+import math
+
+from std_msgs.msg import Float64
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.qos import qos_profile
+
+from ..core.config import depth_gains_from, depth_param_defaults
+from ..core.controller import PitchDepthController
+from .attitude import AttitudeNode, attitude_params
+from .base import frange, run_node
+
+NODE_NAME = "lauv_pitch_controller"
+PARAMS = attitude_params("pitch")
+PARAMS["max_depth_m"] = (100.0, "deepest accepted depth setpoint, m", frange(0.1, 1000.0), False)
+PARAMS["pitch_max_deg"] = (15.0, "largest accepted |pitch setpoint|, deg", frange(0.1, 45.0), False)
+for _k, _v in depth_param_defaults().items():
+    PARAMS[_k] = (float(_v), f"depth loop gain {_k} (unit in the name or SI)", None, False)
+
+
+class PitchNode(AttitudeNode):
+    """Pitch / depth autopilot node."""
+
+    NODE_NAME = NODE_NAME
+    OUTPUT_TOPIC = topics.ACTUATOR_ELEVATOR
+    AXIS = "pitch"
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, PARAMS, **kwargs)
+        self.mode = None           # "depth" | "pitch" | None (no setpoint yet)
+        self.setpoint = 0.0
+        q = qos_profile(topics.QOS_SETPOINT)
+        self.create_subscription(Float64, topics.SETPOINT_DEPTH, self._on_depth, q)
+        self.create_subscription(Float64, topics.SETPOINT_PITCH, self._on_pitch, q)
+        self.get_logger().info(f"pitch controller up: law={self.ctrl.pitch.law_name} lockstep={self.lockstep}")
+
+    def validate(self, values: dict) -> None:
+        super().validate(values)
+        depth_gains_from(values)
+
+    def apply(self, values: dict) -> None:
+        dg = depth_gains_from(values)
+        if dg != self.ctrl.depth.gains:
+            self.make_controller(values)
+        super().apply(values)
+
+    def make_controller(self, values: dict) -> None:
+        self.ctrl = PitchDepthController(self.gains, depth_gains_from(values), self.vehicle, values["law"])
+
+    def controller_law(self) -> str:
+        return self.ctrl.pitch.law_name
+
+    def set_law(self, name: str) -> None:
+        self.ctrl.set_law(name)
+
+    def reset_controller(self) -> None:
+        self.ctrl.reset()
+
+    def _on_depth(self, msg: Float64) -> None:
+        d = msg.data
+        if not self.finite(d):
+            self.reject("setpoint/depth", d, "not finite")
+            return
+        max_d = float(self.get_parameter("max_depth_m").value)
+        if not 0.0 <= d <= max_d:
+            self.reject("setpoint/depth", d, f"outside [0, {max_d}] m")
+            return
+        if self.mode != "depth":
+            self.ctrl.depth.reset()
+        self.mode, self.setpoint = "depth", float(d)
+
+    def _on_pitch(self, msg: Float64) -> None:
+        th = msg.data
+        if not self.finite(th):
+            self.reject("setpoint/pitch", th, "not finite")
+            return
+        lim = math.radians(float(self.get_parameter("pitch_max_deg").value))
+        if abs(th) > lim:
+            self.reject("setpoint/pitch", th, f"|pitch| > {math.degrees(lim):.1f} deg")
+            return
+        self.mode, self.setpoint = "pitch", float(th)
+
+    def compute(self, x, dt: float) -> float:
+        self.ctrl.set_water_speed(self.water_speed(dt))
+        if self.mode is None:
+            return 0.0
+        return self.ctrl.update(x, self.mode, self.setpoint, dt)
+
+
+def main(args=None) -> int:
+    return run_node(PitchNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,71 @@
+"""lauv_speed_controller: setpoint/speed + nav/odometry -> actuators/propeller (rpm).
+
+rpm = steady speed map (lauv_dynamics.core.thruster.steady_rpm) + PI on the surge error,
+clipped to [0, rpm_max], with anti-windup (lauv_control.core.speed). Speed setpoints in
+[0, max_speed_mps]; before the first one the propeller is off.
+"""
+from __future__ import annotations
+
+from std_msgs.msg import Float64
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.qos import qos_profile
+
+from ..core.config import speed_gains_from, speed_param_defaults
+from ..core.speed import SpeedController
+from .base import ControllerNode, frange, run_node
+
+NODE_NAME = "lauv_speed_controller"
+PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", frange(0.1, 5.0), False)}
+for _k, _v in speed_param_defaults().items():
+    PARAMS[_k] = (float(_v), f"speed loop gain {_k} (unit in the name or SI)", None, False)
+
+
+class SpeedNode(ControllerNode):
+    """Propeller speed node."""
+
+    NODE_NAME = NODE_NAME
+    OUTPUT_TOPIC = topics.ACTUATOR_PROPELLER
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, PARAMS, **kwargs)
+        self.setpoint = 0.0
+        self.create_subscription(Float64, topics.SETPOINT_SPEED, self._on_setpoint,
+                                 qos_profile(topics.QOS_SETPOINT))
+        self.get_logger().info(f"speed controller up: lockstep={self.lockstep}")
+
+    def configure(self, values: dict) -> None:
+        self.ctrl = SpeedController(speed_gains_from(values), self.vehicle)
+
+    def validate(self, values: dict) -> None:
+        speed_gains_from(values)
+
+    def apply(self, values: dict) -> None:
+        g = speed_gains_from(values)
+        if g != self.ctrl.gains:
+            self.ctrl = SpeedController(g, self.vehicle)
+
+    def reset_controller(self) -> None:
+        self.ctrl.reset()
+
+    def _on_setpoint(self, msg: Float64) -> None:
+        u = msg.data
+        if not self.finite(u):
+            self.reject("setpoint/speed", u, "not finite")
+            return
+        lim = float(self.get_parameter("max_speed_mps").value)
+        if not 0.0 <= u <= lim:
+            self.reject("setpoint/speed", u, f"outside [0, {lim}] m/s")
+            return
+        self.setpoint = float(u)
+
+    def compute(self, x, dt: float) -> float:
+        return self.ctrl.update(x, self.setpoint, dt)
+
+
+def main(args=None) -> int:
+    return run_node(SpeedNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
