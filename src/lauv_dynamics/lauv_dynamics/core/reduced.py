@@ -40,6 +40,7 @@ API (all pure functions, inputs never mutated, float arrays returned):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,9 +74,15 @@ def _minv(p, which: str) -> np.ndarray:
         m = steering_mass(p) if which == "s" else diving_mass(p)
         if len(_MINV_CACHE) > 256:
             _MINV_CACHE.clear()
-        hit = (p, np.linalg.inv(m))
+        mi = np.linalg.inv(m)
+        hit = (p, mi, tuple(float(a) for a in mi.ravel()))
         _MINV_CACHE[key] = hit
     return hit[1]
+
+
+def _minv_floats(p, which: str):
+    _minv(p, which)
+    return _MINV_CACHE[(id(p), which)][2]
 
 
 def _c_a(added_mass_coriolis) -> float:
@@ -107,9 +114,10 @@ def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
     N = ((p.N_v + p.N_uv * u) * v + p.N_vv * abs(v) * v
          + (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
          + c * (p.Y_vdot - p.X_udot) * u * v - p.m * p.x_g * u * r)
-    minv = _minv(p, "s")
-    f = minv @ np.array([Y, N])
-    g = minv @ np.array([p.Y_uudr, p.N_uudr]) * (u * abs(u))
+    a, b, c_, d = _minv_floats(p, "s")
+    uu = u * abs(u)
+    f = np.array([a * Y + b * N, c_ * Y + d * N])
+    g = np.array([(a * p.Y_uudr + b * p.N_uudr) * uu, (c_ * p.Y_uudr + d * p.N_uudr) * uu])
     return f, g
 
 
@@ -122,14 +130,15 @@ def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_corio
     Z = ((p.Z_w + p.Z_uw * u) * w + p.Z_ww * abs(w) * w
          + (p.Z_q + p.Z_uq * u) * q + p.Z_qq * abs(q) * q
          + (p.m - c * p.X_udot) * u * q + p.m * p.z_g * q * q
-         + (p.W - p.B) * np.cos(theta))
+         + (p.W - p.B) * math.cos(theta))
     M = ((p.M_w + p.M_uw * u) * w + p.M_ww * abs(w) * w
          + (p.M_q + p.M_uq * u) * q + p.M_qq * abs(q) * q
          + c * (p.X_udot - p.Z_wdot) * u * w - p.m * p.z_g * q * w - p.m * p.x_g * u * q
-         - p.z_g * p.W * np.sin(theta) - p.x_g * p.W * np.cos(theta))
-    minv = _minv(p, "d")
-    f = minv @ np.array([Z, M])
-    g = minv @ np.array([p.Z_uuds, p.M_uuds]) * (u * abs(u))
+         - p.z_g * p.W * math.sin(theta) - p.x_g * p.W * math.cos(theta))
+    a, b, c_, d = _minv_floats(p, "d")
+    uu = u * abs(u)
+    f = np.array([a * Z + b * M, c_ * Z + d * M])
+    g = np.array([(a * p.Z_uuds + b * p.M_uuds) * uu, (c_ * p.Z_uuds + d * p.M_uuds) * uu])
     return f, g
 
 
@@ -146,7 +155,7 @@ def diving_rhs(x, elevator: float, u: float, p, added_mass_coriolis=None) -> np.
     w, q, theta, _ = (float(a) for a in x)
     f, g = diving_accel(w, q, theta, u, p, added_mass_coriolis)
     acc = f + g * float(elevator)
-    return np.array([acc[0], acc[1], q, -u * np.sin(theta) + w * np.cos(theta)])
+    return np.array([acc[0], acc[1], q, -u * math.sin(theta) + w * math.cos(theta)])
 
 
 def steering_linear(p, u: float, added_mass_coriolis=None) -> LinearModel:
