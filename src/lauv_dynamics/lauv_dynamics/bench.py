@@ -1,13 +1,14 @@
 """Benchmarks of the LAUV plant for ``lauv bench`` (not timed tests: figures only).
 
 ``run_benchmarks(quick=False) -> dict`` measures, in this process:
-- model evaluation (``model.state_derivative``), us, against a BASELINE: the same equations in
+- model evaluation (``model.state_derivative``), us, submerged and at the surface (where the
+  sliced-hull buoyancy is evaluated), against a BASELINE: the same equations in
   textbook matrix form (J(eta), C_RB(nu), C_A(nu_r), D(nu_r) and g(eta) built as numpy
   matrices, ``np.linalg.solve`` with M), checked to agree with the model to 1e-9;
 - one RK4 step of the rigid body (``plant.rigid_body_step``, four model evaluations), us, against
   the generic ``integrator.rk4_step`` over the array model and against RK4 of the baseline;
 - one full plant step (servo + RK4 + new PlantState), us;
-- steps/s over 1e4 steps (best of 3) and (quick=False) 1e6 steps of ``plant.step``; the
+- steps/s (submerged, manoeuvring) over 1e4 steps (best of 3) and (quick=False) 1e6 steps of ``plant.step``; the
   per-step time must stay flat: reported as the ratio of the overall rates and, robust to load
   from other processes, the median per-step time of the last vs the first ten 1e4-step chunks;
 - the vectorised model (``plant.step_batch``) over 1000 vehicles: vehicle-steps/s and the ratio
@@ -76,7 +77,9 @@ def _time_per_call(fn, n: int) -> float:
 
 def _run_steps(n: int, p: VehicleParams, dt: float = 0.005, chunk: int = 10_000):
     """Run n plant steps; returns (steps/s overall, per-step seconds of each chunk of steps)."""
-    s = PlantState.at_rest_surface(p=p)
+    x = np.zeros(12)
+    x[2], x[6] = 5.0, 1.2                      # submerged, manoeuvring (the common case)
+    s = PlantState(x=x)
     cmd = np.array([0.1, -0.05, 1000.0])
     chunks = []
     t_start = time.perf_counter()
@@ -104,6 +107,9 @@ def run_benchmarks(quick: bool = False) -> dict:
     n_eval = 2000 if quick else 20000
     t_model = _time_per_call(lambda: mdl.state_derivative(x, act_l, p), n_eval)
     t_base = _time_per_call(lambda: _baseline_derivative(x, act, p), n_eval // 4)
+    xs = x.copy()
+    xs[2] = mdl.floating_depth(p)               # surface: the sliced-hull buoyancy is evaluated
+    t_model_surface = _time_per_call(lambda: mdl.state_derivative(xs, act_l, p), n_eval)
     t_rk4 = _time_per_call(lambda: rigid_body_step(x, act, dt, p), n_eval // 4)
     t_rk4_generic = _time_per_call(lambda: rk4_step(mdl.state_derivative, x, dt, act, p), n_eval // 4)
     t_rk4_base = _time_per_call(lambda: rk4_step(_baseline_derivative, x, dt, act, p), n_eval // 8)
@@ -130,6 +136,7 @@ def run_benchmarks(quick: bool = False) -> dict:
         "numpy": np.__version__,
         "quick": bool(quick),
         "model_eval_us": t_model * us,
+        "model_eval_surface_us": t_model_surface * us,
         "model_eval_baseline_us": t_base * us,
         "model_speedup_vs_baseline": t_base / t_model,
         "model_baseline_max_abs_diff": err,
