@@ -148,6 +148,7 @@ class ObserverNode(Node):
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.pending = None          # (t, euler, omega) of the IMU waiting for the guard (lockstep)
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0}
+        self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
         self.add_on_set_parameters_callback(self._on_set)
 
         stream = qos_profile(topics.QOS_STREAM)
@@ -292,6 +293,10 @@ class ObserverNode(Node):
         self._publish(s, max(now, 0.0))
 
     def _publish(self, s, t: float) -> None:
+        mode = self.est.mode(s)
+        if mode != self.mode:
+            self.get_logger().info(f"navigation mode: {mode}")
+            self.mode = mode
         eta, nu, pose, twist = self.est.output(s)
         try:
             msg = conv.odometry_from_eta_nu(eta, nu, t, pose, twist)
