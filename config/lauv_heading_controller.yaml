@@ -25,6 +25,7 @@ lauv_heading_controller:
       phi: 0.1
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
     mss:
       k1: 0.8
       eta1: 0.02
@@ -32,6 +33,7 @@ lauv_heading_controller:
       lam_i: 0.2
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
       k2: 3.0
       eta2: 0.3
       phi2: 0.15
@@ -44,6 +46,7 @@ lauv_heading_controller:
       lam_i: 0.2
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
       k2: 3.0
       eta2: 0.3
       phi2: 0.15

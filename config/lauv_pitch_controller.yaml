@@ -22,6 +22,7 @@ lauv_pitch_controller:
       phi: 0.1
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
     mss:
       k1: 0.8
       eta1: 0.02
@@ -29,6 +30,7 @@ lauv_pitch_controller:
       lam_i: 0.2
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
       k2: 3.0
       eta2: 0.3
       phi2: 0.15
@@ -41,6 +43,7 @@ lauv_pitch_controller:
       lam_i: 0.2
       sigma_max: 0.2
       int_rate_gate: 0.02
+      int_band: 0.1
       k2: 3.0
       eta2: 0.3
       phi2: 0.15

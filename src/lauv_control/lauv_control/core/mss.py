@@ -10,8 +10,8 @@ gives S2 S2_dot <= -eta2 |S2| outside its layer for |model error| < eta2 (Slotin
 ch. 7). MSS differentiates the virtual control analytically:
     rate_v_dot = angle_d_ddot - (k1 + eta1/phi1 [inside layer]) * (e_dot + lambda_i e)
 (the "explosion of terms" that DSC, dsc.py, replaces by a filter). Anti-windup: sigma frozen
-while the fin or the virtual rate saturates or the reference still moves (|angle_d_dot| >=
-int_rate_gate), |lambda_i sigma| <= sigma_max.
+while the fin or the virtual rate saturates, the reference still moves (|angle_d_dot| >=
+int_rate_gate) or the error is large (|e| >= int_band); |lambda_i sigma| <= sigma_max.
 """
 from __future__ import annotations
 
@@ -31,6 +31,7 @@ class MssGains:
     lam_i: float = 0.2          # 1/s, integral weight in S1 (0 = none)
     sigma_max: float = 0.2      # rad, clamp of lambda_i * sigma
     int_rate_gate: float = 0.02  # rad/s, integrate only while |reference rate| < this
+    int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
     k2: float = 3.0             # 1/s, rate surface gain
     eta2: float = 0.3           # rad/s^2, rate surface switching gain
     phi2: float = 0.15          # rad/s, rate surface boundary layer
@@ -41,7 +42,7 @@ class MssGains:
     def __post_init__(self):
         check_finite(self)
         check_positive(self, "k1", "phi1", "sigma_max", "k2", "phi2", "rate_max", "fin_max", "tau",
-                       "int_rate_gate")
+                       "int_rate_gate", "int_band")
         check_positive(self, "eta1", "eta2", "lam_i", allow_zero=True)
 
 
@@ -78,7 +79,7 @@ class MssLaw:
         drv = ref.accel - slope * dS1
         rvc = clip(rv, g.rate_max)
         self.S1 = S1
-        hold = rvc == rv and abs(ref.rate) < g.int_rate_gate
+        hold = rvc == rv and abs(ref.rate) < g.int_rate_gate and abs(e) < g.int_band
         return rvc, (drv if rvc == rv else 0.0), not hold, e
 
     def _fin(self, x, rv, drv, e, clipped, dt) -> float:

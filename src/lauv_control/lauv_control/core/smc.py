@@ -17,7 +17,8 @@ from it for F = the model error of the +/-20 % plant (see docs and tests). Insid
 loop is linear with bandwidth k/phi, below the fin servo bandwidth (10 rad/s). The fin command
 is saturated to +/-fin_max; the integral is frozen while the fin is saturated (anti-windup)
 or the reference is still moving (|angle_d_dot| >= int_rate_gate: the tracking lag of a turn
-would wind it up, to be unwound slowly after), and clamped to |lambda_i sigma| <= sigma_max.
+would wind it up, to be unwound slowly after) or the error is large (|e| >= int_band), and
+clamped to |lambda_i sigma| <= sigma_max.
 """
 from __future__ import annotations
 
@@ -44,11 +45,12 @@ class SmcGains:
     phi: float = 0.1            # rad/s, boundary layer thickness
     sigma_max: float = 0.2      # rad/s, clamp of lambda_i * sigma (anti-windup)
     int_rate_gate: float = 0.02  # rad/s, integrate only while |reference rate| < this
+    int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
     fin_max: float = math.radians(25.0)   # rad, fin command limit
 
     def __post_init__(self):
         check_finite(self)
-        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate")
+        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate", "int_band")
         check_positive(self, "lam_i", allow_zero=True)
 
 
@@ -83,7 +85,7 @@ class SmcLaw:
         self.delta_eq = (ref.accel - f - g.lam * de - g.lam_i * e) / b
         delta = self.delta_eq - g.k * sat(s / g.phi) / b
         cmd = clip(delta, g.fin_max)
-        if g.lam_i > 0.0 and cmd == delta and abs(ref.rate) < g.int_rate_gate:
+        if g.lam_i > 0.0 and cmd == delta and abs(ref.rate) < g.int_rate_gate and abs(e) < g.int_band:
             self.sigma = clip(self.sigma + e * dt, g.sigma_max / g.lam_i)
         self.s = s
         m.advance(x, cmd, dt)
