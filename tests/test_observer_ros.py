@@ -100,3 +100,55 @@ def test_nav_tracks_truth(processes, rclpy_context):
     assert pitch <= 0.5
     assert depth <= 0.2
     assert pos <= 1.0
+
+
+def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
+    """Lockstep graph (simulator waits for the commands of each period): the test answers every
+    nav/odometry with the three commands, as the controllers do; exactly one nav per imu, stamped
+    with the imu stamp, and the chain keeps going (no lockstep stall)."""
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import Imu
+    from std_msgs.msg import Float64
+
+    from lauv_dynamics.core import thruster
+    from lauv_dynamics.core.params import VehicleParams
+    from lauv_msgs_py import converters as conv
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+
+    ros = ["--ros-args", "-r", f"__ns:={NS}"]
+    processes.start("lauv_simulator", *ros, "-p", "lockstep:=true", "-p", "start_at_surface:=false",
+                    "-p", "initial_depth_m:=5.0", "-p", "initial_surge_mps:=1.2")
+    processes.start("lauv_sensors", *ros, "-p", "use_sim_time:=true", "-p", "lockstep:=true")
+    processes.start("lauv_observer", *ros, "-p", "use_sim_time:=true", "-p", "lockstep:=true")
+
+    node = rclpy.create_node("observer_lockstep_test", namespace=NS, context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    qa = qos_profile(topics.QOS_ACTUATOR)
+    qs = qos_profile(topics.QOS_STREAM)
+    pubs = [node.create_publisher(Float64, n, qa) for n in topics.ACTUATOR_TOPICS]
+    cmd = [math.radians(-5.0), 0.0, float(thruster.steady_rpm(1.2, VehicleParams.default()))]
+    imu_stamps, nav_stamps = [], []
+
+    def on_nav(m):
+        nav_stamps.append(conv.stamp_to_ns(m.header.stamp))
+        for p, c in zip(pubs, cmd):
+            p.publish(Float64(data=c))
+
+    node.create_subscription(Odometry, topics.NAV_ODOMETRY, on_nav, qs)
+    node.create_subscription(Imu, topics.SENSOR_IMU, lambda m: imu_stamps.append(conv.stamp_to_ns(m.header.stamp)), qs)
+    deadline = time.monotonic() + 60.0
+    target_ns = int(8e9)
+    while time.monotonic() < deadline and not (nav_stamps and nav_stamps[-1] >= target_ns):
+        ex.spin_once(timeout_sec=0.05)
+    ex.shutdown()
+    node.destroy_node()
+    assert nav_stamps and nav_stamps[-1] >= target_ns, f"lockstep chain stalled at {nav_stamps[-1:] or None}"
+    common = [t for t in imu_stamps if nav_stamps[0] <= t <= nav_stamps[-1]]
+    print(f"\nlockstep: {len(nav_stamps)} nav for {len(common)} imu in the same span; "
+          f"sim time reached {nav_stamps[-1] / 1e9:.2f} s")
+    assert len(set(nav_stamps)) == len(nav_stamps)          # one nav per stamp
+    assert sorted(nav_stamps) == sorted(common)             # every imu stamp got exactly one nav
