@@ -35,29 +35,10 @@ def _fail(prog: str, msg: str, code: int) -> int:
 
 
 def format_report(rep: dict) -> str:
-    """The report as a plain-text table (null axes omitted)."""
-    try:
-        from lauv_bringup import report as _r
+    """The report as the issue-6 text table."""
+    from lauv_bringup.report import format_table
 
-        fmt = getattr(_r, "format_report", None) or getattr(_r, "format_table", None)
-    except ImportError:
-        fmt = None
-    if fmt is not None:
-        try:
-            return fmt(rep)
-        except Exception:  # fall back to ours on any formatter mismatch
-            pass
-    lines = [f"scenario {rep.get('scenario')}  law {rep.get('law')}  nav {rep.get('nav')}  "
-             f"duration {rep.get('duration_s', 0):.1f} s"]
-    for block in ("heading", "pitch", "depth", "observer", "timing"):
-        b = rep.get(block)
-        if not b:
-            continue
-        lines.append(f"  {block}:")
-        for k, v in b.items():
-            vs = "null" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
-            lines.append(f"    {k:32s} {vs}")
-    return "\n".join(lines)
+    return format_table(rep)
 
 
 # ----------------------------------------------------------------------------- subcommands

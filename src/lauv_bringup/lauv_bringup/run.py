@@ -162,6 +162,18 @@ class ProcessSet:
             if code is not None:
                 raise NodeDied(p.name, code, log_tail(p.log_path), t_sim)
 
+    def cpu_seconds(self) -> dict[str, float]:
+        """User + system CPU time of each live child so far (Linux /proc), s."""
+        tick = os.sysconf("SC_CLK_TCK")
+        out = {}
+        for name, p in self.procs.items():
+            try:
+                fields = Path(f"/proc/{p.pid}/stat").read_text().rsplit(")", 1)[1].split()
+                out[name] = (int(fields[11]) + int(fields[12])) / tick
+            except (OSError, IndexError, ValueError, TypeError):
+                continue
+        return out
+
     def pids(self) -> list[int]:
         return [p.pid for p in self.procs.values() if p.pid is not None]
 
@@ -254,7 +266,7 @@ class Timing:
     truth: list = field(default_factory=list)       # (wall, stamp)
     imu: list = field(default_factory=list)         # (wall, stamp)
     nav: list = field(default_factory=list)         # wall
-    rudder: list = field(default_factory=list)      # wall
+    actuators: tuple = field(default_factory=lambda: ([], [], []))  # wall, per actuator topic
     acks: int = 0
     t_start_wall: float = 0.0   # first truth message
     t_end_wall: float = 0.0     # end reached
@@ -268,7 +280,7 @@ def latency_stats(timing: Timing, period_s: float) -> dict:
 
     out = {"control_period_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
            "sensor_to_actuator_latency_ms_p99": None, "samples": 0}
-    rud = np.asarray(timing.rudder, dtype=float)
+    rud = np.asarray(timing.actuators[0], dtype=float)
     if rud.size > 10:
         d = np.diff(rud)
         out["control_period_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
@@ -289,6 +301,27 @@ def latency_stats(timing: Timing, period_s: float) -> dict:
             out["sensor_to_actuator_latency_ms_p99"] = float(np.percentile(lat, 99) * 1e3)
             out["samples"] = int(lat.size)
     return out
+
+
+def lockstep_breakdown(timing: Timing) -> dict:
+    """Where a lockstep period's wall time goes (medians, ms): truth k -> all three commands k
+    (sensors, observer, controllers), then commands -> truth k+1 (ack, simulator step)."""
+    import numpy as np
+
+    tr = np.asarray([w for w, _ in timing.truth], dtype=float)
+    acts = [np.asarray(a, dtype=float) for a in timing.actuators]
+    if tr.size < 10 or min(a.size for a in acts) < 10:
+        return {}
+    complete = np.max([a[np.minimum(np.searchsorted(a, tr), a.size - 1)] for a in acts], axis=0)
+    ok = complete[:-1] >= tr[:-1]
+    ok &= complete[:-1] <= tr[1:]
+    chain = (complete[:-1] - tr[:-1])[ok]
+    step = (tr[1:] - complete[:-1])[ok]
+    if chain.size == 0:
+        return {}
+    return {"period_wall_ms_p50": float(np.median(np.diff(tr)) * 1e3),
+            "truth_to_commands_ms_p50": float(np.median(chain) * 1e3),
+            "commands_to_next_truth_ms_p50": float(np.median(step) * 1e3)}
 
 
 class _Driver:
@@ -320,7 +353,8 @@ class _Driver:
         act = qos_profile(topics.QOS_ACTUATOR)
         self.subs = [self.node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth,
                                                    stream, raw=True)]
-        self.seen = [False, False, False]
+        self.counts = [0, 0, 0]         # actuator messages received, per topic
+        self.acked_counts = [0, 0, 0]   # the counts when the last ack was sent
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
             self.subs.append(self.node.create_subscription(
                 Float64, t, (lambda raw, i=i: self._on_actuator(i, raw)), act, raw=True))
@@ -341,6 +375,7 @@ class _Driver:
         self.end_step = int(round(scenario.duration_s / self.period))
         self.done = False
         self.n_truth = 0
+        self.ack_ready = False
 
     # -- setpoints
     def publish_setpoints_through(self, step: int) -> None:
@@ -360,7 +395,6 @@ class _Driver:
         self.n_truth += 1
         self.timing.truth.append((w, t))
         self.k, self.t_sim = k, t
-        self.seen = [False, False, False]
         if k >= self.end_step:
             if not self.done:
                 self.done = True
@@ -368,24 +402,82 @@ class _Driver:
             return
         if not self.lockstep:
             self.publish_setpoints_through(k)
+        else:
+            self.maybe_ack()
 
     def _on_actuator(self, i: int, raw: bytes) -> None:
-        if i == 0:
-            self.timing.rudder.append(time.perf_counter())
-        self.seen[i] = True
-        if self.lockstep and self.seen[0] and self.seen[1] and self.seen[2]:
+        self.timing.actuators[i].append(time.perf_counter())
+        self.counts[i] += 1
+        self.maybe_ack()
+
+    def maybe_ack(self) -> None:
+        """Lockstep: once truth k and a new command on each actuator topic since the last ack
+        are in (in either order: the two arrive by different transports), publish the
+        setpoints due at t_{k+1}, then ``lockstep/ack`` = k (held until the simulator's ack
+        subscription is matched)."""
+        c, a = self.counts, self.acked_counts
+        if (self.lockstep and self.k > self.last_acked and c[0] > a[0] and c[1] > a[1]
+                and c[2] > a[2] and not self.done and self._ack_matched()):
             k = self.k
-            if k > self.last_acked and not self.done:
-                self.publish_setpoints_through(k + 1)
-                self.ack_pub.publish(self.UInt64(data=k))
-                self.last_acked = k
-                self.timing.acks += 1
+            self.publish_setpoints_through(k + 1)
+            self.ack_pub.publish(self.UInt64(data=k))
+            self.last_acked = k
+            self.acked_counts = list(c)
+            self.timing.acks += 1
+
+    def _ack_matched(self) -> bool:
+        """The simulator's ack subscription is matched (checked until it first is)."""
+        if not self.ack_ready:
+            self.ack_ready = self.ack_pub.get_subscription_count() > 0
+        return self.ack_ready
 
     def _on_imu(self, raw: bytes) -> None:
         self.timing.imu.append((time.perf_counter(), _stamp(raw)))
 
     def _on_nav(self, raw: bytes) -> None:
         self.timing.nav.append(time.perf_counter())
+
+
+class _LeanSpinner:
+    """Waits on the driver's subscriptions only and drains every ready queue per wake-up.
+
+    rclpy's executor rebuilds its wait set and creates a task per message; on the lockstep hot
+    path (actuators -> ack) that overhead is most of the runner's CPU. This uses the same
+    rclpy primitives (``WaitSet``, ``take_message``) directly; it falls back to a
+    SingleThreadedExecutor where those internals are missing.
+    """
+
+    def __init__(self, node, context):
+        self.subs = list(node.subscriptions)
+        self.context = context
+        self.fallback = None
+        try:
+            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+            self.ws = _rclpy.WaitSet(len(self.subs), 0, 0, 0, 0, 0, context.handle)
+            self.by_ptr = {s.handle.pointer: s for s in self.subs}
+        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy
+            from rclpy.executors import SingleThreadedExecutor
+
+            self.fallback = SingleThreadedExecutor(context=context)
+            self.fallback.add_node(node)
+
+    def spin_once(self, timeout_sec: float) -> None:
+        if self.fallback is not None:  # pragma: no cover
+            self.fallback.spin_once(timeout_sec=timeout_sec)
+            return
+        ws = self.ws
+        ws.clear_entities()
+        for s in self.subs:
+            ws.add_subscription(s.handle)
+        ws.wait(int(timeout_sec * 1e9))
+        for ptr in ws.get_ready_entities("subscription"):
+            sub = self.by_ptr[ptr]
+            while True:
+                got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is None:
+                    break
+                sub.callback(got[0])
 
 
 # ----------------------------------------------------------------------------- the run
@@ -453,6 +545,7 @@ def node_parameters(opts: RunOptions, config: Path) -> dict[str, dict[str, Any]]
             p["speed_factor"] = float(opts.speed_factor)
         if node == "lauv_recorder":
             p["output"] = str((opts.out_dir / "run.mcap").resolve())
+            p["metadata_file"] = str((opts.out_dir / "metadata.json").resolve())
         p.update(sc.overrides.get(node, {}))
         out[node] = p
     return out
@@ -492,12 +585,67 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
         if node != "lauv_recorder":
             cmd += ["-p", f"lockstep:={'true' if opts.lockstep else 'false'}"]
         cmds[node] = cmd
+    write_metadata(out / "metadata.json", opts, params, cmds, config)
     (out / "run.yaml").write_text(yaml.safe_dump(
         {"scenario": opts.scenario.name, "source": opts.scenario.source, "law": opts.scenario.law,
          "nav": opts.scenario.nav, "seed": opts.scenario.seed, "lockstep": opts.lockstep,
          "speed_factor": opts.speed_factor, "commands": cmds, "parameters": params},
         sort_keys=False))
     return cmds, child_env(opts.domain_id)
+
+
+def software_version() -> str:
+    """Package version (and the git commit of a source checkout, if any)."""
+    try:
+        from importlib.metadata import version
+
+        v = version("lauv_bringup")
+    except Exception:  # pragma: no cover
+        v = "unknown"
+    try:
+        here = Path(__file__).resolve().parents[3]
+        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=5)
+        if rev.returncode == 0 and rev.stdout.strip():
+            v += f"+g{rev.stdout.strip()}"
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return v
+
+
+def write_metadata(path: Path, opts: RunOptions, params: dict, cmds: dict, config: Path) -> None:
+    """The recorder's ``metadata_file``: run, parameters, vehicle and scenario records."""
+    import json
+
+    sc = opts.scenario
+    vehicle = config / "lauv.yaml"
+    try:
+        scen_text = Path(sc.source).read_text() if sc.source else ""
+    except OSError:
+        scen_text = ""
+    records = {
+        "lauv_run": {"scenario": sc.name, "law": sc.law, "nav": sc.nav, "seed": sc.seed,
+                     "duration_s": sc.duration_s, "control_rate_hz": sc.control_rate_hz,
+                     "lockstep": opts.lockstep, "speed_factor": opts.speed_factor,
+                     "software_version": software_version(),
+                     "commands": {n: " ".join(c) for n, c in cmds.items()}},
+        "lauv_parameters": {n: json.dumps(p, sort_keys=True) for n, p in params.items()},
+        "lauv_vehicle": {"path": str(vehicle),
+                         "yaml": vehicle.read_text() if vehicle.is_file() else ""},
+        "lauv_scenario": {"path": sc.source, "yaml": scen_text},
+    }
+    path.write_text(json.dumps(records, indent=1, default=str))
+
+
+def simulator_timeouts(log: Path) -> int | None:
+    """The lockstep timeout count of the simulator's exit summary ("N lockstep timeouts")."""
+    import re
+
+    try:
+        hits = re.findall(r"(\d+) lockstep timeouts", log.read_text(errors="replace"))
+    except OSError:
+        return None
+    return int(hits[-1]) if hits else None
 
 
 def _progress_line(driver: _Driver, t0: float, duration: float) -> str:
@@ -527,15 +675,13 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
                 procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
         import rclpy
         from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
         ctx = Context()
         dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
         rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
         driver = _Driver(ctx, opts.scenario, opts.lockstep, opts.measure_latency)
-        executor = SingleThreadedExecutor(context=ctx)
-        executor.add_node(driver.node)
+        executor = _LeanSpinner(driver.node, ctx)
 
         def spin_until(pred, timeout, what):
             deadline = time.monotonic() + timeout
@@ -566,6 +712,8 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         show = opts.progress
         while not driver.done:
             executor.spin_once(timeout_sec=0.05)
+            if not driver.ack_ready:
+                driver.maybe_ack()
             now = time.perf_counter()
             if now - last_check > 0.1:
                 last_check = now
@@ -581,6 +729,8 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         if show:
             sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
         procs.check(driver.t_sim)
+        cpu = procs.cpu_seconds()
+        cpu["lauv_runner"] = time.process_time()
     except KeyboardInterrupt:
         procs.stop_all(sigint_timeout=5.0)
         raise RunError("interrupted; all nodes stopped") from None
@@ -608,12 +758,22 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     timing = {"real_time_factor": (sim_span / wall_span) if wall_span > 0 else None,
               "wall_s_graph": wall_span, "sim_s": sim_span, "acks": tm.acks,
               **latency_stats(tm, opts.scenario.period_s)}
+    if opts.lockstep:
+        timing.update(lockstep_breakdown(tm))
+        timing["lockstep_timeouts"] = simulator_timeouts(opts.out_dir / "lauv_simulator.log")
+        if timing["lockstep_timeouts"]:
+            warnings.append(f"the simulator counted {timing['lockstep_timeouts']} lockstep timeouts "
+                            "(a period ran without its commands or ack): not deterministic")
+    timing["cpu_s"] = {k: round(v, 2) for k, v in cpu.items()}
     mcap = opts.out_dir / "run.mcap"
     if opts.report:
         report = build_report(mcap, opts, timing, warnings)
     else:
         report = {"scenario": opts.scenario.name, "timing": timing}
-    (opts.out_dir / "report.json").write_text(__import__("json").dumps(report, indent=2) + "\n")
+    import json
+
+    (opts.out_dir / "report.json").write_text(json.dumps(report, indent=2) + "\n")
+    (opts.out_dir / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
     return RunResult(report=report, out_dir=opts.out_dir, mcap=mcap,
                      wall_s=time.perf_counter() - wall0, timing=timing, warnings=warnings,
                      samples=tm)
@@ -625,12 +785,15 @@ def build_report(mcap: Path, opts: RunOptions, timing: dict, warnings: list) -> 
     if not mcap.is_file():
         raise RunError(f"the recorder wrote no {mcap}; see {opts.out_dir / 'lauv_recorder.log'}")
     try:
-        from lauv_bringup.report import report_from_mcap
+        from lauv_bringup.report import ReportError, report_from_mcap
     except ImportError as exc:
         warnings.append(f"no report module yet ({exc}); timing only")
         rep = {"heading": None, "pitch": None, "depth": None, "observer": None, "timing": {}}
     else:
-        rep = report_from_mcap(str(mcap))
+        try:
+            rep = report_from_mcap(str(mcap))
+        except ReportError as exc:
+            raise RunError(f"report of {mcap} failed: {exc}") from None
     rep = dict(rep)
     rep["scenario"], rep["law"], rep["nav"] = sc.name, sc.law, sc.nav
     rep.setdefault("duration_s", sc.duration_s)

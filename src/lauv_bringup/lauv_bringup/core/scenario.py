@@ -399,19 +399,23 @@ def check_overrides_against(params: Mapping[str, Mapping[str, Any]],
 def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
     """Node parameters that realise the scenario's law, nav mode, seed, initial state and
     conditions (before the scenario's raw ``overrides``). Names follow each node's
-    ``config/<node>.yaml``."""
+    ``config/<node>.yaml``: the simulator's current direction is the compass direction the
+    current flows TOWARD; the disturbance is a sinusoidal pitch and yaw moment (FRD M and N)."""
     c, ini = sc.conditions, sc.initial
+    amp = float(c.disturbance_n_m)
     sim = {
         "control_rate_hz": float(sc.control_rate_hz),
         "seed": int(sc.seed),
         "uncertainty": float(c.uncertainty),
-        "current_speed_m_s": float(c.current_speed_m_s),
+        "current_speed_mps": float(c.current_speed_m_s),
         "current_direction_deg": float(c.current_direction_deg),
-        "disturbance_n_m": float(c.disturbance_n_m),
+        "disturbance_kind": "sinusoidal" if amp > 0.0 else "none",
+        "disturbance_amplitude": [0.0, 0.0, 0.0, 0.0, amp, amp],
         "disturbance_period_s": float(c.disturbance_period_s),
+        "start_at_surface": ini.depth_m == 0.0,
         "initial_depth_m": float(ini.depth_m),
         "initial_heading_deg": float(ini.heading_deg),
-        "initial_surge_m_s": float(ini.surge_m_s),
+        "initial_surge_mps": float(ini.surge_m_s),
         "initial_north_m": float(ini.north_m),
         "initial_east_m": float(ini.east_m),
     }

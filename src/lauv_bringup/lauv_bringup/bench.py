@@ -1,0 +1,102 @@
+"""``lauv bench [--json] [--quick]``: the packages' core benchmarks plus the node-graph figures.
+
+Core figures: ``run_benchmarks(quick)`` of ``lauv_dynamics.bench``, ``lauv_control.bench`` and
+``lauv_observer.bench`` where those modules exist.
+
+Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_bringup.run``):
+- ``lockstep``: the default scenario in lockstep at 50 Hz control: real-time factor (simulated
+  / wall time from the first to the last truth message) and where a period's wall time goes
+  (truth k -> the three commands k; commands -> truth k+1).
+- ``realtime``: the default scenario paced at real time (no lockstep, controllers on their 50 Hz
+  ROS-time timers) for 120 s (20 s with --quick): control period jitter p99 (|interval - 20 ms|
+  of the rudder commands' arrival times) and sensor-to-actuator latency p50/p99 (from an IMU
+  message's stamp, mapped to wall time, to the first rudder command received after the first
+  nav/odometry that followed that IMU message).
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+CORE_BENCHES = ("lauv_dynamics", "lauv_control", "lauv_observer")
+
+
+def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id, out: Path) -> dict:
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.run import RunOptions, run
+
+    sc = load_scenario(scenario)
+    sc = sc.with_changes(duration_s=min(duration_s, sc.duration_s) if speed_factor == 0 else duration_s)
+    opts = RunOptions(scenario=sc, out_dir=out, lockstep=(speed_factor == 0.0),
+                      speed_factor=speed_factor, domain_id=domain_id,
+                      measure_latency=(speed_factor > 0.0))
+    t0 = time.perf_counter()
+    res = run(opts)
+    fig = {k: v for k, v in res.timing.items() if v is not None}
+    fig["sim_s"] = sc.duration_s
+    fig["wall_s_total"] = time.perf_counter() - t0
+    fig["lockstep_timeouts"] = (res.report.get("timing") or {}).get("lockstep_timeouts")
+    return fig
+
+
+def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
+                     domain_id: int | None = None, scenario: str = "default") -> dict:
+    """The node-graph figures (lockstep RTF; real-time jitter and latency)."""
+    out: dict = {}
+    with tempfile.TemporaryDirectory(prefix="lauv-bench-") as tmp:
+        out["lockstep"] = _graph_run(scenario, 30.0 if quick else 1e9, 0.0, domain_id,
+                                     Path(tmp) / "lockstep")
+        rt = realtime_s if realtime_s is not None else (20.0 if quick else 120.0)
+        if rt > 0:
+            out["realtime"] = _graph_run(scenario, rt, 1.0, domain_id, Path(tmp) / "realtime")
+    return out
+
+
+def run_benchmarks(quick: bool = False) -> dict:
+    """Every figure: the cores' benchmarks and the graph's."""
+    res: dict = {}
+    for pkg in CORE_BENCHES:
+        try:
+            mod = importlib.import_module(f"{pkg}.bench")
+        except ImportError as exc:
+            res[pkg] = {"skipped": f"no {pkg}.bench ({exc})"}
+            continue
+        res[pkg] = mod.run_benchmarks(quick=quick)
+    return res
+
+
+def _flatten(d: dict, prefix: str = "") -> list[tuple[str, object]]:
+    rows = []
+    for k, v in d.items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, dict):
+            rows += _flatten(v, key)
+        else:
+            rows.append((key, v))
+    return rows
+
+
+def main(quick: bool = False, as_json: bool = False, realtime_s: float | None = None,
+         domain_id: int | None = None) -> int:
+    from lauv_bringup.run import RunError
+
+    res = run_benchmarks(quick=quick)
+    try:
+        res["graph"] = graph_benchmarks(quick=quick, realtime_s=realtime_s, domain_id=domain_id)
+    except RunError as exc:
+        res["graph"] = {"error": str(exc)}
+    if as_json:
+        print(json.dumps(res, indent=2, default=float))
+    else:
+        for key, v in _flatten(res):
+            vs = f"{v:.4g}" if isinstance(v, float) else str(v)
+            print(f"{key:60s} {vs}")
+    return 1 if "error" in res["graph"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(quick="--quick" in sys.argv, as_json="--json" in sys.argv))
