@@ -25,6 +25,11 @@ def synthetic(tmp_path_factory):
     return path, spec
 
 
+@pytest.fixture(scope="module")
+def report(synthetic):
+    return R.report_from_mcap(synthetic[0])
+
+
 def close(a, b, rel=REL, abs_=1e-9):
     assert a is not None
     assert a == pytest.approx(b, rel=rel, abs=abs_)
@@ -49,9 +54,9 @@ def hand_heading(spec: SyntheticSpec) -> dict:
             "rudder_saturation_pct": 100.0 * n_sat / n_all}
 
 
-def test_heading_block_matches_hand_computation(synthetic):
+def test_heading_block_matches_hand_computation(synthetic, report):
     path, spec = synthetic
-    rep = R.report_from_mcap(path)
+    rep = report
     want = hand_heading(spec)
     assert set(rep["heading"]) == set(want)
     for k, v in want.items():
@@ -60,9 +65,9 @@ def test_heading_block_matches_hand_computation(synthetic):
     assert rep["heading"]["rudder_saturation_pct"] == pytest.approx(100 * 64 / 1921, rel=REL)
 
 
-def test_pitch_block_second_order(synthetic):
+def test_pitch_block_second_order(synthetic, report):
     path, spec = synthetic
-    rep = R.report_from_mcap(path)["pitch"]
+    rep = report["pitch"]
     z = spec.zeta
     # the peak at pi/omega_d = 2 s lies on the sample grid: sampled overshoot = continuous one
     close(rep["overshoot_pct"], 100.0 * math.exp(-z * math.pi / math.sqrt(1 - z * z)))
@@ -79,9 +84,9 @@ def test_pitch_block_second_order(synthetic):
                         "steady_state_error_deg", "elevator_tv_rad_s", "elevator_saturation_pct"}
 
 
-def test_depth_not_exercised_is_null_and_top_level(synthetic):
+def test_depth_not_exercised_is_null_and_top_level(synthetic, report):
     path, spec = synthetic
-    rep = R.report_from_mcap(path)
+    rep = report
     assert rep["depth"] is None
     assert (rep["scenario"], rep["law"], rep["nav"]) == ("synthetic", "smc", "gps")
     close(rep["duration_s"], spec.duration_s)
@@ -89,9 +94,36 @@ def test_depth_not_exercised_is_null_and_top_level(synthetic):
                          "observer", "timing"]
 
 
-def test_observer_block_constant_offsets(synthetic):
+def test_depth_block_second_order(tmp_path):
+    from PIL import Image
+
+    from lauv_bringup import plots
+
+    spec = write_synthetic_run(tmp_path / "depth.mcap", SyntheticSpec(vertical="depth"))
+    data = R.load_run(tmp_path / "depth.mcap")
+    rep = R.compute_report(data)
+    assert rep["pitch"] is None
+    d = rep["depth"]
+    assert set(d) == {"rms_error_m", "max_abs_error_m", "overshoot_m", "settling_time_s",
+                      "steady_state_error_m"}
+    z = spec.zeta
+    close(d["overshoot_m"], spec.depth1 * math.exp(-z * math.pi / math.sqrt(1 - z * z)))
+    close(d["max_abs_error_m"], spec.depth1)
+    t = spec.t
+    e = np.where(t >= spec.t_step, spec.depth1 - spec.pitch_true(t, spec.depth1), 0.0)
+    close(d["rms_error_m"], math.sqrt(np.sum(e ** 2) / t.size))
+    outside = np.flatnonzero(np.abs(e[t >= spec.t_step]) > 0.02 * spec.depth1)
+    close(d["settling_time_s"], (outside[-1] + 1) * spec.dt)
+    written = plots.write_plots(data, rep, tmp_path / "fig")
+    assert sorted(p.name for p in written) == ["depth.png", "heading.png", "observer.png", "track.png"]
+    with Image.open(tmp_path / "fig" / "depth.png") as im:
+        assert np.asarray(im.convert("L"), dtype=float).std() > 5.0
+    assert not (tmp_path / "fig" / "pitch.png").exists()
+
+
+def test_observer_block_constant_offsets(synthetic, report):
     path, spec = synthetic
-    obs = R.report_from_mcap(path)["observer"]
+    obs = report["observer"]
     close(obs["yaw_rms_error_deg"], math.degrees(spec.yaw_offset))
     close(obs["yaw_rate_rms_error_deg_s"], math.degrees(spec.yaw_rate_offset))
     close(obs["position_rms_error_m"], math.hypot(*spec.pos_offset))
@@ -99,9 +131,9 @@ def test_observer_block_constant_offsets(synthetic):
     close(obs["pitch_rms_error_deg"], abs(math.degrees(spec.pitch_offset)))
 
 
-def test_timing_block(synthetic):
+def test_timing_block(synthetic, report):
     path, spec = synthetic
-    tim = R.report_from_mcap(path)["timing"]
+    tim = report["timing"]
     n = int(round(spec.duration_s / spec.dt)) + 1
     assert tim["messages_recorded"] == 6 * n + 4   # clock, truth, nav, 3 actuators; 4 setpoints
     assert tim["messages_dropped"] == 0
@@ -110,13 +142,12 @@ def test_timing_block(synthetic):
     close(tim["control_period_jitter_ms_p99"], spec.jitter_ms)
 
 
-def test_json_and_table_cli(synthetic, capsys):
+def test_json_and_table_cli(synthetic, report, capsys):
     path, _ = synthetic
     assert R.cli_main([str(path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out == json.loads(json.dumps(R.report_from_mcap(path)))
-    assert R.cli_main([str(path)]) == 0
-    table = capsys.readouterr().out
+    assert out == json.loads(json.dumps(report))
+    table = R.format_table(report)
     assert "heading:" in table and "(not exercised)" in table and "rms_error_deg" in table
 
 

@@ -10,7 +10,9 @@ Signals (NED/FRD, t in s on a grid of ``dt``; truth stamps = log times):
   default); true yaw first order, psi = psi0 + D (1 - exp(-(t - t_step)/tau)), D = wrap(psi1 - psi0);
 - pitch: setpoint 0 at t=0, step to ``theta1`` at ``t_step``; true pitch the underdamped
   second-order step response (zeta, omega_d) whose peak at pi/omega_d lies on the grid;
-- depth: no setpoint (axis not exercised, expected ``null``);
+- depth: no setpoint (axis not exercised, expected ``null``); with ``vertical="depth"`` instead
+  of pitch: depth setpoint 0 then ``depth1`` at ``t_step``, true depth the same second-order
+  response scaled to ``depth1`` (pitch then not exercised);
 - observer: nav/odometry = truth + constant offsets (yaw, yaw rate, position, pitch);
 - actuators: rudder/elevator 0.1 rad except +fin limit on [t_sat0, t_sat1); propeller 1000 rpm;
   every ``jitter_every``-th actuator sample logged ``jitter_ms`` late.
@@ -45,6 +47,8 @@ class SyntheticSpec:
     psi1: float = math.radians(-170.0)  # rad, heading setpoint after the step
     tau: float = 2.0               # s, heading first-order time constant
     theta1: float = math.radians(10.0)  # rad, pitch setpoint after the step
+    vertical: str = "pitch"        # "pitch" or "depth": which vertical axis is exercised
+    depth1: float = 5.0            # m, depth setpoint after the step (vertical="depth")
     zeta: float = 0.5              # pitch damping ratio
     omega_d: float = math.pi / 2.0  # rad/s, pitch damped frequency (peak at 2 s)
     yaw_offset: float = math.radians(1.0)        # rad, nav - truth
@@ -79,12 +83,14 @@ class SyntheticSpec:
         s = np.asarray(t) - self.t_step
         return np.where(s >= 0, d / self.tau * np.exp(-np.clip(s, 0, None) / self.tau), 0.0)
 
-    def pitch_true(self, t) -> np.ndarray:
+    def pitch_true(self, t, size: float | None = None) -> np.ndarray:
+        """Second-order step response of size ``size`` (default theta1) at t_step."""
+        size = self.theta1 if size is None else size
         s = np.asarray(t) - self.t_step
         z, wd = self.zeta, self.omega_d
         sig = z * wd / math.sqrt(1.0 - z * z)
         sc = np.clip(s, 0.0, None)
-        y = self.theta1 * (1.0 - np.exp(-sig * sc) * (np.cos(wd * sc) + sig / wd * np.sin(wd * sc)))
+        y = size * (1.0 - np.exp(-sig * sc) * (np.cos(wd * sc) + sig / wd * np.sin(wd * sc)))
         return np.where(s >= 0, y, 0.0)
 
     def fin(self, t) -> np.ndarray:
@@ -118,14 +124,20 @@ def write_synthetic_run(path: str | Path, spec: SyntheticSpec = SyntheticSpec(),
         w.add_topic(full, ty, [spec_profile(q.reliable, q.transient_local, q.depth)])
         return full
 
-    for rel in (topics.CLOCK, topics.SETPOINT_HEADING, topics.SETPOINT_PITCH, topics.ACTUATOR_RUDDER,
+    if spec.vertical not in ("pitch", "depth"):
+        raise ValueError(f"vertical must be 'pitch' or 'depth', got {spec.vertical!r}")
+    sp_vert = topics.SETPOINT_PITCH if spec.vertical == "pitch" else topics.SETPOINT_DEPTH
+    v1 = spec.theta1 if spec.vertical == "pitch" else spec.depth1
+    for rel in (topics.CLOCK, topics.SETPOINT_HEADING, sp_vert, topics.ACTUATOR_RUDDER,
                 topics.ACTUATOR_ELEVATOR, topics.ACTUATOR_PROPELLER, topics.TRUTH_ODOMETRY,
                 topics.NAV_ODOMETRY):
         topic(rel)
     t = spec.t
     psi = spec.heading_true(t)
     r = spec.heading_rate_true(t)
-    th = spec.pitch_true(t)
+    vert = spec.pitch_true(t, v1)
+    th = vert if spec.vertical == "pitch" else np.zeros_like(t)
+    zz = vert if spec.vertical == "depth" else np.zeros_like(t)
     fin = spec.fin(t)
     step_k = int(round(spec.t_step / spec.dt))
     off = np.asarray(spec.pos_offset, dtype=float)
@@ -135,13 +147,13 @@ def write_synthetic_run(path: str | Path, spec: SyntheticSpec = SyntheticSpec(),
         w.write_message(_full(topics.CLOCK), Clock(clock=ns_to_stamp(ns)), ns)
         if k == 0:
             w.write_message(_full(topics.SETPOINT_HEADING), Float64(data=float(spec.psi0)), ns)
-            w.write_message(_full(topics.SETPOINT_PITCH), Float64(data=0.0), ns)
+            w.write_message(_full(sp_vert), Float64(data=0.0), ns)
             n_total += 2
         if k == step_k:
             w.write_message(_full(topics.SETPOINT_HEADING), Float64(data=float(spec.psi1)), ns)
-            w.write_message(_full(topics.SETPOINT_PITCH), Float64(data=float(spec.theta1)), ns)
+            w.write_message(_full(sp_vert), Float64(data=float(v1)), ns)
             n_total += 2
-        eta = np.array([0.0, 0.0, 0.0, 0.0, th[k], psi[k]])
+        eta = np.array([0.0, 0.0, zz[k], 0.0, th[k], psi[k]])
         nu = np.array([1.2, 0.0, 0.0, 0.0, 0.0, r[k]])
         w.write_message(_full(topics.TRUTH_ODOMETRY), odometry_from_eta_nu(eta, nu, ns_to_stamp(ns)), ns)
         eta_n = eta + np.array([off[0], off[1], off[2], 0.0, spec.pitch_offset, spec.yaw_offset])
