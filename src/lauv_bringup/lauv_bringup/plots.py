@@ -84,6 +84,8 @@ def _axis_figure(data: RunData, name: str, block: dict, out: Path) -> Path:
         a.set_title(f"{name}: whole record (no step)")
     a.set_xlabel("time (s)")
     a.set_ylabel(f"{name} ({unit})")
+    if name == "depth":
+        a.invert_yaxis()
     a.grid(True, alpha=0.3)
     a.legend(loc="best")
     a = ax[2]
