@@ -73,7 +73,7 @@ def test_missing_unknown_nonfinite_keys():
 
 def test_non_positive_definite_mass_rejected():
     # off-diagonal m*z_g coupling larger than the diagonal makes M indefinite
-    with pytest.raises(ParameterError, match="positive definite"):
+    with pytest.raises(ParameterError, match="'z_g'.*positive definite"):
         VehicleParams(z_g=2.0, Ixx=0.001, Iyy=0.001, K_pdot=0.0, M_qdot=0.0)
 
 

@@ -126,9 +126,14 @@ class VehicleParams:
             raise ParameterError("wake_fraction", self.wake_fraction, "must be in [0, 1)")
         if self.T_nVa > 0.0:
             raise ParameterError("T_nVa", self.T_nVa, "must be <= 0 (thrust falls with advance speed)")
-        eig = np.linalg.eigvalsh(mass_matrix(self))
+        M = mass_matrix(self)
+        eig = np.linalg.eigvalsh(M)
         if eig[0] <= 0.0:
-            raise ParameterError("Ixx", self.Ixx, f"M = M_RB + M_A is not positive definite (min eig {eig[0]:.3g})")
+            # name the culprit: the CG offset (the only off-diagonal terms) with the largest size
+            r = {"x_g": self.x_g, "y_g": self.y_g, "z_g": self.z_g}
+            key = max(r, key=lambda k: abs(r[k]))
+            raise ParameterError(key, r[key], f"M = M_RB + M_A is not positive definite (min eigenvalue "
+                                 f"{eig[0]:.3g}): the CG offset is too large for the inertias")
 
     @classmethod
     def default(cls) -> "VehicleParams":
