@@ -132,40 +132,34 @@ def test_lockstep_rudder_turns_port_and_nan_dropped(rclpy_context, processes):
 
 
 def test_gps_only_while_surfaced(rclpy_context, processes):
-    import rclpy
-    from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import NavSatFix
 
-    from lauv_msgs_py.converters import eta_nu_from_odometry, ned_from_navsatfix, stamp_to_ns
+    from lauv_msgs_py.converters import ned_from_navsatfix, stamp_to_ns
     from lauv_msgs_py.qos import STREAM_QOS
 
-    node = rclpy.create_node("test_gps_listener", namespace="/lauv", context=rclpy_context)
-    depth, gps, gps_dr = {}, [], []
-    node.create_subscription(Odometry, "truth/odometry",
-                             lambda m: depth.__setitem__(stamp_to_ns(m.header.stamp), eta_nu_from_odometry(m)[0][2]),
-                             STREAM_QOS)
-    node.create_subscription(NavSatFix, "sensors/gps", lambda m: gps.append(m), STREAM_QOS)
-    node.create_subscription(NavSatFix, "dr/gps", lambda m: gps_dr.append(m), STREAM_QOS)
-    ex = SingleThreadedExecutor(context=rclpy_context)
-    ex.add_node(node)
-    spin = lambda: ex.spin_once(timeout_sec=0.05)  # noqa: E731
+    # lockstep: the test's driver (thrust off) paces the simulator, so no truth message is lost
+    drv = _Driver(rclpy_context, rudder=0.0, rpm=0.0)
+    gps, gps_dr = [], []
+    drv.node.create_subscription(NavSatFix, "sensors/gps", lambda m: gps.append(m), STREAM_QOS)
+    drv.node.create_subscription(NavSatFix, "dr/gps", lambda m: gps_dr.append(m), STREAM_QOS)
     processes.start("lauv_sensors", *NS, "-p", "gps_fix_delay_s:=1.0")
     processes.start("lauv_sensors", *NS, "-r", "__node:=lauv_sensors_dr", "-p", "nav_mode:=dead_reckoning",
                     "-r", "sensors/gps:=dr/gps", "-r", "sensors/imu:=dr/imu", "-r", "sensors/dvl:=dr/dvl",
                     "-r", "sensors/depth:=dr/depth")
-    assert wait_until(lambda: node.count_publishers("sensors/gps") >= 1 and node.count_publishers("dr/gps") >= 1,
-                      timeout=20, spin=spin)
-    # rises from 0.6 m at ~0.04 m/s: antenna (CB < 0.2 m) out after ~10 s
-    processes.start("lauv_simulator", *NS, "-p", "start_at_surface:=false", "-p", "initial_depth_m:=0.6",
-                    "-p", "speed_factor:=4.0")
+    assert wait_until(lambda: drv.node.count_publishers("sensors/gps") >= 1
+                      and drv.node.count_publishers("dr/gps") >= 1, timeout=20, spin=drv.spin)
+    # rises from 0.6 m at ~0.04 m/s: antenna (CB < 0.2 m) out after ~12 s
+    processes.start("lauv_simulator", *NS, "-p", "lockstep:=true", "-p", "start_at_surface:=false",
+                    "-p", "initial_depth_m:=0.6")
     try:
-        assert wait_until(lambda: len(depth) > 0 and max(depth) > 22e9, timeout=60, spin=spin)
+        assert wait_until(lambda: len(drv.truth) > 1100, timeout=120, spin=drv.spin)   # 22 s simulated
         for _ in range(20):
-            spin()
+            drv.spin()
     finally:
-        ex.shutdown()
+        drv.ex.shutdown()
+    depth = {t: eta[2] for t, eta, _ in drv.truth}
     t_ns = np.array(sorted(depth))
+    assert np.all(np.diff(t_ns) == 20_000_000)
     z = np.array([depth[t] for t in t_ns])
     surfaced = t_ns[np.argmax(z < 0.2)]
     gps_t = np.array([stamp_to_ns(m.header.stamp) for m in gps])
