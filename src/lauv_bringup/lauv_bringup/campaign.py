@@ -7,6 +7,7 @@ rows where that block was exercised, like the design source's result tables.
 from __future__ import annotations
 
 import csv
+import json
 import datetime as _dt
 import os
 import platform
@@ -115,9 +116,12 @@ def campaign_main(args) -> int:
             s = sc.with_changes(law=law)
             out = Path(args.out) / f"{sc.name}-{law}"
             t1 = time.perf_counter()
+            done = out / "report.json"
             try:
-                res = run(RunOptions(scenario=s, out_dir=out, domain_id=args.domain_id))
-                rep = dict(res.report)
+                if getattr(args, "resume", False) and done.is_file():
+                    rep = json.loads(done.read_text())
+                else:
+                    rep = dict(run(RunOptions(scenario=s, out_dir=out, domain_id=args.domain_id)).report)
                 rep["status"] = "ok"
             except RunError as exc:
                 rep = {"scenario": sc.name, "law": law, "nav": s.nav,

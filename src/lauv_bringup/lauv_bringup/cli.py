@@ -175,6 +175,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--md", default="docs/results.md")
     c.add_argument("--csv", default="docs/results.csv")
     c.add_argument("--domain-id", type=int, metavar="N")
+    c.add_argument("--resume", action="store_true",
+                   help="reuse runs whose DIR/report.json already exists")
     c.set_defaults(func=_cmd_campaign)
     return p
 

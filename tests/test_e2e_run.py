@@ -1,0 +1,159 @@
+"""End to end: `lauv run` of the whole graph (seven node processes) on the short CI scenarios.
+
+- each law (observer in the loop) meets the nominal heading and depth limits of issue 4;
+- a dead-reckoning run (no GPS fix ever) keeps its position error small;
+- the same scenario + law + seed twice gives identical report numbers (1e-9);
+- a node killed mid-run fails the run at once, one line naming it, nothing left running.
+Runs are cached per module, so the SMC run serves both its law test and the repeat test.
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.e2e
+
+LAUV = str(Path(sys.executable).parent / "lauv")
+_DOMAINS = iter(range(201 + (os.getpid() % 3) * 10, 232))
+
+
+def tagged_processes(tag):
+    """(pid, cmdline) of live processes whose environment carries LAUV_TEST_TAG=tag."""
+    needle = f"LAUV_TEST_TAG={tag}".encode()
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and int(d.name) != os.getpid():
+            try:
+                if needle in (d / "environ").read_bytes().split(b"\0"):
+                    out.append((int(d.name), (d / "cmdline").read_bytes().replace(b"\0", b" ")[:100]))
+            except OSError:
+                pass
+    return out
+
+
+def lauv_run(tmp: Path, *args, timeout=600):
+    tag = uuid.uuid4().hex
+    env = dict(os.environ, LAUV_TEST_TAG=tag)
+    t0 = time.monotonic()
+    p = subprocess.run([LAUV, "run", *args, "--json", "--domain-id", str(next(_DOMAINS))],
+                       capture_output=True, text=True, env=env, timeout=timeout)
+    wall = time.monotonic() - t0
+    left = tagged_processes(tag)
+    assert left == [], f"processes left behind: {left}"
+    assert p.returncode == 0, p.stderr[-2000:]
+    rep = json.loads(p.stdout)
+    timing = json.loads((tmp / "timing.json").read_text())
+    print(f"\nlauv run {' '.join(args)}: {wall:.1f} s wall, RTF {timing['real_time_factor']:.2f}, "
+          f"lockstep timeouts {timing.get('lockstep_timeouts')}")
+    return rep, timing
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    cache = {}
+
+    def get(key, *args):
+        if key not in cache:
+            out = tmp_path_factory.mktemp(key)
+            cache[key] = (*lauv_run(out, *args, "--out", str(out)), out)
+        return cache[key]
+
+    return get
+
+
+def _nominal_limits(rep):
+    h, d = rep["heading"], rep["depth"]
+    assert h is not None and d is not None
+    assert h["settling_time_s"] is not None and h["settling_time_s"] <= 20.0, h
+    assert h["overshoot_pct"] <= 5.0, h
+    assert abs(h["steady_state_error_deg"]) <= 0.5, h
+    assert d["overshoot_m"] <= 0.5, d
+    assert abs(d["steady_state_error_m"]) <= 0.1, d
+    assert rep["observer"] is not None and rep["observer"]["yaw_rms_error_deg"] < 1.0
+
+
+@pytest.mark.parametrize("law", ["smc", "mss", "dsc", "pid"])
+def test_law_meets_nominal_limits_with_observer(runs, law):
+    rep, timing, out = runs(law, "ci_heading_depth", "--law", law, "--seed", "3")
+    assert rep["scenario"] == "ci_heading_depth" and rep["law"] == law and rep["nav"] == "gps"
+    assert timing["lockstep_timeouts"] == 0
+    assert rep["timing"]["messages_dropped"] == 0
+    _nominal_limits(rep)
+    assert (out / "run.mcap").stat().st_size > 0
+    for n in ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
+              "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder"):
+        assert (out / f"{n}.log").is_file()
+
+
+def test_same_seed_same_numbers(runs):
+    a, _, _ = runs("smc", "ci_heading_depth", "--law", "smc", "--seed", "3")
+    b, tb, _ = runs("smc_again", "ci_heading_depth", "--law", "smc", "--seed", "3")
+    assert tb["lockstep_timeouts"] == 0
+    for block in ("heading", "pitch", "depth", "observer"):
+        if a[block] is None:
+            assert b[block] is None
+            continue
+        for k, v in a[block].items():
+            w = b[block][k]
+            if v is None or w is None:
+                assert v == w, (block, k)
+            else:
+                assert math.isclose(v, w, rel_tol=1e-9, abs_tol=1e-9), (block, k, v, w)
+    assert a["duration_s"] == b["duration_s"]
+
+
+def test_dead_reckoning_run(runs):
+    from lauv_msgs_py.bag import BagReader
+
+    rep, timing, out = runs("dr", "ci_dead_reckoning")
+    assert rep["nav"] == "dead_reckoning" and timing["lockstep_timeouts"] == 0
+    reader = BagReader(out / "run.mcap")
+    gps = reader.find_topic("sensors/gps")
+    assert gps is None or reader.count(gps) == 0          # no fix ever
+    distance = 1.2 * 40.0
+    assert rep["observer"]["final_position_error_m"] <= 0.05 * distance, rep["observer"]
+    h = rep["heading"]
+    assert h["settling_time_s"] is not None and h["settling_time_s"] <= 20.0, h
+
+
+def test_killed_node_fails_cleanly(tmp_path):
+    tag = uuid.uuid4().hex
+    env = dict(os.environ, LAUV_TEST_TAG=tag)
+    p = subprocess.Popen([LAUV, "run", "ci_heading_depth", "--out", str(tmp_path),
+                          "--domain-id", str(next(_DOMAINS))],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        # wait until the run is under way (the simulator has published a few seconds)
+        deadline = time.monotonic() + 120
+        observer = None
+        while time.monotonic() < deadline:
+            procs = tagged_processes(tag)
+            observer = next((pid for pid, cmd in procs if b"lauv_observer" in cmd.split(b" ")[0]
+                             or b"bin/lauv_observer" in cmd), None)
+            if (tmp_path / "lauv_simulator.log").is_file() and observer and \
+                    "plant ready" in (tmp_path / "lauv_simulator.log").read_text():
+                break
+            time.sleep(0.2)
+        assert observer, tagged_processes(tag)
+        time.sleep(2.0)   # mid-run: let the lockstep loop run a while
+        children = tagged_processes(tag)
+        assert len(children) >= 8, children   # runner + seven nodes
+        os.kill(observer, signal.SIGKILL)
+        out, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 1, err
+    lines = err.strip().splitlines()
+    assert "node lauv_observer exited with code -9" in lines[-1], err
+    assert "Traceback" not in err
+    left = tagged_processes(tag)
+    assert left == [], f"processes left behind: {left}"

@@ -1,0 +1,80 @@
+"""`lauv run` process management and lockstep driver on fake nodes (tests/fake_node.py):
+the run completes with one ack per period; a node that dies fails the run at once with a
+one-line reason and leaves no process behind."""
+import os
+import sys
+import textwrap
+import uuid
+from pathlib import Path
+
+import pytest
+
+from lauv_bringup.core.scenario import NODES, load_scenario
+from lauv_bringup.run import NodeDied, RunOptions, run
+
+pytestmark = pytest.mark.ros
+
+FAKE = [sys.executable, str(Path(__file__).with_name("fake_node.py"))]
+
+
+def tagged_processes(tag):
+    needle = f"LAUV_TEST_TAG={tag}".encode()
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and int(d.name) != os.getpid():
+            try:
+                if needle in (d / "environ").read_bytes().split(b"\0"):
+                    out.append((int(d.name), (d / "cmdline").read_bytes().replace(b"\0", b" ")[:120]))
+            except OSError:
+                pass
+    return out
+
+
+@pytest.fixture
+def short(tmp_path):
+    p = tmp_path / "short.yaml"
+    p.write_text(textwrap.dedent("""
+        description: fake graph test
+        duration_s: 3.0
+        schedule:
+          - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
+          - {t_s: 1.0, heading_deg: 90.0}
+    """))
+    return load_scenario(str(p))
+
+
+def _opts(sc, tmp_path, ros_domain):
+    return RunOptions(scenario=sc, out_dir=tmp_path / "out", report=False, domain_id=ros_domain,
+                      executables={n: FAKE + [n] for n in NODES})
+
+
+def test_lockstep_run_completes(short, tmp_path, ros_domain, monkeypatch):
+    tag = uuid.uuid4().hex
+    monkeypatch.setenv("LAUV_TEST_TAG", tag)
+    res = run(_opts(short, tmp_path, ros_domain))
+    assert res.timing["acks"] == 150          # one ack per period k = 0..149 (t_k < 3 s)
+    assert res.timing["sim_s"] == pytest.approx(3.0)
+    assert res.timing["real_time_factor"] > 0
+    for n in NODES:
+        assert (tmp_path / "out" / f"{n}.log").is_file()
+        params = (tmp_path / "out" / "params" / f"{n}.yaml").read_text()
+        assert params.startswith("/lauv/" + n) and "use_sim_time: true" in params
+    assert "lockstep_gate: true" in (tmp_path / "out" / "params" / "lauv_simulator.yaml").read_text()
+    assert (tmp_path / "out" / "run.mcap").read_text().startswith("fake recording")
+    assert (tmp_path / "out" / "metadata.json").is_file()
+    assert tagged_processes(tag) == []
+
+
+def test_dying_node_fails_cleanly(short, tmp_path, ros_domain, monkeypatch):
+    tag = uuid.uuid4().hex
+    monkeypatch.setenv("LAUV_TEST_TAG", tag)
+    monkeypatch.setenv("FAKE_EXIT_AT", "lauv_observer:1.5")
+    sc = short.with_changes(duration_s=60.0)
+    with pytest.raises(NodeDied) as exc:
+        run(_opts(sc, tmp_path, ros_domain))
+    msg = str(exc.value)
+    assert exc.value.node == "lauv_observer" and exc.value.code == 3
+    assert "node lauv_observer exited with code 3" in msg and "fake failure" in msg
+    assert "\n" not in msg
+    left = tagged_processes(tag)
+    assert left == [], f"processes left behind: {left}"
