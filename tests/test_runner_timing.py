@@ -1,0 +1,48 @@
+"""The runner's wall-clock figures on synthetic observations with known answers:
+control-period jitter, sensor-to-actuator latency, lockstep period breakdown, stamp parsing."""
+import struct
+
+import numpy as np
+import pytest
+
+from lauv_bringup.run import Timing, _stamp, latency_stats, lockstep_breakdown
+
+pytestmark = pytest.mark.unit
+
+
+def _synthetic(n=500, dt=0.02, offset=100.0, lat_imu=0.001, lat_nav=0.004, lat_rud=0.007, seed=0):
+    rng = np.random.default_rng(seed)
+    tm = Timing()
+    for k in range(n):
+        t = k * dt
+        w = offset + t
+        tm.truth.append((w + 0.0002 + 0.0001 * rng.random(), t))
+        tm.imu.append((w + lat_imu, t))
+        tm.nav.append(w + lat_nav)
+        tm.actuators[0].append(w + lat_rud + (0.002 if k % 100 == 0 else 0.0))
+        tm.actuators[1].append(w + lat_rud + 0.0005)
+        tm.actuators[2].append(w + lat_rud + 0.001)
+    return tm
+
+
+def test_latency_and_jitter_known_answer():
+    s = latency_stats(_synthetic(), 0.02)
+    # stamp -> wall offset is the fastest truth delivery (0.2 ms), so latency = 7 ms - 0.2 ms
+    assert s["sensor_to_actuator_latency_ms_p50"] == pytest.approx(6.8, abs=0.01)
+    assert s["sensor_to_actuator_latency_ms_p99"] == pytest.approx(6.8, abs=0.2)
+    # every 100th rudder is 2 ms late: |interval - 20 ms| is 2 ms on 2 % of intervals
+    assert s["control_period_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
+    assert s["samples"] >= 495
+
+
+def test_lockstep_breakdown_known_answer():
+    b = lockstep_breakdown(_synthetic())
+    assert b["period_wall_ms_p50"] == pytest.approx(20.0, abs=0.2)
+    # the last of the three commands arrives 8 ms after the truth (truth itself ~0.25 ms late)
+    assert b["truth_to_commands_ms_p50"] == pytest.approx(7.75, abs=0.1)
+    assert b["commands_to_next_truth_ms_p50"] == pytest.approx(12.25, abs=0.1)
+
+
+def test_header_stamp_from_cdr():
+    raw = b"\x00\x01\x00\x00" + struct.pack("<iI", 12, 340_000_000) + b"\x00" * 8
+    assert _stamp(raw) == pytest.approx(12.34)
