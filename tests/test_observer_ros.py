@@ -1,5 +1,6 @@
 """ros tier: lauv_simulator + lauv_sensors + lauv_observer as processes; nav/odometry tracks
-truth/odometry within the issue-5 figures on a short submerged turning run (default noise).
+truth/odometry on a short submerged turning run (default noise): the issue-5 figures in
+lockstep (deterministic, independent of machine load), loose figures free-running in real time.
 
 The test process plays the controllers: it publishes constant actuator commands (1.2 m/s rpm,
 -5 deg rudder = a slow starboard turn, 0 elevator) and records both odometry streams.
@@ -17,7 +18,7 @@ RUN_S = 25.0       # simulated seconds recorded
 SETTLE_S = 5.0     # first seconds skipped (observer initialisation from the first samples)
 
 
-def test_nav_tracks_truth(processes, rclpy_context):
+def test_nav_tracks_truth_free_running(processes, rclpy_context):
     import rclpy
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
@@ -78,7 +79,11 @@ def test_nav_tracks_truth(processes, rclpy_context):
 
     t0 = min(truth) + SETTLE_S
     common = sorted(t for t in nav if t in truth and t >= t0)
-    assert len(common) > 0.5 * RUN_S * 50, f"only {len(common)} matched samples"
+    rate_hz = len([t for t in nav if t >= t0]) / (max(nav) - t0)
+    # a ROS timer does not catch up missed periods: on a loaded machine /clock can advance
+    # several periods between two executor turns, so only a floor is asserted
+    assert rate_hz > 10.0, f"nav/odometry at {rate_hz:.1f} Hz of ROS time"
+    assert len(common) > 0.15 * RUN_S * 50, f"only {len(common)} matched samples"
     E = np.array([np.concatenate(nav[t][:2]) for t in common])
     X = np.array([np.concatenate(truth[t]) for t in common])
     yaw = np.degrees(np.sqrt(np.mean(wrap_angle(E[:, 5] - X[:, 5]) ** 2)))
@@ -94,12 +99,16 @@ def test_nav_tracks_truth(processes, rclpy_context):
     print(f"\nros tier: {len(common)} samples over {common[-1] - common[0]:.1f} s (turn rate up to "
           f"{turn:.1f} deg/s): yaw RMS {yaw:.3f} deg, yaw-rate RMS {rate:.3f} deg/s, pitch RMS "
           f"{pitch:.3f} deg, depth RMS {depth:.3f} m, position drift RMS {pos:.2f} m (start offset "
-          f"{offset:.2f} m)")
-    assert yaw <= 0.5
-    assert rate <= 0.3
-    assert pitch <= 0.5
-    assert depth <= 0.2
-    assert pos <= 1.0
+          f"{offset:.2f} m), nav at {rate_hz:.1f} Hz of ROS time")
+    # free-running real time: figures depend on the machine load (the estimate is predicted to
+    # the timer's ROS time from the latest sample); the issue's figures are asserted in the
+    # lockstep test below, which does not depend on load
+    # (measured on an idle machine: yaw 0.11 deg, yaw rate 0.11-0.14 deg/s, pitch 0.05 deg RMS;
+    # under a load average of 14 on 2 cores: yaw 1.8 deg, pitch 1.3 deg)
+    assert yaw <= 5.0
+    assert pitch <= 5.0
+    assert depth <= 0.3
+    assert pos <= 2.0
 
 
 def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
@@ -132,18 +141,27 @@ def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
     pubs = [node.create_publisher(Float64, n, qa) for n in topics.ACTUATOR_TOPICS]
     cmd = [math.radians(-5.0), 0.0, float(thruster.steady_rpm(1.2, VehicleParams.default()))]
     imu_stamps, nav_stamps = [], []
+    truth, nav = {}, {}
 
     def on_nav(m):
         nav_stamps.append(conv.stamp_to_ns(m.header.stamp))
+        nav[nav_stamps[-1]] = conv.eta_nu_from_odometry(m)[:2]
         for p, c in zip(pubs, cmd):
             p.publish(Float64(data=c))
 
+    def on_truth(m):
+        truth[conv.stamp_to_ns(m.header.stamp)] = conv.eta_nu_from_odometry(m)[:2]
+
+    node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, on_truth, qs)
+
     node.create_subscription(Odometry, topics.NAV_ODOMETRY, on_nav, qs)
     node.create_subscription(Imu, topics.SENSOR_IMU, lambda m: imu_stamps.append(conv.stamp_to_ns(m.header.stamp)), qs)
-    deadline = time.monotonic() + 60.0
-    target_ns = int(8e9)
-    while time.monotonic() < deadline and not (nav_stamps and nav_stamps[-1] >= target_ns):
+    target_ns = int((RUN_S + SETTLE_S) * 1e9)
+    last_progress, seen = time.monotonic(), 0
+    while time.monotonic() - last_progress < 20.0 and not (nav_stamps and nav_stamps[-1] >= target_ns):
         ex.spin_once(timeout_sec=0.05)
+        if len(nav_stamps) > seen:          # a stall is 20 s of wall time without a new nav
+            seen, last_progress = len(nav_stamps), time.monotonic()
     ex.shutdown()
     node.destroy_node()
     assert nav_stamps and nav_stamps[-1] >= target_ns, f"lockstep chain stalled at {nav_stamps[-1:] or None}"
@@ -152,3 +170,23 @@ def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
           f"sim time reached {nav_stamps[-1] / 1e9:.2f} s")
     assert len(set(nav_stamps)) == len(nav_stamps)          # one nav per stamp
     assert sorted(nav_stamps) == sorted(common)             # every imu stamp got exactly one nav
+    from lauv_msgs_py.core.frames import wrap_angle
+
+    ts = sorted(t for t in nav if t in truth and t >= SETTLE_S * 1e9)
+    E = np.array([np.concatenate(nav[t]) for t in ts])
+    X = np.array([np.concatenate(truth[t]) for t in ts])
+    yaw = np.degrees(np.sqrt(np.mean(wrap_angle(E[:, 5] - X[:, 5]) ** 2)))
+    rate = np.degrees(np.sqrt(np.mean((E[:, 11] - X[:, 11]) ** 2)))
+    pitch = np.degrees(np.sqrt(np.mean((E[:, 4] - X[:, 4]) ** 2)))
+    depth = float(np.sqrt(np.mean((E[:, 2] - X[:, 2]) ** 2)))
+    dp = E[:, :2] - X[:, :2]
+    pos = float(np.sqrt(np.mean(np.sum((dp - dp[0]) ** 2, axis=1))))
+    print(f"lockstep figures over {len(ts)} samples: yaw RMS {yaw:.3f} deg, yaw-rate RMS {rate:.3f} "
+          f"deg/s, pitch RMS {pitch:.3f} deg, depth RMS {depth:.3f} m, position drift RMS {pos:.2f} m "
+          f"(start offset {float(np.hypot(*dp[0])):.2f} m)")
+    assert len(ts) >= 0.9 * RUN_S * 50
+    assert yaw <= 0.5
+    assert rate <= 0.3
+    assert pitch <= 0.5
+    assert depth <= 0.2
+    assert pos <= 1.0

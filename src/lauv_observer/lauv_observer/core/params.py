@@ -128,7 +128,7 @@ class FaultParams:
 # heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so placing them costs no gain
 # (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
 def _default_steering() -> SmoGains:
-    return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-1.6, -2.0, -2.5, -6.0),
+    return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-2.0, -2.5, -3.0, -6.0),
                     boundary_layer=(math.radians(0.5),))
 
 

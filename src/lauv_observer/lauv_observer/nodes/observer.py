@@ -215,8 +215,10 @@ class ObserverNode(Node):
         val = float(msg.data)
         args = [None, None, None]
         args[i] = val
-        t = max(self._now(), self.state.t)
-        self._apply(self.est.command, t, *args)
+        # applied from the estimate's time on: advancing the state to "now" here would make the
+        # next (older-stamped) measurement meet a prediction ahead of it. In lockstep the
+        # command of period k arrives after nav k, i.e. exactly at the estimate's time t_k.
+        self._apply(self.est.command, self.state.t, *args)
 
     def _on_depth(self, msg: FluidPressure) -> None:
         try:
