@@ -6,7 +6,6 @@ import math
 from std_msgs.msg import Float64
 
 from lauv_msgs_py.core import topics
-from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.qos import qos_profile
 
 from ..core.common import LAWS
@@ -69,8 +68,3 @@ class AttitudeNode(ControllerNode):
     # subclass: make_controller(values), controller_law(), set_law(name)
     def make_controller(self, values: dict) -> None:
         raise NotImplementedError
-
-
-def check_choice(key, value, choices):
-    if value not in choices:
-        raise ParameterError(key, value, f"must be one of {choices}")
