@@ -26,6 +26,7 @@ import numpy as np
 
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core import thruster
+from lauv_dynamics.core.integrator import rk4_step
 from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
 
 from . import navigation as navmod
@@ -105,9 +106,9 @@ class Estimator:
         fins = act.actuator_step(s.fins, s.cmd, dt, p)
         u = s.u + dt * self._surge_dot(s.u, fins[2])
         phi, theta = s.roll[0], s.dive[2]
-        steer = smo.rk4(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
-        dive = smo.rk4(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
-        roll = smo.rk4(lambda x: self._roll_f(x), s.roll, dt)
+        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
+        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
+        roll = rk4_step(self._roll_f, s.roll, dt)
         steer[2] = wrap_angle(steer[2])
         # horizontal velocity for navigation
         R = euler_to_rotation(phi, theta, s.steer[2])

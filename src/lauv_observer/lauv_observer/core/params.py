@@ -175,10 +175,8 @@ class ObserverParams:
     @classmethod
     def from_mapping(cls, m: dict) -> "ObserverParams":
         """Build from the flat node parameter names of config/lauv_observer.yaml."""
-        d = {k: v for k, v in m.items()}
-
         def pop(key, default):
-            return d.get(key, default)
+            return m.get(key, default)
 
         base = cls()
         st = SmoGains(

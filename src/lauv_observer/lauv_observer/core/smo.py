@@ -31,7 +31,7 @@ sliding. Outside the layer the injection saturates at K, so outliers and large i
 cannot kick the rate estimates harder than K (robustness a linear observer of the same small-
 error gain lacks).
 
-Discretisation (measurement period dt): predict with RK4 of f, then inject
+Discretisation (measurement period dt): predict with RK4 of f (lauv_dynamics integrator), then inject
 ``x += dt (L e + K sat(e/Phi))`` with e the innovation of the new measurement.
 
 Gains are re-designed per 0.05 m/s of estimated speed on the linearisation of
@@ -180,15 +180,6 @@ def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) ->
         out[1] += x[4]
         out.append(0.0)
     return np.array(out)
-
-
-def rk4(f, x, dt: float, *args) -> np.ndarray:
-    """One classical Runge-Kutta step of x_dot = f(x, *args) (returns a new array)."""
-    k1 = f(x, *args)
-    k2 = f(x + 0.5 * dt * k1, *args)
-    k3 = f(x + 0.5 * dt * k2, *args)
-    k4 = f(x + dt * k3, *args)
-    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 def steering_innovation(x, psi_meas: float) -> np.ndarray:
