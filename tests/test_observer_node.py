@@ -103,12 +103,30 @@ def test_lockstep_one_nav_per_imu_with_its_stamp(rclpy_context):
             end = time.monotonic() + 5.0
             while len(got) < k and time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
+        # bad data on the wire: NaN depth and a NaN quaternion (dropped, counted, nav stays finite)
+        for k in range(n + 1, n + 4):
+            t = 0.02 * k
+            bad_depth = FluidPressure()
+            bad_depth.header.stamp = conv.sec_to_stamp(t)
+            bad_depth.fluid_pressure = float("nan")
+            pub_depth.publish(bad_depth)
+            imu = conv.imu_from_euler_rates([0.0, 0.0, 0.5], [0.0, 0.0, 0.0], t)
+            imu.orientation.x = float("nan")
+            pub_imu.publish(imu)
+            end = time.monotonic() + 5.0
+            while len(got) < k and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.05)
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
         stamps = [conv.stamp_to_sec(m.header.stamp) for m in got]
-        assert len(got) == n
-        np.testing.assert_allclose(stamps, 0.02 * np.arange(1, n + 1), atol=1e-9)
+        assert len(got) == n + 3
+        np.testing.assert_allclose(stamps, 0.02 * np.arange(1, n + 4), atol=1e-9)
+        for m in got[n:]:
+            e2, n2, p2, t2 = conv.eta_nu_from_odometry(m)
+            assert all(np.all(np.isfinite(a)) for a in (e2, n2, p2, t2))
+        assert node.state.dropped["imu"] == 3 and node.state.dropped["depth"] == 3
+        got = got[:n]
         eta, nu, pose, twist = conv.eta_nu_from_odometry(got[-1])
         assert eta[2] > 0.0                      # depth correction applied (started at 0 m)
         assert math.isclose(eta[5], 0.5, abs_tol=0.05)

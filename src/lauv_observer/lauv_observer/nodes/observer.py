@@ -221,12 +221,17 @@ class ObserverNode(Node):
         self._apply(self.est.command, self.state.t, *args)
 
     def _on_depth(self, msg: FluidPressure) -> None:
+        if self.state is None:
+            return
         try:
             t = conv.stamp_to_sec(msg.header.stamp)
+        except LauvValueError as e:
+            self._bad("depth stamp", e)
+            t = self.state.t
+        try:
             z = conv.depth_from_fluid_pressure(msg, self.pressure)
         except LauvValueError as e:
             z = math.nan
-            t = self.state.t if self.state is not None else 0.0
             self._bad("depth", e)
         self._apply(self.est.depth, t, z)
 
@@ -258,15 +263,18 @@ class ObserverNode(Node):
     def _on_imu(self, msg: Imu) -> None:
         try:
             t = conv.stamp_to_sec(msg.header.stamp)
+        except LauvValueError as e:
+            self._bad("imu stamp", e)
+            if self.state is None:
+                return
+            t = self.state.t
+        try:
             data = conv.imu_to_arrays(msg)
             euler = data.euler if data.euler is not None else np.full(3, np.nan)
             omega = data.omega
         except LauvValueError as e:
             self._bad("imu", e)
-            t = self.state.t if self.state is not None else None
             euler, omega = np.full(3, np.nan), None
-            if t is None:
-                return
         self.counts["imu"] += 1
         if self.state is None:
             if not np.all(np.isfinite(euler)):
