@@ -24,14 +24,18 @@ class Edge:
 
 
 def expected_edges(scenario=None, lockstep: bool = True) -> list[Edge]:
-    """The edges every run needs (a node may have more)."""
+    """The edges every run needs (a node may have more). Every input a node's first output
+    depends on is listed: a link that matches late changes the first periods of a run, and
+    with them the report numbers, so repeatability depends on this list."""
     e = [Edge(topics.TRUTH_ODOMETRY, SIM, SENS), Edge(topics.TRUTH_ODOMETRY, SIM, REC),
          Edge(topics.TRUTH_ODOMETRY, SIM, RUNNER)]
-    for t in (topics.SENSOR_IMU, topics.SENSOR_DEPTH):
+    for t in topics.SENSOR_TOPICS:
         e += [Edge(t, SENS, OBS), Edge(t, SENS, REC)]
     e += [Edge(topics.NAV_ODOMETRY, OBS, n) for n in (HDG, PIT, SPD, REC)]
     for t, ctrl in zip(topics.ACTUATOR_TOPICS, (HDG, PIT, SPD)):
-        e += [Edge(t, ctrl, SIM), Edge(t, ctrl, REC), Edge(t, ctrl, RUNNER)]
+        e += [Edge(t, ctrl, n) for n in (SIM, OBS, REC, RUNNER)]
+    # the heading and pitch laws follow the propeller command (water-speed model)
+    e += [Edge(topics.ACTUATOR_PROPELLER, SPD, HDG), Edge(topics.ACTUATOR_PROPELLER, SPD, PIT)]
     e += [Edge(topics.SETPOINT_HEADING, RUNNER, HDG), Edge(topics.SETPOINT_DEPTH, RUNNER, PIT),
           Edge(topics.SETPOINT_PITCH, RUNNER, PIT), Edge(topics.SETPOINT_SPEED, RUNNER, SPD)]
     e += [Edge(t, RUNNER, REC) for t in topics.SETPOINT_TOPICS]
