@@ -24,13 +24,14 @@ import rclpy
 from rcl_interfaces.msg import IntegerRange, FloatingPointRange, ParameterDescriptor
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.topics import TOPIC_TABLE, QosSpec
+from lauv_msgs_py.core.topics import CLOCK, TOPIC_TABLE, QosSpec
 
 NODE_NAME = "lauv_recorder"
 _IGNORED = ("/rosout", "/parameter_events")
@@ -160,16 +161,21 @@ class RecorderNode(Node):
             raise ParameterError("output", self.config.output, str(exc)) from None
         for name, record in self.config.metadata.items():
             self._bag.add_metadata(str(name), record)
-        for topic, type_name, spec in TOPIC_TABLE:
+        # /clock first: within one executor batch its callback then runs before the others
+        self._clock_topic = self.resolve_topic_name(CLOCK)
+        self._clock_marks: list[tuple[int, int]] = []   # (arrival wall ns, clock ns), recent
+        for topic, type_name, spec in sorted(TOPIC_TABLE, key=lambda row: row[0] != CLOCK):
             self._subscribe(self.resolve_topic_name(topic), type_name, spec)
         # extras (names or globs) are subscribed once the graph tells their type
         self._patterns = [p for p in self.config.extra_topics if p]
         self._discover()
-        self.create_timer(0.05, self._bag.flush_if_due)
+        # housekeeping on the wall clock: simulated time may be paused, slow or fast
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self._bag.flush_if_due, clock=wall)
         self._incompatible_seen: set = set()
-        self.create_timer(2.0, self._check_incompatible)
+        self.create_timer(2.0, self._check_incompatible, clock=wall)
         if self._patterns or self.config.record_all:
-            self.create_timer(self.config.discovery_period_s, self._discover)
+            self.create_timer(self.config.discovery_period_s, self._discover, clock=wall)
         self.get_logger().info(
             f"recording {len(self._subs)} topics to {self.config.output}"
             + (f" (+ extras {self._patterns})" if self._patterns else "")
@@ -303,8 +309,40 @@ class RecorderNode(Node):
                 except bagmod.BagError as exc:
                     self.get_logger().warning(f"cannot record {name}: {exc}")
 
+    def _log_time(self, topic: str, data: bytes, info: dict) -> int:
+        """Receive time on the ROS clock in use, at the middleware's arrival stamp.
+
+        Wall clock: the arrival stamp itself. Simulated time: the value of the last /clock
+        message that ARRIVED before this message (arrival stamps, not callback order, so a
+        command k received before /clock k+1 is logged at t_k even if processed later)."""
+        arrival = info.get("received_timestamp") if isinstance(info, dict) else None
+        clock = self.get_clock()
+        if not clock.ros_time_is_active:
+            return int(arrival) if arrival else clock.now().nanoseconds
+        if topic == self._clock_topic:
+            value = bagmod.header_stamp_ns(data)  # Clock's first field is the Time
+            if arrival and value is not None:
+                marks = self._clock_marks
+                marks.append((int(arrival), value))
+                if len(marks) > 4096:
+                    del marks[:2048]
+                return value
+            return clock.now().nanoseconds
+        self._drain_clock()
+        if arrival:
+            for t_arr, value in reversed(self._clock_marks):
+                if t_arr <= arrival:
+                    return value
+        return clock.now().nanoseconds
+
+    def _drain_clock(self) -> None:
+        """Take the /clock messages already arrived, so the marks are complete."""
+        st = self._stats.get(self._clock_topic)
+        if st is not None:
+            self._take_more(self._clock_topic, st, limit=64)
+
     def _on_message(self, topic: str, st: TopicStats, data: bytes, info: dict) -> None:
-        now = self.get_clock().now().nanoseconds
+        now = self._log_time(topic, data, info)
         st.received += 1
         seq = info.get("publication_sequence_number") if isinstance(info, dict) else None
         if seq is not None:
