@@ -16,7 +16,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from std_msgs.msg import Float64, UInt64
 
 REL = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
@@ -42,11 +43,17 @@ class Fake(Node):
         if name == "lauv_sensors":
             self.imu = self.create_publisher(Imu, "sensors/imu", REL)
             self.depth = self.create_publisher(FluidPressure, "sensors/depth", REL)
+            self.dvl = self.create_publisher(TwistWithCovarianceStamped, "sensors/dvl", REL)
+            self.gps = self.create_publisher(NavSatFix, "sensors/gps", REL)
             self.create_subscription(Odometry, "truth/odometry", self.on_truth, REL)
         elif name == "lauv_observer":
             self.nav = self.create_publisher(Odometry, "nav/odometry", REL)
             self.create_subscription(Imu, "sensors/imu", self.on_imu, REL)
             self.create_subscription(FluidPressure, "sensors/depth", lambda m: None, REL)
+            self.create_subscription(TwistWithCovarianceStamped, "sensors/dvl", lambda m: None, REL)
+            self.create_subscription(NavSatFix, "sensors/gps", lambda m: None, REL)
+            for t in ACTS:
+                self.create_subscription(Float64, t, lambda m: None, QoSProfile(depth=10))
         elif name.endswith("_controller"):
             act, sps = {"lauv_heading_controller": (ACTS[0], ["heading"]),
                         "lauv_pitch_controller": (ACTS[1], ["depth", "pitch"]),
@@ -56,11 +63,15 @@ class Fake(Node):
             for s in sps:
                 self.create_subscription(Float64, f"setpoint/{s}", self.on_sp, SP)
             self.create_subscription(Odometry, "nav/odometry", self.on_nav, REL)
+            if name != "lauv_speed_controller":
+                self.create_subscription(Float64, ACTS[2], lambda m: None, QoSProfile(depth=10))
         elif name == "lauv_recorder":
             self.output = self.declare_parameter("output", "run.mcap").value
             self.count = 0
             for t, ty, q in (("truth/odometry", Odometry, REL), ("sensors/imu", Imu, REL),
-                             ("sensors/depth", FluidPressure, REL), ("nav/odometry", Odometry, REL)):
+                             ("sensors/depth", FluidPressure, REL), ("nav/odometry", Odometry, REL),
+                             ("sensors/dvl", TwistWithCovarianceStamped, REL),
+                             ("sensors/gps", NavSatFix, REL)):
                 self.create_subscription(ty, t, self.on_any, q)
             for t in ACTS:
                 self.create_subscription(Float64, t, self.on_any, QoSProfile(depth=10))
