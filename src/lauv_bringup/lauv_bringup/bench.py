@@ -46,13 +46,17 @@ def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id,
 def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
                      domain_id: int | None = None, scenario: str = "default") -> dict:
     """The node-graph figures (lockstep RTF; real-time jitter and latency)."""
+    from lauv_bringup.run import RunError
+
     out: dict = {}
+    rt = realtime_s if realtime_s is not None else (20.0 if quick else 120.0)
+    parts = [("lockstep", 30.0 if quick else 1e9, 0.0)] + ([("realtime", rt, 1.0)] if rt > 0 else [])
     with tempfile.TemporaryDirectory(prefix="lauv-bench-") as tmp:
-        out["lockstep"] = _graph_run(scenario, 30.0 if quick else 1e9, 0.0, domain_id,
-                                     Path(tmp) / "lockstep")
-        rt = realtime_s if realtime_s is not None else (20.0 if quick else 120.0)
-        if rt > 0:
-            out["realtime"] = _graph_run(scenario, rt, 1.0, domain_id, Path(tmp) / "realtime")
+        for name, dur, speed in parts:
+            try:
+                out[name] = _graph_run(scenario, dur, speed, domain_id, Path(tmp) / name)
+            except RunError as exc:
+                out[name] = {"error": str(exc)}
     return out
 
 
@@ -82,20 +86,15 @@ def _flatten(d: dict, prefix: str = "") -> list[tuple[str, object]]:
 
 def main(quick: bool = False, as_json: bool = False, realtime_s: float | None = None,
          domain_id: int | None = None) -> int:
-    from lauv_bringup.run import RunError
-
     res = run_benchmarks(quick=quick)
-    try:
-        res["graph"] = graph_benchmarks(quick=quick, realtime_s=realtime_s, domain_id=domain_id)
-    except RunError as exc:
-        res["graph"] = {"error": str(exc)}
+    res["graph"] = graph_benchmarks(quick=quick, realtime_s=realtime_s, domain_id=domain_id)
     if as_json:
         print(json.dumps(res, indent=2, default=float))
     else:
         for key, v in _flatten(res):
             vs = f"{v:.4g}" if isinstance(v, float) else str(v)
             print(f"{key:60s} {vs}")
-    return 1 if "error" in res["graph"] else 0
+    return 1 if any("error" in v for v in res["graph"].values()) else 0
 
 
 if __name__ == "__main__":
