@@ -1,6 +1,7 @@
 """``lauv bench [--json] [--quick]``: the packages' core benchmarks plus the node-graph figures.
 
-Core figures: ``run_benchmarks(quick)`` of ``lauv_dynamics.bench``, ``lauv_control.bench`` and
+Core figures: ``run_benchmarks(quick)`` of ``lauv_msgs_py.bench``, ``lauv_dynamics.bench``,
+``lauv_control.bench`` and
 ``lauv_observer.bench`` where those modules exist.
 
 Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_bringup.run``):
@@ -22,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-CORE_BENCHES = ("lauv_dynamics", "lauv_control", "lauv_observer")
+CORE_BENCHES = ("lauv_msgs_py", "lauv_dynamics", "lauv_control", "lauv_observer")
 
 
 def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id, out: Path) -> dict:
