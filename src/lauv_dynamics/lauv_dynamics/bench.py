@@ -80,7 +80,8 @@ def _run_steps(n: int, p: VehicleParams, dt: float = 0.005, chunk: int = 10_000)
     x = np.zeros(12)
     x[2], x[6] = 5.0, 1.2                      # submerged, manoeuvring (the common case)
     s = PlantState(x=x)
-    cmd = np.array([0.1, -0.05, 1000.0])
+    p = p.replace(B=p.W)                       # neutral: a steady turn at constant depth, so the
+    cmd = np.array([0.1, 0.0, 1000.0])         # work per step is the same over 1e6 steps
     chunks = []
     t_start = time.perf_counter()
     done = 0
