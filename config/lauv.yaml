@@ -79,8 +79,8 @@ vehicle:
   # Fit (exact 2-parameter solve) to the steady points of [D], with the steady thrust equal to
   # the surge drag -X_u u - X_uu u|u| = 2.4 u + 2.4 u^2 (w = 0.056 fixed beforehand):
   #   900 rpm (15.000 rev/s) -> 1.0 m/s needs 4.800 N ; 1150 rpm (19.167 rev/s) -> 1.3 m/s needs 7.176 N
-  #   solution T_nn = 0.124800, T_nVa = -1.644068 ; residuals (rounded coefficients) -3.1e-5 N and
-  #   -5.2e-5 N, i.e. steady speeds 1.0000 and 1.3000 m/s (tests/test_dynamics_thruster.py).
+  #   solution T_nn = 0.124800, T_nVa = -1.644068 ; residuals with these rounded values -2.9e-6 N
+  #   and -4.8e-6 N, i.e. steady speeds 1.0000 and 1.3000 m/s (tests/test_dynamics_thruster.py).
   #   Not used in the fit: D's "max speed 1.6 m/s" and "max 1700 rpm" are not one steady point for
   #   a quadratic law through the two points above (a 3-point least-squares fit gives T_nn < 0);
   #   this fit predicts 1.79 m/s at the 12 N thrust limit. Bollard thrust is capped by thrust_max_n.
