@@ -90,10 +90,16 @@ def _rate_1_p95(context, processes, path, times, attempt):
     ok = rx.spin_until(lambda: all(len(v) == N for v in rx.got.values()), 40.0)
     rx.close()
     assert ok, {t: len(v) for t, v in rx.got.items()}
-    events = sorted((log, rx.got[t][i][0]) for t, logs in times.items() for i, log in enumerate(logs))
+    # the replay's publication times (the writer's source stamps): what the replay controls,
+    # free of the receiving process's scheduling; the arrival-time figure is printed too
+    events = sorted((log, rx.got[t][i][3], rx.got[t][i][0])
+                    for t, logs in times.items() for i, log in enumerate(logs))
     log = np.array([e[0] for e in events]) * 1e-9
-    wall = np.array([e[1] for e in events])
-    err_ms = np.abs(np.diff(wall) - np.diff(log)) * 1e3
+    sent = np.array([e[1] for e in events])
+    arrived = np.array([e[2] for e in events])
+    err_ms = np.abs(np.diff(sent) - np.diff(log)) * 1e3
+    arr_ms = np.abs(np.diff(arrived) - np.diff(log)) * 1e3
+    print(f"  (arrival intervals: p95 error {np.percentile(arr_ms, 95):.2f} ms)")
     # contents in order: rudder data 0..N-1
     assert [m.data for _, _, m, _ in rx.got["/lauv/actuators/rudder"]] == [float(k) for k in range(N)]
     return float(np.percentile(err_ms, 95)), float(err_ms.max())

@@ -34,7 +34,6 @@ from lauv_msgs_py.core.errors import ParameterError
 NODE_NAME = "lauv_replay"
 CLOCK_TOPIC = "/clock"
 CLOCK_RATE_HZ = 100.0
-_SPIN_S = 0.0015   # s before a message's time spent polling instead of sleeping
 
 DEFAULTS = {
     "input": "",
@@ -291,10 +290,10 @@ class ReplayNode(Node):
                 tick = log0 + int((time.monotonic() - wall0) * self.config.rate * 1e9)
                 if tick < cap_ns and tick > self._last_clock:
                     self._publish_clock(tick)
-            elif left > _SPIN_S:
-                time.sleep(left - _SPIN_S)
             else:
-                time.sleep(0)  # the last _SPIN_S: yield-and-poll, sleep() overshoots by ~1 ms
+                # a plain sleep: the scheduler favours a thread waking from sleep, while a
+                # polling one loses its turn to other processes on a loaded machine
+                time.sleep(left)
 
     def _run(self) -> None:
         try:
