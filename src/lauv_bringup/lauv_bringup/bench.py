@@ -40,7 +40,6 @@ def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id,
     fig = {k: v for k, v in res.timing.items() if v is not None}
     fig["sim_s"] = sc.duration_s
     fig["wall_s_total"] = time.perf_counter() - t0
-    fig["lockstep_timeouts"] = (res.report.get("timing") or {}).get("lockstep_timeouts")
     return fig
 
 
