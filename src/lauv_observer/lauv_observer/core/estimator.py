@@ -206,6 +206,12 @@ class Estimator:
         s = self.predict(s, t)
         if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(np.abs(v) > self.cfg.faults.max_abs_velocity_mps):
             return self._drop(s, "dvl")
+        if s.t_dvl == -math.inf and s.t_imu > -math.inf:
+            # first DVL sample: start the water-relative velocities at the ground velocity
+            # (current unknown = 0), instead of at rest
+            steer, dive = s.steer.copy(), s.dive.copy()
+            steer[0], dive[0] = v[1], v[2]
+            s = replace(s, u=float(v[0]), steer=steer, dive=dive)
         R = euler_to_rotation(s.roll[0], s.dive[2], s.steer[2])
         v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
         nav = navmod.update_current(s.nav, (R @ v)[:2], v_w[:2], self.cfg.navigation, max(dt_meas, 1e-3))

@@ -147,6 +147,7 @@ class ObserverNode(Node):
         self.est = Estimator(self.vehicle, self.cfg)
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.pending = None          # (t, euler, omega) of the IMU waiting for the guard (lockstep)
+        self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0}
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
         self.add_on_set_parameters_callback(self._on_set)
@@ -221,18 +222,22 @@ class ObserverNode(Node):
         self._apply(self.est.command, self.state.t, *args)
 
     def _on_depth(self, msg: FluidPressure) -> None:
-        if self.state is None:
-            return
         try:
             t = conv.stamp_to_sec(msg.header.stamp)
         except LauvValueError as e:
             self._bad("depth stamp", e)
+            if self.state is None:
+                return
             t = self.state.t
         try:
             z = conv.depth_from_fluid_pressure(msg, self.pressure)
         except LauvValueError as e:
             z = math.nan
             self._bad("depth", e)
+        if self.state is None:
+            if math.isfinite(z):
+                self.first_depth = z     # initial depth of the estimate (set at the first IMU)
+            return
         self._apply(self.est.depth, t, z)
 
     def _on_dvl(self, msg: TwistWithCovarianceStamped) -> None:
@@ -279,7 +284,7 @@ class ObserverNode(Node):
         if self.state is None:
             if not np.all(np.isfinite(euler)):
                 return
-            eta = np.array([0.0, 0.0, 0.0, *euler])
+            eta = np.array([0.0, 0.0, self.first_depth, *euler])
             self.state = self.est.initial(t=t, eta=eta)
         if self.lockstep:
             self.pending = (t, euler, omega)
@@ -299,8 +304,12 @@ class ObserverNode(Node):
         if self.state is None:
             return
         now = self._now()
-        s = self.est.predict(self.state, now) if now > self.state.t else self.state
-        self._publish(s, max(now, 0.0))
+        if now > self.state.t:
+            self._publish(self.est.predict(self.state, now), now)
+        else:
+            # this node's /clock (best effort) can lag the sensor stream under load: the
+            # estimate is then published with its own, later, time of validity
+            self._publish(self.state, self.state.t)
 
     def _publish(self, s, t: float) -> None:
         mode = self.est.mode(s)
