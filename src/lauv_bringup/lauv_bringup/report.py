@@ -264,11 +264,11 @@ def control_jitter_ms_p99(actuators: dict) -> float | None:
         s = actuators.get(name)
         if s is None or s.t.size < 3:
             continue
-        dt = np.diff(s.t)
-        devs.append(np.abs(dt - np.median(dt)))
+        dt_ns = np.diff(np.round(s.t * 1e9).astype(np.int64))  # exact: log times are ns
+        devs.append(np.abs(dt_ns - np.median(dt_ns)))
     if not devs:
         return None
-    return float(np.percentile(np.concatenate(devs), 99.0) * 1e3)
+    return float(np.percentile(np.concatenate(devs), 99.0) / 1e6)
 
 
 def compute_report(data: RunData) -> dict:
