@@ -103,8 +103,9 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
     # free-running real time: figures depend on the machine load (the estimate is predicted to
     # the timer's ROS time from the latest sample); the figures are asserted in the
     # lockstep test below, which does not depend on load
-    # (measured on an idle machine: yaw 0.11 deg, yaw rate 0.11-0.14 deg/s, pitch 0.05 deg RMS;
-    # under a load average of 14 on 2 cores: yaw 1.8 deg, pitch 1.3 deg)
+    # (measured: idle machine yaw 0.11 deg, yaw rate 0.11-0.14 deg/s, pitch 0.05 deg RMS; load
+    # average 9 on 2 cores yaw 0.21 deg, yaw rate 0.25 deg/s, pitch 0.31 deg; at load 11-14 the
+    # observer process falls > 1 s behind (max_gap_s) and the yaw error reached 3 deg)
     assert yaw <= 5.0
     assert pitch <= 5.0
     assert depth <= 0.3
