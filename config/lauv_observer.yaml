@@ -15,7 +15,7 @@ lauv_observer:
 
     # Steering SMO, states [v, r, psi, d_r] (d_r: yaw-acceleration disturbance), output psi.
     steering_poles: [-0.8, -1.2, -2.0, -6.0]          # 1/s, eig(A - L C): Luenberger gain L
-    steering_sliding_poles: [-1.6, -2.0, -2.5, -6.0]  # 1/s, eig(A - (L + K/Phi) C) inside the layer
+    steering_sliding_poles: [-2.0, -2.5, -3.0, -6.0]  # 1/s, eig(A - (L + K/Phi) C) inside the layer
     steering_boundary_layer_deg: 0.5                  # deg, Phi of the heading innovation
     steering_switching_scale: 1.0                     # -, K factor; 0 = Luenberger only (baseline)
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
