@@ -165,7 +165,9 @@ def test_clock_drives_sim_time_node_with_filter_and_remap(rclpy_context, ros_env
     assert final_clock == logs[-1]                           # the node's time is the recording's
     clocks = np.array([c for _, c, _, _ in got])
     stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, _, m, _ in got])
-    assert np.all(np.diff(clocks) >= 0)                      # sim time never runs backwards
+    back = np.flatnonzero(np.diff(clocks) < 0)
+    assert back.size == 0, [(int(clocks[i]), int(clocks[i + 1]), int(stamps[i]), int(stamps[i + 1]))
+                            for i in back[:5]]                # sim time never runs backwards
     assert clocks.min() >= logs[0] - 20_000_000 and clocks.max() <= logs[-1]
     lag_ms = np.abs(clocks - stamps) * 1e-6
     print(f"--clock: node clock vs message log time p95 {np.percentile(lag_ms, 95):.2f} ms")
