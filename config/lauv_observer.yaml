@@ -6,8 +6,8 @@ lauv_observer:
     lockstep: false                 # one nav/odometry per sensors/imu message, stamped with it
     publish_rate_hz: 50.0           # Hz (ROS time), nav/odometry rate without lockstep
     nav_mode: "gps"                 # gps | dead_reckoning (dead_reckoning ignores every fix)
-    origin_latitude_deg: 41.185     # deg, NED origin; MUST equal the sensors node's (Porto)
-    origin_longitude_deg: -8.706    # deg
+    origin_lat_deg: 41.185          # deg, NED origin; MUST equal the sensors node's (Porto)
+    origin_lon_deg: -8.706         # deg
     vehicle_file: ""                # observer model YAML ("" = the built-in LAUV defaults)
     water_density: 1000.0           # kg/m^3, pressure -> depth; MUST equal the sensors node's
     atmospheric_pressure_pa: 101325.0  # Pa, likewise

@@ -1,6 +1,7 @@
 """Shared part of the heading and pitch nodes: law selection, gains, water-speed model."""
 from __future__ import annotations
 
+import collections
 import math
 
 from std_msgs.msg import Float64
@@ -38,6 +39,9 @@ class AttitudeNode(ControllerNode):
         self.gains = self.build_gains(values)
         self.surge = SurgeModel(self.vehicle)
         self.rpm = None
+        self.rpm_log = collections.deque(maxlen=64)   # lockstep: (index, rpm) of every command seen
+        self.rpm_count = 0                            # propeller commands received
+        self.nav_count = 0                            # lockstep: water_speed calls (one per nav)
         self.make_controller(values)
         self.create_subscription(Float64, topics.ACTUATOR_PROPELLER, self._on_rpm,
                                  qos_profile(topics.QOS_ACTUATOR))
@@ -58,12 +62,30 @@ class AttitudeNode(ControllerNode):
     def _on_rpm(self, msg: Float64) -> None:
         if math.isfinite(msg.data):
             self.rpm = float(msg.data)
+        self.rpm_log.append((self.rpm_count, self.rpm))
+        self.rpm_count += 1
+
+    def _rpm_of_previous_period(self):
+        """Lockstep: the propeller command of period k-1 while computing period k.
+
+        The speed controller sends exactly one command per nav/odometry message. Command k-1
+        has arrived before nav k (the simulator waited for it before it published truth k), but
+        command k, computed from the same nav k as this node, may or may not have: using it would
+        make the run depend on which process was faster. So period k always uses command k-1.
+        """
+        k = self.nav_count
+        self.nav_count += 1
+        for index, rpm in reversed(self.rpm_log):
+            if index == k - 1:
+                return rpm
+        return self.rpm if k > 0 and self.rpm_count < k else None
 
     def water_speed(self, dt: float):
         """Surge speed through the water from the propeller command (None before any)."""
-        if self.rpm is None:
+        rpm = self._rpm_of_previous_period() if self.lockstep else self.rpm
+        if rpm is None:
             return None
-        return self.surge.update(self.rpm, dt)
+        return self.surge.update(rpm, dt)
 
     # subclass: make_controller(values), controller_law(), set_law(name)
     def make_controller(self, values: dict) -> None:

@@ -6,8 +6,11 @@ Wire frames ENU/FLU via ``lauv_msgs_py.converters``; the core works in NED/FRD.
 - Without ``lockstep``: measurements are applied as they arrive; a timer at ``publish_rate_hz``
   (ROS time, so /clock under ``use_sim_time``) publishes the estimate predicted to now.
 - With ``lockstep``: exactly one nav/odometry per sensors/imu message, stamped with the IMU
-  stamp; the IMU callback only triggers a guard condition whose callback applies the IMU and
-  publishes, so depth/dvl/gps delivered in the same executor batch are applied first.
+  stamp. Every sensor callback only queues its message; the IMU callback then triggers a guard
+  condition whose callback applies the queue sorted by (stamp, gps < dvl < depth < imu) and
+  publishes. The result therefore does not depend on the order in which the executor happens to
+  run the callbacks of one batch (it runs them in subscription order, not arrival order), so
+  two lockstep runs give the same estimates.
 GPS fixes are used only with ``nav_mode`` = gps and a NavSatFix status >= STATUS_FIX; the
 origin parameters must equal the sensors node's (same names, same defaults).
 """
@@ -54,8 +57,8 @@ PARAMS = {
     "lockstep": (False, "one nav/odometry per imu message (issue 7 lockstep protocol)", None, True),
     "publish_rate_hz": (50.0, "nav/odometry rate without lockstep, Hz (ROS time)", _fr(0.1, 1000.0), True),
     "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
-    "origin_latitude_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
-    "origin_longitude_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
+    "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
+    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
     "vehicle_file": ("", "vehicle YAML of the observer's model ('' = built-in LAUV defaults)", None, True),
     "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", _fr(500.0, 2000.0), True),
     "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", _fr(0.0, 2.0e5), True),
@@ -102,8 +105,8 @@ for _f, _desc in (
 PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped (negative = above water), m",
                          _fr(-1000.0, 0.0), False)
 
-_NON_CORE = {"lockstep", "publish_rate_hz", "nav_mode", "origin_latitude_deg",
-             "origin_longitude_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa"}
+_NON_CORE = {"lockstep", "publish_rate_hz", "nav_mode", "origin_lat_deg",
+             "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa"}
 
 
 def observer_params_from(values: dict) -> ObserverParams:
@@ -136,7 +139,7 @@ class ObserverNode(Node):
         if v["nav_mode"] not in ("gps", "dead_reckoning"):
             raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
         self.cfg = observer_params_from(v)
-        self.origin = GeoOrigin(lat_deg=v["origin_latitude_deg"], lon_deg=v["origin_longitude_deg"])
+        self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"])
         self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
         try:
             self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
@@ -146,7 +149,7 @@ class ObserverNode(Node):
         self.nav_mode = v["nav_mode"]
         self.est = Estimator(self.vehicle, self.cfg)
         self.state = None            # EstimatorState, created at the first valid IMU sample
-        self.pending = None          # (t, euler, omega) of the IMU waiting for the guard (lockstep)
+        self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0}
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
@@ -155,10 +158,11 @@ class ObserverNode(Node):
         stream = qos_profile(topics.QOS_STREAM)
         act = qos_profile(topics.QOS_ACTUATOR)
         self.pub = self.create_publisher(Odometry, topics.NAV_ODOMETRY, stream)
-        self.create_subscription(Imu, topics.SENSOR_IMU, self._on_imu, stream)
-        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._on_depth, stream)
-        self.create_subscription(TwistWithCovarianceStamped, topics.SENSOR_DVL, self._on_dvl, stream)
-        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._on_gps, stream)
+        self.create_subscription(Imu, topics.SENSOR_IMU, self._sensor(3, self._on_imu), stream)
+        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._sensor(2, self._on_depth), stream)
+        self.create_subscription(TwistWithCovarianceStamped, topics.SENSOR_DVL,
+                                 self._sensor(1, self._on_dvl), stream)
+        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._sensor(0, self._on_gps), stream)
         for i, name in enumerate(topics.ACTUATOR_TOPICS):
             self.create_subscription(Float64, name, lambda m, i=i: self._on_actuator(i, m), act)
         if self.lockstep:
@@ -210,6 +214,21 @@ class ObserverNode(Node):
                                       throttle_duration_sec=5.0)
 
     # ------------------------------------------------------------------ callbacks
+    def _sensor(self, order: int, handler):
+        """The subscription callback of a sensor: apply now, or (lockstep) queue for the guard."""
+        if not self.lockstep:
+            return handler
+
+        def queue(msg) -> None:
+            try:
+                stamp = conv.stamp_to_sec(msg.header.stamp)
+            except LauvValueError:
+                stamp = math.inf       # a bad stamp is handled (and counted) by the handler
+            self.queue.append((stamp, order, len(self.queue), handler, msg))
+            if order == 3:
+                self.guard.trigger()
+        return queue
+
     def _on_actuator(self, i: int, msg: Float64) -> None:
         if self.state is None:
             return
@@ -286,19 +305,14 @@ class ObserverNode(Node):
                 return
             eta = np.array([0.0, 0.0, self.first_depth, *euler])
             self.state = self.est.initial(t=t, eta=eta)
-        if self.lockstep:
-            self.pending = (t, euler, omega)
-            self.guard.trigger()
-        else:
-            self._apply(self.est.imu, t, euler, omega)
+        self._apply(self.est.imu, t, euler, omega)
+        if self.lockstep and self.state is not None:
+            self._publish(self.state, self.state.t)
 
     def _on_guard(self) -> None:
-        if self.pending is None or self.state is None:
-            return
-        t, euler, omega = self.pending
-        self.pending = None
-        self._apply(self.est.imu, t, euler, omega)
-        self._publish(self.state, t)
+        queued, self.queue = sorted(self.queue, key=lambda e: e[:3]), []
+        for _, _, _, handler, msg in queued:
+            handler(msg)
 
     def _on_timer(self) -> None:
         if self.state is None:
