@@ -229,7 +229,14 @@ def _observer(data: RunData) -> dict | None:
         return None
     tt = data.truth_eta.t
     t = data.nav_eta.t
-    m = (t >= tt[0]) & (t <= tt[-1])
+    # up to the last complete control period (truth, estimate AND commands recorded): whether
+    # the estimate of the final truth message made it into the file before the graph stopped
+    # is a race, and must not change the numbers of a repeated lockstep run
+    t_end = tt[-1]
+    ends = [a.t[-1] for a in data.actuators.values() if a.t.size]
+    if ends:
+        t_end = min(t_end, min(ends))
+    m = (t >= tt[0]) & (t <= t_end)
     t = t[m]
     if t.size < 2:
         return None
