@@ -1,4 +1,4 @@
-"""The ``lauv`` command: run, scenarios, report, replay, bench, campaign.
+"""The ``lauv`` command: run, scenarios, report, replay, setpoint, bench, campaign.
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
@@ -155,7 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_scenarios)
 
     for name, helptext in (("report", "metrics (and plots) from a recorded run.mcap"),
-                           ("replay", "republish a recording on its topics")):
+                           ("replay", "republish a recording on its topics"),
+                           ("setpoint", "publish one setpoint by hand: lauv setpoint heading 90")):
         q = sub.add_parser(name, help=helptext, add_help=False)
         q.add_argument("rest", nargs=argparse.REMAINDER)
         q.set_defaults(func=(lambda a, m=name: _delegate(m, a.rest)))
@@ -185,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     # report/replay take their own options: hand everything after the subcommand over
-    if argv and argv[0] in ("report", "replay"):
+    if argv and argv[0] in ("report", "replay", "setpoint"):
         return _delegate(argv[0], argv[1:])
     args = parser.parse_args(argv)
     try:

@@ -1,0 +1,89 @@
+"""``lauv setpoint AXIS VALUE``: publish one setpoint by hand (the PyPI ROS wheels have no
+``ros2 topic pub``).
+
+Degrees at this edge for angles (heading is compass: 0 = north, 90 = east; pitch nose up
+positive), metres positive down for depth, m/s for speed; ``--rad`` takes angles in radians.
+The setpoint QoS is reliable + transient-local: the publisher stays up ``--hold`` seconds
+(default 3 s after the first subscriber matched) so late subscribers get it too.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+from lauv_msgs_py.core import topics
+
+AXES = {
+    "heading": topics.SETPOINT_HEADING,
+    "depth": topics.SETPOINT_DEPTH,
+    "pitch": topics.SETPOINT_PITCH,
+    "speed": topics.SETPOINT_SPEED,
+}
+ANGLE_AXES = ("heading", "pitch")
+
+
+def setpoint_value(axis: str, value: float, radians: bool = False) -> float:
+    """The SI value sent on the wire (rad, m, m/s); raises ValueError for a bad value."""
+    if axis not in AXES:
+        raise ValueError(f"unknown axis '{axis}' (one of {', '.join(AXES)})")
+    if not math.isfinite(value):
+        raise ValueError(f"{axis} setpoint must be finite, got {value}")
+    if axis == "depth" and value < 0.0:
+        raise ValueError(f"depth setpoint is metres positive down, got {value}")
+    if axis == "speed" and value < 0.0:
+        raise ValueError(f"speed setpoint must be >= 0 m/s, got {value}")
+    if axis in ANGLE_AXES and not radians:
+        return math.radians(value)
+    return float(value)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        sys.stderr.write(f"lauv setpoint: error: {message}\n")
+        sys.exit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="lauv setpoint", description=__doc__.split("\n\n")[0])
+    p.add_argument("axis", choices=list(AXES))
+    p.add_argument("value", type=float, help="deg for heading/pitch (unless --rad), m for depth, m/s for speed")
+    p.add_argument("--rad", action="store_true", help="heading/pitch value in radians")
+    p.add_argument("--namespace", default=topics.DEFAULT_NAMESPACE)
+    p.add_argument("--wait", type=float, default=10.0, help="seconds to wait for a subscriber")
+    p.add_argument("--hold", type=float, default=3.0, help="seconds to stay up after matching")
+    return p
+
+
+def cli_main(argv: list[str]) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        value = setpoint_value(args.axis, args.value, args.rad)
+    except ValueError as exc:
+        sys.stderr.write(f"lauv setpoint: error: {exc}\n")
+        return 2
+    import rclpy
+    from std_msgs.msg import Float64
+
+    from lauv_msgs_py.qos import SETPOINT_QOS
+
+    rclpy.init()
+    node = rclpy.create_node("lauv_setpoint", namespace=args.namespace)
+    try:
+        pub = node.create_publisher(Float64, AXES[args.axis], SETPOINT_QOS)
+        deadline = time.monotonic() + args.wait
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        matched = pub.get_subscription_count()
+        pub.publish(Float64(data=value))
+        end = time.monotonic() + args.hold
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        print(f"{pub.topic_name} <- {value:.6g}" + ("" if matched else " (no subscriber matched)"))
+        return 0
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
