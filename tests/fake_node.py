@@ -136,7 +136,7 @@ class FakeSim(Node):
     def loop(self, ex):
         dt = 1.0 / self.rate
         # start only once the truth has a subscriber and the actuators have publishers
-        while self.truth.get_subscription_count() < 2 and rclpy.ok(context=self.context):
+        while self.truth.get_subscription_count() < 3 and rclpy.ok(context=self.context):
             ex.spin_once(timeout_sec=0.01)
         k = 0
         w0 = time.monotonic()
