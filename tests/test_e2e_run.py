@@ -93,10 +93,10 @@ def test_law_meets_nominal_limits_with_observer(runs, law):
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "not yet repeatable: nodes use inputs whose arrival races within a period - the observer's "
-    "nav/odometry k may or may not include dvl/depth of stamp k (seen at k = 0: u 0 vs 0.56 m/s), "
-    "and the heading/pitch laws read actuators/propeller of the same period k; the runner's "
-    "lockstep itself is exact (0 timeouts, one ack per period)"))
+    "not yet repeatable to 1e-9: two runs are bit-identical for the first ~165 periods, then "
+    "elevator and propeller commands differ by ~1e-7 from identical recorded nav/odometry (a "
+    "controller input race remains); report numbers then agree to ~1e-8 relative (rudder TV "
+    "4e-4). The runner's lockstep is exact: 0 timeouts, one ack per period"))
 def test_same_seed_same_numbers(runs):
     a, _, _ = runs("smc", "ci_heading_depth", "--law", "smc", "--seed", "3")
     b, tb, _ = runs("smc_again", "ci_heading_depth", "--law", "smc", "--seed", "3")
