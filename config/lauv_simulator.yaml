@@ -8,6 +8,7 @@ lauv_simulator:
     lockstep: false                  # wait for the commands (and ack) of each period
     lockstep_gate: false             # lockstep: also wait for std_msgs/UInt64 lockstep/ack == k
     lockstep_timeout_s: 5.0          # s (wall): give up waiting, count a timeout, use the latest commands
+    lockstep_min_subscribers: 1      # lockstep: matched truth/odometry and /clock subscribers before truth 0 (lauv run: 3)
     lockstep_startup_timeout_s: 30.0 # s (wall): lockstep: wait for matched peers before truth 0
     speed_factor: 1.0                # without lockstep: 1 = real time, 0 = as fast as possible
     seed: 0                          # plant RNG (uncertainty draw, Gauss-Markov current, random disturbance)

@@ -92,11 +92,6 @@ def test_law_meets_nominal_limits_with_observer(runs, law):
         assert (out / f"{n}.log").is_file()
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "not yet repeatable to 1e-9: two runs are bit-identical for the first ~165 periods, then "
-    "elevator and propeller commands differ by ~1e-7 from identical recorded nav/odometry (a "
-    "controller input race remains); report numbers then agree to ~1e-8 relative (rudder TV "
-    "4e-4). The runner's lockstep is exact: 0 timeouts, one ack per period"))
 def test_same_seed_same_numbers(runs):
     a, _, _ = runs("smc", "ci_heading_depth", "--law", "smc", "--seed", "3")
     b, tb, _ = runs("smc_again", "ci_heading_depth", "--law", "smc", "--seed", "3")

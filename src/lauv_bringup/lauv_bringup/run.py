@@ -374,6 +374,7 @@ class _Driver:
         self.last_acked = -1
         self.end_step = int(round(scenario.duration_s / self.period))
         self.done = False
+        self.t_final = None            # (wall, sim) time of the final truth message
         self.n_truth = 0
         self.ack_ready = False
 
@@ -396,9 +397,9 @@ class _Driver:
         self.timing.truth.append((w, t))
         self.k, self.t_sim = k, t
         if k >= self.end_step:
-            if not self.done:
-                self.done = True
-                self.timing.t_end_wall, self.timing.t_end_sim = w, t
+            if self.t_final is None:
+                self.t_final = (w, t)
+            self.maybe_finish()
             return
         if not self.lockstep:
             self.publish_setpoints_through(k)
@@ -409,6 +410,18 @@ class _Driver:
         self.timing.actuators[i].append(time.perf_counter())
         self.counts[i] += 1
         self.maybe_ack()
+        self.maybe_finish()
+
+    def maybe_finish(self) -> None:
+        """Done once the final truth is in and (lockstep) the commands answering it too, so
+        every run ends on the same complete period: the recording and the report numbers of a
+        repeated run do not depend on when the graph was stopped."""
+        if self.done or self.t_final is None:
+            return
+        c, a = self.counts, self.acked_counts
+        if not self.lockstep or all(c[i] > a[i] for i in range(3)):
+            self.done = True
+            self.timing.t_end_wall, self.timing.t_end_sim = self.t_final
 
     def maybe_ack(self) -> None:
         """Lockstep: once truth k and a new command on each actuator topic since the last ack
@@ -416,8 +429,8 @@ class _Driver:
         setpoints due at t_{k+1}, then ``lockstep/ack`` = k (held until the simulator's ack
         subscription is matched)."""
         c, a = self.counts, self.acked_counts
-        if (self.lockstep and self.k > self.last_acked and c[0] > a[0] and c[1] > a[1]
-                and c[2] > a[2] and not self.done and self._ack_matched()):
+        if (self.lockstep and self.k > self.last_acked and self.k < self.end_step and c[0] > a[0]
+                and c[1] > a[1] and c[2] > a[2] and not self.done and self._ack_matched()):
             k = self.k
             self.publish_setpoints_through(k + 1)
             self.ack_pub.publish(self.UInt64(data=k))
@@ -541,6 +554,8 @@ def node_parameters(opts: RunOptions, config: Path) -> dict[str, dict[str, Any]]
         p.update(run.get(node, {}))
         if node == "lauv_simulator":
             p["lockstep_gate"] = bool(opts.lockstep)
+            # truth and /clock to the sensors, the recorder and the runner: all matched before truth 0
+            p["lockstep_min_subscribers"] = 3
             p["lockstep_timeout_s"] = float(opts.lockstep_timeout_s)
             p["speed_factor"] = float(opts.speed_factor)
         if node == "lauv_recorder":

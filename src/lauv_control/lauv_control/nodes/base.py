@@ -4,7 +4,10 @@ in ``lauv_control.core``).
 - subscribes ``nav/odometry`` (the ESTIMATE; tests remap it to truth/odometry), decoded with
   ``lauv_msgs_py.converters.eta_nu_from_odometry`` into x = [eta, nu] NED/FRD;
 - publishes one command per control period: a timer at ``control_rate_hz`` in ROS time, or in
-  ``lockstep`` exactly one command per nav/odometry message, from its callback;
+  ``lockstep`` exactly one command per nav/odometry message: its callback only queues the
+  message and triggers a guard condition, whose callback computes and publishes, so setpoints
+  and propeller commands delivered in the same executor batch are applied first whatever the
+  subscription order (the result of a lockstep run must not depend on process timing);
 - stale estimate (no nav/odometry for ``stale_timeout_s`` of ROS time): neutral command (fins 0,
   propeller 0), logged once, the controller state reset; recovers when data returns;
 - setpoints are validated by the subclass; a rejected one is logged (throttled) and the last
@@ -76,7 +79,10 @@ class ControllerNode(Node):
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
         self.create_subscription(Odometry, topics.NAV_ODOMETRY, self._on_odom, qos_profile(topics.QOS_STREAM))
-        if not self.lockstep:
+        self.nav_queue = []            # lockstep: nav/odometry messages waiting for the guard
+        if self.lockstep:
+            self.guard = self.create_guard_condition(self._on_guard)
+        else:
             self.create_timer(self.period, self._on_timer)
 
     # ------------------------------------------------------------------ parameters
@@ -129,6 +135,18 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ input / output
     def _on_odom(self, msg: Odometry) -> None:
+        if self.lockstep:
+            self.nav_queue.append(msg)
+            self.guard.trigger()
+            return
+        self._use_odom(msg)
+
+    def _on_guard(self) -> None:
+        queued, self.nav_queue = self.nav_queue, []
+        for msg in queued:
+            self._use_odom(msg)
+
+    def _use_odom(self, msg: Odometry) -> None:
         try:
             eta, nu, _, _ = conv.eta_nu_from_odometry(msg)
             x = np.concatenate([eta, nu])

@@ -66,6 +66,7 @@ PARAMS = {
     "lockstep": (False, "wait for the commands of each period (see module doc)", None, True),
     "lockstep_gate": (False, "in lockstep also wait for lockstep/ack == k", None, True),
     "lockstep_timeout_s": (5.0, "wall time to wait for commands/ack in lockstep, s", (0.001, 3600.0), False),
+    "lockstep_min_subscribers": (1, "lockstep: matched truth/odometry and /clock subscribers needed before truth 0 (a late subscriber misses the first periods)", (1, 100), True),
     "lockstep_startup_timeout_s": (30.0, "lockstep: wall time to wait for matched peers before truth 0, s", (0.0, 3600.0), True),
     "speed_factor": (1.0, "pacing without lockstep: 1 = real time, 0 = as fast as possible", (0.0, 1000.0), False),
     "seed": (0, "seed of the plant's random generators (uncertainty, current, disturbance)", (0, 2**31 - 1), True),
@@ -247,7 +248,8 @@ class SimulatorNode(Node):
     def _wait_for_peers(self) -> None:
         deadline = time.monotonic() + self.cfg["lockstep_startup_timeout_s"]
         while not self._stop.is_set() and time.monotonic() < deadline:
-            ok = self.pub_truth.get_subscription_count() > 0 and all(
+            n = self.cfg["lockstep_min_subscribers"]
+            ok = self.pub_truth.get_subscription_count() >= n and self.pub_clock.get_subscription_count() >= n and all(
                 self.count_publishers(t) > 0 for t in topics.ACTUATOR_TOPICS) and (
                 not self.cfg["lockstep_gate"] or self.count_publishers(ACK_TOPIC) > 0)
             if ok:

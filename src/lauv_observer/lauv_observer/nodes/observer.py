@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 
 import numpy as np
 import rclpy
@@ -151,7 +152,10 @@ class ObserverNode(Node):
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
-        self.counts = {"imu": 0, "nav": 0, "bad_msg": 0}
+        self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0}
+        self.cmd_fresh = [True, True, True]  # lockstep: a command since the last nav (rudder, elevator, propeller)
+        self.deferred_since = None   # lockstep: wall time since the guard waits for a command
+        self.command_wait_s = 2.0    # s (wall), then the estimate goes on without it
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
         self.add_on_set_parameters_callback(self._on_set)
 
@@ -230,6 +234,9 @@ class ObserverNode(Node):
         return queue
 
     def _on_actuator(self, i: int, msg: Float64) -> None:
+        self.cmd_fresh[i] = True
+        if self.lockstep and self.deferred_since is not None and self._commands_complete():
+            self.guard.trigger()
         if self.state is None:
             return
         val = float(msg.data)
@@ -309,7 +316,28 @@ class ObserverNode(Node):
         if self.lockstep and self.state is not None:
             self._publish(self.state, self.state.t)
 
+    def _commands_complete(self) -> bool:
+        """Lockstep: every controller has answered the last nav/odometry published.
+
+        A command can reach the simulator (which then advances) before it reaches this node,
+        so IMU k+1 may arrive before command k: it is held until command k is in (a new message
+        on each actuator topic that has a publisher, since nav k went out), otherwise the
+        command would be applied a period late in some runs and not in others.
+        """
+        return all(fresh or self.count_publishers(topic) == 0
+                   for fresh, topic in zip(self.cmd_fresh, topics.ACTUATOR_TOPICS))
+
     def _on_guard(self) -> None:
+        if not self._commands_complete():
+            now = time.monotonic()
+            if self.deferred_since is None:
+                self.deferred_since = now
+            if now - self.deferred_since < self.command_wait_s:
+                return        # re-triggered by the missing command (or the next IMU)
+            self.counts["command_waits_expired"] += 1
+            self.get_logger().warning("lockstep: a controller's command did not arrive; "
+                                      "estimating without it", throttle_duration_sec=5.0)
+        self.deferred_since = None
         queued, self.queue = sorted(self.queue, key=lambda e: e[:3]), []
         for _, _, _, handler, msg in queued:
             handler(msg)
@@ -338,12 +366,14 @@ class ObserverNode(Node):
             return
         self.pub.publish(msg)
         self.counts["nav"] += 1
+        self.cmd_fresh = [False, False, False]
 
     def summary(self) -> str:
         d = self.state.dropped if self.state is not None else {}
         rej = self.state.nav.fixes_rejected if self.state is not None else 0
         return (f"observer: {self.counts['imu']} imu, {self.counts['nav']} nav published, "
-                f"dropped {d}, bad messages {self.counts['bad_msg']}, gps rejected {rej}")
+                f"dropped {d}, bad messages {self.counts['bad_msg']}, gps rejected {rej}, "
+                f"lockstep command waits expired {self.counts['command_waits_expired']}")
 
 
 def main(args=None) -> int:
