@@ -29,4 +29,4 @@ lauv_simulator:
     initial_roll_deg: 0.0
     initial_pitch_deg: 0.0           # deg, nose up positive
     initial_heading_deg: 0.0         # deg, compass (0 = north)
-    initial_surge_mps: 0.0           # m/s
+    initial_surge_mps: 0.0           # m/s through the water; the vehicle starts drifting with the current

@@ -115,3 +115,17 @@ def step_batch(X, A, command, dt: float, p: VehicleParams, env: Environment | No
     A_new = actuator_step(A, np.broadcast_to(np.asarray(command, dtype=float), np.shape(A)), dt, p)
     X_new = rk4_step(state_derivative_batch, X, dt, A_new, p, env, terms)
     return X_new, A_new
+
+
+def drifting_velocity(eta, surge_through_water_mps: float, current_ned) -> np.ndarray:
+    """Body velocity nu (6,) of a vehicle moving at ``surge_through_water_mps`` relative to water
+    that flows with the NED ``current_ned`` (m/s): nu = [u_r, 0, 0, 0, 0, 0] + [R^T v_c, 0]
+    (design eq. 2.29 solved for nu with nu_r = [u_r, 0, ...]). A run started at rest in a
+    current starts drifting with the water, as a real vehicle would, instead of being kicked
+    by the current at t = 0."""
+    from .model import rotation
+
+    nu = np.zeros(6)
+    nu[0] = surge_through_water_mps
+    nu[:3] += rotation(np.asarray(eta, dtype=float)).T @ np.asarray(current_ned, dtype=float)
+    return nu

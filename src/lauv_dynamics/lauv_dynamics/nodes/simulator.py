@@ -51,7 +51,7 @@ from ..core import current as cur
 from ..core import uncertainty as unc
 from ..core.model import Environment, floating_depth
 from ..core.params import VehicleParams, load_vehicle
-from ..core.plant import PlantState, step
+from ..core.plant import PlantState, drifting_velocity, step
 
 NAME = "lauv_simulator"
 ACK_TOPIC = "lockstep/ack"
@@ -87,7 +87,7 @@ PARAMS = {
     "initial_roll_deg": (0.0, "initial roll, deg", (-80.0, 80.0), True),
     "initial_pitch_deg": (0.0, "initial pitch, deg (nose up positive)", (-80.0, 80.0), True),
     "initial_heading_deg": (0.0, "initial compass heading, deg (0 = north)", (-720.0, 720.0), True),
-    "initial_surge_mps": (0.0, "initial surge speed (body x), m/s", (-5.0, 5.0), True),
+    "initial_surge_mps": (0.0, "initial surge speed through the water (body x), m/s; the vehicle starts drifting with the current", (-5.0, 5.0), True),
 }
 
 
@@ -168,7 +168,8 @@ class SimulatorNode(Node):
         x[3] = math.radians(v["initial_roll_deg"])
         x[4] = math.radians(v["initial_pitch_deg"])
         x[5] = math.remainder(math.radians(v["initial_heading_deg"]), 2 * math.pi)
-        x[6] = v["initial_surge_mps"]
+        c = self.current_state
+        x[6:] = drifting_velocity(x[:6], v["initial_surge_mps"], cur.current_ned(c.speed_mps, c.direction_rad))
         return PlantState(x=x, actuators=np.zeros(3))
 
     def _on_set_parameters(self, params) -> SetParametersResult:
