@@ -59,6 +59,21 @@ def rclpy_context(ros_domain):
         rclpy.shutdown(context=ctx)
 
 
+def tagged_processes(tag: str) -> list[tuple[int, bytes]]:
+    """(pid, cmdline) of live processes whose environment carries LAUV_TEST_TAG=tag (the tests
+    set it on a `lauv run` to prove that nothing it started is left behind)."""
+    needle = f"LAUV_TEST_TAG={tag}".encode()
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and int(d.name) != os.getpid():
+            try:
+                if needle in (d / "environ").read_bytes().split(b"\0"):
+                    out.append((int(d.name), (d / "cmdline").read_bytes().replace(b"\0", b" ")[:120]))
+            except OSError:
+                pass
+    return out
+
+
 def wait_until(predicate, timeout: float = 15.0, spin=None, period: float = 0.02) -> bool:
     """Poll ``predicate`` (spinning ``spin()`` between polls if given) until true or timeout."""
     deadline = time.monotonic() + timeout

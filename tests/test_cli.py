@@ -7,24 +7,11 @@ from pathlib import Path
 
 import pytest
 
+from conftest import tagged_processes
+
 pytestmark = pytest.mark.unit
 
 LAUV = str(Path(sys.executable).parent / "lauv")
-
-
-def tagged_processes(tag: str) -> list[int]:
-    """PIDs of live processes whose environment carries LAUV_TEST_TAG=tag."""
-    pids = []
-    needle = f"LAUV_TEST_TAG={tag}".encode()
-    for d in Path("/proc").iterdir():
-        if not d.name.isdigit() or int(d.name) == os.getpid():
-            continue
-        try:
-            if needle in (d / "environ").read_bytes().split(b"\0"):
-                pids.append(int(d.name))
-        except OSError:
-            continue
-    return pids
 
 
 def lauv(*args, tmp_path=None, timeout=60):

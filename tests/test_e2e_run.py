@@ -18,24 +18,12 @@ from pathlib import Path
 
 import pytest
 
+from conftest import tagged_processes
+
 pytestmark = pytest.mark.e2e
 
 LAUV = str(Path(sys.executable).parent / "lauv")
 _DOMAINS = iter(range(201 + (os.getpid() % 3) * 10, 232))
-
-
-def tagged_processes(tag):
-    """(pid, cmdline) of live processes whose environment carries LAUV_TEST_TAG=tag."""
-    needle = f"LAUV_TEST_TAG={tag}".encode()
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit() and int(d.name) != os.getpid():
-            try:
-                if needle in (d / "environ").read_bytes().split(b"\0"):
-                    out.append((int(d.name), (d / "cmdline").read_bytes().replace(b"\0", b" ")[:100]))
-            except OSError:
-                pass
-    return out
 
 
 def lauv_run(tmp: Path, *args, timeout=600):

@@ -9,25 +9,14 @@ from pathlib import Path
 
 import pytest
 
+from conftest import tagged_processes
+
 from lauv_bringup.core.scenario import NODES, load_scenario
 from lauv_bringup.run import NodeDied, RunOptions, run
 
 pytestmark = pytest.mark.ros
 
 FAKE = [sys.executable, str(Path(__file__).with_name("fake_node.py"))]
-
-
-def tagged_processes(tag):
-    needle = f"LAUV_TEST_TAG={tag}".encode()
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit() and int(d.name) != os.getpid():
-            try:
-                if needle in (d / "environ").read_bytes().split(b"\0"):
-                    out.append((int(d.name), (d / "cmdline").read_bytes().replace(b"\0", b" ")[:120]))
-            except OSError:
-                pass
-    return out
 
 
 @pytest.fixture
