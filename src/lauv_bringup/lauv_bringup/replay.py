@@ -22,12 +22,12 @@ from dataclasses import dataclass, field
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from lauv_msgs_py import bag as bagmod
+from lauv_msgs_py.node_main import run_node
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
 
@@ -340,26 +340,18 @@ def _spin_until_done(node: ReplayNode, stop_event: threading.Event | None = None
         ex.spin_once(timeout_sec=0.05)
 
 
+def _stop(node) -> None:
+    node.stop()
+
+
+def _log_bad_parameter(name: str, exc: Exception) -> None:
+    rclpy.logging.get_logger(name).error(f"bad parameter: {exc}")
+
+
 def main(args=None) -> int:
     """Console script ``lauv_replay`` (parameters: config/lauv_replay.yaml)."""
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = ReplayNode()
-        _spin_until_done(node)
-    except ParameterError as exc:
-        rclpy.logging.get_logger(NODE_NAME).error(f"bad parameter: {exc}")
-        code = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.stop()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return code
+    return run_node(ReplayNode, NODE_NAME, args, spin=_spin_until_done, finish=_stop,
+                    report=_log_bad_parameter)
 
 
 class _ArgParser(argparse.ArgumentParser):
@@ -417,23 +409,10 @@ def cli_main(argv=None) -> int:
                  Parameter("remap", value=" ".join(f"{a}:={b}" for a, b in cfg.remap)),
                  Parameter("wait_for_subscribers_s", value=float(cfg.wait_for_subscribers_s)),
                  Parameter("partial", value=cfg.partial)]
-    rclpy.init(args=["lauv_replay", *ros_args])
-    node = None
-    try:
-        node = ReplayNode(parameter_overrides=overrides)
-        _spin_until_done(node)
-    except ParameterError as exc:
-        print(f"lauv replay: error: {exc}".splitlines()[0], file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.stop()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node(lambda: ReplayNode(parameter_overrides=overrides), NODE_NAME,
+                    ["lauv_replay", *ros_args], spin=_spin_until_done, finish=_stop,
+                    report=lambda _name, exc: print(f"lauv replay: error: {exc}".splitlines()[0],
+                                                    file=sys.stderr))
 
 
 if __name__ == "__main__":

@@ -199,25 +199,7 @@ class ControllerNode(Node):
 
 
 def run_node(cls, args=None) -> int:
-    """main(): rclpy.init, spin, clean exit; bad parameters at start -> error log, return 2."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
+    """main() of a controller node (see lauv_msgs_py.node_main.run_node)."""
+    from lauv_msgs_py.node_main import run_node as _run
 
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = cls()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as e:
-        import sys
-        print(f"[{cls.NODE_NAME}] ERROR: {e}", file=sys.stderr, flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return code
+    return _run(cls, cls.NODE_NAME, args)

@@ -24,7 +24,6 @@ import numpy as np
 import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistWithCovarianceStamped
@@ -34,10 +33,12 @@ from std_msgs.msg import Float64
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
+from lauv_msgs_py.node_main import run_node
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
+from lauv_msgs_py.node_main import run_node
 from lauv_msgs_py.qos import qos_profile
 
 from lauv_observer.core.estimator import Estimator
@@ -377,24 +378,8 @@ class ObserverNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = ObserverNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as e:
-        print(f"[{NODE_NAME}] bad parameter: {e}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.get_logger().info(node.summary())
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.try_shutdown()
-    return code
+    return run_node(ObserverNode, NODE_NAME, args,
+                    finish=lambda node: node.get_logger().info(node.summary()))
 
 
 if __name__ == "__main__":

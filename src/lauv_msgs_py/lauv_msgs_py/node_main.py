@@ -1,0 +1,40 @@
+"""The ``main()`` every LAUV node shares: rclpy.init, spin, clean exit on Ctrl-C or external
+shutdown; a bad parameter at start is reported on one line and gives exit code 2."""
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+from .core.errors import ParameterError
+
+
+def _log_error(name: str, exc: Exception) -> None:
+    print(f"[{name}] bad parameter: {exc}", file=sys.stderr, flush=True)
+
+
+def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *,
+             spin: Callable | None = None, finish: Callable | None = None,
+             report: Callable[[str, Exception], None] = _log_error) -> int:
+    """Build the node with ``make_node()``, spin it (``spin(node)``, default ``rclpy.spin``),
+    then ``finish(node)`` (e.g. log a summary) and destroy it. Returns the exit code."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        (spin or rclpy.spin)(node)
+    except ParameterError as exc:
+        report(name, exc)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            if finish is not None:
+                finish(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
