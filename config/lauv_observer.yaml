@@ -18,6 +18,9 @@ lauv_observer:
     steering_sliding_poles: [-2.0, -2.5, -3.0, -6.0]  # 1/s, eig(A - (L + K/Phi) C) inside the layer
     steering_boundary_layer_deg: 0.5                  # deg, Phi of the heading innovation
     steering_switching_scale: 1.0                     # -, K factor; 0 = Luenberger only (baseline)
+    # (core-only, not node parameters yet: the level of K is chosen each sample from the
+    #  low-passed heading innovation (0.5 s, level 1 at 0.1 deg), capped by K_r >= F + eta with
+    #  F the +-20 % model-error bound; see lauv_observer/core/smo.py design_for_bound)
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
     diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]
     diving_sliding_poles: [-1.6, -2.5, -3.0, -4.0, -6.0]
@@ -28,11 +31,12 @@ lauv_observer:
     surge_gain: 0.0                 # 1/s, surge correction from DVL minus current (0 = rpm model only,
                                     # so the current stays observable along the body x axis)
 
-    # Reported 1-sigma of the estimate (nav/odometry covariance), grown while coasting.
-    heading_sigma_deg: 0.3
-    pitch_sigma_deg: 0.3
-    rate_sigma_deg_s: 0.3
-    velocity_sigma_mps: 0.05
+    # nav/odometry covariance: heading, pitch, q, r and depth variances are PROPAGATED by the
+    # observer (linear error dynamics, grow while coasting); these 1-sigma floors are added.
+    heading_sigma_deg: 0.02
+    pitch_sigma_deg: 0.02           # also roll (roll: floor + AHRS noise + coast growth)
+    rate_sigma_deg_s: 0.02
+    velocity_sigma_mps: 0.05        # u, v, w: this sigma plus the current-estimate variance
     depth_sigma_m: 0.05
 
     # Navigation filter [x_n, y_e, c_n, c_e] and GPS gates.

@@ -123,13 +123,15 @@ class Run:
 def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
              sense: Callable, rng: np.random.Generator, env: Environment | None = None,
              speed_mps: float = 1.2, x0=None, dt: float = 0.02, substeps: int = 4,
-             hooks: Callable | None = None) -> Run:
+             hooks: Callable | None = None, record_cov: bool = False) -> Run:
     """Run the loop for ``duration_s`` at control period dt (s), physics dt/substeps.
 
     estimators: name -> (Estimator-like object, initial state); each gets
     ``command``/``imu``/``depth``/``dvl``/``gps`` events from ``sense(t, x, rng)``, which
     returns a dict with keys among 'gps' (2,), 'dvl' (3,), 'depth', 'imu' ((3,), (3,)).
     ``hooks(k, t, samples) -> samples`` may tamper with the samples (faults).
+    ``record_cov``: also keep the reported variances, ``extra['var'][name]`` (K, 6) =
+    [pose psi, twist r, pose theta, twist q, pose z, pose roll] (rad^2, (rad/s)^2, m^2).
     """
     state = plantmod.PlantState(x=np.zeros(12) if x0 is None else np.asarray(x0, dtype=float))
     n = int(round(duration_s / dt))
@@ -137,6 +139,7 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
     X = np.empty((n, 12))
     est_out = {k: np.empty((n, 12)) for k in estimators}
     states = {k: s0 for k, (_, s0) in estimators.items()}
+    var_out = {k: np.empty((n, 6)) for k in estimators} if record_cov else {}
     for k in range(n):
         t = k * dt
         psi_ref, pitch_ref = schedule.refs(t)
@@ -167,11 +170,16 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
             else:
                 s = obs.predict(s, t1)
             states[name] = s
-            eta, nu, _, _ = obs.output(s)
+            eta, nu, pose, twist = obs.output(s)
             est_out[name][k] = np.concatenate([eta, nu])
+            if record_cov:
+                var_out[name][k] = (pose[5, 5], twist[5, 5], pose[4, 4], twist[4, 4], pose[2, 2], pose[3, 3])
         T[k] = t1
         X[k] = state.x
-    return Run(t=T, truth=X, est=est_out, extra={"final_states": states})
+    extra = {"final_states": states}
+    if record_cov:
+        extra["var"] = var_out
+    return Run(t=T, truth=X, est=est_out, extra=extra)
 
 
 def rms_errors(run: Run, name: str, t_from: float = 0.0) -> dict:

@@ -57,6 +57,18 @@ class EstimatorState:
     gyro: np.ndarray | None = None          # (3,) rad/s, latest accepted gyro
     dropped: dict = field(default_factory=lambda: {k: 0 for k in SENSORS})
     coast_events: int = 0                   # IMU silences longer than imu_timeout_s
+    e_filt: float = 0.0                     # rad, low-passed heading innovation (gain level)
+    P_steer: np.ndarray | None = None       # error covariance of steer (None: initial)
+    P_dive: np.ndarray | None = None        # error covariance of dive (None: initial)
+
+
+def _pin(P, i: int, var: float) -> np.ndarray:
+    """P with state i measured directly (variance var, uncorrelated): a new array."""
+    P = np.array(P, dtype=float)
+    P[i, :] = 0.0
+    P[:, i] = 0.0
+    P[i, i] = var
+    return P
 
 
 class Estimator:
@@ -118,7 +130,16 @@ class Estimator:
         else:
             v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
-        return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav)
+        Ps, Pd = self._covs(s)
+        Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt)
+        Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
+        return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav,
+                       P_steer=Ps, P_dive=Pd)
+
+    def _covs(self, s: EstimatorState):
+        Ps = s.P_steer if s.P_steer is not None else smo.initial_covariance("steering", len(s.steer))
+        Pd = s.P_dive if s.P_dive is not None else smo.initial_covariance("diving", len(s.dive))
+        return Ps, Pd
 
     def predict(self, s: EstimatorState, t: float) -> EstimatorState:
         """Model prediction from s.t to t in steps of at most 0.02 s (no-op if t <= s.t).
@@ -173,16 +194,30 @@ class Estimator:
         s = self.predict(s, t)
         if dt_meas <= 0.0:
             return s
+        e_psi = smo.steering_innovation(s.steer, e[2])
+        gs = self.cfg.steering
+        e_filt = s.e_filt
+        if gs.innovation_tau_s > 0.0:
+            a = dt_meas / (gs.innovation_tau_s + dt_meas)
+            e_filt = e_filt + a * (float(e_psi[0]) - e_filt)
+        s = replace(s, e_filt=e_filt)
         st, dv = self._designs(s)
         z_meas = s.z_meas if self._fresh(s, s.t_depth, fl.depth_timeout_s) else None
-        steer = smo.correct(s.steer, smo.steering_innovation(s.steer, e[2]), st, dt_meas)
+        steer = smo.correct(s.steer, e_psi, st, dt_meas)
         steer[2] = wrap_angle(steer[2])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
         ev = wrap_angle(e[0] - s.roll[0])
         roll = s.roll + dt_meas * self._roll_L * ev
+        c = self.cfg
+        Ps, Pd = self._covs(s)
+        Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), [[c.heading_noise_rad ** 2]], dt_meas)
+        Rd = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
+        Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), Rd, dt_meas,
+                                    used=(True, z_meas is not None))
         if self.cfg.use_gyro and w is not None:
             roll[1], dive[1], steer[1] = w
-        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w)
+            Ps, Pd = _pin(Ps, 1, c.gyro_noise_rad_s ** 2), _pin(Pd, 1, c.gyro_noise_rad_s ** 2)
+        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd)
         return self._guard(s, new)
 
     def depth(self, s: EstimatorState, t: float, z: float) -> EstimatorState:
@@ -196,7 +231,10 @@ class Estimator:
         if not self._fresh(s, s.t_imu, fl.imu_timeout_s) and dt_meas > 0.0:
             _, dv = self._designs(s)
             dive = smo.correct(s.dive, smo.diving_innovation(s.dive, None, z), dv, dt_meas)
-            new = replace(new, dive=dive)
+            Pd = smo.correct_covariance(self._covs(s)[1], dv, smo.C_DIVING_AUG(len(dive)),
+                                        np.diag([self.cfg.pitch_noise_rad ** 2, self.cfg.depth_noise_m ** 2]),
+                                        dt_meas, used=(False, True))
+            new = replace(new, dive=dive, P_dive=Pd)
         return self._guard(s, new)
 
     def dvl(self, s: EstimatorState, t: float, v_frd) -> EstimatorState:
@@ -233,13 +271,13 @@ class Estimator:
     # ---------------------------------------------------------------- output
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
-        key = smo.quantise_speed(s.u)
-        d = self._design_cache.get(key)
-        if d is None:
-            d = (smo.design_at("steering", key, self.p, self.cfg.steering),
-                 smo.design_at("diving", key, self.p, self.cfg.diving))
-            self._design_cache[key] = d
-        return d
+        c, p = self.cfg, self.p
+        Fs = smo.steering_error_bound(s.steer[0], s.steer[1], s.u, s.fins[0], p, c.steering.model_error_rel)
+        Fd = smo.diving_error_bound(s.dive[0], s.dive[1], s.dive[2], s.u, s.fins[1], p, c.diving.model_error_rel)
+        lev = (abs(s.e_filt) / c.steering.innovation_layer[0]
+               if c.steering.innovation_tau_s > 0.0 else None)
+        return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),
+                smo.design_for_bound("diving", s.u, Fd, p, c.diving))
 
     def mode(self, s: EstimatorState, fix_timeout_s: float = 3.0) -> str:
         """'gps' while fixes are being accepted, else 'dead_reckoning'."""
@@ -249,8 +287,10 @@ class Estimator:
         """(eta (6,), nu (6,), pose covariance (6,6), twist covariance (6,6)); NED/FRD, SI.
 
         nu is the velocity over ground: the water-relative estimate plus the current estimate
-        rotated into the body frame. Attitude, rate and depth variances grow while their sensor
-        is silent (coasting), at the ``coast_*_growth`` rates (random-walk: sigma^2 + g^2 t).
+        rotated into the body frame. Pitch, heading, q, r and depth variances are the propagated
+        error covariances of the observers (``smo.propagate_covariance`` / ``correct_covariance``:
+        they grow while coasting and shrink when data returns) plus the configured floors
+        ``*_sigma``; roll and p use the floor plus the ``coast_*_growth`` random walk.
         """
         c = self.cfg
         fl = c.faults
@@ -260,16 +300,18 @@ class Estimator:
         nu = np.array([s.u, s.steer[0], s.dive[0], s.roll[1], s.dive[1], s.steer[1]])
         nu[:3] = nu[:3] + R.T @ np.array([s.nav.s[2], s.nav.s[3], 0.0])
         t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
-        t_dep = max(0.0, s.t - s.t_depth - fl.depth_timeout_s) if s.t_depth > -math.inf else 1e3
+        Ps, Pd = self._covs(s)
         pose = np.zeros((6, 6))
         pose[:2, :2] = s.nav.P[:2, :2]
-        pose[2, 2] = c.depth_sigma_m ** 2 + fl.coast_depth_growth ** 2 * t_dep
+        pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3]
         att_var = fl.coast_angle_growth ** 2 * t_imu
-        pose[3, 3] = c.pitch_sigma_rad ** 2 + att_var
-        pose[4, 4] = c.pitch_sigma_rad ** 2 + att_var
-        pose[5, 5] = c.heading_sigma_rad ** 2 + att_var
+        pose[3, 3] = c.pitch_sigma_rad ** 2 + c.pitch_noise_rad ** 2 + att_var
+        pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2]
+        pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
         twist = np.zeros((6, 6))
         cur_var = float(np.trace(s.nav.P[2:, 2:])) / 2.0
         twist[:3, :3] = np.eye(3) * (c.velocity_sigma_mps ** 2 + cur_var)
-        twist[3:, 3:] = np.eye(3) * (c.rate_sigma_rad_s ** 2 + fl.coast_rate_growth ** 2 * t_imu)
+        twist[3, 3] = c.rate_sigma_rad_s ** 2 + fl.coast_rate_growth ** 2 * t_imu
+        twist[4, 4] = c.rate_sigma_rad_s ** 2 + Pd[1, 1]
+        twist[5, 5] = c.rate_sigma_rad_s ** 2 + Ps[1, 1]
         return eta, nu, pose, twist

@@ -6,7 +6,7 @@ config/lauv_observer.yaml (``*_deg`` keys converted to radians there and only th
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -56,6 +56,11 @@ class SmoGains:
     sliding_poles: tuple     # 1/s, eigenvalues of A - (L + K/Phi) C inside the boundary layer
     boundary_layer: tuple    # output units (rad, m), boundary layer half-width Phi per output
     switching_scale: float = 1.0  # -, multiplies K; 0 switches the sliding term off
+    model_error_rel: float = 0.2  # -, relative bound on the model coefficients (F of the K rule)
+    switching_margin: float = 0.01  # rad/s^2, eta of K_rate >= F + eta
+    max_level: float = 3.0        # -, largest level s of the gain family (pole_path)
+    innovation_tau_s: float = 0.5  # s, low-pass of the innovation that selects the level (0 = off)
+    innovation_layer: tuple = ()   # output units, |e_filtered| giving level 1 (() = boundary_layer)
 
     def __post_init__(self):
         n = len(tuple(self.poles))
@@ -69,6 +74,16 @@ class SmoGains:
                            tuple(_number("boundary_layer", b, 0.0, 1e3, lo_open=True) for b in bl))
         object.__setattr__(self, "switching_scale",
                            _number("switching_scale", self.switching_scale, 0.0, 100.0))
+        object.__setattr__(self, "model_error_rel",
+                           _number("model_error_rel", self.model_error_rel, 0.0, 10.0))
+        object.__setattr__(self, "switching_margin",
+                           _number("switching_margin", self.switching_margin, 0.0, 1e3))
+        object.__setattr__(self, "max_level", _number("max_level", self.max_level, 0.0, 4.0))
+        object.__setattr__(self, "innovation_tau_s",
+                           _number("innovation_tau_s", self.innovation_tau_s, 0.0, 1e3))
+        il = tuple(self.innovation_layer) or bl
+        object.__setattr__(self, "innovation_layer",
+                           tuple(_number("innovation_layer", b, 0.0, 1e3, lo_open=True) for b in il))
 
 
 @dataclass(frozen=True)
@@ -129,12 +144,12 @@ class FaultParams:
 # (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
 def _default_steering() -> SmoGains:
     return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-2.0, -2.5, -3.0, -6.0),
-                    boundary_layer=(math.radians(0.5),))
+                    boundary_layer=(math.radians(0.5),), innovation_layer=(math.radians(0.1),))
 
 
 def _default_diving() -> SmoGains:
     return SmoGains(poles=(-0.8, -2.0, -3.0, -4.0, -6.0), sliding_poles=(-1.6, -2.5, -3.0, -4.0, -6.0),
-                    boundary_layer=(math.radians(0.5), 0.05))
+                    boundary_layer=(math.radians(0.5), 0.05), max_level=1.0, innovation_tau_s=0.0)
 
 
 @dataclass(frozen=True)
@@ -149,11 +164,15 @@ class ObserverParams:
     roll_poles: tuple = (-3.0, -4.0)     # 1/s, linear roll observer (phi, p) from the AHRS roll
     surge_gain: float = 0.0              # 1/s, surge correction from DVL minus current (0: rpm model only,
                                          # which keeps the current observable along the body x axis)
-    heading_sigma_rad: float = math.radians(0.3)  # rad, reported 1-sigma of the heading estimate
-    pitch_sigma_rad: float = math.radians(0.3)    # rad, reported 1-sigma of pitch and roll
-    rate_sigma_rad_s: float = math.radians(0.3)   # rad/s, reported 1-sigma of p, q, r
+    heading_sigma_rad: float = math.radians(0.02)  # rad, floor added to the propagated heading variance
+    pitch_sigma_rad: float = math.radians(0.02)    # rad, floor added to the pitch (and roll) variance
+    rate_sigma_rad_s: float = math.radians(0.02)   # rad/s, floor added to the p, q, r variances
     velocity_sigma_mps: float = 0.05              # m/s, reported 1-sigma of u, v, w
-    depth_sigma_m: float = 0.05                   # m, reported 1-sigma of the depth
+    depth_sigma_m: float = 0.05                   # m, floor added to the propagated depth variance
+    heading_noise_rad: float = math.radians(0.5)  # rad, AHRS heading noise (R of the covariance)
+    pitch_noise_rad: float = math.radians(0.1)    # rad, AHRS roll/pitch noise
+    depth_noise_m: float = 0.02                   # m, depth-sensor noise
+    gyro_noise_rad_s: float = math.radians(0.05)  # rad/s, gyro noise (use_gyro)
 
     def __post_init__(self):
         if not isinstance(self.use_gyro, bool):
@@ -161,7 +180,8 @@ class ObserverParams:
         object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 2))
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
-                    "velocity_sigma_mps", "depth_sigma_m"):
+                    "velocity_sigma_mps", "depth_sigma_m", "heading_noise_rad", "pitch_noise_rad",
+                    "depth_noise_m", "gyro_noise_rad_s"):
             object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
         if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:
             raise ParameterError("steering_poles", self.steering.poles,
@@ -179,14 +199,14 @@ class ObserverParams:
             return m.get(key, default)
 
         base = cls()
-        st = SmoGains(
-            poles=tuple(pop("steering_poles", base.steering.poles)),
+        st = replace(
+            base.steering, poles=tuple(pop("steering_poles", base.steering.poles)),
             sliding_poles=tuple(pop("steering_sliding_poles", base.steering.sliding_poles)),
             boundary_layer=(math.radians(_number("steering_boundary_layer_deg",
                                                  pop("steering_boundary_layer_deg", 0.5))),),
             switching_scale=pop("steering_switching_scale", 1.0))
-        dv = SmoGains(
-            poles=tuple(pop("diving_poles", base.diving.poles)),
+        dv = replace(
+            base.diving, poles=tuple(pop("diving_poles", base.diving.poles)),
             sliding_poles=tuple(pop("diving_sliding_poles", base.diving.sliding_poles)),
             boundary_layer=(math.radians(_number("diving_boundary_layer_pitch_deg",
                                                  pop("diving_boundary_layer_pitch_deg", 0.5))),

@@ -43,6 +43,7 @@ without the disturbance states (tests/test_observer_core.py).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -58,6 +59,16 @@ from .params import SmoGains
 #: output matrices: steering y = psi of x = [v, r, psi]; diving y = (theta, z) of x = [w, q, theta, z]
 C_STEERING = np.array([[0.0, 0.0, 1.0]])
 C_DIVING = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
+def C_STEERING_AUG(n: int) -> np.ndarray:   # noqa: N802 (a matrix)
+    """C of the steering observer with n states (3, or 4 with d_r)."""
+    return np.hstack([C_STEERING, np.zeros((1, n - 3))])
+
+
+def C_DIVING_AUG(n: int) -> np.ndarray:     # noqa: N802
+    """C of the diving observer with n states (4, or 5 with d_q)."""
+    return np.hstack([C_DIVING, np.zeros((2, n - 4))])
 
 
 def augment(A, C, row: int):
@@ -138,6 +149,100 @@ def _design_cached(kind: str, u_q: float, p, gains: SmoGains) -> SmoDesign:
     return design(A, C, gains, u_q)
 
 
+#: levels s of the switching-gain family (fraction of the way from ``poles`` to ``sliding_poles``
+#: of the poles inside the boundary layer; s > 1 extrapolates beyond the sliding poles)
+SCALE_LEVELS = (0.0, 0.125, 0.25, 0.375, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0)
+
+
+def pole_path(poles, sliding_poles, s: float) -> tuple:
+    """Poles p(s) = poles + s (sliding_poles - poles), kept distinct (>= 0.02 1/s apart)."""
+    a = np.asarray(poles, dtype=float)
+    b = np.asarray(sliding_poles, dtype=float)
+    out = a + float(s) * (b - a)
+    order = np.argsort(out)
+    for i in range(1, len(order)):
+        if out[order[i]] - out[order[i - 1]] < 0.02:
+            out[order[i]] = out[order[i - 1]] + 0.02
+    return tuple(float(x) for x in out)
+
+
+@lru_cache(maxsize=256)
+def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> tuple:
+    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
+    C = C_STEERING if kind == "steering" else C_DIVING
+    A = lin.A
+    if len(gains.poles) == A.shape[0] + 1:
+        A, C = augment(A, C, 1)
+    L = luenberger_gain(A, C, gains.poles)
+    phi = np.asarray(gains.boundary_layer, dtype=float)
+    out = []
+    for lev in SCALE_LEVELS:
+        if lev > gains.max_level:
+            break
+        Ls = L if lev == 0.0 else luenberger_gain(A, C, pole_path(gains.poles, gains.sliding_poles, lev))
+        out.append(SmoDesign(L=L, K=(Ls - L) * phi[None, :], phi=phi, u=float(u_q)))
+    return tuple(out)
+
+
+def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
+                     level: float | None = None) -> SmoDesign:
+    """Switching gain meeting K_rate >= scale (F + eta) (Slotine & Li 1991, eq. 7.19).
+
+    ``bound`` F (rad/s^2) bounds the model error of the rate equation (``*_error_bound``),
+    eta = ``gains.switching_margin``, scale = ``gains.switching_scale``. K is taken along the
+    pole-placement family K(s) = Phi (L(p(s)) - L) (``pole_path``): the smallest level s with
+    |K_rate(s)| >= the requirement (the last level if none does). scale = 0 gives K = 0.
+    """
+    fam = _family_cached(kind, quantise_speed(u), p, gains)
+    need = gains.switching_scale * (max(float(bound), 0.0) + gains.switching_margin)
+    if need <= 0.0:
+        return fam[0]
+    i_cap = len(fam) - 1
+    for i, d in enumerate(fam[1:], 1):
+        if abs(d.K[1, 0]) >= need:
+            i_cap = i
+            break
+    if level is None:
+        return fam[i_cap]
+    i_lev = next((i for i, lv in enumerate(SCALE_LEVELS[:len(fam)]) if lv >= level), len(fam) - 1)
+    return fam[min(i_cap, i_lev)]
+
+
+def steering_error_bound(v: float, r: float, u: float, rudder: float, p, rel: float) -> float:
+    """F >= |r_dot - r_dot_hat| (rad/s^2) for coefficient errors up to ``rel`` (relative).
+
+    First-order bound of the yaw-acceleration error of ``reduced.steering_accel`` when every
+    hydrodynamic coefficient (added mass, damping, lift, fin) is off by at most rel: rel times
+    the sum of the magnitudes of the terms through M^-1, plus rel |r_dot_hat| times the added-
+    inertia fraction (Slotine & Li 1991, sec. 7.1.3: F from the bounds on the parameters).
+    """
+    uu = u * abs(u)
+    Y = (abs((p.Y_v + p.Y_uv * u) * v) + abs(p.Y_vv * v * v) + abs((p.Y_r + p.Y_ur * u) * r)
+         + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r) + abs(p.Y_uudr * uu * rudder))
+    N = (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.N_r + p.N_ur * u) * r)
+         + abs(p.N_rr * r * r) + abs((p.Y_vdot - p.X_udot) * u * v) + abs(p.N_uudr * uu * rudder))
+    minv = np.linalg.inv(reduced.steering_mass(p))
+    f, g = reduced.steering_accel(v, r, u, p)
+    r_dot = f[1] + g[1] * rudder
+    frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
+    return float(rel * (abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + frac * abs(r_dot)))
+
+
+def diving_error_bound(w: float, q: float, theta: float, u: float, elevator: float, p,
+                       rel: float) -> float:
+    """F >= |q_dot - q_dot_hat| (rad/s^2), as ``steering_error_bound`` for the diving model."""
+    uu = u * abs(u)
+    Z = (abs((p.Z_w + p.Z_uw * u) * w) + abs(p.Z_ww * w * w) + abs((p.Z_q + p.Z_uq * u) * q)
+         + abs(p.Z_qq * q * q) + abs(p.X_udot * u * q) + abs(p.Z_uuds * uu * elevator))
+    M = (abs((p.M_w + p.M_uw * u) * w) + abs(p.M_ww * w * w) + abs((p.M_q + p.M_uq * u) * q)
+         + abs(p.M_qq * q * q) + abs((p.X_udot - p.Z_wdot) * u * w) + abs(p.M_uuds * uu * elevator))
+    minv = np.linalg.inv(reduced.diving_mass(p))
+    f, g = reduced.diving_accel(w, q, theta, u, p)
+    q_dot = f[1] + g[1] * elevator
+    frac = abs(p.M_qdot) / (p.Iyy - p.M_qdot)
+    return float(rel * (abs(minv[1, 0]) * Z + abs(minv[1, 1]) * M + frac * abs(q_dot)))
+
+
 def quantise_speed(u: float) -> float:
     """Speed rounded to the 0.05 m/s grid the gains are designed on (>= 0)."""
     return round(max(0.0, float(u)) / _U_QUANTUM) * _U_QUANTUM
@@ -196,3 +301,67 @@ def diving_innovation(x, theta_meas: float | None, z_meas: float | None) -> np.n
 def correct(x, e, d: SmoDesign, dt: float) -> np.ndarray:
     """Injection step x + dt (L e + K sat(e/Phi)) (new array)."""
     return np.asarray(x, dtype=float) + dt * injection(e, d)
+
+
+
+# ------------------------------------------------------------------ error covariance
+#: process noise (state units / sqrt(s)) of the error covariance, steering [v, r, psi, d_r] and
+#: diving [w, q, theta, z, d_q]: the model error the observer leaves, as a random walk
+PROCESS_NOISE = {"steering": (0.005, 2e-4, 1e-4, 0.001), "diving": (0.005, 2e-4, 1e-4, 0.002, 0.001)}
+#: initial 1-sigma of the estimate errors (same order)
+INITIAL_SIGMA = {"steering": (0.2, 0.05, 0.05, 0.1), "diving": (0.2, 0.05, 0.05, 0.5, 0.1)}
+
+
+def _trim(kind: str, table: dict, n: int) -> np.ndarray:
+    full = np.asarray(table[kind], dtype=float)
+    m = 3 if kind == "steering" else 4
+    return full if n == len(full) else full[:m]
+
+
+@lru_cache(maxsize=256)
+def _linear_cached(kind: str, u_q: float, p, n: int):
+    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
+    C = C_STEERING if kind == "steering" else C_DIVING
+    A = lin.A
+    if n == A.shape[0] + 1:
+        A, C = augment(A, C, 1)
+    return A, C
+
+
+def linear_model(kind: str, u: float, p, n: int):
+    """(A, C) of the (augmented, if n states) linearisation at the quantised speed (cached)."""
+    return _linear_cached(kind, quantise_speed(u), p, int(n))
+
+
+def initial_covariance(kind: str, n: int) -> np.ndarray:
+    """Diagonal initial error covariance (``INITIAL_SIGMA`` squared)."""
+    return np.diag(_trim(kind, INITIAL_SIGMA, n) ** 2)
+
+
+def propagate_covariance(P, A, kind: str, dt: float) -> np.ndarray:
+    """Prediction P <- F P F^T + Q dt, F = I + A dt (discrete linear error dynamics)."""
+    P = np.asarray(P, dtype=float)
+    n = P.shape[0]
+    F = np.eye(n) + dt * np.asarray(A)
+    q = _trim(kind, PROCESS_NOISE, n) ** 2
+    return F @ P @ F.T + np.diag(q * dt)
+
+
+def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarray:
+    """Injection step of the error covariance with the equivalent gain G = L + K N.
+
+    x <- x + dt G (y - C x), y = C x + n, cov(n) = R: the error e <- (I - dt G C) e - dt G n,
+    so P <- M P M^T + dt^2 G R G^T with M = I - dt G C (the linear error dynamics, discrete).
+    N_j = erf(Phi_j / sqrt(2 S_jj)) / Phi_j is the random-input describing function of
+    sat(e/Phi) for a Gaussian innovation of variance S = C P C^T + R (statistical
+    linearisation; 1/Phi inside the layer). ``used`` (m,) bool masks unmeasured outputs.
+    """
+    P = np.asarray(P, dtype=float)
+    C = np.atleast_2d(C)
+    S = np.diag(C @ P @ C.T + np.atleast_2d(R))
+    N = np.array([math.erf(ph / math.sqrt(2.0 * max(sj, 1e-30))) / ph for ph, sj in zip(d.phi, S)])
+    G = d.L + d.K * N[None, :]
+    if used is not None:
+        G = G * np.asarray(used, dtype=float)[None, :]
+    M = np.eye(P.shape[0]) - dt * G @ np.atleast_2d(C)
+    return M @ P @ M.T + dt * dt * G @ np.atleast_2d(R) @ G.T
