@@ -18,15 +18,24 @@ lauv_observer:
     steering_sliding_poles: [-2.0, -2.5, -3.0, -6.0]  # 1/s, eig(A - (L + K/Phi) C) inside the layer
     steering_boundary_layer_deg: 0.5                  # deg, Phi of the heading innovation
     steering_switching_scale: 1.0                     # -, K factor; 0 = Luenberger only (baseline)
-    # (core-only, not node parameters yet: the level of K is chosen each sample from the
-    #  low-passed heading innovation (0.5 s, level 1 at 0.1 deg), capped by K_r >= F + eta with
-    #  F the +-20 % model-error bound; see lauv_observer/core/smo.py design_for_bound)
+    # Switching gain K along the family K(s) = Phi (L(poles + s (sliding_poles - poles)) - L):
+    # level s = |heading innovation low-passed over innovation_tau_s| / innovation_layer, capped
+    # at the smallest s with K_r >= switching_scale (F + eta), F = model_error_rel x the model's
+    # yaw-acceleration terms (lauv_observer/core/smo.py design_for_bound), and at max_level.
+    steering_model_error_rel: 0.2                     # -, +-20 % coefficient bound (F); 0 = eta only
+    steering_switching_margin_rad_s2: 0.01            # rad/s^2, eta
+    steering_max_level: 3.0                           # -, largest level s (0..4)
+    steering_innovation_tau_s: 0.5                    # s; 0 = level from the cap only (K_r >= F + eta)
+    steering_innovation_layer_deg: 0.1                # deg, |filtered innovation| at level 1
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
     diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]
     diving_sliding_poles: [-1.6, -2.5, -3.0, -4.0, -6.0]
     diving_boundary_layer_pitch_deg: 0.5              # deg
     diving_boundary_layer_depth_m: 0.05               # m
     diving_switching_scale: 1.0
+    diving_model_error_rel: 0.2                       # -, F of K_q >= F + eta (no innovation level:
+    diving_switching_margin_rad_s2: 0.01              #    the diving K is the cap, at most max_level)
+    diving_max_level: 1.0                             # -
     roll_poles: [-3.0, -4.0]        # 1/s, linear roll observer [phi, p] from the AHRS roll
     surge_gain: 0.0                 # 1/s, surge correction from DVL minus current (0 = rpm model only,
                                     # so the current stays observable along the body x axis)
@@ -38,6 +47,11 @@ lauv_observer:
     rate_sigma_deg_s: 0.02
     velocity_sigma_mps: 0.05        # u, v, w: this sigma plus the current-estimate variance
     depth_sigma_m: 0.05
+    # Measurement noise (R) of the covariance propagation; MUST equal the sensors node's.
+    heading_noise_deg: 0.5          # deg, AHRS yaw
+    pitch_noise_deg: 0.1            # deg, AHRS roll/pitch
+    depth_noise_m: 0.02             # m, pressure-sensor depth
+    gyro_noise_deg_s: 0.05          # deg/s, gyro white noise (the reported q, r with use_gyro)
 
     # Navigation filter [x_n, y_e, c_n, c_e] and GPS gates.
     gps_sigma_m: 1.5                # m, horizontal per axis

@@ -48,6 +48,18 @@ def test_bad_parameter_at_start_exits_2(ros_env):
     assert "steering_poles" in r.stderr
 
 
+@pytest.mark.parametrize("arg,key", [
+    ("steering_model_error_rel:=-0.5", "steering_model_error_rel"),      # outside the ROS range
+    ("steering_innovation_layer_deg:=0.0", "steering_innovation_layer_deg"),
+    ("gyro_noise_deg_s:=-1.0", "gyro_noise_deg_s"),
+])
+def test_bad_new_setting_at_start_exits_2(ros_env, arg, key):
+    cmd = [str(BIN / "lauv_observer"), "--ros-args", "-p", arg]
+    r = subprocess.run(cmd, env=ros_env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert key in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
 def test_runtime_parameter_change_validated(rclpy_context):
     from rclpy.parameter import Parameter
 

@@ -194,37 +194,69 @@ class ObserverParams:
 
     @classmethod
     def from_mapping(cls, m: dict) -> "ObserverParams":
-        """Build from the flat node parameter names of config/lauv_observer.yaml."""
+        """Build from the flat node parameter names of config/lauv_observer.yaml.
+
+        A ParameterError names the node parameter (``steering_model_error_rel``, not the
+        SmoGains field ``model_error_rel``); its value is in the node parameter's units.
+        """
         def pop(key, default):
             return m.get(key, default)
 
+        deg, rad = math.degrees, math.radians
         base = cls()
-        st = replace(
-            base.steering, poles=tuple(pop("steering_poles", base.steering.poles)),
-            sliding_poles=tuple(pop("steering_sliding_poles", base.steering.sliding_poles)),
-            boundary_layer=(math.radians(_number("steering_boundary_layer_deg",
-                                                 pop("steering_boundary_layer_deg", 0.5))),),
-            switching_scale=pop("steering_switching_scale", 1.0))
-        dv = replace(
-            base.diving, poles=tuple(pop("diving_poles", base.diving.poles)),
-            sliding_poles=tuple(pop("diving_sliding_poles", base.diving.sliding_poles)),
-            boundary_layer=(math.radians(_number("diving_boundary_layer_pitch_deg",
-                                                 pop("diving_boundary_layer_pitch_deg", 0.5))),
-                            pop("diving_boundary_layer_depth_m", 0.05)),
-            switching_scale=pop("diving_switching_scale", 1.0))
+
+        def gains(prefix: str, g: SmoGains, layer_keys: tuple) -> SmoGains:
+            """SmoGains ``g`` with the ``prefix``_* node parameters applied."""
+            bl = []
+            for (key, is_deg), default in zip(layer_keys, g.boundary_layer):
+                v = _number(key, pop(key, deg(default) if is_deg else default), 0.0, 1e3, lo_open=True)
+                bl.append(rad(v) if is_deg else v)
+            kw = dict(
+                poles=tuple(pop(prefix + "poles", g.poles)),
+                sliding_poles=tuple(pop(prefix + "sliding_poles", g.sliding_poles)),
+                boundary_layer=tuple(bl),
+                switching_scale=pop(prefix + "switching_scale", g.switching_scale),
+                model_error_rel=pop(prefix + "model_error_rel", g.model_error_rel),
+                switching_margin=pop(prefix + "switching_margin_rad_s2", g.switching_margin),
+                max_level=pop(prefix + "max_level", g.max_level))
+            if prefix == "steering_":
+                # only the steering observer selects its gain level from the innovation
+                key = "steering_innovation_layer_deg"
+                kw["innovation_tau_s"] = pop("steering_innovation_tau_s", g.innovation_tau_s)
+                kw["innovation_layer"] = (rad(_number(key, pop(key, deg(g.innovation_layer[0])),
+                                                      0.0, 1e3, lo_open=True)),)
+            node_key = {"switching_margin": "switching_margin_rad_s2",
+                        "innovation_layer": "innovation_layer_deg"}
+            try:
+                return replace(g, **kw)
+            except ParameterError as e:
+                key = prefix + node_key.get(e.key, e.key)
+                value = m.get(key, e.value)
+                raise ParameterError(key, value, e.reason) from None
+
+        st = gains("steering_", base.steering, (("steering_boundary_layer_deg", True),))
+        dv = gains("diving_", base.diving, (("diving_boundary_layer_pitch_deg", True),
+                                            ("diving_boundary_layer_depth_m", False)))
         nav_kw = {f.name: pop(f.name, getattr(base.navigation, f.name))
                   for f in fields(NavigationParams)}
         fault_kw = {f.name: pop(f.name, getattr(base.faults, f.name)) for f in fields(FaultParams)}
-        deg = math.radians
+
+        def angle(key: str, default_rad: float) -> float:
+            return rad(_number(key, pop(key, deg(default_rad)), 0.0, 1e3, lo_open=True))
+
         return cls(
             steering=st, diving=dv, navigation=NavigationParams(**nav_kw),
             faults=FaultParams(**fault_kw),
             use_gyro=pop("use_gyro", base.use_gyro),
             roll_poles=tuple(pop("roll_poles", base.roll_poles)),
             surge_gain=pop("surge_gain", base.surge_gain),
-            heading_sigma_rad=deg(pop("heading_sigma_deg", math.degrees(base.heading_sigma_rad))),
-            pitch_sigma_rad=deg(pop("pitch_sigma_deg", math.degrees(base.pitch_sigma_rad))),
-            rate_sigma_rad_s=deg(pop("rate_sigma_deg_s", math.degrees(base.rate_sigma_rad_s))),
+            heading_sigma_rad=angle("heading_sigma_deg", base.heading_sigma_rad),
+            pitch_sigma_rad=angle("pitch_sigma_deg", base.pitch_sigma_rad),
+            rate_sigma_rad_s=angle("rate_sigma_deg_s", base.rate_sigma_rad_s),
             velocity_sigma_mps=pop("velocity_sigma_mps", base.velocity_sigma_mps),
             depth_sigma_m=pop("depth_sigma_m", base.depth_sigma_m),
+            heading_noise_rad=angle("heading_noise_deg", base.heading_noise_rad),
+            pitch_noise_rad=angle("pitch_noise_deg", base.pitch_noise_rad),
+            depth_noise_m=pop("depth_noise_m", base.depth_noise_m),
+            gyro_noise_rad_s=angle("gyro_noise_deg_s", base.gyro_noise_rad_s),
         )

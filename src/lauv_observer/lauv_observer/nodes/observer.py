@@ -24,6 +24,7 @@ import numpy as np
 import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistWithCovarianceStamped
@@ -33,7 +34,6 @@ from std_msgs.msg import Float64
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
-from lauv_msgs_py.node_main import run_node
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
@@ -49,6 +49,12 @@ NODE_NAME = "lauv_observer"
 
 def _fr(lo, hi, step=0.0):
     return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=float(step))]
+
+
+def _range_text(rng) -> str:
+    if not rng:
+        return "none"
+    return f"[{rng[0].from_value}, {rng[0].to_value}]"
 
 
 #: name -> (default, description, range or None, read_only); defaults equal config/lauv_observer.yaml
@@ -76,11 +82,37 @@ PARAMS = {
     "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
     "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p], 1/s", None, False),
     "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", _fr(0.0, 100.0), False),
-    "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad), "reported heading 1-sigma, deg", _fr(1e-6, 90.0), False),
-    "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad), "reported roll/pitch 1-sigma, deg", _fr(1e-6, 90.0), False),
-    "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s), "reported rate 1-sigma, deg/s", _fr(1e-6, 90.0), False),
-    "velocity_sigma_mps": (_BASE.velocity_sigma_mps, "reported velocity 1-sigma, m/s", _fr(1e-6, 10.0), False),
-    "depth_sigma_m": (_BASE.depth_sigma_m, "reported depth 1-sigma, m", _fr(1e-6, 100.0), False),
+    # switching-gain level (SmoGains; K_rate >= scale (F + eta), smo.design_for_bound)
+    "steering_model_error_rel": (_BASE.steering.model_error_rel, "relative bound on the steering model "
+                                 "coefficients: F of the switching-gain rule K_r >= F + eta, - (0 = eta only)", _fr(0.0, 10.0), False),
+    "steering_switching_margin_rad_s2": (_BASE.steering.switching_margin, "eta of K_r >= F + eta, rad/s^2", _fr(0.0, 1e3), False),
+    "steering_max_level": (_BASE.steering.max_level, "largest level s of the steering gain family "
+                           "(poles + s (sliding_poles - poles)), -", _fr(0.0, 4.0), False),
+    "steering_innovation_tau_s": (_BASE.steering.innovation_tau_s, "low-pass time constant of the heading "
+                                  "innovation that selects the gain level, s (0 = level from F only)", _fr(0.0, 1e3), False),
+    "steering_innovation_layer_deg": (math.degrees(_BASE.steering.innovation_layer[0]),
+                                      "|low-passed heading innovation| giving level 1, deg", _fr(1e-4, 45.0), False),
+    "diving_model_error_rel": (_BASE.diving.model_error_rel, "relative bound on the diving model "
+                               "coefficients: F of K_q >= F + eta, - (0 = eta only)", _fr(0.0, 10.0), False),
+    "diving_switching_margin_rad_s2": (_BASE.diving.switching_margin, "eta of K_q >= F + eta, rad/s^2", _fr(0.0, 1e3), False),
+    "diving_max_level": (_BASE.diving.max_level, "largest level s of the diving gain family, -", _fr(0.0, 4.0), False),
+    # covariance: propagated error covariance + these floors; R of the propagation
+    "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad),
+                          "1-sigma floor added to the propagated heading variance, deg", _fr(1e-6, 90.0), False),
+    "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad),
+                        "1-sigma floor added to the propagated pitch variance (and to roll), deg", _fr(1e-6, 90.0), False),
+    "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s),
+                         "1-sigma floor added to the propagated q, r variances (and to p), deg/s", _fr(1e-6, 90.0), False),
+    "velocity_sigma_mps": (_BASE.velocity_sigma_mps, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
+                           _fr(1e-6, 10.0), False),
+    "depth_sigma_m": (_BASE.depth_sigma_m, "1-sigma floor added to the propagated depth variance, m", _fr(1e-6, 100.0), False),
+    "heading_noise_deg": (math.degrees(_BASE.heading_noise_rad), "AHRS heading noise 1-sigma assumed by the "
+                          "covariance propagation (R), deg (as the sensors node)", _fr(1e-6, 90.0), False),
+    "pitch_noise_deg": (math.degrees(_BASE.pitch_noise_rad), "AHRS roll/pitch noise 1-sigma (R), deg "
+                        "(as the sensors node)", _fr(1e-6, 90.0), False),
+    "depth_noise_m": (_BASE.depth_noise_m, "depth-sensor noise 1-sigma (R), m (as the sensors node)", _fr(1e-6, 100.0), False),
+    "gyro_noise_deg_s": (math.degrees(_BASE.gyro_noise_rad_s), "gyro noise 1-sigma, the r/q variance with "
+                         "use_gyro, deg/s (as the sensors node)", _fr(1e-6, 90.0), False),
 }
 for _f, _desc in (
     ("gps_sigma_m", "GPS horizontal 1-sigma, m"), ("gps_gate_m", "GPS jump gate distance, m"),
@@ -136,7 +168,10 @@ class ObserverNode(Node):
                     d.integer_range = rng
                 else:
                     d.floating_point_range = rng
-            self.declare_parameter(name, default, d)
+            try:
+                self.declare_parameter(name, default, d)
+            except InvalidParameterValueException:      # outside the descriptor's range
+                raise ParameterError(name, self._override(name), f"must be in {_range_text(rng)}") from None
         v = self._values()
         if v["nav_mode"] not in ("gps", "dead_reckoning"):
             raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
@@ -178,6 +213,11 @@ class ObserverNode(Node):
             f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
 
     # ------------------------------------------------------------------ parameters
+    def _override(self, name: str):
+        """The value given for ``name`` at start (launch / --ros-args / overrides), or None."""
+        p = self._parameter_overrides.get(name)
+        return p.value if p is not None else None
+
     def _values(self) -> dict:
         return {n: self.get_parameter(n).value for n in PARAMS}
 
