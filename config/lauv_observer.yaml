@@ -27,6 +27,8 @@ lauv_observer:
     steering_max_level: 3.0                           # -, largest level s (0..4)
     steering_innovation_tau_s: 0.5                    # s; 0 = level from the cap only (K_r >= F + eta)
     steering_innovation_layer_deg: 0.1                # deg, |filtered innovation| at level 1
+    steering_model_noise_time_s: 0.001                # s, covariance: model-error process noise F^2 T
+                                                      # on v and r (F from model_error_rel)
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
     diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]
     diving_sliding_poles: [-1.6, -2.5, -3.0, -4.0, -6.0]

@@ -62,8 +62,13 @@ def _run(scenario: str, schedule: str, with_baselines: bool = False, seed: int =
             ests[f"lpf_derivative_{tau}s"] = (D, D.initial(eta=x0[:6], u=1.2))
     rng = np.random.default_rng(100 + seed)
     suite = cl.SensorSuite(sensors.SensorParams(), rng)
-    run = cl.simulate(plant, sched, 95.0, ests, suite, rng, env=env, x0=x0, substeps=SUBSTEPS)
-    return {k: cl.rms_errors(run, k) for k in ests}
+    run = cl.simulate(plant, sched, 95.0, ests, suite, rng, env=env, x0=x0, substeps=SUBSTEPS,
+                      record_cov=True)
+    out = {k: cl.rms_errors(run, k) for k in ests}
+    m = run.t >= 5.0
+    err_r = run.est["smo"][m, 11] - run.truth[m, 11]
+    out["smo"]["yaw_rate_var_ratio"] = float(np.mean(run.extra["var"]["smo"][m, 1]) / np.mean(err_r ** 2))
+    return out
 
 
 SEEDS = (1, 2, 3, 4, 5, 6)
@@ -85,7 +90,9 @@ def figures():
         for name, r in res.items():
             print(f"  scenario {sc} {sched:7s} seed {seed} {name:22s} yaw {r['yaw_rms_deg']:.3f} deg  "
                   f"yaw rate {r['yaw_rate_rms_deg_s']:.3f} deg/s  pitch {r['pitch_rms_deg']:.3f} deg  "
-                  f"pitch rate {r['pitch_rate_rms_deg_s']:.3f} deg/s")
+                  f"pitch rate {r['pitch_rate_rms_deg_s']:.3f} deg/s"
+                  + (f"  reported/empirical yaw-rate variance {r['yaw_rate_var_ratio']:.2f}"
+                     if "yaw_rate_var_ratio" in r else ""))
     return out
 
 
@@ -145,6 +152,14 @@ def test_rms_errors_under_pitch_schedule(figures, key):
     assert r["pitch_rms_deg"] <= 0.5
     assert r["yaw_rms_deg"] <= 0.5
     assert r["yaw_rate_rms_deg_s"] <= 0.3
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_yaw_rate_covariance_honest_scenario_2(figures, seed):
+    """Reported yaw-rate variance (propagated, with the model-error noise F^2 T) within a factor
+    3 of the empirical one on every +-20 % plant (measured 1.6/2.7/1.0/1.1/0.8/2.9, t >= 5 s)."""
+    ratio = figures[("2", "heading", seed)]["smo"]["yaw_rate_var_ratio"]
+    assert 1.0 / 3.0 <= ratio <= 3.0
 
 
 @pytest.mark.parametrize("seed", _seed_params(

@@ -124,7 +124,7 @@ def test_from_mapping_switching_level_and_noise_settings():
 @pytest.mark.parametrize("key,value", [
     ("steering_model_error_rel", -0.1), ("diving_model_error_rel", 11.0),
     ("steering_switching_margin_rad_s2", -1.0), ("diving_max_level", 5.0),
-    ("steering_innovation_tau_s", -0.5), ("steering_innovation_layer_deg", 0.0),
+    ("steering_innovation_tau_s", -0.5), ("steering_innovation_layer_deg", 0.0), ("steering_model_noise_time_s", -1.0),
     ("heading_noise_deg", 0.0), ("gyro_noise_deg_s", float("nan")), ("depth_noise_m", -0.01),
     ("diving_boundary_layer_depth_m", 0.0), ("steering_switching_scale", "x"),
 ])

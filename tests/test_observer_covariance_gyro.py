@@ -48,8 +48,9 @@ def _floor_removed(var, floor):
 
 
 def test_covariance_matches_empirical_error_variance(straight_run):
-    """Reported heading and pitch variances within a factor 3 of the empirical ones; the yaw-rate
-    variance is conservative (measured ratio 5.9: not yet within 3, see the issue note)."""
+    """Reported heading, yaw-rate and pitch variances within a factor 3 of the empirical ones
+    (measured ratios 0.83, 1.7, 1.2). The yaw-rate one was 5.9 with a constant sway process
+    noise sized for the perturbed plant; the model-error noise F^2 T vanishes on a straight run."""
     run = straight_run
     m = (run.t >= 5.0) & (run.t <= 25.0)
     e = run.est["smo"][m] - run.truth[m]
@@ -63,13 +64,14 @@ def test_covariance_matches_empirical_error_variance(straight_run):
         ratio = float(np.mean(rep)) / emp
         print(f"  {name:8s}: reported sigma {math.degrees(math.sqrt(np.mean(rep))):.4f}, "
               f"empirical RMS {math.degrees(math.sqrt(emp)):.4f} (deg or deg/s), variance ratio {ratio:.2f}")
-        if name == "yaw rate":
-            assert 1.0 <= ratio <= 8.0, name
-        else:
-            assert 1.0 / 3.0 <= ratio <= 3.0, name
+        assert 1.0 / 3.0 <= ratio <= 3.0, name
 
 
 def test_covariance_grows_while_imu_silent_and_shrinks_after(straight_run):
+    """Straight, nominal plant: heading and pitch variances grow > 2x over the 2 s silence. The
+    yaw-rate one grows only a little (measured 1.25x in variance), as the actual error does: the
+    model is exact there, so the model-error noise F^2 T is ~0 and only the propagated
+    disturbance uncertainty feeds r (the growth in a turn: test below)."""
     run = straight_run
     var = run.extra["var"]["smo"]
 
@@ -81,10 +83,42 @@ def test_covariance_grows_while_imu_silent_and_shrinks_after(straight_run):
           f"{math.degrees(math.sqrt(silent_end[0])):.3f} (2 s silent) -> {math.degrees(math.sqrt(after[0])):.3f} deg; "
           f"yaw-rate sigma {math.degrees(math.sqrt(before[1])):.3f} -> {math.degrees(math.sqrt(silent_end[1])):.3f}"
           f" -> {math.degrees(math.sqrt(after[1])):.3f} deg/s")
-    for i, grow in ((0, 2.0), (1, 1.5), (2, 2.0)):
+    for i, grow in ((0, 2.0), (1, 1.1), (2, 2.0)):
         assert silent_end[i] > grow * before[i]
-        assert after[i] < (0.5 if i != 1 else 0.6) * silent_end[i]
+        assert after[i] < (0.5 if i != 1 else 0.95) * silent_end[i]
         assert after[i] == pytest.approx(before[i], rel=0.5)
+    assert np.all(np.isfinite(var))
+
+
+def test_rate_covariance_grows_while_imu_silent_in_a_turn():
+    """Scenario 2 (seed 1): IMU silent 5.5-7.5 s, in the 0 -> 90 deg turn. The yaw-rate variance
+    grows > 2x (measured 0.39 -> 0.61 deg/s), the heading sigma covers the heading error, and
+    both come back after the silence."""
+    from lauv_dynamics.core.uncertainty import perturb
+
+    plant = perturb(P, 0.2, np.random.default_rng(1))
+    x0 = _x0()
+    E = Estimator(P, CFG)
+
+    def hook(k, t, samples):
+        if 5.5 < t <= 7.5:
+            samples = dict(samples)
+            samples.pop("imu", None)
+        return samples
+
+    rng = np.random.default_rng(101)
+    suite = cl.SensorSuite(sensors.SensorParams(), rng)
+    run = cl.simulate(plant, cl.heading_schedule(), 14.0, {"smo": (E, E.initial(eta=x0[:6], u=1.2))}, suite,
+                      rng, x0=x0, substeps=SUBSTEPS, hooks=hook, record_cov=True)
+    var = run.extra["var"]["smo"]
+    e = run.est["smo"] - run.truth
+    i0, i1, i2 = (int(np.argmin(np.abs(run.t - t))) for t in (5.4, 7.48, 13.0))
+    print(f"\n  turn: yaw-rate sigma {math.degrees(math.sqrt(var[i0, 1])):.3f} -> "
+          f"{math.degrees(math.sqrt(var[i1, 1])):.3f} -> {math.degrees(math.sqrt(var[i2, 1])):.3f} deg/s; "
+          f"heading error {math.degrees(e[i1, 5]):.3f} deg, sigma {math.degrees(math.sqrt(var[i1, 0])):.3f}")
+    assert var[i1, 1] > 2.0 * var[i0, 1]
+    assert abs(e[i1, 5]) < 3.0 * math.sqrt(var[i1, 0])
+    assert var[i2, 1] < 0.6 * var[i1, 1] and var[i2, 0] < 0.25 * var[i1, 0]
     assert np.all(np.isfinite(var))
 
 

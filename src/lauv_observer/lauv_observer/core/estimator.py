@@ -131,7 +131,10 @@ class Estimator:
             v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
         Ps, Pd = self._covs(s)
-        Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt)
+        Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p,
+                                       self.cfg.steering.model_error_rel)
+        Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
+                                      smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
         return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav,
                        P_steer=Ps, P_dive=Pd)

@@ -61,6 +61,7 @@ class SmoGains:
     max_level: float = 3.0        # -, largest level s of the gain family (pole_path)
     innovation_tau_s: float = 0.5  # s, low-pass of the innovation that selects the level (0 = off)
     innovation_layer: tuple = ()   # output units, |e_filtered| giving level 1 (() = boundary_layer)
+    model_noise_time_s: float = 1e-3  # s, T of the model-error process noise F^2 T (covariance; steering only)
 
     def __post_init__(self):
         n = len(tuple(self.poles))
@@ -81,6 +82,8 @@ class SmoGains:
         object.__setattr__(self, "max_level", _number("max_level", self.max_level, 0.0, 4.0))
         object.__setattr__(self, "innovation_tau_s",
                            _number("innovation_tau_s", self.innovation_tau_s, 0.0, 1e3))
+        object.__setattr__(self, "model_noise_time_s",
+                           _number("model_noise_time_s", self.model_noise_time_s, 0.0, 10.0))
         il = tuple(self.innovation_layer) or bl
         object.__setattr__(self, "innovation_layer",
                            tuple(_number("innovation_layer", b, 0.0, 1e3, lo_open=True) for b in il))
@@ -223,6 +226,7 @@ class ObserverParams:
                 # only the steering observer selects its gain level from the innovation
                 key = "steering_innovation_layer_deg"
                 kw["innovation_tau_s"] = pop("steering_innovation_tau_s", g.innovation_tau_s)
+                kw["model_noise_time_s"] = pop("steering_model_noise_time_s", g.model_noise_time_s)
                 kw["innovation_layer"] = (rad(_number(key, pop(key, deg(g.innovation_layer[0])),
                                                       0.0, 1e3, lo_open=True)),)
             node_key = {"switching_margin": "switching_margin_rad_s2",

@@ -208,6 +208,31 @@ def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
     return fam[min(i_cap, i_lev)]
 
 
+def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: float) -> tuple:
+    """(F_v, F_r): bounds of |v_dot - v_dot_hat| (m/s^2) and |r_dot - r_dot_hat| (rad/s^2).
+
+    See ``steering_error_bound``; F_v is the same first-order bound through the sway row of
+    M^-1 (without the added-inertia term).
+    """
+    uu = u * abs(u)
+    Y = (abs((p.Y_v + p.Y_uv * u) * v) + abs(p.Y_vv * v * v) + abs((p.Y_r + p.Y_ur * u) * r)
+         + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r) + abs(p.Y_uudr * uu * rudder))
+    N = (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.N_r + p.N_ur * u) * r)
+         + abs(p.N_rr * r * r) + abs((p.Y_vdot - p.X_udot) * u * v) + abs(p.N_uudr * uu * rudder))
+    minv = _steering_minv(p)
+    f, g = reduced.steering_accel(v, r, u, p)
+    r_dot = f[1] + g[1] * rudder
+    frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
+    F_v = rel * (abs(minv[0, 0]) * Y + abs(minv[0, 1]) * N)
+    F_r = rel * (abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + frac * abs(r_dot))
+    return float(F_v), float(F_r)
+
+
+@lru_cache(maxsize=16)
+def _steering_minv(p) -> np.ndarray:
+    return np.linalg.inv(reduced.steering_mass(p))
+
+
 def steering_error_bound(v: float, r: float, u: float, rudder: float, p, rel: float) -> float:
     """F >= |r_dot - r_dot_hat| (rad/s^2) for coefficient errors up to ``rel`` (relative).
 
@@ -216,16 +241,7 @@ def steering_error_bound(v: float, r: float, u: float, rudder: float, p, rel: fl
     the sum of the magnitudes of the terms through M^-1, plus rel |r_dot_hat| times the added-
     inertia fraction (Slotine & Li 1991, sec. 7.1.3: F from the bounds on the parameters).
     """
-    uu = u * abs(u)
-    Y = (abs((p.Y_v + p.Y_uv * u) * v) + abs(p.Y_vv * v * v) + abs((p.Y_r + p.Y_ur * u) * r)
-         + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r) + abs(p.Y_uudr * uu * rudder))
-    N = (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.N_r + p.N_ur * u) * r)
-         + abs(p.N_rr * r * r) + abs((p.Y_vdot - p.X_udot) * u * v) + abs(p.N_uudr * uu * rudder))
-    minv = np.linalg.inv(reduced.steering_mass(p))
-    f, g = reduced.steering_accel(v, r, u, p)
-    r_dot = f[1] + g[1] * rudder
-    frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
-    return float(rel * (abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + frac * abs(r_dot)))
+    return steering_error_bounds(v, r, u, rudder, p, rel)[1]
 
 
 def diving_error_bound(w: float, q: float, theta: float, u: float, elevator: float, p,
@@ -307,7 +323,9 @@ def correct(x, e, d: SmoDesign, dt: float) -> np.ndarray:
 # ------------------------------------------------------------------ error covariance
 #: process noise (state units / sqrt(s)) of the error covariance, steering [v, r, psi, d_r] and
 #: diving [w, q, theta, z, d_q]: the model error the observer leaves, as a random walk
-PROCESS_NOISE = {"steering": (0.005, 2e-4, 1e-4, 0.001), "diving": (0.005, 2e-4, 1e-4, 0.002, 0.001)}
+#: (steering: a floor; its sway and yaw-rate noise is mostly the state-dependent model-error
+#: term, ``model_error_noise``)
+PROCESS_NOISE = {"steering": (0.0005, 2e-4, 1e-4, 0.001), "diving": (0.005, 2e-4, 1e-4, 0.002, 0.001)}
 #: initial 1-sigma of the estimate errors (same order)
 INITIAL_SIGMA = {"steering": (0.2, 0.05, 0.05, 0.1), "diving": (0.2, 0.05, 0.05, 0.5, 0.1)}
 
@@ -338,12 +356,37 @@ def initial_covariance(kind: str, n: int) -> np.ndarray:
     return np.diag(_trim(kind, INITIAL_SIGMA, n) ** 2)
 
 
-def propagate_covariance(P, A, kind: str, dt: float) -> np.ndarray:
-    """Prediction P <- F P F^T + Q dt, F = I + A dt (discrete linear error dynamics)."""
+def model_error_noise(bounds, n: int, noise_time_s: float) -> np.ndarray:
+    """Process-noise intensity (n,) of the model error, (state units)^2 / s.
+
+    The acceleration error of the model (the +-``model_error_rel`` coefficient error, bounded
+    by ``bounds`` = (F_v, F_r), ``steering_error_bounds``) enters the two velocity states as
+    white noise of intensity F^2 T, T = ``noise_time_s`` (``SmoGains.model_noise_time_s``).
+    T is small (1 ms by default) because the disturbance state and the switching term absorb
+    almost all of the slowly varying error; it is calibrated so that the reported yaw-rate
+    variance is within a factor 3 of the empirical one on the +-20 % plants (scenario 2,
+    seeds 1..6) and on the nominal straight run (tests/test_observer_covariance_gyro.py).
+    The term vanishes where the model is exact whatever the coefficients (straight and level,
+    no fin), so the covariance is not inflated there by errors that cannot occur, and it
+    grows in manoeuvres, where the coefficient error acts.
+    """
+    q = np.zeros(n)
+    q[:2] = float(noise_time_s) * np.asarray(bounds, dtype=float) ** 2
+    return q
+
+
+def propagate_covariance(P, A, kind: str, dt: float, model_q=None) -> np.ndarray:
+    """Prediction P <- F P F^T + (Q + Q_model) dt, F = I + A dt (discrete linear error dynamics).
+
+    Q = ``PROCESS_NOISE`` squared; ``model_q`` (n,) the state-dependent model-error intensity
+    (``model_error_noise``), or None.
+    """
     P = np.asarray(P, dtype=float)
     n = P.shape[0]
     F = np.eye(n) + dt * np.asarray(A)
     q = _trim(kind, PROCESS_NOISE, n) ** 2
+    if model_q is not None:
+        q = q + np.asarray(model_q, dtype=float)
     return F @ P @ F.T + np.diag(q * dt)
 
 

@@ -92,6 +92,8 @@ PARAMS = {
                                   "innovation that selects the gain level, s (0 = level from F only)", _fr(0.0, 1e3), False),
     "steering_innovation_layer_deg": (math.degrees(_BASE.steering.innovation_layer[0]),
                                       "|low-passed heading innovation| giving level 1, deg", _fr(1e-4, 45.0), False),
+    "steering_model_noise_time_s": (_BASE.steering.model_noise_time_s, "T of the yaw/sway model-error process "
+                                    "noise F^2 T in the propagated covariance, s (0 = constant floor only)", _fr(0.0, 10.0), False),
     "diving_model_error_rel": (_BASE.diving.model_error_rel, "relative bound on the diving model "
                                "coefficients: F of K_q >= F + eta, - (0 = eta only)", _fr(0.0, 10.0), False),
     "diving_switching_margin_rad_s2": (_BASE.diving.switching_margin, "eta of K_q >= F + eta, rad/s^2", _fr(0.0, 1e3), False),
