@@ -435,7 +435,7 @@ def main(args=None) -> int:
     import signal
     import threading
 
-    from rclpy.executors import SingleThreadedExecutor
+    from lauv_msgs_py.spin import LeanExecutor
     from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -446,8 +446,7 @@ def main(args=None) -> int:
     code = 0
     try:
         node = RecorderNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        executor = LeanExecutor(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         node.drain(executor)

@@ -22,7 +22,7 @@ import rclpy.logging
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
@@ -33,6 +33,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
+from lauv_msgs_py.spin import LeanExecutor
 
 from ..core import sensors as S
 from .simulator import declare_all, install_signal_handlers
@@ -180,8 +181,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        executor = LeanExecutor(node)
         try:
             while rclpy.ok():           # short waits so signals get handled between messages
                 executor.spin_once(timeout_sec=0.1)

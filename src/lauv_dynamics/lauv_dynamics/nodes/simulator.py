@@ -34,7 +34,7 @@ import rclpy.exceptions
 import rclpy.logging
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -46,6 +46,7 @@ from lauv_msgs_py import converters
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
+from lauv_msgs_py.spin import LeanExecutor
 
 from ..core import current as cur
 from ..core import uncertainty as unc
@@ -367,8 +368,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        executor = LeanExecutor(node)
         node.start()
         try:
             while rclpy.ok() and node.fatal is None:   # short waits so signals get handled

@@ -1,0 +1,126 @@
+"""A lean spin loop for the LAUV nodes' message hot path.
+
+rclpy's ``SingleThreadedExecutor`` rebuilds its wait set from every entity of the node
+(subscriptions, the six parameter services, the type-description service, QoS event
+handlers, timers) and wraps each message in a task, on every wake-up: 150-300 us of Python per
+message on this kind of machine, which in a lockstep graph of seven processes is most of the
+period. :class:`LeanExecutor` waits on the guard conditions, timers and subscriptions only
+(and handles them in rclpy's order: guards, timers, subscriptions), drains every ready
+subscription queue per wake-up and calls the callbacks directly (with the message info where
+the callback takes it, as rclpy does). Everything else - services, clients, QoS events - is
+left to an ordinary ``SingleThreadedExecutor`` that it polls without blocking at least every
+``service_period_s`` of wall time, so ``ros2 param`` and event callbacks keep working, only
+served up to that period late.
+
+It uses rclpy's own primitives (``WaitSet``, ``take_message``) and falls back to the plain
+executor where those internals are missing (another rclpy version).
+"""
+from __future__ import annotations
+
+import time
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.subscription import Subscription
+
+
+class LeanExecutor:
+    """``spin_once`` / ``spin`` for one node: guard conditions, timers and subscriptions on a
+    minimal wait set, the rest through a polled ``SingleThreadedExecutor``."""
+
+    def __init__(self, node, context=None, service_period_s: float = 0.05):
+        self.node = node
+        self.context = context if context is not None else node.context
+        self.full = SingleThreadedExecutor(context=self.context)
+        self.full.add_node(node)
+        self.service_period_s = float(service_period_s)
+        self._next_service = 0.0
+        self._key = None
+        self._ws = None
+        try:
+            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+            self._rclpy = _rclpy
+            _rclpy.WaitSet  # noqa: B018 - probe the internal API
+        except (ImportError, AttributeError):  # pragma: no cover - other rclpy
+            self._rclpy = None
+
+    # ------------------------------------------------------------------ entities
+    def _refresh(self) -> None:
+        subs = list(self.node.subscriptions)
+        guards = list(self.node.guards)
+        timers = list(self.node.timers)
+        key = (tuple(id(s) for s in subs), tuple(id(g) for g in guards), tuple(id(t) for t in timers))
+        if key == self._key:
+            return
+        self._key = key
+        self._subs = subs
+        self._guards = guards
+        self._timers = timers
+        self._timer_by_ptr = {t.handle.pointer: t for t in timers}
+        self._sub_by_ptr = {s.handle.pointer: s for s in subs}
+        self._guard_by_ptr = {g.handle.pointer: g for g in guards}
+        self._with_info = {s.handle.pointer: s._callback_type is Subscription.CallbackType.WithMessageInfo
+                           for s in subs}
+        self._ws = self._rclpy.WaitSet(len(subs), len(guards), len(timers), 0, 0, 0, self.context.handle)
+
+    # ------------------------------------------------------------------ spinning
+    def spin_once(self, timeout_sec: float = 0.1) -> None:
+        """Wait up to ``timeout_sec`` (capped at the service period) for messages, run their
+        callbacks; serve services/timers/events when their poll is due."""
+        if self._rclpy is None:  # pragma: no cover
+            self.full.spin_once(timeout_sec=timeout_sec)
+            return
+        now = time.monotonic()
+        if now >= self._next_service:
+            self._next_service = now + self.service_period_s
+            self.full.spin_once(timeout_sec=0.0)
+            now = time.monotonic()
+        self._refresh()
+        wait_s = max(0.0, min(timeout_sec, self._next_service - now))
+        if not self._subs and not self._guards and not self._timers:   # rcl refuses an empty wait set
+            self.full.spin_once(timeout_sec=wait_s)
+            return
+        ws = self._ws
+        ws.clear_entities()
+        for s in self._subs:
+            ws.add_subscription(s.handle)
+        for g in self._guards:
+            ws.add_guard_condition(g.handle)
+        for t in self._timers:
+            ws.add_timer(t.handle)
+        ws.wait(int(wait_s * 1e9))
+        for ptr in ws.get_ready_entities("guard_condition"):
+            g = self._guard_by_ptr.get(ptr)
+            if g is not None and g.callback is not None:
+                g.callback()
+        for ptr in ws.get_ready_entities("timer"):
+            t = self._timer_by_ptr.get(ptr)
+            if t is None:
+                continue
+            with t.handle:
+                if not t.handle.is_timer_ready():   # cancelled, or served by the full executor
+                    continue
+                t.handle.call_timer()
+            t.callback()
+        for ptr in ws.get_ready_entities("subscription"):
+            sub = self._sub_by_ptr.get(ptr)
+            if sub is None:
+                continue
+            info = self._with_info[ptr]
+            while True:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is None:
+                    break
+                if info:
+                    sub.callback(got[0], got[1])
+                else:
+                    sub.callback(got[0])
+
+    def spin(self) -> None:
+        """Spin until the context shuts down (Ctrl-C arrives as KeyboardInterrupt)."""
+        while self.context.ok():
+            self.spin_once(0.1)
+
+    def shutdown(self) -> None:
+        self.full.shutdown()

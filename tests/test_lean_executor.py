@@ -1,0 +1,98 @@
+"""lauv_msgs_py.spin.LeanExecutor: the hot-path spin loop every LAUV node uses. It must deliver
+what rclpy's SingleThreadedExecutor delivers - plain and message-info callbacks, raw
+subscriptions, guard conditions, timers at their rate - and still serve what it leaves to the
+polled full executor: parameter services."""
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from conftest import wait_until
+
+pytestmark = pytest.mark.ros
+
+
+def _nodes(ctx):
+    from rclpy.node import Node
+
+    return Node("lean_pub", context=ctx), Node("lean_sub", context=ctx)
+
+
+def test_delivers_messages_in_order_with_info_raw_and_guards(rclpy_context):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Float64
+
+    from lauv_msgs_py.spin import LeanExecutor
+
+    pub_node, sub_node = _nodes(rclpy_context)
+    qos = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+    got_plain, got_info, got_raw, guard_hits = [], [], [], []
+    sub_node.create_subscription(Float64, "lean/a", lambda m: got_plain.append(m.data), qos)
+    sub_node.create_subscription(Float64, "lean/a", lambda m, info: got_info.append(
+        (m.data, info["received_timestamp"])), qos)
+    sub_node.create_subscription(Float64, "lean/a", lambda raw: got_raw.append(
+        deserialize_message(raw, Float64).data), qos, raw=True)
+    guard = sub_node.create_guard_condition(lambda: guard_hits.append(len(got_plain)))
+    pub = pub_node.create_publisher(Float64, "lean/a", qos)
+    lean = LeanExecutor(sub_node)
+    pub_exec = SingleThreadedExecutor(context=rclpy_context)
+    pub_exec.add_node(pub_node)
+
+    def spin():
+        lean.spin_once(0.02)
+        pub_exec.spin_once(timeout_sec=0.0)
+
+    assert wait_until(lambda: pub.get_subscription_count() == 3, 15.0, spin)
+    for i in range(100):
+        pub.publish(Float64(data=float(i)))
+    assert wait_until(lambda: len(got_plain) == 100 and len(got_info) == 100 and len(got_raw) == 100,
+                      10.0, spin)
+    expected = [float(i) for i in range(100)]
+    assert got_plain == expected and got_raw == expected
+    assert [d for d, _ in got_info] == expected
+    stamps = [t for _, t in got_info]
+    assert all(b >= a for a, b in zip(stamps, stamps[1:])) and stamps[0] > 0
+    guard.trigger()
+    assert wait_until(lambda: guard_hits == [100], 5.0, spin)
+    lean.spin_once(0.05)
+    assert guard_hits == [100]          # a trigger runs the callback once
+    pub_node.destroy_node()
+    sub_node.destroy_node()
+
+
+def test_serves_timers_and_parameter_services(rclpy_context):
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from lauv_msgs_py.spin import LeanExecutor
+
+    client_node, node = _nodes(rclpy_context)
+    node.declare_parameter("gain", 1.0)
+    ticks = []
+    node.create_timer(0.02, lambda: ticks.append(1))
+    lean = LeanExecutor(node, service_period_s=0.05)
+    cli_exec = SingleThreadedExecutor(context=rclpy_context)
+    cli_exec.add_node(client_node)
+    client = client_node.create_client(SetParameters, "/lean_sub/set_parameters")
+
+    def spin():
+        lean.spin_once(0.02)
+        cli_exec.spin_once(timeout_sec=0.0)
+
+    assert wait_until(client.service_is_ready, 15.0, spin)
+    fut = client.call_async(SetParameters.Request(parameters=[Parameter("gain", value=2.5).to_parameter_msg()]))
+    assert wait_until(fut.done, 10.0, spin)
+    assert fut.result().results[0].successful
+    assert node.get_parameter("gain").value == 2.5
+    # the 50 Hz timer fires at its rate (it is on the lean wait set, not the 20 Hz service poll)
+    t_end = time.monotonic() + 1.0
+    n0 = len(ticks)
+    while time.monotonic() < t_end:
+        lean.spin_once(0.1)
+    assert 40 <= len(ticks) - n0 <= 52
+    client_node.destroy_node()
+    node.destroy_node()
