@@ -192,7 +192,8 @@ class ObserverNode(Node):
         self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0}
         self.cmd_fresh = [True, True, True]  # lockstep: a command since the last nav (rudder, elevator, propeller)
-        self.deferred_since = None   # lockstep: wall time since the guard waits for a command
+        self.deferred_since = None   # lockstep: wall time since the guard waits for a command/depth
+        self.depth_stamp = -math.inf  # lockstep: stamp of the newest depth message queued
         self.command_wait_s = 2.0    # s (wall), then the estimate goes on without it
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
         self.add_on_set_parameters_callback(self._on_set)
@@ -272,6 +273,10 @@ class ObserverNode(Node):
             except LauvValueError:
                 stamp = math.inf       # a bad stamp is handled (and counted) by the handler
             self.queue.append((stamp, order, len(self.queue), handler, msg))
+            if order == 2 and stamp > self.depth_stamp:
+                self.depth_stamp = stamp
+                if self.deferred_since is not None:
+                    self.guard.trigger()      # the guard was waiting for this depth
             if order == 3:
                 self.guard.trigger()
         return queue
@@ -370,16 +375,26 @@ class ObserverNode(Node):
         return all(fresh or self.count_publishers(topic) == 0
                    for fresh, topic in zip(self.cmd_fresh, topics.ACTUATOR_TOPICS))
 
+    def _depth_in(self) -> bool:
+        """Lockstep: the depth of the newest queued IMU's period is in. The sensors node
+        publishes depth and IMU on every truth message, depth first, but by two writers, and
+        the middleware does not order messages across writers: IMU k can arrive before depth k
+        (seen once in about 2500 periods). Without this wait depth k would be applied with
+        IMU k in some runs and with IMU k + 1 in others."""
+        imu = [e[0] for e in self.queue if e[1] == 3]
+        return (not imu or self.depth_stamp >= max(imu)
+                or self.count_publishers(topics.SENSOR_DEPTH) == 0)
+
     def _on_guard(self) -> None:
-        if not self._commands_complete():
+        if not self._commands_complete() or not self._depth_in():
             now = time.monotonic()
             if self.deferred_since is None:
                 self.deferred_since = now
             if now - self.deferred_since < self.command_wait_s:
                 return        # re-triggered by the missing command (or the next IMU)
             self.counts["command_waits_expired"] += 1
-            self.get_logger().warning("lockstep: a controller's command did not arrive; "
-                                      "estimating without it", throttle_duration_sec=5.0)
+            self.get_logger().warning("lockstep: a controller's command or the period's depth did "
+                                      "not arrive; estimating without it", throttle_duration_sec=5.0)
         self.deferred_since = None
         queued, self.queue = sorted(self.queue, key=lambda e: e[:3]), []
         for _, _, _, handler, msg in queued:
