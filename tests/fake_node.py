@@ -153,7 +153,7 @@ class FakeSim(Node):
             self.truth.publish(o)
             if self.lockstep:
                 deadline = time.monotonic() + self.timeout
-                while not (all(self.seen) and (not self.gate or self.ack == k)):
+                while not (all(self.seen) and (not self.gate or self.ack >= k)):
                     if time.monotonic() > deadline:
                         self.timeouts += 1
                         break

@@ -1,5 +1,5 @@
 """`lauv run` process management and lockstep driver on fake nodes (tests/fake_node.py):
-the run completes with one ack per period; a node that dies fails the run at once with a
+the run completes, acked only around setpoint events; a node that dies fails the run at once with a
 one-line reason and leaves no process behind."""
 import os
 import sys
@@ -41,7 +41,10 @@ def test_lockstep_run_completes(short, tmp_path, ros_domain, monkeypatch):
     tag = uuid.uuid4().hex
     monkeypatch.setenv("LAUV_TEST_TAG", tag)
     res = run(_opts(short, tmp_path, ros_domain))
-    assert res.timing["acks"] == 150          # one ack per period k = 0..149 (t_k < 3 s)
+    # at most one ack per truth k = 0..149 (t_k < 3 s), each ACK_WINDOW = 4 periods ahead but
+    # never past 48 before the setpoint event at period 50 nor past the final period 149, so
+    # k = 45..48 and 146..149 add none (a truth that arrives with the next one adds none either)
+    assert 2 <= res.timing["acks"] <= 45 + 97
     assert res.timing["sim_s"] == pytest.approx(3.0)
     assert res.timing["real_time_factor"] > 0
     for n in NODES:

@@ -6,8 +6,9 @@ fully qualified name so it applies under ``__ns:=/lauv``); start every node but 
 wait until the graph is connected (every expected publisher/subscriber pair seen, the runner's
 own endpoints matched); publish the t = 0 setpoints; start the simulator; drive the schedule
 (lockstep: after the three actuator commands of period k, publish the setpoints due at
-t_{k+1}, then ``lockstep/ack`` = k); stop every process (SIGINT, timeout, SIGTERM, SIGKILL;
-the recorder last); report from ``DIR/run.mcap``.
+t_{k+1}, then ``lockstep/ack`` = k + ACK_WINDOW, or less before a setpoint event, see
+:meth:`_Driver.maybe_ack`); stop every process
+(SIGINT, timeout, SIGTERM, SIGKILL; the recorder last); report from ``DIR/run.mcap``.
 
 Any node exiting during the run makes it fail at once (:class:`NodeDied`, one line naming the
 node, its exit code and its log's tail); every child is stopped on every path out, and each
@@ -44,6 +45,8 @@ from lauv_bringup import graph as graphspec
 
 NAMESPACE = topics.DEFAULT_NAMESPACE
 ACK_TOPIC = "lockstep/ack"
+#: periods the simulator may run ahead of the runner between setpoint events (see _Driver.maybe_ack)
+ACK_WINDOW = 4
 #: order in which nodes are stopped (the recorder last, so it records everything in flight)
 STOP_ORDER = ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
               "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder")
@@ -345,16 +348,16 @@ class _Driver:
         self.timing = Timing()
         self.setpoint_pubs = {t: self.node.create_publisher(Float64, t, qos_profile(topics.QOS_SETPOINT))
                               for t in topics.SETPOINT_TOPICS}
-        ack_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                             reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.VOLATILE)
-        self.ack_pub = self.node.create_publisher(UInt64, ACK_TOPIC, ack_qos)
+        self.ack_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                                  reliability=ReliabilityPolicy.RELIABLE,
+                                  durability=DurabilityPolicy.VOLATILE)
+        self.ack_pub = None   # created by enable_ack(): the simulator starts when it matches
         stream = qos_profile(topics.QOS_STREAM)
         act = qos_profile(topics.QOS_ACTUATOR)
         self.subs = [self.node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth,
                                                    stream, raw=True)]
         self.counts = [0, 0, 0]         # actuator messages received, per topic
-        self.acked_counts = [0, 0, 0]   # the counts when the last ack was sent
+        self.count_offset = [0, 0, 0]   # commands missed (see _resync)
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
             self.subs.append(self.node.create_subscription(
                 Float64, t, (lambda raw, i=i: self._on_actuator(i, raw)), act, raw=True))
@@ -378,6 +381,11 @@ class _Driver:
         self.n_truth = 0
         self.ack_ready = False
 
+    def enable_ack(self) -> None:
+        """Create the ``lockstep/ack`` publisher (the simulator holds truth 0 until it exists)."""
+        if self.ack_pub is None:
+            self.ack_pub = self.node.create_publisher(self.UInt64, ACK_TOPIC, self.ack_qos)
+
     # -- setpoints
     def publish_setpoints_through(self, step: int) -> None:
         """Publish every not yet published event applying at period index <= step."""
@@ -396,6 +404,7 @@ class _Driver:
         self.n_truth += 1
         self.timing.truth.append((w, t))
         self.k, self.t_sim = k, t
+        self._resync(k)
         if k >= self.end_step:
             if self.t_final is None:
                 self.t_final = (w, t)
@@ -418,29 +427,53 @@ class _Driver:
         repeated run do not depend on when the graph was stopped."""
         if self.done or self.t_final is None:
             return
-        c, a = self.counts, self.acked_counts
-        if not self.lockstep or all(c[i] > a[i] for i in range(3)):
+        if not self.lockstep or self._commands_in(self.end_step):
             self.done = True
             self.timing.t_end_wall, self.timing.t_end_sim = self.t_final
 
+    def _commands_in(self, k: int) -> bool:
+        """The commands answering truth k are in: in lockstep each controller sends exactly one
+        command per nav/odometry, i.e. per truth message, so that is the (k+1)-th on each topic
+        (``count_offset``: commands this runner missed, see :meth:`_resync`)."""
+        return all(c + o >= k + 1 for c, o in zip(self.counts, self.count_offset))
+
+    def _resync(self, k: int) -> None:
+        """Truth k arrived although period k - 1 was never acked: the simulator went on after
+        its lockstep timeout (counted and reported as non-deterministic). If this runner missed
+        commands, count them as in, so one lost message costs one timeout, not every period."""
+        if self.lockstep and self.last_acked < k - 1 and not self._commands_in(k - 1):
+            self.count_offset = [max(o, k - c) for c, o in zip(self.counts, self.count_offset)]
+
+    def _next_event_after(self, step: int) -> int:
+        later = [n for n in self.events if n > step]
+        return min(later) if later else self.end_step + 1
+
     def maybe_ack(self) -> None:
-        """Lockstep: once truth k and a new command on each actuator topic since the last ack
-        are in (in either order: the two arrive by different transports), publish the
-        setpoints due at t_{k+1}, then ``lockstep/ack`` = k (held until the simulator's ack
-        subscription is matched)."""
-        c, a = self.counts, self.acked_counts
-        if (self.lockstep and self.k > self.last_acked and self.k < self.end_step and c[0] > a[0]
-                and c[1] > a[1] and c[2] > a[2] and not self.done and self._ack_matched()):
-            k = self.k
-            self.publish_setpoints_through(k + 1)
-            self.ack_pub.publish(self.UInt64(data=k))
-            self.last_acked = k
-            self.acked_counts = list(c)
-            self.timing.acks += 1
+        """Lockstep: once truth k and the commands answering it are in (in either order: they
+        arrive by different transports), publish the setpoints due at t_{k+1}, then
+        ``lockstep/ack`` = the last period the simulator may finish without hearing from the
+        runner again: k + ACK_WINDOW, but never past m - 2 when the next setpoint event is at
+        period m (the setpoints of t_{m-1} and earlier are out, those of t_m are not), nor past
+        the final period. So the runner is off the lockstep loop's critical path except around
+        setpoint events, and the simulator is never more than ACK_WINDOW + 1 periods ahead of
+        what the runner has taken: its subscription queues (depth 10 and 50) cannot overflow,
+        and the count of commands stays exact. Held until the simulator's ack subscription is
+        matched."""
+        k = self.k
+        if (not self.lockstep or self.done or k >= self.end_step
+                or not self._commands_in(k) or not self._ack_matched()):
+            return
+        self.publish_setpoints_through(k + 1)
+        ack = max(k, min(k + ACK_WINDOW, self._next_event_after(k + 1) - 2, self.end_step - 1))
+        if ack <= self.last_acked:
+            return
+        self.ack_pub.publish(self.UInt64(data=ack))
+        self.last_acked = ack
+        self.timing.acks += 1
 
     def _ack_matched(self) -> bool:
         """The simulator's ack subscription is matched (checked until it first is)."""
-        if not self.ack_ready:
+        if not self.ack_ready and self.ack_pub is not None:
             self.ack_ready = self.ack_pub.get_subscription_count() > 0
         return self.ack_ready
 
@@ -526,11 +559,17 @@ class RunResult:
     samples: Timing | None = None   # the runner's raw wall-clock observations
 
 
-def child_env(domain_id: int | None) -> dict:
-    """Environment of every child: DDS on localhost unless the user chose otherwise."""
+def child_env(domain_id: int | None, config: Path | None = None) -> dict:
+    """Environment of every child: DDS on localhost unless the user chose otherwise; with
+    Fast DDS, the quicker-discovery profile ``config/dds/fastdds_discovery.xml`` unless the
+    user set a profiles file."""
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    profile = None if config is None else config / "dds" / "fastdds_discovery.xml"
+    if (profile is not None and profile.is_file() and env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
+            and not env.get("FASTDDS_DEFAULT_PROFILES_FILE") and not env.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
+        env["FASTDDS_DEFAULT_PROFILES_FILE"] = str(profile)
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env["PYTHONUNBUFFERED"] = "1"
@@ -606,7 +645,7 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
          "nav": opts.scenario.nav, "seed": opts.scenario.seed, "lockstep": opts.lockstep,
          "speed_factor": opts.speed_factor, "commands": cmds, "parameters": params},
         sort_keys=False))
-    return cmds, child_env(opts.domain_id)
+    return cmds, child_env(opts.domain_id, config)
 
 
 def software_version() -> str:
@@ -685,6 +724,10 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     ctx = None
     driver = None
     try:
+        # the simulator starts once the rest of the graph is connected: its start-up (about
+        # 2 s) is also the margin in which every writer matches the readers the graph already
+        # shows (starting it with the others lost the first command to the runner in one run
+        # of about twenty: discovery shows an edge on one side before the other has matched)
         for node in NODES:
             if node != "lauv_simulator":
                 procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
@@ -692,6 +735,8 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         from rclpy.context import Context
         from rclpy.signals import SignalHandlerOptions
 
+        if "FASTDDS_DEFAULT_PROFILES_FILE" in env:   # the runner's own participant too
+            os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
         ctx = Context()
         dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
         rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
@@ -714,6 +759,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
                    lambda: graphspec.describe(graphspec.missing(driver.node, pre, NAMESPACE)))
         # initial setpoints (transient local: also reach late joiners)
         driver.publish_setpoints_through(0)
+        driver.enable_ack()
         procs.start(NodeProcess("lauv_simulator", cmds["lauv_simulator"],
                                 opts.out_dir / "lauv_simulator.log", env))
         spin_until(lambda: not graphspec.missing(driver.node, spec, NAMESPACE) or driver.n_truth > 0,
@@ -746,6 +792,11 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         procs.check(driver.t_sim)
         cpu = procs.cpu_seconds()
         cpu["lauv_runner"] = time.process_time()
+        if opts.lockstep:
+            # the simulator now waits for an ack that will not come: stop it before tearing
+            # down this node (participant deletion can take seconds on a loaded machine), or
+            # its lockstep timeout runs out, it counts a timeout and integrates one more period
+            procs.procs["lauv_simulator"].signal(signal.SIGINT)
     except KeyboardInterrupt:
         procs.stop_all(sigint_timeout=5.0)
         raise RunError("interrupted; all nodes stopped") from None
