@@ -382,7 +382,10 @@ class ObserverNode(Node):
         (seen once in about 2500 periods). Without this wait depth k would be applied with
         IMU k in some runs and with IMU k + 1 in others."""
         imu = [e[0] for e in self.queue if e[1] == 3]
-        return (not imu or self.depth_stamp >= max(imu)
+        # before the first depth message, do not wait: at start-up a writer can match this
+        # node's reader only after its first messages went out, and nothing would re-trigger
+        # the guard before the simulator's lockstep timeout
+        return (not imu or self.depth_stamp == -math.inf or self.depth_stamp >= max(imu)
                 or self.count_publishers(topics.SENSOR_DEPTH) == 0)
 
     def _on_guard(self) -> None:
