@@ -25,6 +25,7 @@ import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.exceptions import InvalidParameterValueException
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistWithCovarianceStamped
@@ -210,6 +211,7 @@ class ObserverNode(Node):
             self.create_subscription(Float64, name, lambda m, i=i: self._on_actuator(i, m), act)
         if self.lockstep:
             self.guard = self.create_guard_condition(self._on_guard)
+            self.create_timer(0.1, self._retrigger, clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(1.0 / v["publish_rate_hz"], self._on_timer)
         self.get_logger().info(
@@ -382,11 +384,17 @@ class ObserverNode(Node):
         (seen once in about 2500 periods). Without this wait depth k would be applied with
         IMU k in some runs and with IMU k + 1 in others."""
         imu = [e[0] for e in self.queue if e[1] == 3]
-        # before the first depth message, do not wait: at start-up a writer can match this
-        # node's reader only after its first messages went out, and nothing would re-trigger
-        # the guard before the simulator's lockstep timeout
-        return (not imu or self.depth_stamp == -math.inf or self.depth_stamp >= max(imu)
+        # a depth lost at start-up (its writer matched this reader late) is not waited for
+        # forever: the wall timer _retrigger re-runs the guard, which gives up after command_wait_s
+        return (not imu or self.depth_stamp >= max(imu)
                 or self.count_publishers(topics.SENSOR_DEPTH) == 0)
+
+    def _retrigger(self) -> None:
+        """Lockstep, wall clock: re-run a deferred guard so its command_wait_s fallback fires
+        even when no further message arrives (nothing else would before the simulator's own
+        lockstep timeout)."""
+        if self.deferred_since is not None:
+            self.guard.trigger()
 
     def _on_guard(self) -> None:
         if not self._commands_complete() or not self._depth_in():
