@@ -139,13 +139,19 @@ def injection(e, d: SmoDesign) -> np.ndarray:
 _U_QUANTUM = 0.05   # m/s: gains are re-designed when the speed estimate moves by this much
 
 
+def _linearised(kind: str, u_q: float, p, n_poles: int) -> tuple[np.ndarray, np.ndarray]:
+    """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
+    the design has one more pole than the model has states."""
+    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
+    A, C = lin.A, (C_STEERING if kind == "steering" else C_DIVING)
+    if n_poles == A.shape[0] + 1:
+        A, C = augment(A, C, 1)
+    return A, C
+
+
 @lru_cache(maxsize=256)
 def _design_cached(kind: str, u_q: float, p, gains: SmoGains) -> SmoDesign:
-    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
-    C = C_STEERING if kind == "steering" else C_DIVING
-    A = lin.A
-    if len(gains.poles) == A.shape[0] + 1:
-        A, C = augment(A, C, 1)
+    A, C = _linearised(kind, u_q, p, len(gains.poles))
     return design(A, C, gains, u_q)
 
 
@@ -168,11 +174,7 @@ def pole_path(poles, sliding_poles, s: float) -> tuple:
 
 @lru_cache(maxsize=256)
 def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> tuple:
-    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
-    C = C_STEERING if kind == "steering" else C_DIVING
-    A = lin.A
-    if len(gains.poles) == A.shape[0] + 1:
-        A, C = augment(A, C, 1)
+    A, C = _linearised(kind, u_q, p, len(gains.poles))
     L = luenberger_gain(A, C, gains.poles)
     phi = np.asarray(gains.boundary_layer, dtype=float)
     out = []
