@@ -19,6 +19,7 @@ from rosgraph_msgs.msg import Clock
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from std_msgs.msg import Float64, UInt64
+from lauv_msgs_py.matched import MatchReporter
 
 REL = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 SP = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -124,7 +125,7 @@ class FakeSim(Node):
         self.ack = -1
         for i, t in enumerate(ACTS):
             self.create_subscription(Float64, t, lambda m, i=i: self._seen(i), QoSProfile(depth=10))
-        self.create_subscription(UInt64, "lockstep/ack", self._ack, QoSProfile(depth=10))
+        self.ack_sub = self.create_subscription(UInt64, "lockstep/ack", self._ack, QoSProfile(depth=10))
         self.timeouts = 0
 
     def _seen(self, i):
@@ -135,8 +136,9 @@ class FakeSim(Node):
 
     def loop(self, ex):
         dt = 1.0 / self.rate
-        # start only once the truth has a subscriber and the actuators have publishers
-        while self.truth.get_subscription_count() < 3 and rclpy.ok(context=self.context):
+        # start only once the truth has its readers and (gated) the runner's ack writer matched
+        while (self.truth.get_subscription_count() < 3 or (
+                self.gate and self.ack_sub.get_publisher_count() == 0)) and rclpy.ok(context=self.context):
             ex.spin_once(timeout_sec=0.01)
         k = 0
         w0 = time.monotonic()
@@ -173,11 +175,13 @@ def main():
             from rclpy.executors import SingleThreadedExecutor
 
             n = FakeSim()
+            MatchReporter(n)
             ex = SingleThreadedExecutor()
             ex.add_node(n)
             n.loop(ex)
         else:
             n = Fake(name)
+            MatchReporter(n)
             rclpy.spin(n)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

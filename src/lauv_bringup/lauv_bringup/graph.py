@@ -2,7 +2,11 @@
 
 An edge is (topic, publishing node, subscribing node). The runner waits until every edge is
 seen in the ROS graph (``get_publishers_info_by_topic`` / ``get_subscriptions_info_by_topic``,
-which name the endpoint's node), and until its own endpoints are matched.
+which name the endpoint's node) AND matched at both ends: each node publishes its matched
+counts on ``graph/matched`` (:mod:`lauv_msgs_py.matched`), and the writer of an edge must have
+at least as many matched readers on the topic as the edges list for it, the reader as many
+matched writers. Seeing both endpoints in the graph is not enough: a writer can match its
+reader some time after both are visible, and a message sent before is lost.
 """
 from __future__ import annotations
 
@@ -80,3 +84,36 @@ def check_single_graph(node, ns: str) -> None:
     if n > 1:
         raise RunError(f"{n} publishers on {t}: another LAUV graph runs on this ROS_DOMAIN_ID; "
                        "use `lauv run --domain-id N` with a free domain")
+
+
+def _need(edges: list[Edge], ns: str) -> tuple[dict, dict]:
+    """{(node, topic): readers its writer needs}, {(node, topic): writers its reader needs}."""
+    readers: dict[tuple, set] = {}
+    writers: dict[tuple, set] = {}
+    for e in edges:
+        t = _fqn(e.topic, ns)
+        readers.setdefault((e.publisher, t), set()).add(e.subscriber)
+        writers.setdefault((e.subscriber, t), set()).add(e.publisher)
+    return ({k: len(v) for k, v in readers.items()}, {k: len(v) for k, v in writers.items()})
+
+
+def unmatched(reports: dict[str, dict], edges: list[Edge], ns: str) -> list[str]:
+    """What is not matched yet, given each node's latest ``graph/matched`` counts
+    (``reports[node] = {"pub": {topic: n}, "sub": {topic: n}}``; the runner adds its own):
+    one line per (node, topic) whose matched count is below what ``edges`` needs."""
+    readers, writers = _need(edges, ns)
+    out = []
+    for (node, t), n in sorted(readers.items()):
+        have = reports.get(node, {}).get("pub", {}).get(t, 0)
+        if have < n:
+            out.append(f"{node} writer {t}: {have}/{n} readers matched")
+    for (node, t), n in sorted(writers.items()):
+        have = reports.get(node, {}).get("sub", {}).get(t, 0)
+        if have < n:
+            out.append(f"{node} reader {t}: {have}/{n} writers matched")
+    return out
+
+
+def describe_unmatched(lines: list[str]) -> str:
+    more = f" (+{len(lines) - 4} more)" if len(lines) > 4 else ""
+    return "not matched: " + "; ".join(lines[:4]) + more

@@ -435,6 +435,7 @@ def main(args=None) -> int:
     import signal
     import threading
 
+    from lauv_msgs_py.matched import MatchReporter
     from lauv_msgs_py.spin import LeanExecutor
     from rclpy.signals import SignalHandlerOptions
 
@@ -446,6 +447,7 @@ def main(args=None) -> int:
     code = 0
     try:
         node = RecorderNode()
+        MatchReporter(node)
         executor = LeanExecutor(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)

@@ -361,6 +361,13 @@ class _Driver:
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
             self.subs.append(self.node.create_subscription(
                 Float64, t, (lambda raw, i=i: self._on_actuator(i, raw)), act, raw=True))
+        # every node's matched-endpoint counts (lauv_msgs_py.matched), for the connect check
+        from std_msgs.msg import String
+        from lauv_msgs_py import matched
+
+        self.matched: dict[str, dict] = {}
+        self.subs.append(self.node.create_subscription(String, matched.TOPIC, self._on_matched,
+                                                       matched.READER_QOS))
         if measure:
             self.subs.append(self.node.create_subscription(Imu, topics.SENSOR_IMU, self._on_imu,
                                                            stream, raw=True))
@@ -476,6 +483,20 @@ class _Driver:
         if not self.ack_ready and self.ack_pub is not None:
             self.ack_ready = self.ack_pub.get_subscription_count() > 0
         return self.ack_ready
+
+    def _on_matched(self, msg) -> None:
+        from lauv_msgs_py import matched
+
+        got = matched.parse(msg.data)
+        if got is not None:
+            self.matched[got[0]] = got[1]
+
+    def unmatched(self, edges) -> list[str]:
+        """Edges not matched at both ends (each node's ``graph/matched`` counts, this node's own)."""
+        from lauv_msgs_py import matched
+
+        return graphspec.unmatched({**self.matched, graphspec.RUNNER: matched.counts(self.node)},
+                                   edges, NAMESPACE)
 
     def _on_imu(self, raw: bytes) -> None:
         self.timing.imu.append((time.perf_counter(), _stamp(raw)))
@@ -715,6 +736,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     procs = ProcessSet()
     warnings: list[str] = []
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()   # this run's share only (`lauv bench` runs other work first)
     old_term = signal.getsignal(signal.SIGTERM)
 
     def _term(signum, frame):
@@ -753,18 +775,25 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
 
         spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep)
         pre = [e for e in spec if "lauv_simulator" not in (e.publisher, e.subscriber)]
+        # the ack edge matches last: the simulator holds truth 0 until the ack writer exists
+        body = [e for e in spec if e.topic != ACK_TOPIC]
+
+        def connected(edges):
+            return not graphspec.missing(driver.node, edges, NAMESPACE) and not driver.unmatched(edges)
+
+        def why(edges):
+            miss = graphspec.missing(driver.node, edges, NAMESPACE)
+            return graphspec.describe(miss) if miss else graphspec.describe_unmatched(driver.unmatched(edges))
+
         say("waiting for the graph to connect")
-        spin_until(lambda: not graphspec.missing(driver.node, pre, NAMESPACE),
-                   opts.connect_timeout_s,
-                   lambda: graphspec.describe(graphspec.missing(driver.node, pre, NAMESPACE)))
+        spin_until(lambda: connected(pre), opts.connect_timeout_s, lambda: why(pre))
         # initial setpoints (transient local: also reach late joiners)
         driver.publish_setpoints_through(0)
-        driver.enable_ack()
         procs.start(NodeProcess("lauv_simulator", cmds["lauv_simulator"],
                                 opts.out_dir / "lauv_simulator.log", env))
-        spin_until(lambda: not graphspec.missing(driver.node, spec, NAMESPACE) or driver.n_truth > 0,
-                   opts.connect_timeout_s,
-                   lambda: graphspec.describe(graphspec.missing(driver.node, spec, NAMESPACE)))
+        spin_until(lambda: connected(body) or driver.n_truth > 0, opts.connect_timeout_s,
+                   lambda: why(body))
+        driver.enable_ack()
         graphspec.check_single_graph(driver.node, NAMESPACE)
         say("graph connected; running")
         t0 = time.perf_counter()
@@ -791,7 +820,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
             sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
         procs.check(driver.t_sim)
         cpu = procs.cpu_seconds()
-        cpu["lauv_runner"] = time.process_time()
+        cpu["lauv_runner"] = time.process_time() - cpu0
         if opts.lockstep:
             # the simulator now waits for an ack that will not come: stop it before tearing
             # down this node (participant deletion can take seconds on a loaded machine), or

@@ -32,6 +32,9 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     code = 0
     try:
         node = make_node()
+        from .matched import MatchReporter
+
+        MatchReporter(node)
         (spin or _lean_spin)(node)
     except ParameterError as exc:
         report(name, exc)

@@ -33,6 +33,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
+from lauv_msgs_py.matched import MatchReporter
 from lauv_msgs_py.spin import LeanExecutor
 
 from ..core import sensors as S
@@ -181,6 +182,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
+        MatchReporter(node)
         executor = LeanExecutor(node)
         try:
             while rclpy.ok():           # short waits so signals get handled between messages

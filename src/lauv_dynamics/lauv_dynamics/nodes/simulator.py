@@ -11,8 +11,11 @@ as possible) with the latest commands. ``lockstep`` true -> after publishing tru
 for one NEW message on each actuator topic (and, with ``lockstep_gate``, a std_msgs/UInt64 on
 ``lockstep/ack`` with data == k) or ``lockstep_timeout_s`` of wall time (counted), then
 integrates one period. Before truth 0 in lockstep it waits (up to lockstep_startup_timeout_s)
-until truth/odometry has a subscriber and each actuator topic (and, gated, lockstep/ack) a
-publisher.
+until truth/odometry and /clock have ``lockstep_min_subscribers`` matched readers and each
+actuator subscription (and, gated, lockstep/ack) a matched writer (matched counts, not the
+graph: an endpoint can be visible before it has matched). ``lauv run`` creates its ack writer
+only once every other edge of the graph has matched (``graph/matched``), so truth 0 waits for
+the whole graph.
 
 NaN/inf commands are dropped (throttled warning, counted; the previous command stays, and in
 lockstep the message still counts as the controller's answer); out-of-range ones are saturated
@@ -46,6 +49,7 @@ from lauv_msgs_py import converters
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
+from lauv_msgs_py.matched import MatchReporter
 from lauv_msgs_py.spin import LeanExecutor
 
 from ..core import current as cur
@@ -150,9 +154,11 @@ class SimulatorNode(Node):
         self._stop = threading.Event()
         self.pub_truth = self.create_publisher(Odometry, topics.TRUTH_ODOMETRY, STREAM_QOS)
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK, CLOCK_QOS)
+        self.sub_cmd = []
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
-            self.create_subscription(Float64, t, lambda m, i=i: self._on_command(i, m), ACTUATOR_QOS)
-        self.create_subscription(UInt64, ACK_TOPIC, self._on_ack, ACK_QOS)
+            self.sub_cmd.append(self.create_subscription(Float64, t, lambda m, i=i: self._on_command(i, m),
+                                                         ACTUATOR_QOS))
+        self.sub_ack = self.create_subscription(UInt64, ACK_TOPIC, self._on_ack, ACK_QOS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.thread = threading.Thread(target=self._run, name="lauv_simulator_loop", daemon=True)
         self.get_logger().info(
@@ -251,9 +257,10 @@ class SimulatorNode(Node):
         deadline = time.monotonic() + self.cfg["lockstep_startup_timeout_s"]
         while not self._stop.is_set() and time.monotonic() < deadline:
             n = self.cfg["lockstep_min_subscribers"]
+            # matched counts, not the graph: an endpoint seen in the graph may not have matched yet
             ok = self.pub_truth.get_subscription_count() >= n and self.pub_clock.get_subscription_count() >= n and all(
-                self.count_publishers(t) > 0 for t in topics.ACTUATOR_TOPICS) and (
-                not self.cfg["lockstep_gate"] or self.count_publishers(ACK_TOPIC) > 0)
+                s.get_publisher_count() > 0 for s in self.sub_cmd) and (
+                not self.cfg["lockstep_gate"] or self.sub_ack.get_publisher_count() > 0)
             if ok:
                 return
             time.sleep(0.02)
@@ -368,6 +375,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
+        MatchReporter(node)
         executor = LeanExecutor(node)
         node.start()
         try:
