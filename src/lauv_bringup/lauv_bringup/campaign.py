@@ -24,8 +24,26 @@ BLOCKS = {
               "steady_state_error_m"),
     "observer": ("yaw_rms_error_deg", "yaw_rate_rms_error_deg_s", "position_rms_error_m",
                  "final_position_error_m", "pitch_rms_error_deg"),
-    "timing": ("real_time_factor", "messages_recorded", "messages_dropped"),
+    "timing": ("real_time_factor", "messages_recorded", "messages_dropped", "lockstep_timeouts"),
 }
+
+
+def source_commit(where: Path | None = None) -> str | None:
+    """Short git commit of the checkout the campaign runs in ("+dirty" with uncommitted changes
+    to tracked files), or None outside a checkout."""
+    import subprocess
+
+    cwd = str(where or Path.cwd())
+    try:
+        rev = subprocess.run(["git", "-C", cwd, "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=10)
+        if rev.returncode != 0 or not rev.stdout.strip():
+            return None
+        dirty = subprocess.run(["git", "-C", cwd, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return rev.stdout.strip() + ("+dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return None
 
 
 def default_scenarios() -> list[str]:
@@ -57,7 +75,8 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_s: float) -> None:
+def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_s: float,
+                 commit: str | None = None) -> None:
     cols = columns()
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     with open(csv_path, "w", newline="") as f:
@@ -68,7 +87,8 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
     lines = [
         "# Results: every scenario x every law",
         "",
-        f"Made by `{command}` on {_dt.date.today().isoformat()} "
+        f"Made by `{command}` on {_dt.date.today().isoformat()}"
+        + (f" at commit {commit}" if commit else "") + " "
         f"({platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}); "
         f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time, lockstep at 50 Hz control.",
         f"Machine-readable: [{csv_path.name}]({csv_path.name}). Metrics as defined in DESIGN.md "
@@ -107,6 +127,7 @@ def campaign_main(args) -> int:
     command = "lauv campaign" + (f" --scenarios {' '.join(args.scenarios)}" if args.scenarios else "") \
         + (f" --laws {' '.join(args.laws)}" if list(args.laws) != ["smc", "mss", "dsc", "pid"] else "")
     rows = []
+    commit = source_commit()
     t0 = time.perf_counter()
     total = len(scs) * len(args.laws)
     i = 0
@@ -123,13 +144,17 @@ def campaign_main(args) -> int:
                 else:
                     rep = dict(run(RunOptions(scenario=s, out_dir=out, domain_id=args.domain_id)).report)
                 rep["status"] = "ok"
+                tj = out / "timing.json"     # the runner's own figures beside the report
+                if tj.is_file():
+                    rep["timing"] = {**(rep.get("timing") or {}),
+                                     "lockstep_timeouts": json.loads(tj.read_text()).get("lockstep_timeouts")}
             except RunError as exc:
                 rep = {"scenario": sc.name, "law": law, "nav": s.nav,
                        "status": " ".join(str(exc).split())[:200]}
             rows.append(flatten(rep))
             sys.stderr.write(f"[{i}/{total}] {sc.name} {law}: {rep['status']} "
                              f"({time.perf_counter() - t1:.1f} s)\n")
-            write_tables(rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0)
+            write_tables(rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0, commit)
     print(f"wrote {args.md} and {args.csv} ({len(rows)} runs, "
           f"{sum(r['status'] == 'ok' for r in rows)} ok)")
     return 0 if all(r["status"] == "ok" for r in rows) else 1
