@@ -65,6 +65,12 @@ def test_bad_speed_factor(tmp_path):
          "speed-factor")
 
 
+def test_domain_id_out_of_range(tmp_path):
+    # Fast DDS cannot map a domain above 232 to ports: refused before any process starts
+    _bad(*lauv("run", "ci_heading_depth", "--domain-id", "240", "--out", str(tmp_path / "o")),
+         "--domain-id", "0..232")
+
+
 def test_scenarios_one_line_each():
     p, left = lauv("scenarios")
     assert p.returncode == 0 and left == []

@@ -127,6 +127,18 @@ def _cmd_campaign(args) -> int:
     return campaign_main(args)
 
 
+def domain_id(text: str) -> int:
+    """argparse type of ``--domain-id``: 0..232, the range Fast DDS can map to ports (on Linux
+    0..101 and 215..232 stay clear of the ephemeral ports)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= v <= 232:
+        raise argparse.ArgumentTypeError(f"{v} is out of range 0..232 (ROS_DOMAIN_ID)")
+    return v
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="lauv", description="LAUV GNC: run scenarios of the ROS 2 node graph, "
                 "report, replay, benchmarks.")
@@ -145,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--speed-factor", type=float, metavar="X",
                    help="pace at X times real time (no lockstep); default: lockstep, as fast as "
                    "the graph allows")
-    r.add_argument("--domain-id", type=int, metavar="N",
+    r.add_argument("--domain-id", type=domain_id, metavar="N",
                    help="ROS_DOMAIN_ID for the run (default: the environment's)")
     r.add_argument("--json", action="store_true", help="print the report as JSON")
     r.set_defaults(func=_cmd_run)
@@ -166,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quick", action="store_true", help="short versions")
     b.add_argument("--realtime-s", type=float, default=None,
                    help="length of the real-time run for jitter/latency (default 120, quick 20)")
-    b.add_argument("--domain-id", type=int, metavar="N")
+    b.add_argument("--domain-id", type=domain_id, metavar="N")
     b.set_defaults(func=_cmd_bench)
 
     c = sub.add_parser("campaign", help="every scenario x every law -> docs/results.md/.csv")
@@ -175,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", default="runs/campaign", help="run directories")
     c.add_argument("--md", default="docs/results.md")
     c.add_argument("--csv", default="docs/results.csv")
-    c.add_argument("--domain-id", type=int, metavar="N")
+    c.add_argument("--domain-id", type=domain_id, metavar="N")
     c.add_argument("--resume", action="store_true",
                    help="reuse runs whose DIR/report.json already exists")
     c.set_defaults(func=_cmd_campaign)

@@ -505,48 +505,6 @@ class _Driver:
         self.timing.nav.append(time.perf_counter())
 
 
-class _LeanSpinner:
-    """Waits on the driver's subscriptions only and drains every ready queue per wake-up.
-
-    rclpy's executor rebuilds its wait set and creates a task per message; on the lockstep hot
-    path (actuators -> ack) that overhead is most of the runner's CPU. This uses the same
-    rclpy primitives (``WaitSet``, ``take_message``) directly; it falls back to a
-    SingleThreadedExecutor where those internals are missing.
-    """
-
-    def __init__(self, node, context):
-        self.subs = list(node.subscriptions)
-        self.context = context
-        self.fallback = None
-        try:
-            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-
-            self.ws = _rclpy.WaitSet(len(self.subs), 0, 0, 0, 0, 0, context.handle)
-            self.by_ptr = {s.handle.pointer: s for s in self.subs}
-        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy
-            from rclpy.executors import SingleThreadedExecutor
-
-            self.fallback = SingleThreadedExecutor(context=context)
-            self.fallback.add_node(node)
-
-    def spin_once(self, timeout_sec: float) -> None:
-        if self.fallback is not None:  # pragma: no cover
-            self.fallback.spin_once(timeout_sec=timeout_sec)
-            return
-        ws = self.ws
-        ws.clear_entities()
-        for s in self.subs:
-            ws.add_subscription(s.handle)
-        ws.wait(int(timeout_sec * 1e9))
-        for ptr in ws.get_ready_entities("subscription"):
-            sub = self.by_ptr[ptr]
-            while True:
-                got = sub.handle.take_message(sub.msg_type, sub.raw)
-                if got is None:
-                    break
-                sub.callback(got[0])
-
-
 # ----------------------------------------------------------------------------- the run
 
 
@@ -745,6 +703,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     signal.signal(signal.SIGTERM, _term)
     ctx = None
     driver = None
+    executor = None
     try:
         # the simulator starts once the rest of the graph is connected: its start-up (about
         # 2 s) is also the margin in which every writer matches the readers the graph already
@@ -763,7 +722,11 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
         rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
         driver = _Driver(ctx, opts.scenario, opts.lockstep, opts.measure_latency)
-        executor = _LeanSpinner(driver.node, ctx)
+        # the same lean loop as every node: subscriptions on a minimal wait set, drained per
+        # wake-up (the actuators -> ack hot path), the rest polled every 50 ms
+        from lauv_msgs_py.spin import LeanExecutor
+
+        executor = LeanExecutor(driver.node, ctx)
 
         def spin_until(pred, timeout, what):
             deadline = time.monotonic() + timeout
@@ -836,6 +799,8 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         signal.signal(signal.SIGTERM, old_term)
         if ctx is not None:
             try:
+                if executor is not None:
+                    executor.shutdown()
                 if driver is not None:
                     driver.node.destroy_node()
                 rclpy.shutdown(context=ctx)
