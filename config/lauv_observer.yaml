@@ -29,6 +29,13 @@ lauv_observer:
     steering_innovation_layer_deg: 0.1                # deg, |filtered innovation| at level 1
     steering_model_noise_time_s: 0.001                # s, covariance: model-error process noise F^2 T
                                                       # on v and r (F from model_error_rel)
+    steering_deadzone_sigma: 0.0                      # -, level from |filtered innovation| minus this many of
+                                                      # its noise std (0 = no dead zone)
+    steering_noise_tau_s: 0.0                         # s, online heading-noise estimate for the dead zone
+                                                      # (0 = heading_noise_deg)
+    steering_adapt: false                             # adapt rudder effectiveness and yaw damping (least
+                                                      # squares, projected onto +-steering_model_error_rel)
+    steering_adapt_random_walk: 0.0                   # 1/sqrt(s), random walk of the adapted parameters
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
     diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]
     diving_sliding_poles: [-1.6, -2.5, -3.0, -4.0, -6.0]

@@ -132,3 +132,64 @@ def test_from_mapping_bad_value_names_the_node_parameter(key, value):
     with pytest.raises(ParameterError) as ei:
         ObserverParams.from_mapping({key: value})
     assert ei.value.key == key
+
+
+def test_from_mapping_adaptation_and_dead_zone_settings():
+    cfg = ObserverParams.from_mapping({"steering_adapt": True, "steering_adapt_random_walk": 0.01,
+                                       "steering_deadzone_sigma": 1.5, "steering_noise_tau_s": 2.0})
+    st = cfg.steering
+    assert (st.adapt, st.adapt_random_walk, st.deadzone_sigma, st.noise_tau_s) == (True, 0.01, 1.5, 2.0)
+
+
+@pytest.mark.parametrize("key,value", [
+    ("steering_adapt", 1), ("steering_adapt_random_walk", -0.1), ("steering_deadzone_sigma", -1.0),
+    ("steering_noise_tau_s", float("inf")),
+])
+def test_adaptation_bad_value_names_the_node_parameter(key, value):
+    with pytest.raises(ParameterError) as ei:
+        ObserverParams.from_mapping({key: value})
+    assert ei.value.key == key
+
+
+def test_steering_regressor_is_the_fin_and_yaw_damping_terms():
+    """x_dot(theta) - x_dot(0) = Phi theta: the model with rudder effectiveness (1 + theta_0)
+    and yaw damping (1 + theta_1) equals the nominal one plus the regressor times theta."""
+    x = np.array([0.05, 0.2, 0.3, 0.0])
+    rudder, u = 0.2, 1.2
+    th = np.array([0.1, -0.15])
+    scaled = P.replace(Y_uudr=P.Y_uudr * 1.1, N_uudr=P.N_uudr * 1.1,
+                       N_r=P.N_r * 0.85, N_ur=P.N_ur * 0.85, N_rr=P.N_rr * 0.85)
+    f_true = smo.steering_f(x, rudder, u, 0.0, 0.0, 0.0, scaled)
+    f_adapt = smo.steering_f(x, rudder, u, 0.0, 0.0, 0.0, P, th)
+    assert np.allclose(f_adapt, f_true, atol=1e-12)
+    assert np.allclose(smo.steering_regressor(x, rudder, u, P)[2:], 0.0)
+
+
+def test_adapt_step_is_projected_and_pure():
+    """theta stays in the +-bound box whatever the innovation; P shrinks; inputs untouched."""
+    theta, P_th = np.array([0.19, -0.1]), smo.initial_adapt_covariance(0.2)
+    sens = np.array([[0.0, 0.0], [0.5, -0.2], [1.0, 0.3], [0.0, 0.0]])
+    G = np.array([[0.1], [1.0], [2.0], [0.5]])
+    C = smo.C_STEERING_AUG(4)
+    args = (theta.copy(), P_th.copy(), sens.copy())
+    th, P_new, dx, sens_new = smo.adapt_step(theta, P_th, sens, np.array([0.5]), G, C,
+                                             [[1e-4]], 0.2, 0.0, 0.02)
+    assert np.all(np.abs(th) <= 0.2) and th[0] == pytest.approx(0.2)
+    assert np.allclose(dx, sens @ (th - theta))
+    assert np.trace(P_new) < np.trace(P_th)
+    assert np.allclose(sens_new, sens - 0.02 * G @ (C @ sens))
+    for a, b in zip(args, (theta, P_th, sens)):
+        assert np.array_equal(a, b)
+    th2, P2, dx2, _ = smo.adapt_step(theta, P_th, sens, np.array([0.5]), G, C, [[1e-4]], 0.2, 0.01,
+                                     0.02, update=False)
+    assert np.array_equal(th2, theta) and not dx2.any()
+    assert np.allclose(P2, P_th + 0.01 ** 2 * 0.02 * np.eye(2))
+
+
+def test_adapted_bounds_start_at_rel_and_shrink_with_the_covariance():
+    assert np.allclose(smo.adapted_bounds(smo.initial_adapt_covariance(0.2), 0.2), 0.2)
+    assert np.allclose(smo.adapted_bounds(np.diag([0.01 ** 2 / 3.0, 1.0]), 0.2), (0.01, 0.2))
+    F_full = smo.steering_error_bounds(0.1, 0.2, 1.2, 0.3, P, 0.2)
+    F_adapt = smo.steering_error_bounds(0.1, 0.2, 1.2, 0.3, P, 0.2, 0.05, 0.05)
+    assert F_adapt[0] < F_full[0] and F_adapt[1] < F_full[1]
+    assert smo.steering_error_bounds(0.1, 0.2, 1.2, 0.3, P, 0.2, 0.2, 0.2) == pytest.approx(F_full)

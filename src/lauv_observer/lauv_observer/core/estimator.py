@@ -60,6 +60,12 @@ class EstimatorState:
     e_filt: float = 0.0                     # rad, low-passed heading innovation (gain level)
     P_steer: np.ndarray | None = None       # error covariance of steer (None: initial)
     P_dive: np.ndarray | None = None        # error covariance of dive (None: initial)
+    adapt: np.ndarray | None = None         # (2,) adapted relative errors (rudder effectiveness, yaw damping)
+    sens: np.ndarray | None = None          # (n, 2) sensitivity d steer / d adapt
+    P_adapt: np.ndarray | None = None       # (2, 2) covariance of adapt
+    e_floor: float = 0.0                    # rad, noise floor of e_filt (dead zone of the gain level)
+    noise_var: float | None = None          # rad^2, estimated heading-noise variance (None: configured)
+    e_last: float | None = None             # rad, previous heading innovation
 
 
 def _pin(P, i: int, var: float) -> np.ndarray:
@@ -118,7 +124,16 @@ class Estimator:
         fins = act.actuator_step(s.fins, s.cmd, dt, p)
         u = s.u + dt * self._surge_dot(s.u, fins[2])
         phi, theta = s.roll[0], s.dive[2]
-        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
+        gs = self.cfg.steering
+        if gs.adapt:
+            th = np.zeros(2) if s.adapt is None else s.adapt
+            sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
+            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
+            A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
+            sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
+            s = replace(s, adapt=th, sens=sens)
+        else:
+            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
         dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
         roll = rk4_step(self._roll_f, s.roll, dt)
         steer[2] = wrap_angle(steer[2])
@@ -132,12 +147,22 @@ class Estimator:
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
         Ps, Pd = self._covs(s)
         Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p,
-                                       self.cfg.steering.model_error_rel)
+                                       self.cfg.steering.model_error_rel, *self._adapted_rel(s))
         Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
                                       smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
         return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav,
                        P_steer=Ps, P_dive=Pd)
+
+    def _adapted_rel(self, s: EstimatorState) -> tuple:
+        """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
+        and yaw damping, sqrt(3 P_adapt_ii) (the uniform +-rel prior has variance rel^2 / 3),
+        at most model_error_rel; (None, None) without adaptation."""
+        gs = self.cfg.steering
+        if not gs.adapt or s.P_adapt is None:
+            return None, None
+        d = smo.adapted_bounds(s.P_adapt, gs.model_error_rel)
+        return float(d[0]), float(d[1])
 
     def _covs(self, s: EstimatorState):
         Ps = s.P_steer if s.P_steer is not None else smo.initial_covariance("steering", len(s.steer))
@@ -200,13 +225,32 @@ class Estimator:
         e_psi = smo.steering_innovation(s.steer, e[2])
         gs = self.cfg.steering
         e_filt = s.e_filt
+        e_floor = 0.0
+        nvar = ((0.0 if gs.noise_tau_s > 0.0 else self.cfg.heading_noise_rad ** 2)
+                if s.noise_var is None else s.noise_var)
+        if gs.noise_tau_s > 0.0 and s.e_last is not None:
+            b = dt_meas / (gs.noise_tau_s + dt_meas)
+            nvar = nvar + b * (0.5 * (float(e_psi[0]) - s.e_last) ** 2 - nvar)
         if gs.innovation_tau_s > 0.0:
             a = dt_meas / (gs.innovation_tau_s + dt_meas)
             e_filt = e_filt + a * (float(e_psi[0]) - e_filt)
-        s = replace(s, e_filt=e_filt)
+            e_floor = gs.deadzone_sigma * math.sqrt(nvar * a / (2.0 - a))
+        s = replace(s, e_filt=e_filt, e_floor=e_floor, noise_var=nvar, e_last=float(e_psi[0]))
         st, dv = self._designs(s)
         z_meas = s.z_meas if self._fresh(s, s.t_depth, fl.depth_timeout_s) else None
         steer = smo.correct(s.steer, e_psi, st, dt_meas)
+        if gs.adapt and s.sens is not None:
+            # parameters are updated only in the quasi-sliding regime (|filtered innovation| inside
+            # the boundary layer): a large innovation is a state transient (start-up, reaching
+            # phase, IMU return), not parameter information
+            Cs = smo.C_STEERING_AUG(len(steer))
+            Pa = smo.initial_adapt_covariance(gs.model_error_rel) if s.P_adapt is None else s.P_adapt
+            R_e = Cs @ self._covs(s)[0] @ Cs.T + self.cfg.heading_noise_rad ** 2
+            th, Pa, dx, sens = smo.adapt_step(s.adapt, Pa, s.sens, e_psi, smo.secant_gain(e_psi, st), Cs,
+                                              R_e, gs.model_error_rel, gs.adapt_random_walk, dt_meas,
+                                              update=abs(s.e_filt) <= gs.boundary_layer[0])
+            steer = steer + dx
+            s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[2] = wrap_angle(steer[2])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
         ev = wrap_angle(e[0] - s.roll[0])
@@ -277,7 +321,7 @@ class Estimator:
         c, p = self.cfg, self.p
         Fs = smo.steering_error_bound(s.steer[0], s.steer[1], s.u, s.fins[0], p, c.steering.model_error_rel)
         Fd = smo.diving_error_bound(s.dive[0], s.dive[1], s.dive[2], s.u, s.fins[1], p, c.diving.model_error_rel)
-        lev = (abs(s.e_filt) / c.steering.innovation_layer[0]
+        lev = (max(0.0, abs(s.e_filt) - s.e_floor) / c.steering.innovation_layer[0]
                if c.steering.innovation_tau_s > 0.0 else None)
         return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),
                 smo.design_for_bound("diving", s.u, Fd, p, c.diving))

@@ -62,6 +62,11 @@ class SmoGains:
     innovation_tau_s: float = 0.5  # s, low-pass of the innovation that selects the level (0 = off)
     innovation_layer: tuple = ()   # output units, |e_filtered| giving level 1 (() = boundary_layer)
     model_noise_time_s: float = 1e-3  # s, T of the model-error process noise F^2 T (covariance; steering only)
+    deadzone_sigma: float = 0.0     # -, dead zone of the gain level: |e_filtered| minus this many of its noise std
+    noise_tau_s: float = 0.0        # s, averaging time of the online heading-noise estimate (0 = configured sigma)
+    adapt: bool = False             # -, adapt rudder effectiveness and yaw damping (least squares, projected
+                                    #    onto +-model_error_rel; steering only)
+    adapt_random_walk: float = 0.0  # 1/sqrt(s), random walk of the adapted relative parameters
 
     def __post_init__(self):
         n = len(tuple(self.poles))
@@ -84,6 +89,13 @@ class SmoGains:
                            _number("innovation_tau_s", self.innovation_tau_s, 0.0, 1e3))
         object.__setattr__(self, "model_noise_time_s",
                            _number("model_noise_time_s", self.model_noise_time_s, 0.0, 10.0))
+        object.__setattr__(self, "deadzone_sigma", _number("deadzone_sigma", self.deadzone_sigma, 0.0, 100.0))
+        object.__setattr__(self, "noise_tau_s", _number("noise_tau_s", self.noise_tau_s, 0.0, 1e4))
+        if not isinstance(self.adapt, (bool, np.bool_)):
+            raise ParameterError("adapt", self.adapt, "must be a bool")
+        object.__setattr__(self, "adapt", bool(self.adapt))
+        object.__setattr__(self, "adapt_random_walk",
+                           _number("adapt_random_walk", self.adapt_random_walk, 0.0, 10.0))
         il = tuple(self.innovation_layer) or bl
         object.__setattr__(self, "innovation_layer",
                            tuple(_number("innovation_layer", b, 0.0, 1e3, lo_open=True) for b in il))
@@ -227,6 +239,10 @@ class ObserverParams:
                 key = "steering_innovation_layer_deg"
                 kw["innovation_tau_s"] = pop("steering_innovation_tau_s", g.innovation_tau_s)
                 kw["model_noise_time_s"] = pop("steering_model_noise_time_s", g.model_noise_time_s)
+                kw["deadzone_sigma"] = pop("steering_deadzone_sigma", g.deadzone_sigma)
+                kw["noise_tau_s"] = pop("steering_noise_tau_s", g.noise_tau_s)
+                kw["adapt"] = pop("steering_adapt", g.adapt)
+                kw["adapt_random_walk"] = pop("steering_adapt_random_walk", g.adapt_random_walk)
                 kw["innovation_layer"] = (rad(_number(key, pop(key, deg(g.innovation_layer[0])),
                                                       0.0, 1e3, lo_open=True)),)
             node_key = {"switching_margin": "switching_margin_rad_s2",

@@ -37,6 +37,28 @@ Discretisation (measurement period dt): predict with RK4 of f (lauv_dynamics int
 Gains are re-designed per 0.05 m/s of estimated speed on the linearisation of
 ``reduced.steering_linear`` / ``diving_linear`` (augmented with the disturbance states).
 
+Adaptation (``SmoGains.adapt``, steering): the two coefficients a constant disturbance state
+cannot absorb, because their error follows the manoeuvre, are estimated as relative errors
+theta = (rudder effectiveness, yaw damping), x_dot = f(x, u) + Phi(x, u) theta
+(``steering_regressor``), by the adaptive observer of Zhang (2002, IEEE TAC 47(3)): the
+sensitivity sens = d x_hat / d theta follows sens_dot = A sens + Phi and is corrected by the
+gain actually applied, and theta by recursive least squares on the heading innovation
+(innovation variance C P C^T + R), projected onto the a-priori box |theta_i| <= model_error_rel
+(Ioannou & Sun 1996, secs. 4.3.6, 4.4; ``adapt_step``). Excitation gates it by itself: the
+sensitivity is non-zero only while the rudder or the rate change (a constant error is the
+disturbance state's), so it cannot drift on straight legs; and it is frozen while the
+low-passed innovation is outside the boundary layer (start-up, reaching phase). The
+covariance's model-error noise then uses the remaining parameter uncertainty for those terms
+(``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
+rely on the adaptation).
+
+Dead zone of the gain level (``SmoGains.deadzone_sigma``): the level follows
+max(0, |e_filtered| - n sigma_f) / innovation_layer, sigma_f the standard deviation white
+heading noise gives the low-passed innovation (sigma sqrt(a / (2 - a)), a the filter's
+coefficient), sigma estimated online from the innovation differences, var(e_k - e_(k-1)) =
+2 sigma^2 (``noise_tau_s``; else the configured heading noise): only an innovation bias that
+noise cannot explain (model error) raises the switching gain; noise-free data has no dead zone.
+
 Observability: the rank of [C; C A; ...; C A^(n-1)] of the linearisation is checked
 (``observability_rank``) for steering with y = psi and diving with y = (theta, z), with and
 without the disturbance states (tests/test_observer_core.py).
@@ -210,23 +232,29 @@ def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
     return fam[min(i_cap, i_lev)]
 
 
-def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: float) -> tuple:
+def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: float,
+                          rel_fin: float | None = None, rel_damp: float | None = None) -> tuple:
     """(F_v, F_r): bounds of |v_dot - v_dot_hat| (m/s^2) and |r_dot - r_dot_hat| (rad/s^2).
 
     See ``steering_error_bound``; F_v is the same first-order bound through the sway row of
-    M^-1 (without the added-inertia term).
+    M^-1 (without the added-inertia term). ``rel_fin`` / ``rel_damp`` (default rel): the
+    relative bounds of the rudder terms (Y_uudr, N_uudr) and of the yaw damping moment
+    ((N_r + N_ur u) r + N_rr |r| r), smaller than rel once they are adapted
+    (``adapt_step``: the remaining parameter uncertainty).
     """
+    rf = rel if rel_fin is None else rel_fin
+    rd = rel if rel_damp is None else rel_damp
     uu = u * abs(u)
-    Y = (abs((p.Y_v + p.Y_uv * u) * v) + abs(p.Y_vv * v * v) + abs((p.Y_r + p.Y_ur * u) * r)
-         + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r) + abs(p.Y_uudr * uu * rudder))
-    N = (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.N_r + p.N_ur * u) * r)
-         + abs(p.N_rr * r * r) + abs((p.Y_vdot - p.X_udot) * u * v) + abs(p.N_uudr * uu * rudder))
+    Y = rel * (abs((p.Y_v + p.Y_uv * u) * v) + abs(p.Y_vv * v * v) + abs((p.Y_r + p.Y_ur * u) * r)
+               + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r)) + rf * abs(p.Y_uudr * uu * rudder)
+    N = (rel * (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.Y_vdot - p.X_udot) * u * v))
+         + rd * (abs((p.N_r + p.N_ur * u) * r) + abs(p.N_rr * r * r)) + rf * abs(p.N_uudr * uu * rudder))
     minv = _steering_minv(p)
     f, g = reduced.steering_accel(v, r, u, p)
     r_dot = f[1] + g[1] * rudder
     frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
-    F_v = rel * (abs(minv[0, 0]) * Y + abs(minv[0, 1]) * N)
-    F_r = rel * (abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + frac * abs(r_dot))
+    F_v = abs(minv[0, 0]) * Y + abs(minv[0, 1]) * N
+    F_r = abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + rel * frac * abs(r_dot)
     return float(F_v), float(F_r)
 
 
@@ -271,7 +299,26 @@ def design_at(kind: str, u: float, p, gains: SmoGains) -> SmoDesign:
     return _design_cached(kind, quantise_speed(u), p, gains)
 
 
-def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p) -> np.ndarray:
+def steering_regressor(x, rudder: float, u: float, p) -> np.ndarray:
+    """Regressor Phi (n, 2) of the two adapted steering parameters (x_dot += Phi theta).
+
+    theta = (relative error of the rudder effectiveness, relative error of the yaw damping):
+    column 0 is the fin acceleration g rudder (``reduced.steering_accel``), column 1 the yaw
+    damping moment ((N_r + N_ur u) r + N_rr |r| r) through the N column of M^-1; rows v, r
+    (psi and d_r rows zero). Linear in theta, as an adaptive observer needs (Zhang 2002).
+    """
+    v, r = x[0], x[1]
+    _, g = reduced.steering_accel(v, r, u, p)
+    minv = _steering_minv(p)
+    nd = (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
+    out = np.zeros((len(x), 2))
+    out[:2, 0] = g * rudder
+    out[:2, 1] = minv[:, 1] * nd
+    return out
+
+
+def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p,
+               adapt=None) -> np.ndarray:
     """Steering prediction [v_dot, r_dot, psi_dot] (m/s^2, rad/s^2, rad/s).
 
     Dynamics from ``reduced.steering_accel``; heading kinematics with the estimated roll, pitch
@@ -281,6 +328,8 @@ def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p
     f, g = reduced.steering_accel(v, r, u, p)
     acc = f + g * rudder
     psi_dot = (q * np.sin(phi) + r * np.cos(phi)) / max(np.cos(theta), 0.1)
+    if adapt is not None:
+        acc = acc + steering_regressor(x, rudder, u, p)[:2] @ np.asarray(adapt, dtype=float)
     if len(x) == 4:
         return np.array([acc[0], acc[1] + x[3], psi_dot, 0.0])
     return np.array([acc[0], acc[1], psi_dot])
@@ -314,6 +363,57 @@ def diving_innovation(x, theta_meas: float | None, z_meas: float | None) -> np.n
     """Innovation (theta, z); a missing measurement contributes zero."""
     return np.array([0.0 if theta_meas is None else theta_meas - x[2],
                      0.0 if z_meas is None else z_meas - x[3]])
+
+
+def secant_gain(e, d: SmoDesign) -> np.ndarray:
+    """G (n, m) with G e = L e + K sat(e/Phi) for this innovation (the gain actually applied)."""
+    e = np.asarray(e, dtype=float)
+    ratio = np.where(np.abs(e) < d.phi, 1.0 / d.phi, np.abs(1.0 / np.where(e == 0.0, 1.0, e)))
+    return d.L + d.K * ratio[None, :]
+
+
+def initial_adapt_covariance(rel: float) -> np.ndarray:
+    """Prior covariance of the adapted relative parameters: uniform on [-rel, rel], variance
+    rel^2 / 3 each, uncorrelated (the +-rel coefficient set of scenario 2)."""
+    return np.eye(2) * (float(rel) ** 2 / 3.0)
+
+
+def adapted_bounds(P_th, rel: float) -> np.ndarray:
+    """Remaining relative bounds of the adapted parameters, min(rel, sqrt(3 P_ii)) (2,): the
+    half-width of a uniform distribution of that variance, equal to rel for the prior."""
+    d = np.sqrt(3.0 * np.clip(np.diag(np.asarray(P_th, dtype=float)), 0.0, None))
+    return np.minimum(float(rel), d)
+
+
+def adapt_step(theta, P_th, sens, e, G, C, R, bound: float, q_walk: float, dt: float,
+               update: bool = True):
+    """One recursive-least-squares step of the adaptive-observer parameters with projection.
+
+    Innovation model e = C sens (theta - theta_hat) + n, cov(n) = R (Zhang 2002 adaptive
+    observer, with the least-squares gain of Ioannou & Sun 1996 sec. 4.3.6 instead of a fixed
+    one): S = C sens P C^T sens^T + R, K = P sens^T C^T / S, theta <- Proj(theta + K e) onto the
+    box |theta_i| <= bound (sec. 4.4), P <- P - K C sens P + q_walk^2 dt I. The sensitivity
+    sens = d x_hat / d theta is corrected like the error, sens <- (I - dt G C) sens, with G the
+    gain actually applied (``secant_gain``). ``update`` False: only the sensitivity step (and
+    the random walk of P). Returns (theta_new, P_new, dx, sens_new), dx = sens (theta_new -
+    theta) the state step that goes with the parameter step. Inputs are not mutated.
+    """
+    theta = np.asarray(theta, dtype=float)
+    sens = np.asarray(sens, dtype=float)
+    C = np.atleast_2d(C)
+    P_th = np.asarray(P_th, dtype=float)
+    H = C @ sens                                   # (m, p)
+    walk = (q_walk ** 2) * dt * np.eye(len(theta))
+    sens_new = sens - dt * (np.asarray(G, dtype=float) @ H)
+    if not update:
+        return theta.copy(), P_th + walk, np.zeros(sens.shape[0]), sens_new
+    S = H @ P_th @ H.T + np.atleast_2d(R)
+    K = P_th @ H.T @ np.linalg.inv(S)
+    th = np.clip(theta + K @ np.asarray(e, dtype=float), -bound, bound)
+    P_new = P_th - K @ H @ P_th + walk
+    P_new = 0.5 * (P_new + P_new.T)
+    dx = sens @ (th - theta)
+    return th, P_new, dx, sens_new
 
 
 def correct(x, e, d: SmoDesign, dt: float) -> np.ndarray:

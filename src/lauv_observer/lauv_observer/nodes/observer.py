@@ -95,6 +95,16 @@ PARAMS = {
                                       "|low-passed heading innovation| giving level 1, deg", _fr(1e-4, 45.0), False),
     "steering_model_noise_time_s": (_BASE.steering.model_noise_time_s, "T of the yaw/sway model-error process "
                                     "noise F^2 T in the propagated covariance, s (0 = constant floor only)", _fr(0.0, 10.0), False),
+    "steering_deadzone_sigma": (_BASE.steering.deadzone_sigma, "dead zone of the gain level: the low-passed "
+                                "heading innovation minus this many of its noise standard deviations, - (0 = none)",
+                                _fr(0.0, 100.0), False),
+    "steering_noise_tau_s": (_BASE.steering.noise_tau_s, "averaging time of the online heading-noise estimate "
+                             "(from innovation differences) for that dead zone, s (0 = heading_noise_deg)",
+                             _fr(0.0, 1e4), False),
+    "steering_adapt": (_BASE.steering.adapt, "adapt the rudder effectiveness and the yaw damping (recursive "
+                       "least squares, projected onto +-steering_model_error_rel)", None, False),
+    "steering_adapt_random_walk": (_BASE.steering.adapt_random_walk, "random walk of the adapted relative "
+                                   "parameters, 1/sqrt(s) (0 = constant parameters)", _fr(0.0, 10.0), False),
     "diving_model_error_rel": (_BASE.diving.model_error_rel, "relative bound on the diving model "
                                "coefficients: F of K_q >= F + eta, - (0 = eta only)", _fr(0.0, 10.0), False),
     "diving_switching_margin_rad_s2": (_BASE.diving.switching_margin, "eta of K_q >= F + eta, rad/s^2", _fr(0.0, 1e3), False),
