@@ -50,7 +50,10 @@ disturbance state's), so it cannot drift on straight legs; and it is frozen whil
 low-passed innovation is outside the boundary layer (start-up, reaching phase). The
 covariance's model-error noise then uses the remaining parameter uncertainty for those terms
 (``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
-rely on the adaptation).
+rely on the adaptation). Off by default (``adapt`` False): measured on scenario 2 it lowers
+the SMO's yaw-rate RMS (seed 5 0.311 -> 0.170 deg/s, every seed of 1..12 <= 0.21) but lowers
+the Luenberger baseline's (the same observer, switching scale 0) more, so alone the SMO is the
+lowest on only seeds 5, 8, 10, 12 of 1..12; with the dead zone below on all 12.
 
 Dead zone of the gain level (``SmoGains.deadzone_sigma``): the level follows
 max(0, |e_filtered| - n sigma_f) / innovation_layer, sigma_f the standard deviation white
@@ -58,6 +61,10 @@ heading noise gives the low-passed innovation (sigma sqrt(a / (2 - a)), a the fi
 coefficient), sigma estimated online from the innovation differences, var(e_k - e_(k-1)) =
 2 sigma^2 (``noise_tau_s``; else the configured heading noise): only an innovation bias that
 noise cannot explain (model error) raises the switching gain; noise-free data has no dead zone.
+Off by default (deadzone_sigma = 0): with n = 2 the SMO's yaw-rate RMS was below the
+Luenberger one on all of seeds 1..12 of scenario 2, but the gain then stays at the Luenberger
+level from start-up on, so the reported rate variance decays much slower than the error does
+(nominal straight run: reported / empirical 8.3, tests/test_observer_covariance_gyro.py).
 
 Observability: the rank of [C; C A; ...; C A^(n-1)] of the linearisation is checked
 (``observability_rank``) for steering with y = psi and diving with y = (theta, z), with and
@@ -468,6 +475,8 @@ def model_error_noise(bounds, n: int, noise_time_s: float) -> np.ndarray:
     almost all of the slowly varying error; it is calibrated so that the reported yaw-rate
     variance is within a factor 3 of the empirical one on the +-20 % plants (scenario 2,
     seeds 1..6) and on the nominal straight run (tests/test_observer_covariance_gyro.py).
+    With adaptation the rudder and yaw-damping terms of F use the remaining parameter
+    uncertainty (``adapted_bounds``) instead of model_error_rel.
     The term vanishes where the model is exact whatever the coefficients (straight and level,
     no fin), so the covariance is not inflated there by errors that cannot occur, and it
     grows in manoeuvres, where the coefficient error acts.
