@@ -384,6 +384,10 @@ def main(args=None) -> int:
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
     finally:
+        # a repeated SIGINT (`lauv run` stops the simulator first, then the whole graph) must not
+        # abort the stop and lose the exit summary with its lockstep-timeout count; SIGTERM still
+        # escalates
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.stop()
             node.get_logger().info(node.summary())
