@@ -705,10 +705,10 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     driver = None
     executor = None
     try:
-        # the simulator starts once the rest of the graph is connected: its start-up (about
-        # 2 s) is also the margin in which every writer matches the readers the graph already
-        # shows (starting it with the others lost the first command to the runner in one run
-        # of about twenty: discovery shows an edge on one side before the other has matched)
+        # the simulator starts once the rest of the graph is connected and matched (below);
+        # truth 0 then waits until its own edges have matched too and the ack writer exists
+        # (starting it with the others, before the matched check existed, lost the first
+        # command to the runner in one run of about twenty)
         for node in NODES:
             if node != "lauv_simulator":
                 procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
