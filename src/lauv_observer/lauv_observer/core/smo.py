@@ -168,19 +168,9 @@ def injection(e, d: SmoDesign) -> np.ndarray:
 _U_QUANTUM = 0.05   # m/s: gains are re-designed when the speed estimate moves by this much
 
 
-def _linearised(kind: str, u_q: float, p, n_poles: int) -> tuple[np.ndarray, np.ndarray]:
-    """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
-    the design has one more pole than the model has states."""
-    lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
-    A, C = lin.A, (C_STEERING if kind == "steering" else C_DIVING)
-    if n_poles == A.shape[0] + 1:
-        A, C = augment(A, C, 1)
-    return A, C
-
-
 @lru_cache(maxsize=256)
 def _design_cached(kind: str, u_q: float, p, gains: SmoGains) -> SmoDesign:
-    A, C = _linearised(kind, u_q, p, len(gains.poles))
+    A, C = _linear_cached(kind, u_q, p, len(gains.poles))
     return design(A, C, gains, u_q)
 
 
@@ -203,7 +193,7 @@ def pole_path(poles, sliding_poles, s: float) -> tuple:
 
 @lru_cache(maxsize=256)
 def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> tuple:
-    A, C = _linearised(kind, u_q, p, len(gains.poles))
+    A, C = _linear_cached(kind, u_q, p, len(gains.poles))
     L = luenberger_gain(A, C, gains.poles)
     phi = np.asarray(gains.boundary_layer, dtype=float)
     out = []
@@ -447,6 +437,8 @@ def _trim(kind: str, table: dict, n: int) -> np.ndarray:
 
 @lru_cache(maxsize=256)
 def _linear_cached(kind: str, u_q: float, p, n: int):
+    """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
+    n is one more than the model's states (shared by the gain designs and the covariance)."""
     lin = reduced.steering_linear(p, u_q) if kind == "steering" else reduced.diving_linear(p, u_q)
     C = C_STEERING if kind == "steering" else C_DIVING
     A = lin.A
