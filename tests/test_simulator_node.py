@@ -206,7 +206,7 @@ def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
     stamps = [t for t, _, _ in drv.truth]
     assert stamps[:60] == [k * 20_000_000 for k in range(60)]
     sim.send_signal(2)
-    assert sim.wait(timeout=15) == 0
+    assert sim.wait(timeout=15) == 0, processes.log(0)[-3000:]
     timeouts = int(processes.log(0).split(" lockstep timeouts")[0].split()[-1])
     print(f"node: lockstep gate: 60 periods in {wall:.2f} s wall, {timeouts} timeout(s)")
     assert timeouts == 1 and wall >= 1.0
