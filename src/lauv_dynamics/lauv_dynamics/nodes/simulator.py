@@ -351,7 +351,11 @@ class SimulatorNode(Node):
                 f"{c['saturated_commands']} saturated commands, {c['lockstep_timeouts']} lockstep timeouts")
 
 
+_INTERRUPTED = []
+
+
 def _interrupt(signum, frame):
+    _INTERRUPTED.append(signum)
     raise KeyboardInterrupt
 
 
@@ -383,6 +387,12 @@ def main(args=None) -> int:
                 executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
+        except RuntimeError:
+            # a KeyboardInterrupt raised while rclpy's C++ take_message builds the message
+            # comes out of pybind11 as RuntimeError ("Unable to convert call argument"); after
+            # our own SIGINT/SIGTERM that is the interrupt, anything else is a real error
+            if not _INTERRUPTED:
+                raise
     finally:
         # a repeated SIGINT (`lauv run` stops the simulator first, then the whole graph) must not
         # abort the stop and lose the exit summary with its lockstep-timeout count; SIGTERM still
