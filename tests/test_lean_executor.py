@@ -96,3 +96,37 @@ def test_serves_timers_and_parameter_services(rclpy_context):
     assert 40 <= len(ticks) - n0 <= 52
     client_node.destroy_node()
     node.destroy_node()
+
+
+def test_signal_inside_take_message_is_raised_as_keyboard_interrupt(rclpy_context, monkeypatch):
+    """pybind11 turns a KeyboardInterrupt raised while take_message builds the message into
+    RuntimeError (seen in CI: the simulator exited 1 on SIGINT). After a recorded signal the
+    executor raises it as KeyboardInterrupt; without one the RuntimeError is a real error."""
+    from rclpy.node import Node
+
+    from lauv_msgs_py import spin
+
+    node = Node("lean_sig", context=rclpy_context)
+    lean = spin.LeanExecutor(node)
+
+    class Handle:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def take_message(self, msg_type, raw):
+            raise RuntimeError("Unable to convert call argument '0' to Python object")
+
+    class Sub:
+        handle, msg_type, raw = Handle(), None, False
+
+    monkeypatch.setattr(spin, "_SIGNALS", [])
+    assert not spin.interrupted()
+    with pytest.raises(RuntimeError, match="Unable to convert"):
+        lean._take(Sub)
+    monkeypatch.setattr(spin, "_SIGNALS", [2])
+    with pytest.raises(KeyboardInterrupt):
+        lean._take(Sub)
+    node.destroy_node()

@@ -14,13 +14,40 @@ served up to that period late.
 
 It uses rclpy's own primitives (``WaitSet``, ``take_message``) and falls back to the plain
 executor where those internals are missing (another rclpy version).
+
+Signals: a SIGINT whose KeyboardInterrupt is raised while rclpy's C++ ``take_message`` is
+building the Python message comes out of pybind11 as ``RuntimeError: Unable to convert call
+argument ...``. After a signal (recorded by :func:`install_signal_handlers`, or the context shut
+down by rclpy's own handler) :class:`LeanExecutor` re-raises that as the KeyboardInterrupt it
+was, so every node exits cleanly on Ctrl-C whenever it lands; otherwise the error stands.
 """
 from __future__ import annotations
 
+import signal
 import time
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.subscription import Subscription
+
+
+_SIGNALS: list = []
+
+
+def _interrupt(signum, frame):
+    _SIGNALS.append(signum)
+    raise KeyboardInterrupt
+
+
+def install_signal_handlers() -> None:
+    """SIGINT/SIGTERM -> KeyboardInterrupt in the main thread, recorded (``interrupted``); also
+    when SIGINT was ignored, as for background jobs of a non-interactive shell."""
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+
+
+def interrupted() -> bool:
+    """True once a handler of :func:`install_signal_handlers` has run in this process."""
+    return bool(_SIGNALS)
 
 
 class LeanExecutor:
@@ -108,14 +135,24 @@ class LeanExecutor:
                 continue
             info = self._with_info[ptr]
             while True:
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                got = self._take(sub)
                 if got is None:
                     break
                 if info:
                     sub.callback(got[0], got[1])
                 else:
                     sub.callback(got[0])
+
+    def _take(self, sub):
+        """``take_message`` of one subscription; the interrupt pybind11 turned into a
+        RuntimeError is raised as KeyboardInterrupt (module doc)."""
+        try:
+            with sub.handle:
+                return sub.handle.take_message(sub.msg_type, sub.raw)
+        except RuntimeError as e:
+            if interrupted() or not self.context.ok():
+                raise KeyboardInterrupt from e
+            raise
 
     def spin(self) -> None:
         """Spin until the context shuts down (Ctrl-C arrives as KeyboardInterrupt)."""

@@ -34,10 +34,10 @@ from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import LeanExecutor
+from lauv_msgs_py.spin import LeanExecutor, install_signal_handlers
 
 from ..core import sensors as S
-from .simulator import declare_all, install_signal_handlers
+from .simulator import declare_all
 
 NAME = "lauv_sensors"
 _D = math.pi / 180.0

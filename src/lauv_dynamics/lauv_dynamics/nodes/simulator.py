@@ -50,7 +50,7 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import LeanExecutor
+from lauv_msgs_py.spin import LeanExecutor, install_signal_handlers
 
 from ..core import current as cur
 from ..core import uncertainty as unc
@@ -351,21 +351,6 @@ class SimulatorNode(Node):
                 f"{c['saturated_commands']} saturated commands, {c['lockstep_timeouts']} lockstep timeouts")
 
 
-_INTERRUPTED = []
-
-
-def _interrupt(signum, frame):
-    _INTERRUPTED.append(signum)
-    raise KeyboardInterrupt
-
-
-def install_signal_handlers() -> None:
-    """SIGINT/SIGTERM -> KeyboardInterrupt in the main thread (also when SIGINT was ignored,
-    as for background jobs of a non-interactive shell)."""
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
-
-
 def main(args=None) -> int:
     # SIGINT arrives as KeyboardInterrupt (no rclpy handler), so the context is still valid
     # while the exit summary is logged
@@ -386,13 +371,8 @@ def main(args=None) -> int:
             while rclpy.ok() and node.fatal is None:   # short waits so signals get handled
                 executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
+            # (a SIGINT inside rclpy's take_message is raised as KeyboardInterrupt by LeanExecutor)
             pass
-        except RuntimeError:
-            # a KeyboardInterrupt raised while rclpy's C++ take_message builds the message
-            # comes out of pybind11 as RuntimeError ("Unable to convert call argument"); after
-            # our own SIGINT/SIGTERM that is the interrupt, anything else is a real error
-            if not _INTERRUPTED:
-                raise
     finally:
         # a repeated SIGINT (`lauv run` stops the simulator first, then the whole graph) must not
         # abort the stop and lose the exit summary with its lockstep-timeout count; SIGTERM still
