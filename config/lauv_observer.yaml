@@ -48,6 +48,7 @@ lauv_observer:
     roll_poles: [-3.0, -4.0]        # 1/s, linear roll observer [phi, p] from the AHRS roll
     surge_gain: 0.0                 # 1/s, surge correction from DVL minus current (0 = rpm model only,
                                     # so the current stays observable along the body x axis)
+    surge_coupling: true            # surge model with the turn's Coriolis speed loss (m - Y_vdot) v r - (m - Z_wdot) w q
 
     # nav/odometry covariance: heading, pitch, q, r and depth variances are PROPAGATED by the
     # observer (linear error dynamics, grow while coasting); these 1-sigma floors are added.

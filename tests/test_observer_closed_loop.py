@@ -7,12 +7,13 @@ scenario 2 = plant perturbed +/-20 % (uncertainty.perturb, seeds 1..6, noise see
 scenario 3 = 0.5 m/s current towards east (across the initial northward track). Default sensor
 noise (lauv_dynamics.core.sensors.SensorParams()).
 
-Measured (this design, 95 s heading schedule, yaw-rate RMS deg/s, SMO / Luenberger / LPF 0.3 s):
-seed 1 0.207/0.287/1.79, 2 0.156/0.132/1.85, 3 0.275/0.752/1.76, 4 0.270/0.734/1.80,
-5 0.311/0.771/1.90, 6 0.151/0.132/1.81. Seeds 2 and 6 perturb the plant so little that the
-minimum-gain (Luenberger) observer is the better one (the switching term can only add noise
-when the model error is ~0), and seed 5 misses 0.3 deg/s by 0.011: those are xfail (strict),
-so a change that fixes them shows up.
+Measured (this design, 95 s heading schedule, yaw-rate RMS deg/s, SMO / Luenberger; the LPF
+baseline is printed by the ``figures`` fixture, about 1.8): seed 1 0.206/0.254, 2 0.158/0.198,
+3 0.241/0.566, 4 0.227/0.526, 5 0.341/0.964, 6 0.165/0.257; scenario 3 0.122. The SMO is the
+lowest on every seed. Seed 5 (the most perturbed plant) misses 0.3 deg/s: that one is xfail
+(strict), so a change that fixes it shows up. Before the surge model had the turn's Coriolis
+speed loss (``ObserverParams.surge_coupling``), seeds 2 and 6 were not the lowest (Luenberger
+0.132 against 0.156 / 0.151) and seed 5 was 0.311.
 """
 import math
 from dataclasses import replace
@@ -74,7 +75,7 @@ def _run(scenario: str, schedule: str, with_baselines: bool = False, seed: int =
 SEEDS = (1, 2, 3, 4, 5, 6)
 #: seeds where the issue's figure does not hold with this design (measured, see module doc)
 RATE_BOUND_MISSED = {5}
-NOT_LOWEST = {2, 6}
+NOT_LOWEST: set = set()
 
 
 @pytest.fixture(scope="module")
@@ -101,9 +102,7 @@ def _seed_params(bad: set, why: str):
             for s in SEEDS]
 
 
-@pytest.mark.parametrize("turn", [False, pytest.param(True, marks=pytest.mark.xfail(
-    strict=True, reason="saturated turn: the nominal reduced model leaves 0.288 deg/s > 0.2 (measured)"))],
-    ids=["straight", "turn"])
+@pytest.mark.parametrize("turn", [False, True], ids=["straight", "turn"])
 def test_convergence_from_20_deg_and_5_deg_s_error_noise_free(turn):
     """Estimates enter 0.5 deg / 0.2 deg/s within 5 s and stay (20 s at 1.2 m/s), on a straight
     run and in the DESIGN.md 0 -> 90 deg heading step started at t = 0 (saturated turn)."""
@@ -130,7 +129,7 @@ def test_convergence_from_20_deg_and_5_deg_s_error_noise_free(turn):
     assert t_in <= 5.0
 
 
-@pytest.mark.parametrize("seed", _seed_params(RATE_BOUND_MISSED, "yaw-rate RMS 0.311 > 0.3 deg/s (measured)"))
+@pytest.mark.parametrize("seed", _seed_params(RATE_BOUND_MISSED, "yaw-rate RMS 0.341 > 0.3 deg/s (measured)"))
 def test_rms_errors_under_heading_schedule_scenario_2(figures, seed):
     r = figures[("2", "heading", seed)]["smo"]
     assert r["yaw_rms_deg"] <= 0.5
@@ -163,7 +162,7 @@ def test_yaw_rate_covariance_honest_scenario_2(figures, seed):
 
 
 @pytest.mark.parametrize("seed", _seed_params(
-    NOT_LOWEST, "plant barely perturbed: Luenberger 0.132 < SMO ~0.15 deg/s (switching adds noise only)"))
+    NOT_LOWEST, "measured: the Luenberger baseline is lower on this seed"))
 def test_smo_yaw_rate_lowest_against_baselines_scenario_2(figures, seed):
     res = figures[("2", "heading", seed)]
     smo = res["smo"]["yaw_rate_rms_deg_s"]

@@ -193,3 +193,38 @@ def test_adapted_bounds_start_at_rel_and_shrink_with_the_covariance():
     F_adapt = smo.steering_error_bounds(0.1, 0.2, 1.2, 0.3, P, 0.2, 0.05, 0.05)
     assert F_adapt[0] < F_full[0] and F_adapt[1] < F_full[1]
     assert smo.steering_error_bounds(0.1, 0.2, 1.2, 0.3, P, 0.2, 0.2, 0.2) == pytest.approx(F_full)
+
+
+@pytest.mark.parametrize("v,r,w,q", [(-0.05, 0.2, 0.0, 0.0), (0.08, -0.3, 0.0, 0.0), (0.0, 0.0, 0.05, 0.1),
+                                     (0.0, 0.0, -0.04, 0.15)])
+def test_surge_coupling_matches_the_plant_speed_loss(v, r, w, q):
+    """The observer's surge model with ``surge_coupling``: the speed loss of a turn (v r) and a
+    pitch manoeuvre (w q) equals the cross term of the 6-DOF plant's surge acceleration
+    (lauv_dynamics model.nu_dot, rpm 0, fins 0: the mixed difference f(a, b) - f(a, 0) - f(0, b)
+    + f(0, 0), which leaves out the plant's q^2 and w terms the reduced model has no place for)
+    to 1 %; without it the model keeps the straight-line value."""
+    from lauv_dynamics.core import model
+    from lauv_observer.core.estimator import Estimator
+
+    u = 1.2
+
+    def plant(v_, w_, q_, r_):
+        nu = np.array([u, v_, w_, 0.0, q_, r_])
+        return model.nu_dot(np.array([0.0, 0.0, 5.0, 0.0, 0.0, 0.0]), nu, np.zeros(3), P)[0]
+
+    if w == 0.0:
+        cross = plant(v, 0, 0, r) - plant(v, 0, 0, 0) - plant(0, 0, 0, r) + plant(0, 0, 0, 0)
+    else:
+        cross = plant(0, w, q, 0) - plant(0, w, 0, 0) - plant(0, 0, q, 0) + plant(0, 0, 0, 0)
+    straight = Estimator(P, ObserverParams(surge_coupling=False))._surge_dot(u, 0.0, v, r, w, q)
+    coupled = Estimator(P, CFG)._surge_dot(u, 0.0, v, r, w, q)
+    assert straight == pytest.approx(Estimator(P, CFG)._surge_dot(u, 0.0))
+    assert abs(cross) > 0.005                                # m/s^2, the term is not negligible
+    assert coupled - straight == pytest.approx(cross, rel=0.01)
+
+
+def test_surge_coupling_must_be_a_bool():
+    assert ObserverParams.from_mapping({"surge_coupling": False}).surge_coupling is False
+    with pytest.raises(ParameterError) as ei:
+        ObserverParams.from_mapping({"surge_coupling": "yes"})
+    assert ei.value.key == "surge_coupling"

@@ -12,7 +12,8 @@ Frames: NED earth, FRD body, ZYX Euler (Fossen 2021 ch. 2). Times in seconds (an
 
 Sub-observers (``smo``): steering [v, r, psi, d_r] from psi, diving [w, q, theta, z, d_q] from
 (theta, z) (d_*: disturbance accelerations), roll [phi, p] (linear, from phi), surge u from the
-rpm model (optionally corrected by DVL minus current, ``surge_gain``); the fins follow the
+rpm model with the turn's Coriolis speed loss (``surge_coupling``; optionally corrected by DVL minus
+current, ``surge_gain``); the fins follow the
 nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
 Bad data (non-finite or out of range) is dropped and counted in ``dropped``; a measurement is
 never allowed to turn the estimate non-finite (a last guard rejects any such step).
@@ -107,10 +108,24 @@ class Estimator:
     def _fresh(self, s: EstimatorState, t_last: float, timeout: float, t: float | None = None) -> bool:
         return (s.t if t is None else t) - t_last <= timeout
 
-    def _surge_dot(self, u: float, rpm: float) -> float:
+    def _surge_dot(self, u: float, rpm: float, v: float = 0.0, r: float = 0.0, w: float = 0.0,
+                   q: float = 0.0) -> float:
+        """Surge acceleration (m/s^2): (m - X_udot) u_dot = X_u u + X_uu |u| u + T(rpm, u)
+        [+ (m - Y_vdot) v r - (m - Z_wdot) w q with ``surge_coupling``].
+
+        The coupling is the surge row of the rigid-body and added-mass Coriolis forces
+        C_RB(nu) nu + C_A(nu_r) nu_r with diagonal added mass (Fossen 2021 Thm 3.2; design eqs.
+        2.28, 2.32-2.33, as ``lauv_dynamics.core.model``; Prestero 2001's X_vr, X_wq):
+        the speed a turn or a pitch manoeuvre costs. Without it the observer keeps the cruise
+        speed through a saturated turn, and the steering model then over-predicts the yaw rate
+        (nominal plant, 0 -> 90 deg turn: in the 0.5 deg / 0.2 deg/s band after 7.42 s instead of 3.58 s).
+        """
         p = self.p
         T = thruster.thrust(rpm, u, p)
-        return (p.X_u * u + p.X_uu * abs(u) * u + T) / (p.m - p.X_udot)
+        X = p.X_u * u + p.X_uu * abs(u) * u + T
+        if self.cfg.surge_coupling:
+            X += (p.m - p.Y_vdot) * v * r - (p.m - p.Z_wdot) * w * q
+        return X / (p.m - p.X_udot)
 
     def _roll_f(self, x):
         p = self.p
@@ -122,7 +137,7 @@ class Estimator:
         """Open-loop model prediction over dt (s) with the latest commands."""
         p = self.p
         fins = act.actuator_step(s.fins, s.cmd, dt, p)
-        u = s.u + dt * self._surge_dot(s.u, fins[2])
+        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[0], s.steer[1], s.dive[0], s.dive[1])
         phi, theta = s.roll[0], s.dive[2]
         gs = self.cfg.steering
         if gs.adapt:

@@ -179,6 +179,8 @@ class ObserverParams:
     roll_poles: tuple = (-3.0, -4.0)     # 1/s, linear roll observer (phi, p) from the AHRS roll
     surge_gain: float = 0.0              # 1/s, surge correction from DVL minus current (0: rpm model only,
                                          # which keeps the current observable along the body x axis)
+    surge_coupling: bool = True          # -, surge model with the Coriolis speed loss (m - Y_vdot) v r
+                                         # - (m - Z_wdot) w q (False: thrust and drag only)
     heading_sigma_rad: float = math.radians(0.02)  # rad, floor added to the propagated heading variance
     pitch_sigma_rad: float = math.radians(0.02)    # rad, floor added to the pitch (and roll) variance
     rate_sigma_rad_s: float = math.radians(0.02)   # rad/s, floor added to the p, q, r variances
@@ -190,8 +192,9 @@ class ObserverParams:
     gyro_noise_rad_s: float = math.radians(0.05)  # rad/s, gyro noise (use_gyro)
 
     def __post_init__(self):
-        if not isinstance(self.use_gyro, bool):
-            raise ParameterError("use_gyro", self.use_gyro, "must be a bool")
+        for key in ("use_gyro", "surge_coupling"):
+            if not isinstance(getattr(self, key), bool):
+                raise ParameterError(key, getattr(self, key), "must be a bool")
         object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 2))
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
@@ -270,6 +273,7 @@ class ObserverParams:
             use_gyro=pop("use_gyro", base.use_gyro),
             roll_poles=tuple(pop("roll_poles", base.roll_poles)),
             surge_gain=pop("surge_gain", base.surge_gain),
+            surge_coupling=pop("surge_coupling", base.surge_coupling),
             heading_sigma_rad=angle("heading_sigma_deg", base.heading_sigma_rad),
             pitch_sigma_rad=angle("pitch_sigma_deg", base.pitch_sigma_rad),
             rate_sigma_rad_s=angle("rate_sigma_deg_s", base.rate_sigma_rad_s),

@@ -51,9 +51,11 @@ low-passed innovation is outside the boundary layer (start-up, reaching phase). 
 covariance's model-error noise then uses the remaining parameter uncertainty for those terms
 (``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
 rely on the adaptation). Off by default (``adapt`` False): measured on scenario 2 it lowers
-the SMO's yaw-rate RMS (seed 5 0.311 -> 0.170 deg/s, every seed of 1..12 <= 0.21) but lowers
-the Luenberger baseline's (the same observer, switching scale 0) more, so alone the SMO is the
-lowest on only seeds 5, 8, 10, 12 of 1..12; with the dead zone below on all 12.
+the SMO's yaw-rate RMS but lowers the Luenberger baseline's (the same observer, switching
+scale 0) more. Without the surge coupling (``ObserverParams.surge_coupling`` False): seed 5
+0.311 -> 0.170 deg/s, every seed of 1..12 <= 0.21, the SMO the lowest on only seeds 5, 8, 10,
+12 of 1..12 (with the dead zone below on all 12). With it (the default): seeds 1..6 SMO 0.123..0.185,
+Luenberger 0.070..0.186 deg/s, the SMO the lowest on seed 5 only.
 
 Dead zone of the gain level (``SmoGains.deadzone_sigma``): the level follows
 max(0, |e_filtered| - n sigma_f) / innovation_layer, sigma_f the standard deviation white
@@ -61,8 +63,9 @@ heading noise gives the low-passed innovation (sigma sqrt(a / (2 - a)), a the fi
 coefficient), sigma estimated online from the innovation differences, var(e_k - e_(k-1)) =
 2 sigma^2 (``noise_tau_s``; else the configured heading noise): only an innovation bias that
 noise cannot explain (model error) raises the switching gain; noise-free data has no dead zone.
-Off by default (deadzone_sigma = 0): with n = 2 the SMO's yaw-rate RMS was below the
-Luenberger one on all of seeds 1..12 of scenario 2, but the gain then stays at the Luenberger
+Off by default (deadzone_sigma = 0): with n = 2 (and adaptation, without the surge coupling)
+the SMO's yaw-rate RMS was below the Luenberger one on all of seeds 1..12 of scenario 2, but the
+gain then stays at the Luenberger
 level from start-up on, so the reported rate variance decays much slower than the error does
 (nominal straight run: reported / empirical 8.3, tests/test_observer_covariance_gyro.py).
 

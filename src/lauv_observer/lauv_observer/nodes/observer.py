@@ -83,6 +83,8 @@ PARAMS = {
     "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
     "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p], 1/s", None, False),
     "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", _fr(0.0, 100.0), False),
+    "surge_coupling": (_BASE.surge_coupling, "surge model with the turn's Coriolis speed loss "
+                       "(m - Y_vdot) v r - (m - Z_wdot) w q", None, False),
     # switching-gain level (SmoGains; K_rate >= scale (F + eta), smo.design_for_bound)
     "steering_model_error_rel": (_BASE.steering.model_error_rel, "relative bound on the steering model "
                                  "coefficients: F of the switching-gain rule K_r >= F + eta, - (0 = eta only)", _fr(0.0, 10.0), False),
