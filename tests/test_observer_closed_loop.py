@@ -170,3 +170,39 @@ def test_smo_yaw_rate_lowest_against_baselines_scenario_2(figures, seed):
     print(f"\nyaw-rate RMS, scenario 2 seed {seed}: smo {smo:.3f} deg/s vs "
           + ", ".join(f"{k} {v:.3f}" for k, v in others.items()))
     assert all(smo < v for v in others.values())
+
+
+def test_start_at_rest_drifting_in_a_current_no_false_yaw_rate():
+    """As in the graph (`lauv run` current scenarios): the vehicle starts at rest in the water,
+    drifting east with a 0.5 m/s current, and the first IMU sample comes before the first DVL.
+    The first DVL's ground velocity is shared between water-relative velocity and current by
+    their variances (Estimator._split_first_dvl). Measured 0-5 s: yaw-rate error RMS 0.34 deg/s,
+    max |r_hat| 0.64 deg/s (true r = 0), ground-sway error 0.044 m/s over 3-5 s; putting the whole
+    ground velocity into the water-relative sway gave 2.8 deg/s RMS over the first second, max 5.0
+    deg/s, 0.15 m/s."""
+    x0 = _x0(2.0, u=0.0)
+    x0[7] = 0.5
+    env = Environment(current_ned=np.array([0.0, 0.5, 0.0]))
+    E = Estimator(P, CFG)
+
+    def hook(k, t, samples):
+        if k == 0:
+            samples = dict(samples)
+            samples.pop("dvl", None)
+        return samples
+
+    rng = np.random.default_rng(3)
+    suite = cl.SensorSuite(sensors.SensorParams(), rng)
+    run = cl.simulate(P, cl.heading_schedule(), 6.0, {"smo": (E, E.initial(eta=x0[:6], u=0.0))}, suite, rng,
+                      env=env, x0=x0, substeps=SUBSTEPS, hooks=hook)
+    e = run.est["smo"] - run.truth
+    m = run.t < 5.0
+    rms = DEG(float(np.sqrt(np.mean(e[m, 11] ** 2))))
+    r_max = DEG(float(np.max(np.abs(run.est["smo"][m, 11]))))
+    late = (run.t >= 3.0) & (run.t < 5.0)
+    sway = float(np.sqrt(np.mean(e[late, 7] ** 2)))
+    print(f"\nstart in current: yaw-rate RMS {rms:.3f} deg/s, max |r_hat| {r_max:.2f} deg/s, "
+          f"ground-sway error (3-5 s) {sway:.3f} m/s")
+    assert float(np.max(np.abs(DEG(run.truth[m, 11])))) < 0.05
+    assert rms <= 0.5 and r_max <= 1.0
+    assert sway <= 0.1

@@ -306,19 +306,35 @@ class Estimator:
         s = self.predict(s, t)
         if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(np.abs(v) > self.cfg.faults.max_abs_velocity_mps):
             return self._drop(s, "dvl")
-        if s.t_dvl == -math.inf and s.t_imu > -math.inf:
-            # first DVL sample: start the water-relative velocities at the ground velocity
-            # (current unknown = 0), instead of at rest
-            steer, dive = s.steer.copy(), s.dive.copy()
-            steer[0], dive[0] = v[1], v[2]
-            s = replace(s, u=float(v[0]), steer=steer, dive=dive)
         R = euler_to_rotation(s.roll[0], s.dive[2], s.steer[2])
+        if s.t_dvl == -math.inf and s.t_imu > -math.inf:
+            s = self._split_first_dvl(s, v, R)
         v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
         nav = navmod.update_current(s.nav, (R @ v)[:2], v_w[:2], self.cfg.navigation, max(dt_meas, 1e-3))
         # surge: ground surge minus the current seen in the body frame
         c_body = R.T @ np.array([nav.s[2], nav.s[3], 0.0])
         u = s.u + min(1.0, self.cfg.surge_gain * dt_meas) * (v[0] - c_body[0] - s.u)
         return self._guard(s, replace(s, nav=nav, v_dvl=v, t_dvl=float(t), u=u))
+
+    def _split_first_dvl(self, s: EstimatorState, v, R) -> EstimatorState:
+        """First DVL sample: its ground velocity v = nu_r + R^T v_c is shared between the
+        water-relative velocity and the current by their prior variances (one Kalman step of
+        that sum, per body axis): nu_r += k (v - R^T c - nu_r), k = P_nu / (P_nu + sigma_c^2),
+        P_nu the sway / heave error variances of the observers (surge: ``velocity_sigma_mps``),
+        sigma_c^2 the current's. The rest of the difference is the current's, taken by
+        ``navigation.update_current``. A vehicle that starts at rest drifting in a current
+        then keeps nu_r ~ 0 and finds the current (putting all of v into nu_r gave it a 0.5 m/s
+        false sideslip whose Munk moment drove the yaw-rate estimate to 5 deg/s, true 0)."""
+        Ps, Pd = self._covs(s)
+        var_c = float(np.trace(s.nav.P[2:, 2:])) / 2.0
+        c_body = R.T @ np.array([s.nav.s[2], s.nav.s[3], 0.0])
+        d = np.asarray(v, dtype=float) - c_body - np.array([s.u, s.steer[0], s.dive[0]])
+        k = np.array([self.cfg.velocity_sigma_mps ** 2, Ps[0, 0], Pd[0, 0]])
+        k = k / (k + var_c)
+        steer, dive = s.steer.copy(), s.dive.copy()
+        steer[0] += k[1] * d[1]
+        dive[0] += k[2] * d[2]
+        return replace(s, u=float(s.u + k[0] * d[0]), steer=steer, dive=dive)
 
     def gps(self, s: EstimatorState, t: float, ne) -> EstimatorState:
         """GPS fix, horizontal NED position (2,) m (only sent near the surface)."""
