@@ -69,7 +69,9 @@ class _Driver:
         from std_msgs.msg import Float64
 
         from lauv_msgs_py.converters import eta_nu_from_odometry, stamp_to_ns
-        from lauv_msgs_py.qos import ACTUATOR_QOS, STREAM_QOS
+        from rosgraph_msgs.msg import Clock
+
+        from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
 
         self.node = rclpy.create_node("test_driver", namespace="/lauv", context=ctx)
         self.Float64 = Float64
@@ -77,6 +79,9 @@ class _Driver:
         self.pubs = [self.node.create_publisher(Float64, t, ACTUATOR_QOS)
                      for t in ("actuators/rudder", "actuators/elevator", "actuators/propeller")]
         self.node.create_subscription(Odometry, "truth/odometry", self._on_truth, STREAM_QOS)
+        # the lockstep simulator waits for matched truth AND /clock readers before truth 0
+        # (without this one it waited out lockstep_startup_timeout_s, 30 s, in every test)
+        self.node.create_subscription(Clock, "/clock", lambda _msg: None, CLOCK_QOS)
         self.rudder, self.rpm, self.nan_every, self.after = rudder, rpm, nan_every, after
         self.truth = []
         self.nan_sent = 0
@@ -207,6 +212,7 @@ def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
     assert stamps[:60] == [k * 20_000_000 for k in range(60)]
     sim.send_signal(2)
     assert sim.wait(timeout=15) == 0, processes.log(0)[-3000:]
+    assert "starting anyway" not in processes.log(0)      # the matched start, not its time-out
     timeouts = int(processes.log(0).split(" lockstep timeouts")[0].split()[-1])
     print(f"node: lockstep gate: 60 periods in {wall:.2f} s wall, {timeouts} timeout(s)")
     assert timeouts == 1 and wall >= 1.0
