@@ -147,3 +147,40 @@ def test_lockstep_one_nav_per_imu_with_its_stamp(rclpy_context):
         ex.shutdown()
         peer.destroy_node()
         node.destroy_node()
+
+
+def test_lockstep_estimate_does_not_depend_on_dvl_imu_arrival_order(rclpy_context):
+    """The sensors node publishes DVL k just before IMU k, by another writer, so it can arrive
+    on either side of IMU k. In lockstep the observer applies it after IMU k either way: two nodes
+    fed the same samples, DVL before IMU in one and after it in the other, end bit-identical
+    (before, the order changed the 9th digit of a `lauv run` report on a loaded machine)."""
+    from rclpy.parameter import Parameter
+
+    from lauv_msgs_py import converters as conv
+    from lauv_observer.nodes.observer import ObserverNode
+
+    nodes = [ObserverNode(context=rclpy_context, parameter_overrides=[Parameter("lockstep", value=True)])
+             for _ in range(2)]
+    try:
+        for i, node in enumerate(nodes):
+            imu_in, dvl_in = node._sensor(3, node._on_imu), node._sensor(1, node._on_dvl)
+            depth_in = node._sensor(2, node._on_depth)
+            for k in range(40):
+                t = 0.02 * k
+                imu = conv.imu_from_euler_rates([0.0, 0.01, 0.3 + 0.002 * k], [0.0, 0.0, 0.1], t)
+                dvl = conv.dvl_from_velocity(np.array([1.0 + 0.001 * k, 0.05, 0.0]), t) if k % 5 == 0 else None
+                depth_in(conv.fluid_pressure_from_depth(2.0, t))
+                if dvl is not None and i == 0:
+                    dvl_in(dvl)
+                imu_in(imu)
+                node._on_guard()                     # what the guard does when IMU k is in
+                if dvl is not None and i == 1:
+                    dvl_in(dvl)
+        a, b = (n.state for n in nodes)
+        assert a.t_dvl == b.t_dvl == pytest.approx(0.7) and a.t_imu == b.t_imu
+        for name in ("steer", "dive", "roll", "fins"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+        assert a.u == b.u and np.array_equal(a.nav.s, b.nav.s) and np.array_equal(a.nav.P, b.nav.P)
+    finally:
+        for n in nodes:
+            n.destroy_node()

@@ -419,7 +419,18 @@ class ObserverNode(Node):
             self.get_logger().warning("lockstep: a controller's command or the period's depth did "
                                       "not arrive; estimating without it", throttle_duration_sec=5.0)
         self.deferred_since = None
-        queued, self.queue = sorted(self.queue, key=lambda e: e[:3]), []
+        # a GPS fix or DVL sample of this period (stamp >= the newest IMU's) waits for the next
+        # batch: the sensors node publishes it just before IMU k, but by another writer, so it can
+        # arrive before IMU k or after it. Applied always after IMU k (one period later than it
+        # could be), the estimate does not depend on that race (same seed, same numbers: seen to
+        # differ in the 9th digit on a loaded machine, tests/test_e2e_run.py)
+        t_imu = max((e[0] for e in self.queue if e[1] == 3), default=None)
+
+        def later(e) -> bool:
+            return t_imu is not None and e[1] < 2 and e[0] >= t_imu
+
+        queued = sorted((e for e in self.queue if not later(e)), key=lambda e: e[:3])
+        self.queue = [e for e in self.queue if later(e)]
         for _, _, _, handler, msg in queued:
             handler(msg)
 
