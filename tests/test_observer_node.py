@@ -157,14 +157,14 @@ def test_lockstep_estimate_does_not_depend_on_dvl_imu_arrival_order(rclpy_contex
     from rclpy.parameter import Parameter
 
     from lauv_msgs_py import converters as conv
-    from lauv_observer.nodes.observer import ObserverNode
+    from lauv_observer.nodes.observer import DEPTH, DVL, IMU, ObserverNode
 
     nodes = [ObserverNode(context=rclpy_context, parameter_overrides=[Parameter("lockstep", value=True)])
              for _ in range(2)]
     try:
         for i, node in enumerate(nodes):
-            imu_in, dvl_in = node._sensor(3, node._on_imu), node._sensor(1, node._on_dvl)
-            depth_in = node._sensor(2, node._on_depth)
+            imu_in, dvl_in = node._sensor(IMU, node._on_imu), node._sensor(DVL, node._on_dvl)
+            depth_in = node._sensor(DEPTH, node._on_depth)
             for k in range(40):
                 t = 0.02 * k
                 imu = conv.imu_from_euler_rates([0.0, 0.01, 0.3 + 0.002 * k], [0.0, 0.0, 0.1], t)

@@ -58,6 +58,9 @@ def _range_text(rng) -> str:
     return f"[{rng[0].from_value}, {rng[0].to_value}]"
 
 
+#: lockstep queue order of the sensor messages of one stamp (applied in this order)
+GPS, DVL, DEPTH, IMU = 0, 1, 2, 3
+
 #: name -> (default, description, range or None, read_only); defaults equal config/lauv_observer.yaml
 _NAV = NavigationParams()
 _FAULT = FaultParams()
@@ -214,11 +217,11 @@ class ObserverNode(Node):
         stream = qos_profile(topics.QOS_STREAM)
         act = qos_profile(topics.QOS_ACTUATOR)
         self.pub = self.create_publisher(Odometry, topics.NAV_ODOMETRY, stream)
-        self.create_subscription(Imu, topics.SENSOR_IMU, self._sensor(3, self._on_imu), stream)
-        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._sensor(2, self._on_depth), stream)
+        self.create_subscription(Imu, topics.SENSOR_IMU, self._sensor(IMU, self._on_imu), stream)
+        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._sensor(DEPTH, self._on_depth), stream)
         self.create_subscription(TwistWithCovarianceStamped, topics.SENSOR_DVL,
-                                 self._sensor(1, self._on_dvl), stream)
-        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._sensor(0, self._on_gps), stream)
+                                 self._sensor(DVL, self._on_dvl), stream)
+        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._sensor(GPS, self._on_gps), stream)
         for i, name in enumerate(topics.ACTUATOR_TOPICS):
             self.create_subscription(Float64, name, lambda m, i=i: self._on_actuator(i, m), act)
         if self.lockstep:
@@ -287,11 +290,11 @@ class ObserverNode(Node):
             except LauvValueError:
                 stamp = math.inf       # a bad stamp is handled (and counted) by the handler
             self.queue.append((stamp, order, len(self.queue), handler, msg))
-            if order == 2 and stamp > self.depth_stamp:
+            if order == DEPTH and stamp > self.depth_stamp:
                 self.depth_stamp = stamp
                 if self.deferred_since is not None:
                     self.guard.trigger()      # the guard was waiting for this depth
-            if order == 3:
+            if order == IMU:
                 self.guard.trigger()
         return queue
 
@@ -395,7 +398,7 @@ class ObserverNode(Node):
         the middleware does not order messages across writers: IMU k can arrive before depth k
         (seen once in about 2500 periods). Without this wait depth k would be applied with
         IMU k in some runs and with IMU k + 1 in others."""
-        imu = [e[0] for e in self.queue if e[1] == 3]
+        imu = [e[0] for e in self.queue if e[1] == IMU]
         # a depth lost at start-up (its writer matched this reader late) is not waited for
         # forever: the wall timer _retrigger re-runs the guard, which gives up after command_wait_s
         return (not imu or self.depth_stamp >= max(imu)
@@ -424,10 +427,10 @@ class ObserverNode(Node):
         # arrive before IMU k or after it. Applied always after IMU k (one period later than it
         # could be), the estimate does not depend on that race (same seed, same numbers: seen to
         # differ in the 9th digit on a loaded machine, tests/test_e2e_run.py)
-        t_imu = max((e[0] for e in self.queue if e[1] == 3), default=None)
+        t_imu = max((e[0] for e in self.queue if e[1] == IMU), default=None)
 
         def later(e) -> bool:
-            return t_imu is not None and e[1] < 2 and e[0] >= t_imu
+            return t_imu is not None and e[1] in (GPS, DVL) and e[0] >= t_imu
 
         queued = sorted((e for e in self.queue if not later(e)), key=lambda e: e[:3])
         self.queue = [e for e in self.queue if later(e)]
