@@ -14,6 +14,11 @@ lowest on every seed. Seed 5 (the most perturbed plant) misses 0.3 deg/s: that o
 (strict), so a change that fixes it shows up. Before the surge model had the turn's Coriolis
 speed loss (``ObserverParams.surge_coupling``), seeds 2 and 6 were not the lowest (Luenberger
 0.132 against 0.156 / 0.151) and seed 5 was 0.311.
+
+With the adaptation option (``steering_adapt``, off by default) the bounds hold on every seed
+(SMO 0.123-0.185 deg/s, seed 5 0.173), but the same adapted observer with switching 0 is then
+lower on seeds 1, 2, 3, 4, 6 (0.069-0.170): the adapted model leaves the switching term
+little to do, and its extra gain passes more heading noise (strict xfails, so a change shows).
 """
 import math
 from dataclasses import replace
@@ -21,7 +26,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lauv_dynamics.core import sensors
+from lauv_dynamics.core import reduced, sensors
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.params import VehicleParams
 from lauv_dynamics.core.uncertainty import perturb
@@ -206,3 +211,78 @@ def test_start_at_rest_drifting_in_a_current_no_false_yaw_rate():
     assert float(np.max(np.abs(DEG(run.truth[m, 11])))) < 0.05
     assert rms <= 0.5 and r_max <= 1.0
     assert sway <= 0.1
+
+
+# ------------------------------------------------------------ adaptation option (steering_adapt)
+CFG_ADAPT = replace(CFG, steering=replace(CFG.steering, adapt=True))
+CFG_ADAPT_LUE = replace(CFG_ADAPT, steering=replace(CFG_ADAPT.steering, switching_scale=0.0),
+                        diving=replace(CFG_ADAPT.diving, switching_scale=0.0))
+#: seeds where the adapted Luenberger baseline (same adaptive observer, switching 0) is lower
+#: than the adapted SMO (measured: an adapted model leaves the switching term little to do)
+ADAPTED_NOT_LOWEST = {1, 2, 3, 4, 6}
+
+
+def _effective_errors(plant) -> tuple:
+    """The plant's relative errors along the two adapted directions: the rudder's yaw
+    acceleration (g[1] of reduced.steering_accel, with the plant's own inertia) and the yaw
+    damping moment (N_r + N_ur u) r + N_rr |r| r at 1.2 m/s, 20 deg/s."""
+    u, r = 1.2, math.radians(20.0)
+    g_true, g_nom = (reduced.steering_accel(0.0, 0.0, u, q)[1][1] for q in (plant, P))
+
+    def damp(q):
+        return (q.N_r + q.N_ur * u) * r + q.N_rr * abs(r) * r
+    return g_true / g_nom - 1.0, damp(plant) / damp(P) - 1.0
+
+
+@pytest.fixture(scope="module")
+def adapted_figures():
+    out = {}
+    for seed in SEEDS:
+        plant = perturb(P, 0.2, np.random.default_rng(seed))
+        x0 = _x0(2.0)
+        ests = {name: (E, E.initial(eta=x0[:6], u=1.2))
+                for name, E in (("smo", Estimator(P, CFG_ADAPT)), ("luenberger", Estimator(P, CFG_ADAPT_LUE)))}
+        rng = np.random.default_rng(100 + seed)
+        suite = cl.SensorSuite(sensors.SensorParams(), rng)
+        run = cl.simulate(plant, cl.heading_schedule(), 95.0, ests, suite, rng, x0=x0, substeps=SUBSTEPS)
+        fin = run.extra["final_states"]["smo"]
+        out[seed] = {"rms": {k: cl.rms_errors(run, k) for k in ests}, "theta": fin.adapt,
+                     "sigma": np.sqrt(np.diag(fin.P_adapt)), "true": _effective_errors(plant)}
+    print("\nadapted observer (steering_adapt), scenario 2 heading schedule:")
+    for seed, f in out.items():
+        print(f"  seed {seed}: yaw-rate RMS smo {f['rms']['smo']['yaw_rate_rms_deg_s']:.3f} / luenberger "
+              f"{f['rms']['luenberger']['yaw_rate_rms_deg_s']:.3f} deg/s; adapted (fin, damping) "
+              f"{f['theta'][0]:+.3f}, {f['theta'][1]:+.3f} (sigma {f['sigma'][0]:.3f}, {f['sigma'][1]:.3f}); "
+              f"plant {f['true'][0]:+.3f}, {f['true'][1]:+.3f}")
+    return out
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_adapted_observer_meets_the_bounds_on_every_seed(adapted_figures, seed):
+    """With ``steering_adapt`` the issue's scenario-2 bounds hold on every seed, seed 5 included
+    (measured yaw-rate RMS 0.185/0.171/0.140/0.123/0.173/0.147 deg/s; 0.341 on seed 5 without
+    adaptation), and the turns excite both parameters: their sigma falls from the prior
+    0.2/sqrt(3) = 0.115 to 0.038-0.062."""
+    f = adapted_figures[seed]
+    r = f["rms"]["smo"]
+    assert r["yaw_rms_deg"] <= 0.5 and r["pitch_rms_deg"] <= 0.5
+    assert r["yaw_rate_rms_deg_s"] <= 0.3
+    assert np.all(f["sigma"] < 0.07)
+    assert np.all(np.abs(f["theta"]) <= CFG_ADAPT.steering.model_error_rel + 1e-12)
+
+
+def test_adaptation_identifies_the_most_perturbed_plant(adapted_figures):
+    """Seed 5 (the plant the default observer misses 0.3 deg/s on): rudder effectiveness +15.6 %
+    and yaw damping -9.3 % along the adapted directions; estimated +14.3 % and -10.5 % (sigma
+    4.9 % and 3.8 %). Only there do the two parameters carry nearly all of the model error; on
+    other seeds they also absorb the unadapted coefficients (sway, Munk moment), so they are not
+    compared with the plant there (seed 2: plant -4.7 %, -7.4 %; estimated +4.2 %, +1.2 %)."""
+    f = adapted_figures[5]
+    assert np.all(np.abs(f["theta"] - np.asarray(f["true"])) <= 2.0 * f["sigma"])
+
+
+@pytest.mark.parametrize("seed", _seed_params(
+    ADAPTED_NOT_LOWEST, "measured: the adapted Luenberger baseline is lower on this seed"))
+def test_adapted_smo_against_adapted_luenberger(adapted_figures, seed):
+    rms = adapted_figures[seed]["rms"]
+    assert rms["smo"]["yaw_rate_rms_deg_s"] < rms["luenberger"]["yaw_rate_rms_deg_s"]
