@@ -26,6 +26,8 @@ lauv_heading_controller:
       sigma_max: 0.2
       int_rate_gate: 0.02
       int_band: 0.1
+      gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma s (0 = off)
+      d_max_deg_s2: 30.0     # deg/s^2, clamp of |d_hat|
     mss:
       k1: 0.8
       eta1: 0.02
@@ -39,6 +41,8 @@ lauv_heading_controller:
       phi2: 0.15
       rate_max_deg_s: 20.0
       tau: 0.1
+      gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma S2 (0 = off)
+      d_max_deg_s2: 30.0
     dsc:
       k1: 0.8
       eta1: 0.02
@@ -52,6 +56,8 @@ lauv_heading_controller:
       phi2: 0.15
       rate_max_deg_s: 20.0
       tau: 0.1
+      gamma: 10.0
+      d_max_deg_s2: 30.0
     pid:
       kp_angle: 0.8
       ki_angle: 0.0

@@ -198,9 +198,11 @@ def test_scenario4_heading(law):
     m = heading_metrics(run("heading_sc", law, 4))
     print(f"\n{law} scenario 4 heading: settling {['%.1f' % v for v in m['ts']]} s, overshoot "
           f"{m['os']:.2f} %, steady {m['sse']:.3f} deg")
+    # measured: overshoot 0.00-0.01 %, steady 0.04-0.05 deg (0.41-0.50 % and 0.61-0.74 deg
+    # without the disturbance adaptation, gamma 0)
     assert m["ts"][0] <= 25.0
     assert m["os"] <= 10.0
-    assert m["sse"] <= 1.0
+    assert m["sse"] <= 0.2
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -209,6 +211,24 @@ def test_scenario4_depth(law):
     print(f"\n{law} scenario 4 depth: overshoot {m['os']:.3f} m, steady {m['sse']:.3f} m")
     assert m["os"] <= 0.75
     assert m["sse"] <= 0.2
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_scenario4_pitch(law):
+    """Pitch steps +10/-10/0 deg under condition 4 (the 60 s disturbance moment): measured
+    overshoot 0.00 %, worst settling 5.9 s, steady error 0.04-0.06 deg (PID 1.07 %, 4.8 s,
+    0.043 deg); without the disturbance adaptation (gamma 0) 6.6-8.4 %, never settled in the 2 %
+    band, 0.69-0.83 deg."""
+    res = run("pitch", law, 4)
+    t, r, y = res.t, res.pitch_sp, res.x[:, 4]
+    os_ = M.overshoot_pct(t, r, y, angle=True)
+    ts = M.settling_times(t, r, y, angle=True)
+    sse = D(M.steady_state_error(t, r, y, angle=True))
+    print(f"\n{law} scenario 4 pitch: settling {['%.1f' % v for v in ts]} s, overshoot {os_:.2f} %, "
+          f"steady {sse:.3f} deg")
+    assert os_ <= 2.0
+    assert max(ts) <= 10.0
+    assert sse <= 0.15
 
 
 # --- sliding condition ----------------------------------------------------------------------
@@ -235,6 +255,45 @@ def test_sliding_condition_outside_boundary_layer(cond):
     t_in = res.t[np.argmax(np.abs(s) <= g.phi)]
     assert t_in <= 0.3 + abs(s[0]) / eta
     assert np.all(np.abs(s[res.t > t_in + 0.5]) <= g.phi)
+
+
+def _pitch_hold(law: str, gamma: float, moment, T: float):
+    from dataclasses import replace
+    from lauv_control.core.gains import default_pitch_gains
+    g = default_pitch_gains()
+    g = replace(g, smc=replace(g.smc, gamma=gamma), mss=replace(g.mss, gamma=gamma),
+                dsc=replace(g.dsc, gamma=gamma))
+    return CL.run(T, P, P, law, pitch=((0.0, 0.0),), pitch_gains=g,
+                  env=lambda t: Environment(tau_disturbance=np.array([0, 0, 0, 0, moment(t), 0])),
+                  state=CL.initial_state(P, depth_m=25.0))
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_disturbance_adaptation_identifies_a_constant_pitch_moment(law):
+    """Constant 0.3 N m pitch moment, nominal plant, pitch held at 0 deg: the adapted d_hat
+    (smc.py / mss.py) converges to the moment's pitch acceleration, M^-1[q, M] * 0.3 N m from the
+    diving rows of the reduced mass matrix (0.1429 rad/s^2; measured equal to 4 digits)."""
+    from lauv_dynamics.core import reduced
+    d_true = float(np.linalg.inv(reduced.diving_mass(P))[1, 1] * 0.3)
+    res = _pitch_hold(law, 10.0, lambda t: 0.3, 40.0)
+    assert abs(res.laws["pitch"].d_hat / d_true - 1.0) <= 0.01
+    assert D(float(np.max(np.abs(res.x[res.t >= 30.0, 4])))) <= 0.01
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_disturbance_adaptation_follows_a_slowly_varying_moment(law):
+    """The *_all scenarios' 0.3 N m, 60 s sinusoidal pitch moment, pitch held at 0 deg: the
+    integral of e alone lags it; with the adapted d_hat the error is a fraction of that.
+    Measured mean |pitch error| over 20-120 s, gamma 10 / 0: smc 0.027 / 0.49 deg, mss and dsc
+    0.023 / 0.41 deg."""
+    moment = lambda t: 0.3 * math.sin(2.0 * math.pi * t / 60.0)   # noqa: E731
+    errs = {}
+    for gamma in (10.0, 0.0):
+        res = _pitch_hold(law, gamma, moment, 120.0)
+        errs[gamma] = D(float(np.mean(np.abs(res.x[res.t >= 20.0, 4]))))
+    print(f"\n{law}: mean |pitch error| 20-120 s {errs[10.0]:.4f} deg with gamma, {errs[0.0]:.4f} without")
+    assert errs[10.0] <= 0.05
+    assert errs[0.0] >= 10.0 * errs[10.0]
 
 
 def test_switching_gain_from_reachability():

@@ -42,6 +42,7 @@ class Result:
     depth_sp: np.ndarray       # depth setpoint (depth mode) or NaN
     theta_ref: np.ndarray      # pitch reference fed to the pitch law
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0))   # heading law surface s
+    laws: dict = field(default_factory=dict)   # "heading" / "pitch": the law objects at the end
 
 
 def initial_state(p, depth_m: float = 10.0, heading_rad: float = 0.0, speed_mps: float = 1.2,
@@ -120,4 +121,4 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
         for i in range(substeps):
             e = env(t + i * h) if callable(env) else (env or Environment.calm())
             state = plant.step(state, cmd, h, plant_params, e)
-    return Result(T, X, C, H, P, D, TH, S)
+    return Result(T, X, C, H, P, D, TH, S, laws={"heading": hc.law, "pitch": pc.pitch.law})

@@ -12,6 +12,10 @@ ch. 7). MSS differentiates the virtual control analytically:
 (the "explosion of terms" that DSC, dsc.py, replaces by a filter). Anti-windup: sigma frozen
 while the fin or the virtual rate saturates, the reference still moves (|angle_d_dot| >=
 int_rate_gate) or the error is large (|e| >= int_band); |lambda_i sigma| <= sigma_max.
+Disturbance adaptation at the rate level (``gamma`` > 0), as in smc.py: delta gets - d_hat / b_hat
+and d_hat_dot = gamma S2 (|d_hat| <= d_max; only inside the layer |S2| < phi2 and while the
+fin is not saturated), from
+V = S2^2 / 2 + (d - d_hat)^2 / (2 gamma) (Slotine & Li 1991, ch. 8). DSC shares it.
 """
 from __future__ import annotations
 
@@ -38,18 +42,20 @@ class MssGains:
     rate_max: float = math.radians(20.0)  # rad/s, virtual rate limit
     fin_max: float = math.radians(25.0)   # rad, fin command limit
     tau: float = 0.1            # s, DSC filter time constant (unused by MSS)
+    gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma S2 (0 = off)
+    d_max: float = math.radians(30.0)  # rad/s^2, clamp of |d_hat|
 
     def __post_init__(self):
         check_finite(self)
         check_positive(self, "k1", "phi1", "sigma_max", "k2", "phi2", "rate_max", "fin_max", "tau",
-                       "int_rate_gate", "int_band")
-        check_positive(self, "eta1", "eta2", "lam_i", allow_zero=True)
+                       "int_rate_gate", "int_band", "d_max")
+        check_positive(self, "eta1", "eta2", "lam_i", "gamma", allow_zero=True)
 
 
 class MssLaw:
     """Two-surface MSS controller; ``update(x, ref, dt) -> fin (rad)``.
 
-    Explicit state: ``sigma`` (rad s), the axis model state, last surfaces ``S1``, ``S2``.
+    Explicit state: ``sigma`` (rad s), ``d_hat`` (rad/s^2), the axis model state, last surfaces ``S1``, ``S2``.
     """
 
     name = "mss"
@@ -58,11 +64,13 @@ class MssLaw:
         self.gains = gains
         self.model = AxisModel(axis, params)
         self.sigma = 0.0
+        self.d_hat = 0.0
         self.S1 = 0.0
         self.S2 = 0.0
 
     def reset(self) -> None:
         self.sigma = 0.0
+        self.d_hat = 0.0
         self.S1 = self.S2 = 0.0
         self.model.reset()
 
@@ -87,10 +95,12 @@ class MssLaw:
         m = self.model
         S2 = m.rate(x) - rv
         f, b = m.accel(x)
-        delta = (drv - f - g.k2 * S2 - g.eta2 * sat(S2 / g.phi2)) / b
+        delta = (drv - f - self.d_hat - g.k2 * S2 - g.eta2 * sat(S2 / g.phi2)) / b
         cmd = clip(delta, g.fin_max)
         if g.lam_i > 0.0 and cmd == delta and not clipped:
             self.sigma = clip(self.sigma + e * dt, g.sigma_max / g.lam_i)
+        if g.gamma > 0.0 and cmd == delta and abs(S2) < g.phi2:
+            self.d_hat = clip(self.d_hat + g.gamma * S2 * dt, g.d_max)
         self.S2 = S2
         m.advance(x, cmd, dt)
         return cmd

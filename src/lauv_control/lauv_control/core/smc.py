@@ -19,6 +19,19 @@ is saturated to +/-fin_max; the integral is frozen while the fin is saturated (a
 or the reference is still moving (|angle_d_dot| >= int_rate_gate: the tracking lag of a turn
 would wind it up, to be unwound slowly after) or the error is large (|e| >= int_band), and
 clamped to |lambda_i sigma| <= sigma_max.
+
+Disturbance adaptation (``gamma`` > 0): the slowly varying part of the model error and of an
+external moment, d (rad/s^2 on the rate equation), is estimated and cancelled,
+    delta = [ ... - d_hat ... ] / b_hat,    d_hat_dot = gamma s    (|d_hat| <= d_max),
+the Lyapunov design V = s^2 / 2 + (d - d_hat)^2 / (2 gamma), V_dot = -k s sat(s/phi) <= 0 for
+constant d (Slotine & Li 1991, ch. 8: adaptation driven by the sliding variable s). The
+integral of e only removes an offset of the angle; a disturbance that changes (the 0.3 N m,
+60 s pitch and yaw moment of the ``*_all`` scenarios) left a steady pitch error of 0.69-0.83
+deg and 6.6-8.4 % overshoot in the pitch steps (smc, mss, dsc), against 0.04-0.06 deg and none
+with gamma = 10; heading 0.61-0.74 deg against 0.04-0.05 (true-state closed loop,
+tests/test_control_closed_loop.py). Adapted only inside the boundary layer
+(|s| < phi) and while the fin is not saturated: outside, s is the reaching phase (an initial
+error, a step), not the disturbance, and integrating it would wind d_hat up.
 """
 from __future__ import annotations
 
@@ -47,17 +60,19 @@ class SmcGains:
     int_rate_gate: float = 0.02  # rad/s, integrate only while |reference rate| < this
     int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
     fin_max: float = math.radians(25.0)   # rad, fin command limit
+    gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma s (0 = off)
+    d_max: float = math.radians(30.0)  # rad/s^2, clamp of |d_hat|
 
     def __post_init__(self):
         check_finite(self)
-        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate", "int_band")
-        check_positive(self, "lam_i", allow_zero=True)
+        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate", "int_band", "d_max")
+        check_positive(self, "lam_i", "gamma", allow_zero=True)
 
 
 class SmcLaw:
     """Integral sliding mode controller; ``update(x, ref, dt) -> fin (rad)``.
 
-    Explicit state: ``sigma`` (integral of e, rad s), the axis model state, and the last
+    Explicit state: ``sigma`` (integral of e, rad s), ``d_hat`` (rad/s^2), the axis model state, and the last
     surface value ``s`` / equivalent control ``delta_eq`` (diagnostics, for the tests).
     """
 
@@ -69,9 +84,11 @@ class SmcLaw:
         self.sigma = 0.0
         self.s = 0.0
         self.delta_eq = 0.0
+        self.d_hat = 0.0
 
     def reset(self) -> None:
         self.sigma = 0.0
+        self.d_hat = 0.0
         self.s = 0.0
         self.model.reset()
 
@@ -82,11 +99,13 @@ class SmcLaw:
         de = m.rate(x) - ref.rate
         s = de + g.lam * e + g.lam_i * self.sigma
         f, b = m.accel(x)
-        self.delta_eq = (ref.accel - f - g.lam * de - g.lam_i * e) / b
+        self.delta_eq = (ref.accel - f - self.d_hat - g.lam * de - g.lam_i * e) / b
         delta = self.delta_eq - g.k * sat(s / g.phi) / b
         cmd = clip(delta, g.fin_max)
         if g.lam_i > 0.0 and cmd == delta and abs(ref.rate) < g.int_rate_gate and abs(e) < g.int_band:
             self.sigma = clip(self.sigma + e * dt, g.sigma_max / g.lam_i)
+        if g.gamma > 0.0 and cmd == delta and abs(s) < g.phi:
+            self.d_hat = clip(self.d_hat + g.gamma * s * dt, g.d_max)
         self.s = s
         m.advance(x, cmd, dt)
         return cmd
