@@ -312,7 +312,7 @@ class Estimator:
         v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
         nav = navmod.update_current(s.nav, (R @ v)[:2], v_w[:2], self.cfg.navigation, max(dt_meas, 1e-3))
         # surge: ground surge minus the current seen in the body frame
-        c_body = R.T @ np.array([nav.s[2], nav.s[3], 0.0])
+        c_body = nav.current_body(R)
         u = s.u + min(1.0, self.cfg.surge_gain * dt_meas) * (v[0] - c_body[0] - s.u)
         return self._guard(s, replace(s, nav=nav, v_dvl=v, t_dvl=float(t), u=u))
 
@@ -327,7 +327,7 @@ class Estimator:
         false sideslip whose Munk moment drove the yaw-rate estimate to 5 deg/s, true 0)."""
         Ps, Pd = self._covs(s)
         var_c = float(np.trace(s.nav.P[2:, 2:])) / 2.0
-        c_body = R.T @ np.array([s.nav.s[2], s.nav.s[3], 0.0])
+        c_body = s.nav.current_body(R)
         d = np.asarray(v, dtype=float) - c_body - np.array([s.u, s.steer[0], s.dive[0]])
         k = np.array([self.cfg.velocity_sigma_mps ** 2, Ps[0, 0], Pd[0, 0]])
         k = k / (k + var_c)
@@ -376,7 +376,7 @@ class Estimator:
         eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[3], phi, theta, psi])
         R = euler_to_rotation(phi, theta, psi)
         nu = np.array([s.u, s.steer[0], s.dive[0], s.roll[1], s.dive[1], s.steer[1]])
-        nu[:3] = nu[:3] + R.T @ np.array([s.nav.s[2], s.nav.s[3], 0.0])
+        nu[:3] = nu[:3] + s.nav.current_body(R)
         t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
         Ps, Pd = self._covs(s)
         pose = np.zeros((6, 6))

@@ -43,6 +43,11 @@ class NavState:
     def current(self) -> np.ndarray:
         return self.s[2:].copy()
 
+    def current_body(self, R) -> np.ndarray:
+        """The (horizontal) current estimate in the body frame, R^T [c_n, c_e, 0] (3,), m/s;
+        R the body-to-NED rotation (Fossen 2021, eq. 2.29: nu_c = [R^T v_c, 0])."""
+        return np.asarray(R).T @ np.array([self.s[2], self.s[3], 0.0])
+
     @classmethod
     def initial(cls, position_ne=(0.0, 0.0), params: NavigationParams | None = None) -> "NavState":
         p = params or NavigationParams()
