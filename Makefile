@@ -1,5 +1,5 @@
 # One idempotent setup step (.venv from PyPI only), then the jobs that need it.
-#   make test    set up, then run the whole test suite (unit, ros, e2e tiers)
+#   make test    set up, lint (ruff), then run the whole test suite (unit, ros, e2e, realtime, faults)
 #   make run     set up, then `lauv run` on the default scenario (writes runs/default/run.mcap)
 #   make bench   set up, then `lauv bench`
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
@@ -10,7 +10,7 @@ SOURCES := $(shell find src config -type f -not -path '*/build/*' -not -path '*.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
 
-.PHONY: setup test test-unit run bench clean
+.PHONY: setup lint test test-unit run bench clean
 setup: $(VENV)/.pkgs-stamp
 
 $(VENV)/bin/python:
@@ -28,7 +28,10 @@ $(VENV)/.pkgs-stamp: $(VENV)/.deps-stamp $(SOURCES)
 	rm -rf $(addprefix src/,$(addsuffix /build,$(PKGS)))
 	touch $@
 
-test: setup
+lint: setup
+	$(VENV)/bin/ruff check src tests
+
+test: setup lint
 	scripts/isolated $(VENV)/bin/python -m pytest $(PYTEST_ARGS)
 
 test-unit: setup

@@ -3,7 +3,6 @@
 Plant, sensor models (default noise) and estimator in-process; PD on the TRUE state steers.
 """
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest

@@ -1,7 +1,6 @@
 """`lauv run` process management and lockstep driver on fake nodes (tests/fake_node.py):
 the run completes, acked only around setpoint events; a node that dies fails the run at once with a
 one-line reason and leaves no process behind."""
-import os
 import sys
 import textwrap
 import uuid

@@ -28,6 +28,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('lib/' + PACKAGE, ['launchers/lauv', 'launchers/lauv_recorder', 'launchers/lauv_replay']),
+        ('share/' + PACKAGE + '/launch', ['launch/lauv.launch.py']),
         # config/ lives at the workspace root (one YAML per node, the vehicle, the scenarios);
         # it is shipped as share/lauv_bringup/config so an installed `lauv` finds it.
         *config_data_files(),

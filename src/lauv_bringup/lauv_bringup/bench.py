@@ -8,16 +8,23 @@ Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_br
 - ``lockstep``: the default scenario in lockstep at 50 Hz control: real-time factor (simulated
   / wall time from the first to the last truth message) and where a period's wall time goes
   (truth k -> the three commands k; commands -> truth k+1).
-- ``realtime``: the default scenario paced at real time (no lockstep, controllers on their 50 Hz
-  ROS-time timers) for 120 s (20 s with --quick): control period jitter p99 (|interval - 20 ms|
-  of the rudder commands' arrival times) and sensor-to-actuator latency p50/p99 (from an IMU
-  message's stamp, mapped to wall time, to the first rudder command received after the first
-  nav/odometry that followed that IMU message).
+- ``realtime_idle`` and ``realtime_busy_loop``: the default scenario paced at real time (no
+  lockstep; the observer publishes per IMU message, the controllers command per estimate) for
+  120 s (20 s with --quick), on the machine as it is and beside one CPU-bound busy loop (a
+  second Python process spinning ``while True: pass``):
+  - ``nav_rate_hz``, ``nav_largest_gap_ms`` (largest interval between nav/odometry arrivals at
+    the runner, from the first estimate on) and ``nav_per_imu`` (nav messages per IMU message);
+  - sensor-to-actuator latency p50/p99: from an IMU message's stamp, mapped to wall time by the
+    smallest (arrival - stamp) of the truth messages, to the arrival at the runner of the first
+    rudder command after the first nav/odometry that followed that IMU message;
+  - control period jitter p99 (|interval - 20 ms| of the rudder commands' arrival times);
+  - ``cpu_share``: each node's CPU seconds over the graph's wall seconds (1.0 = one core).
 """
 from __future__ import annotations
 
 import importlib
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -40,6 +47,9 @@ def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id,
     fig = {k: v for k, v in res.timing.items() if v is not None}
     fig["sim_s"] = sc.duration_s
     fig["wall_s_total"] = time.perf_counter() - t0
+    wall = res.timing.get("wall_s_graph") or 0.0
+    if wall > 0:
+        fig["cpu_share"] = {k: round(v / wall, 3) for k, v in res.timing.get("cpu_s", {}).items()}
     return fig
 
 
@@ -50,13 +60,20 @@ def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
 
     out: dict = {}
     rt = realtime_s if realtime_s is not None else (20.0 if quick else 120.0)
-    parts = [("lockstep", 30.0 if quick else 1e9, 0.0)] + ([("realtime", rt, 1.0)] if rt > 0 else [])
+    parts = [("lockstep", 30.0 if quick else 1e9, 0.0, False)]
+    if rt > 0:
+        parts += [("realtime_idle", rt, 1.0, False), ("realtime_busy_loop", rt, 1.0, True)]
     with tempfile.TemporaryDirectory(prefix="lauv-bench-") as tmp:
-        for name, dur, speed in parts:
+        for name, dur, speed, busy in parts:
+            loop = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
             try:
                 out[name] = _graph_run(scenario, dur, speed, domain_id, Path(tmp) / name)
             except RunError as exc:
                 out[name] = {"error": str(exc)}
+            finally:
+                if loop is not None:
+                    loop.kill()
+                    loop.wait()
     return out
 
 

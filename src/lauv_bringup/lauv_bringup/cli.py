@@ -1,4 +1,4 @@
-"""The ``lauv`` command: run, scenarios, report, replay, setpoint, bench, campaign.
+"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, bench, campaign.
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -121,6 +120,12 @@ def _cmd_bench(args) -> int:
                       domain_id=args.domain_id)
 
 
+def _cmd_up(args) -> int:
+    from lauv_bringup.up import up
+
+    return up(args)
+
+
 def _cmd_campaign(args) -> int:
     from lauv_bringup.campaign import campaign_main
 
@@ -161,6 +166,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ROS_DOMAIN_ID for the run (default: the environment's)")
     r.add_argument("--json", action="store_true", help="print the report as JSON")
     r.set_defaults(func=_cmd_run)
+
+    u = sub.add_parser("up", help="the graph in real time until Ctrl-C (the launch file's twin)")
+    from lauv_bringup.up import add_arguments
+
+    add_arguments(u)
+    u.set_defaults(func=_cmd_up)
 
     s = sub.add_parser("scenarios", help="list the scenarios")
     s.add_argument("--json", action="store_true")

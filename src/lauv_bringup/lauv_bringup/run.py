@@ -40,6 +40,7 @@ from typing import Any, Callable
 import yaml
 
 from lauv_msgs_py.core import topics
+from lauv_bringup.core import bringup
 from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError
 from lauv_bringup import graph as graphspec
 
@@ -50,7 +51,6 @@ ACK_WINDOW = 4
 #: order in which nodes are stopped (the recorder last, so it records everything in flight)
 STOP_ORDER = ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
               "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder")
-EXECUTABLES = {n: n for n in NODES}
 
 
 class RunError(Exception):
@@ -219,24 +219,10 @@ class ProcessSet:
 
 def read_node_config(config: Path, node: str) -> dict[str, Any]:
     """The ``ros__parameters`` of ``config/<node>.yaml`` (empty if the file does not exist)."""
-    path = config / f"{node}.yaml"
-    if not path.is_file():
-        return {}
     try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise BadInput(f"config file {path} is malformed YAML: {exc}".splitlines()[0])
-    for key, block in data.items():
-        if isinstance(block, dict) and "ros__parameters" in block:
-            if str(key).strip("/").split("/")[-1] in (node, "**", "*"):
-                return dict(block["ros__parameters"] or {})
-    return {}
-
-
-def write_params_file(path: Path, node: str, params: dict[str, Any]) -> None:
-    """A parameter file keyed by the node's fully qualified name (``/lauv/<node>``)."""
-    path.write_text(yaml.safe_dump({f"{NAMESPACE}/{node}": {"ros__parameters": params}},
-                                   sort_keys=True))
+        return bringup.read_params_file(config / f"{node}.yaml", node, NAMESPACE)
+    except bringup.BringupError as exc:
+        raise BadInput(str(exc)) from None
 
 
 def check_out_dir(out: Path) -> Path:
@@ -278,7 +264,9 @@ class Timing:
 
 
 def latency_stats(timing: Timing, period_s: float) -> dict:
-    """Control period jitter p99 (ms) and sensor-to-actuator latency p50/p99 (ms)."""
+    """Control period jitter p99 (ms), sensor-to-actuator latency p50/p99 (ms) and the
+    nav/odometry stream's rate, largest gap (from the first estimate on) and messages per IMU
+    message (``core.rtstats.stream_figures``), all from the runner's wall-clock arrivals."""
     import numpy as np
 
     out = {"control_period_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
@@ -288,6 +276,13 @@ def latency_stats(timing: Timing, period_s: float) -> dict:
         d = np.diff(rud)
         out["control_period_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
         out["control_period_ms_mean"] = float(d.mean() * 1e3)
+    if len(timing.nav) > 10:
+        from lauv_bringup.core.rtstats import stream_figures
+
+        nf = stream_figures(timing.nav, [w for w, _ in timing.imu] if timing.imu else None)
+        out["nav_rate_hz"] = nf["rate_hz"]
+        out["nav_largest_gap_ms"] = nf["largest_gap_ms"]
+        out["nav_per_imu"] = nf["ratio"]
     if len(timing.truth) > 10 and len(timing.imu) > 10 and len(timing.nav) > 10 and rud.size > 10:
         tr = np.asarray(timing.truth, dtype=float)
         offset = float(np.min(tr[:, 0] - tr[:, 1]))
@@ -557,31 +552,32 @@ def child_env(domain_id: int | None, config: Path | None = None) -> dict:
     return env
 
 
-def node_parameters(opts: RunOptions, config: Path) -> dict[str, dict[str, Any]]:
-    """Every node's parameters for this run: config file + run settings + scenario overrides."""
+def node_specs(opts: RunOptions, config: Path) -> list[bringup.NodeSpec]:
+    """Every node of the run with its parameters (:func:`lauv_bringup.core.bringup.graph_nodes`:
+    config file, graph settings, the scenario's conditions, the run's lockstep settings, the
+    scenario's overrides last)."""
     from lauv_bringup.core.scenario import condition_parameters
 
     sc = opts.scenario
-    run = condition_parameters(sc)
-    out: dict[str, dict[str, Any]] = {}
-    for node in NODES:
-        p = read_node_config(config, node)
-        p["use_sim_time"] = True
-        if node != "lauv_recorder":
-            p["lockstep"] = bool(opts.lockstep)
-        p.update(run.get(node, {}))
-        if node == "lauv_simulator":
-            p["lockstep_gate"] = bool(opts.lockstep)
-            # truth and /clock to the sensors, the recorder and the runner: all matched before truth 0
-            p["lockstep_min_subscribers"] = 3
-            p["lockstep_timeout_s"] = float(opts.lockstep_timeout_s)
-            p["speed_factor"] = float(opts.speed_factor)
-        if node == "lauv_recorder":
-            p["output"] = str((opts.out_dir / "run.mcap").resolve())
-            p["metadata_file"] = str((opts.out_dir / "metadata.json").resolve())
-        p.update(sc.overrides.get(node, {}))
-        out[node] = p
-    return out
+    layers = condition_parameters(sc)
+    # truth and /clock to the sensors, the recorder and the runner: all matched before truth 0
+    layers["lauv_simulator"] = {**layers.get("lauv_simulator", {}),
+                                "lockstep_gate": bool(opts.lockstep), "lockstep_min_subscribers": 3,
+                                "lockstep_timeout_s": float(opts.lockstep_timeout_s)}
+    layers["lauv_recorder"] = {"metadata_file": str((opts.out_dir / "metadata.json").resolve())}
+    try:
+        gopts = bringup.GraphOptions(namespace=NAMESPACE, law=sc.law, nav_mode=sc.nav, use_sim_time=True,
+                                     speed_factor=float(opts.speed_factor), lockstep=bool(opts.lockstep),
+                                     record=True, output=str((opts.out_dir / "run.mcap").resolve()),
+                                     overrides=sc.overrides)
+        return bringup.graph_nodes(gopts, config, layers)
+    except bringup.BringupError as exc:
+        raise BadInput(str(exc)) from None
+
+
+def node_parameters(opts: RunOptions, config: Path) -> dict[str, dict[str, Any]]:
+    """node -> its parameters for this run (see :func:`node_specs`)."""
+    return {s.name: s.parameters for s in node_specs(opts, config)}
 
 
 def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
@@ -595,7 +591,8 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
     out = check_out_dir(opts.out_dir)
     if opts.speed_factor < 0 or not math.isfinite(opts.speed_factor):
         raise BadInput(f"--speed-factor must be >= 0, got {opts.speed_factor}")
-    params = node_parameters(opts, config)
+    specs = node_specs(opts, config)
+    params = {sp.name: sp.parameters for sp in specs}
     known = {n: read_node_config(config, n) for n in NODES if (config / f"{n}.yaml").is_file()}
     from lauv_bringup.core.scenario import check_overrides_against
 
@@ -603,21 +600,7 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
         check_overrides_against(opts.scenario.overrides, known, opts.scenario.source)
     except ScenarioError as exc:
         raise BadInput(str(exc)) from None
-    cmds: dict[str, list[str]] = {}
-    for node in NODES:
-        if opts.executables and node in opts.executables:
-            exe_cmd = list(opts.executables[node])
-        else:
-            exe_cmd = [find_executable(EXECUTABLES[node])]
-        pfile = out / "params" / f"{node}.yaml"
-        write_params_file(pfile, node, params[node])
-        cmd = [*exe_cmd, "--ros-args", "-r", f"__ns:={NAMESPACE}", "-r", f"__node:={node}"]
-        if (config / f"{node}.yaml").is_file():
-            cmd += ["--params-file", str(config / f"{node}.yaml")]
-        cmd += ["--params-file", str(pfile), "-p", "use_sim_time:=true"]
-        if node != "lauv_recorder":
-            cmd += ["-p", f"lockstep:={'true' if opts.lockstep else 'false'}"]
-        cmds[node] = cmd
+    cmds = node_commands(specs, out / "params", opts.executables)
     write_metadata(out / "metadata.json", opts, params, cmds, config)
     (out / "run.yaml").write_text(yaml.safe_dump(
         {"scenario": opts.scenario.name, "source": opts.scenario.source, "law": opts.scenario.law,
@@ -625,6 +608,21 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
          "speed_factor": opts.speed_factor, "commands": cmds, "parameters": params},
         sort_keys=False))
     return cmds, child_env(opts.domain_id, config)
+
+
+def node_commands(specs: list[bringup.NodeSpec], params_dir: Path,
+                  executables: dict[str, list[str]] | None = None,
+                  namespace: str = NAMESPACE) -> dict[str, list[str]]:
+    """node -> command line: its console script (or ``executables[node]``) with the ``--ros-args``
+    of :func:`lauv_bringup.core.bringup.ros_args`; writes ``params_dir/<node>.yaml``."""
+    cmds: dict[str, list[str]] = {}
+    for sp in specs:
+        exe_cmd = list(executables[sp.name]) if executables and sp.name in executables \
+            else [find_executable(sp.executable)]
+        pfile = params_dir / f"{sp.name}.yaml"
+        pfile.write_text(bringup.params_file_text(sp, namespace))
+        cmds[sp.name] = [*exe_cmd, *bringup.ros_args(sp, namespace, str(pfile))]
+    return cmds
 
 
 def software_version() -> str:

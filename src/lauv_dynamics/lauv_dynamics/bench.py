@@ -12,9 +12,8 @@
   per-step time must stay flat: reported as the ratio of the overall rates and, robust to load
   from other processes, the median per-step time of the last vs the first ten 1e4-step chunks;
 - the vectorised model (``plant.step_batch``) over 1000 vehicles: vehicle-steps/s and the ratio
-  to the scalar plant step;
-- the issue's reference: a well-known Python 6-DOF simulator runs one closed-loop REMUS step
-  (autopilot + Euler dynamics) in about 87 us on this machine; ratio of our RK4 step to it.
+  to the scalar plant step.
+Every ratio is against a baseline run in this same process; no figure typed in from elsewhere.
 """
 from __future__ import annotations
 
@@ -28,8 +27,6 @@ from .core import model as mdl
 from .core.integrator import rk4_step
 from .core.params import VehicleParams, mass_matrix
 from .core.plant import PlantState, rigid_body_step, step, step_batch
-
-REMUS_REFERENCE_US = 87.0
 
 
 def _baseline_derivative(x, act, p: VehicleParams) -> np.ndarray:
@@ -159,8 +156,6 @@ def run_benchmarks(quick: bool = False) -> dict:
         "batch_step_ms": t_batch * 1e3,
         "batch_vehicle_steps_per_s": vsps,
         "batch_speedup_vs_scalar_plant_step": vsps * t_plant,
-        "remus_reference_step_us": REMUS_REFERENCE_US,
-        "rk4_step_vs_remus_reference": t_rk4 * us / REMUS_REFERENCE_US,
         "simulated_real_time_factor_200hz": sps_1e4 * dt,
     }
 

@@ -38,17 +38,8 @@ import yaml
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import ParameterError
 
-LAWS = ("smc", "mss", "dsc", "pid")
-NAV_MODES = ("gps", "dead_reckoning")
-NODES = (
-    "lauv_simulator",
-    "lauv_sensors",
-    "lauv_observer",
-    "lauv_heading_controller",
-    "lauv_pitch_controller",
-    "lauv_speed_controller",
-    "lauv_recorder",
-)
+from .bringup import LAWS, NAV_MODES, NODES  # noqa: F401 - one home: the graph's node list
+
 #: schedule key -> (setpoint topic, factor to SI)
 SETPOINT_KEYS = {
     "heading_deg": (topics.SETPOINT_HEADING, math.pi / 180.0),

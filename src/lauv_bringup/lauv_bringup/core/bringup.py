@@ -1,0 +1,228 @@
+"""The node list of the LAUV graph: ONE function for the launch file, ``lauv up`` and ``lauv run``
+(pure, no rclpy, no launch package).
+
+:func:`graph_nodes` returns, for each node of the graph, its package, executable, node name and
+the complete parameter mapping it must get, built in layers (later wins):
+
+1. the node's shipped file ``config/<node>.yaml`` (its ``ros__parameters``; the files are keyed
+   by the bare node name, which ROS 2 would not apply under a namespace, so they are read here
+   and handed on as values);
+2. the graph settings of :class:`GraphOptions`: ``use_sim_time``, ``law`` (heading and pitch
+   controllers), ``nav_mode`` (sensors and observer), ``speed_factor`` (simulator),
+   ``lockstep``, the recorder's ``output``;
+3. ``layers``: further per-node mappings (``lauv run`` passes the scenario's conditions and
+   overrides);
+4. the user's overrides file (:func:`read_overrides`: a ROS 2 parameter file whose keys may be
+   the bare node name, ``/<ns>/<node>``, ``/**/<node>`` or ``/**``).
+
+:func:`ros_args` turns a spec into the ``--ros-args`` of its process (``lauv up``, ``lauv run``);
+``share/lauv_bringup/launch/lauv.launch.py`` turns the same specs into ``launch_ros`` Node
+actions. Launch arguments and their defaults are :data:`LAUNCH_ARGUMENTS`, parsed and validated
+by :func:`options_from_strings` (one-line :class:`BringupError` naming the argument).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.errors import ParameterError
+
+#: node name (= executable) -> package, in start order
+NODE_PACKAGES = {
+    "lauv_simulator": "lauv_dynamics",
+    "lauv_sensors": "lauv_dynamics",
+    "lauv_observer": "lauv_observer",
+    "lauv_heading_controller": "lauv_control",
+    "lauv_pitch_controller": "lauv_control",
+    "lauv_speed_controller": "lauv_control",
+    "lauv_recorder": "lauv_bringup",
+}
+NODES = tuple(NODE_PACKAGES)
+#: nodes that stand in for the vehicle; left out with ``simulator:=false`` (real drivers)
+SIMULATION_NODES = ("lauv_simulator", "lauv_sensors")
+CONTROLLERS = ("lauv_heading_controller", "lauv_pitch_controller", "lauv_speed_controller")
+#: the control laws of the heading and pitch controllers
+LAWS = ("smc", "mss", "dsc", "pid")
+NAV_MODES = ("gps", "dead_reckoning")
+DEFAULT_NAMESPACE = topics.DEFAULT_NAMESPACE.strip("/")
+
+#: launch argument -> (default as text, description); ``lauv up`` has the same options
+LAUNCH_ARGUMENTS = {
+    "namespace": (DEFAULT_NAMESPACE, "ROS namespace of every node and topic"),
+    "law": ("smc", "heading and pitch control law: smc | mss | dsc | pid"),
+    "nav_mode": ("gps", "navigation: gps (fixes at the surface) | dead_reckoning"),
+    "simulator": ("true", "start the simulator and the sensor models (false: real drivers publish sensors/*)"),
+    "use_sim_time": ("auto", "nodes on the simulator's /clock: true | false | auto (= simulator)"),
+    "speed_factor": ("1.0", "simulator pacing: 1 = real time, 0 = as fast as possible"),
+    "record": ("false", "also start the MCAP recorder"),
+    "output": ("run.mcap", "the recorder's output file (with record:=true)"),
+    "params_file": ("", "a ROS 2 parameter file of overrides (keys: node name, /ns/node, /**/node or /**)"),
+}
+
+
+class BringupError(ParameterError):
+    """A bad launch argument or overrides file; ``str()`` is one line naming it."""
+
+
+@dataclass(frozen=True)
+class GraphOptions:
+    """What graph to start (validated in ``__post_init__``)."""
+
+    namespace: str = DEFAULT_NAMESPACE   # ROS namespace, without slashes
+    law: str = "smc"                     # heading and pitch law
+    nav_mode: str = "gps"                # observer and sensors navigation mode
+    simulator: bool = True               # start lauv_simulator and lauv_sensors
+    use_sim_time: bool = True            # every node on /clock (the simulator's simulated time)
+    speed_factor: float = 1.0            # simulator pacing, - (1 = real time)
+    lockstep: bool = False               # lockstep protocol (``lauv run``); False: real time
+    record: bool = False                 # start lauv_recorder
+    output: str = "run.mcap"             # recorder output path
+    overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # node -> params, applied last
+
+    def __post_init__(self):
+        ns = self.namespace.strip("/")
+        if not ns or not all(part and (part[0].isalpha() or part[0] == "_")
+                             and all(c.isalnum() or c == "_" for c in part) for part in ns.split("/")):
+            raise BringupError("namespace", self.namespace, "must be a ROS name such as 'lauv'")
+        object.__setattr__(self, "namespace", ns)
+        if self.law not in LAWS:
+            raise BringupError("law", self.law, f"must be one of {', '.join(LAWS)}")
+        if self.nav_mode not in NAV_MODES:
+            raise BringupError("nav_mode", self.nav_mode, f"must be one of {', '.join(NAV_MODES)}")
+        if not (isinstance(self.speed_factor, (int, float)) and math.isfinite(self.speed_factor)
+                and self.speed_factor >= 0.0):
+            raise BringupError("speed_factor", self.speed_factor, "must be a finite number >= 0")
+        if self.record and not str(self.output):
+            raise BringupError("output", self.output, "must name a file when record is true")
+        unknown = set(self.overrides) - set(NODES)
+        if unknown:
+            raise BringupError("params_file", sorted(unknown)[0], f"is not a node of the graph ({', '.join(NODES)})")
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph: how to start it and its complete parameters."""
+
+    name: str          # node name (also the executable's name)
+    package: str       # ROS package that ships the executable
+    executable: str    # console script / ``ros2 run`` executable
+    parameters: dict   # name -> value, every layer applied
+
+
+def _bool(name: str, text: str) -> bool:
+    t = str(text).strip().lower()
+    if t in ("true", "1", "yes", "on"):
+        return True
+    if t in ("false", "0", "no", "off"):
+        return False
+    raise BringupError(name, text, "must be true or false")
+
+
+def options_from_strings(values: Mapping[str, str]) -> GraphOptions:
+    """GraphOptions from launch-argument text (as ``LaunchConfiguration`` gives it); missing
+    arguments take :data:`LAUNCH_ARGUMENTS` defaults. Raises BringupError naming the argument."""
+    unknown = set(values) - set(LAUNCH_ARGUMENTS)
+    if unknown:
+        k = sorted(unknown)[0]
+        raise BringupError(k, values[k], f"is not a launch argument ({', '.join(LAUNCH_ARGUMENTS)})")
+    v = {k: str(values.get(k, d)) for k, (d, _) in LAUNCH_ARGUMENTS.items()}
+    simulator = _bool("simulator", v["simulator"])
+    ust = v["use_sim_time"].strip().lower()
+    use_sim_time = simulator if ust == "auto" else _bool("use_sim_time", ust)
+    try:
+        speed = float(v["speed_factor"])
+    except ValueError:
+        raise BringupError("speed_factor", v["speed_factor"], "must be a number") from None
+    overrides = read_overrides(Path(v["params_file"]), v["namespace"]) if v["params_file"] else {}
+    return GraphOptions(namespace=v["namespace"], law=v["law"], nav_mode=v["nav_mode"],
+                        simulator=simulator, use_sim_time=use_sim_time, speed_factor=speed,
+                        record=_bool("record", v["record"]), output=v["output"], overrides=overrides)
+
+
+def _params_block(path: Path, data: Any, node: str, namespace: str) -> dict:
+    """The ``ros__parameters`` of ``data`` that apply to ``/<namespace>/<node>``, merged in file
+    order (``/**`` first if it comes first)."""
+    out: dict = {}
+    if not isinstance(data, dict):
+        raise BringupError(str(path), type(data).__name__, "must be a mapping of node names")
+    fqn = f"/{namespace.strip('/')}/{node}"
+    for key, block in data.items():
+        k = "/" + str(key).strip("/")
+        if k not in ("/**", "/*", f"/{node}", f"/**/{node}", fqn):
+            continue
+        if not isinstance(block, dict) or not isinstance(block.get("ros__parameters"), dict):
+            raise BringupError(f"{path}:{key}", block, "must hold a 'ros__parameters' mapping")
+        out.update(block["ros__parameters"])
+    return out
+
+
+def read_params_file(path: Path, node: str, namespace: str = DEFAULT_NAMESPACE) -> dict:
+    """The parameters a ROS 2 parameter file gives ``node`` (empty if the file does not exist)."""
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise BringupError(str(path), "", f"is malformed YAML: {str(exc).splitlines()[0]}") from None
+    return _params_block(path, data, node, namespace)
+
+
+def read_overrides(path: Path, namespace: str = DEFAULT_NAMESPACE) -> dict[str, dict]:
+    """node -> parameters of the user's overrides file (BringupError if unreadable)."""
+    path = Path(path)
+    if not path.is_file():
+        raise BringupError("params_file", str(path), "does not exist")
+    out = {n: read_params_file(path, n, namespace) for n in NODES}
+    return {n: p for n, p in out.items() if p}
+
+
+def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[str, Any]] | None = None
+                ) -> list[NodeSpec]:
+    """The graph's nodes for ``opts``, each with its complete parameters (module doc: the layers)."""
+    config = Path(config)
+    specs = []
+    for node, pkg in NODE_PACKAGES.items():
+        if node in SIMULATION_NODES and not opts.simulator:
+            continue
+        if node == "lauv_recorder" and not opts.record:
+            continue
+        p = read_params_file(config / f"{node}.yaml", node, opts.namespace)
+        p["use_sim_time"] = bool(opts.use_sim_time)
+        if node != "lauv_recorder":
+            p["lockstep"] = bool(opts.lockstep)
+        if node in ("lauv_heading_controller", "lauv_pitch_controller"):
+            p["law"] = opts.law
+        if node in ("lauv_sensors", "lauv_observer"):
+            p["nav_mode"] = opts.nav_mode
+        if node == "lauv_simulator":
+            p["speed_factor"] = float(opts.speed_factor)
+        if node == "lauv_recorder":
+            p["output"] = str(opts.output)
+        p.update((layers or {}).get(node, {}))
+        p.update(opts.overrides.get(node, {}))
+        specs.append(NodeSpec(name=node, package=pkg, executable=node, parameters=p))
+    return specs
+
+
+def params_file_text(spec: NodeSpec, namespace: str) -> str:
+    """A ROS 2 parameter file with ``spec.parameters``, keyed by the node's fully qualified name
+    (so it applies under the namespace)."""
+    return yaml.safe_dump({f"/{namespace.strip('/')}/{spec.name}": {"ros__parameters": spec.parameters}},
+                          sort_keys=True)
+
+
+def ros_args(spec: NodeSpec, namespace: str, params_file: str) -> list[str]:
+    """The ``--ros-args`` of the node's process: namespace, node name, its parameter file."""
+    return ["--ros-args", "-r", f"__ns:=/{namespace.strip('/')}", "-r", f"__node:={spec.name}",
+            "--params-file", str(params_file)]
+
+
+def with_options(opts: GraphOptions, **changes) -> GraphOptions:
+    """A copy of ``opts`` with ``changes`` (validated again)."""
+    return replace(opts, **changes)

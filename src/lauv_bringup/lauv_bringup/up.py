@@ -1,0 +1,151 @@
+"""``lauv up``: the graph in real time until Ctrl-C (the launch file's twin for PyPI installs).
+
+The node list and parameters are :func:`lauv_bringup.core.bringup.graph_nodes` (the launch
+file's and ``lauv run``'s too). Each node is its own process (logs in ``--out``, default
+``runs/up``); the command waits until the graph is up (every node's ``graph/matched`` report
+seen), prints one line, then runs until SIGINT/SIGTERM or until a node dies. The stop is
+SIGINT to every node (then SIGTERM, SIGKILL after timeouts; the recorder last, so its file is
+complete). Exit code 0 when every node exited 0, 1 if a node died or exited non-zero, 2 for
+bad arguments (one line, before anything starts).
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from pathlib import Path
+
+from lauv_bringup.core import bringup
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """``lauv up``'s options: the launch file's arguments, plus where the logs go."""
+    p.add_argument("--law", choices=bringup.LAWS, default="smc", help="heading and pitch law")
+    p.add_argument("--nav", choices=bringup.NAV_MODES, default="gps", help="navigation mode")
+    p.add_argument("--namespace", default=bringup.DEFAULT_NAMESPACE, help="ROS namespace (default lauv)")
+    p.add_argument("--speed-factor", type=float, default=1.0, metavar="X",
+                   help="simulator pacing, 1 = real time (default)")
+    p.add_argument("--no-simulator", action="store_true",
+                   help="leave out the simulator and sensor models (real drivers publish sensors/*)")
+    p.add_argument("--no-sim-time", action="store_true", help="nodes on the wall clock instead of /clock")
+    p.add_argument("--record", metavar="FILE", help="also record every topic to this MCAP file")
+    p.add_argument("--params-file", metavar="FILE", help="ROS 2 parameter file of overrides")
+    p.add_argument("--out", default="runs/up", help="directory of the node logs and parameter files")
+    from lauv_bringup.cli import domain_id
+
+    p.add_argument("--domain-id", type=domain_id, metavar="N", help="ROS_DOMAIN_ID (default: the environment's)")
+
+
+def options(args) -> bringup.GraphOptions:
+    """GraphOptions from parsed arguments, through the launch file's own parser."""
+    values = {"law": args.law, "nav_mode": args.nav, "namespace": args.namespace,
+              "speed_factor": str(args.speed_factor),
+              "simulator": "false" if args.no_simulator else "true",
+              "use_sim_time": "false" if args.no_sim_time else "auto",
+              "record": "true" if args.record else "false",
+              "output": str(Path(args.record).resolve()) if args.record else "run.mcap",
+              "params_file": args.params_file or ""}
+    return bringup.options_from_strings(values)
+
+
+def _wait_up(procs, names: list[str], env: dict, timeout_s: float, stop) -> list[str]:
+    """Wait until every node has published its ``graph/matched`` report (it is spinning);
+    returns the nodes not seen by then."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+    from std_msgs.msg import String
+
+    from lauv_msgs_py import matched
+    from lauv_msgs_py.spin import LeanExecutor
+
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
+               signal_handler_options=SignalHandlerOptions.NO)
+    seen: set[str] = set()
+    try:
+        node = rclpy.create_node("lauv_up", context=ctx, start_parameter_services=False)
+        node.create_subscription(String, _matched_topic(env), lambda m: _seen(m, seen),
+                                 matched.READER_QOS)
+        ex = LeanExecutor(node, ctx)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and not stop() and not set(names) <= seen:
+            procs.check()
+            ex.spin_once(0.1)
+        ex.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    return [n for n in names if n not in seen]
+
+
+def _matched_topic(env: dict) -> str:
+    return f"/{env['LAUV_UP_NAMESPACE']}/graph/matched"
+
+
+def _seen(msg, seen: set) -> None:
+    from lauv_msgs_py import matched
+
+    got = matched.parse(msg.data)
+    if got is not None:
+        seen.add(got[0])
+
+
+def up(args) -> int:
+    from lauv_msgs_py.core.paths import config_dir
+    from lauv_bringup.run import (NodeDied, NodeProcess, ProcessSet, RunError, check_out_dir,
+                                  child_env, node_commands)
+
+    prog = "lauv up"
+    try:
+        opts = options(args)
+        config = config_dir()
+        specs = bringup.graph_nodes(opts, config)
+        out = check_out_dir(Path(args.out))
+        cmds = node_commands(specs, out / "params", namespace=opts.namespace)
+    except (bringup.BringupError, RunError, FileNotFoundError) as exc:
+        sys.stderr.write(f"{prog}: error: {exc}\n")
+        return getattr(exc, "exit_code", 2)
+    env = child_env(args.domain_id, config)
+    env["LAUV_UP_NAMESPACE"] = opts.namespace
+    stopping: list[int] = []
+
+    def _stop(signum, frame):
+        stopping.append(signum)
+
+    old = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    procs = ProcessSet()
+    code = 0
+    try:
+        for sp in specs:
+            procs.start(NodeProcess(sp.name, cmds[sp.name], out / f"{sp.name}.log", env))
+        missing = _wait_up(procs, [sp.name for sp in specs], env, 30.0, lambda: bool(stopping))
+        if not stopping:
+            if missing:
+                sys.stderr.write(f"{prog}: warning: not up after 30 s: {', '.join(missing)}\n")
+            sys.stderr.write(f"{prog}: {len(specs)} nodes up under /{opts.namespace} (law {opts.law}, "
+                             f"nav {opts.nav_mode}, sim time {opts.use_sim_time}); logs in {out}/; "
+                             "Ctrl-C to stop\n")
+        while not stopping:
+            procs.check()
+            time.sleep(0.1)
+    except NodeDied as exc:
+        sys.stderr.write(f"{prog}: error: {exc}\n")
+        code = 1
+    finally:
+        for s, h in old.items():
+            signal.signal(s, signal.SIG_IGN if s == signal.SIGINT else h)
+        procs.stop_all(sigint_timeout=5.0)
+        for name, p in procs.procs.items():
+            rc = p.poll()
+            if rc not in (0, None) and code == 0:
+                sys.stderr.write(f"{prog}: {name} exited with code {rc}; see {p.log_path}\n")
+                code = 1
+        for note in procs.stop_notes:
+            sys.stderr.write(f"{prog}: warning: {note}\n")
+        for s, h in old.items():
+            signal.signal(s, h)
+    if code == 0:
+        sys.stderr.write(f"{prog}: stopped; every node exited 0\n")
+    return code
