@@ -1,6 +1,7 @@
 """The real-time tier: the whole graph as processes in REAL time, started like a user does
-(`lauv up`), observer in the loop, for 70 s of simulated time, once on a quiet machine and once
-beside a CPU-bound busy loop. It asserts behaviour, not speed:
+(`lauv up`, and the README's by-hand recipe line by line), observer in the loop, for 70 s of
+simulated time: `lauv up` once on the machine as it is and once beside a CPU-bound busy loop, the
+by-hand recipe once. It asserts behaviour, not speed:
 
 - nav/odometry >= 95 % of the sensors/imu messages, no gap over 100 ms from the first estimate on
   (arrival times at this test's own subscriber);
@@ -71,24 +72,108 @@ def _collector(context):
     return node, data, pubs, Float64
 
 
-@pytest.mark.parametrize("load", ["idle", "busy_loop"])
-def test_realtime_graph_keeps_rate_estimate_and_control(load, ros_env, ros_domain, rclpy_context, tmp_path):
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def readme_by_hand_commands() -> list[list[str]]:
+    """The README's "drive it by hand" node commands, exactly as written there (the block between
+    the ``by-hand:start`` / ``by-hand:end`` comments), without the trailing ``&``."""
+    import shlex
+
+    text = README.read_text()
+    block = text.split("<!-- by-hand:start -->", 1)[1].split("<!-- by-hand:end -->", 1)[0]
+    cmds = []
+    for line in block.splitlines():
+        line = line.strip()
+        if line.startswith("lauv_"):
+            cmds.append(shlex.split(line.rstrip("&").strip()))
+    return cmds
+
+
+class _LauvUp:
+    """The graph as `lauv up` starts it."""
+
+    def __init__(self, env, domain, out: Path):
+        self.out = out
+        self.p = subprocess.Popen([str(BIN / "lauv"), "up", "--out", str(out), "--domain-id", str(domain)],
+                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                  start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def stop(self) -> tuple[bool, str]:
+        if self.p.poll() is None:
+            self.p.send_signal(signal.SIGINT)
+        try:
+            text = self.p.communicate(timeout=40)[0].decode(errors="replace")
+        except subprocess.TimeoutExpired:
+            os.killpg(self.p.pid, signal.SIGKILL)
+            text = self.p.communicate()[0].decode(errors="replace")
+        return self.p.returncode == 0 and "every node exited 0" in text, text
+
+    def log(self, node: str) -> str:
+        return (self.out / f"{node}.log").read_text(errors="replace")
+
+
+class _ByHand:
+    """The graph as the README's by-hand recipe starts it: one process per line."""
+
+    def __init__(self, env, domain, out: Path):
+        out.mkdir(parents=True, exist_ok=True)
+        self.out = out
+        self.procs = {}
+        for cmd in readme_by_hand_commands():
+            name = cmd[0]
+            log = open(out / f"{name}.log", "wb")
+            self.procs[name] = subprocess.Popen([str(BIN / name), *cmd[1:]], env=env, cwd=out,
+                                                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def alive(self) -> bool:
+        return all(p.poll() is None for p in self.procs.values())
+
+    def stop(self) -> tuple[bool, str]:
+        for p in self.procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        codes = {}
+        for name, p in self.procs.items():
+            try:
+                codes[name] = p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                codes[name] = p.wait()
+        return all(c == 0 for c in codes.values()), f"exit codes {codes}"
+
+    def log(self, node: str) -> str:
+        return (self.out / f"{node}.log").read_text(errors="replace")
+
+
+def test_readme_by_hand_recipe_is_the_whole_graph_on_sim_time():
+    cmds = readme_by_hand_commands()
+    names = [c[0] for c in cmds]
+    assert names[:6] == ["lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
+                         "lauv_pitch_controller", "lauv_speed_controller"]
+    for c in cmds:
+        if c[0] != "lauv_simulator":
+            assert "use_sim_time:=true" in c, c
+
+
+@pytest.mark.parametrize("start, load", [("lauv_up", "idle"), ("lauv_up", "busy_loop"), ("by_hand", "idle")])
+def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ros_domain, rclpy_context, tmp_path):
     from lauv_msgs_py.core import topics
     from lauv_msgs_py.spin import LeanExecutor
 
     busy = _busy_loop(ros_env) if load == "busy_loop" else None
-    out = tmp_path / "up"
-    up = subprocess.Popen([str(BIN / "lauv"), "up", "--out", str(out), "--domain-id", str(ros_domain)],
-                          env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          start_new_session=True)
+    graph = (_LauvUp if start == "lauv_up" else _ByHand)(ros_env, ros_domain, tmp_path / "graph")
     node, data, pubs, Float64 = _collector(rclpy_context)
     ex = LeanExecutor(node, rclpy_context)
     try:
         deadline = time.monotonic() + 60.0
         while not data["nav"] and time.monotonic() < deadline:
-            assert up.poll() is None, up.stdout.read().decode(errors="replace")
+            assert graph.alive(), "the graph exited at start"
             ex.spin_once(0.05)
-        assert data["nav"], "no nav/odometry within 60 s of `lauv up`"
+        assert data["nav"], "no nav/odometry within 60 s of the start"
         # first setpoints: the vehicle cruises north at the surface
         for t, v in ((topics.SETPOINT_SPEED, 1.2), (topics.SETPOINT_HEADING, 0.0), (topics.SETPOINT_DEPTH, 0.0)):
             pubs[t].publish(Float64(data=v))
@@ -104,16 +189,10 @@ def test_realtime_graph_keeps_rate_estimate_and_control(load, ros_env, ros_domai
                 stepped = True
             if sim >= SIM_S:
                 break
-            assert up.poll() is None, "lauv up exited during the run"
+            assert graph.alive(), "a node exited during the run"
         assert (data["nav"][-1][1] - t0_ns) * 1e-9 >= SIM_S, "the graph did not reach the end in time"
     finally:
-        if up.poll() is None:
-            up.send_signal(signal.SIGINT)
-        try:
-            up_out = up.communicate(timeout=40)[0].decode(errors="replace")
-        except subprocess.TimeoutExpired:
-            os.killpg(up.pid, signal.SIGKILL)
-            up_out = up.communicate()[0].decode(errors="replace")
+        clean, stop_text = graph.stop()
         if busy is not None:
             busy.kill()
             busy.wait()
@@ -131,14 +210,13 @@ def test_realtime_graph_keeps_rate_estimate_and_control(load, ros_env, ros_domai
     end = t >= SIM_S - 10.0
     heading_end = math.degrees(abs(math.remainder(float(np.mean(est[end, 3])) - math.pi / 2, 2 * math.pi)))
     depth_end = float(np.max(np.abs(est[end, 4] - 2.0)))
-    summary = (f"{load}: nav {fig['rate_hz']:.2f} Hz, ratio {fig['ratio']:.3f}, largest gap "
+    summary = (f"{start}/{load}: nav {fig['rate_hz']:.2f} Hz, ratio {fig['ratio']:.3f}, largest gap "
                f"{fig['largest_gap_ms']:.1f} ms, yaw RMS {yaw_rms:.3f} deg, depth err {depth_err:.3f} m, "
                f"heading at end {heading_end:.2f} deg off, depth at end {depth_end:.3f} m off")
     print(summary)
     (tmp_path / "figures.txt").write_text(summary + "\n")
 
-    assert up.returncode == 0, up_out
-    assert "every node exited 0" in up_out, up_out
+    assert clean, stop_text
     assert len(est) >= 0.95 * len(nav), "nav stamps do not match the truth stamps (one time base)"
     assert fig["ratio"] >= 0.95, summary
     assert fig["largest_gap_ms"] <= 100.0, summary
@@ -146,7 +224,7 @@ def test_realtime_graph_keeps_rate_estimate_and_control(load, ros_env, ros_domai
     assert depth_err <= 0.3, summary
     assert heading_end <= 3.0 and depth_end <= 0.3, summary
     for ctrl in ("lauv_heading_controller", "lauv_pitch_controller", "lauv_speed_controller"):
-        log = (out / f"{ctrl}.log").read_text(errors="replace")
+        log = graph.log(ctrl)
         m = re.findall(r"(\d+) stale events", log)
         assert m, f"{ctrl}: no exit summary with the stale-event count: {log[-500:]}"
         assert int(m[-1]) == 0, f"{ctrl}: {m[-1]} stale events"

@@ -69,3 +69,25 @@ def test_dying_node_fails_cleanly(short, tmp_path, ros_domain, monkeypatch):
     assert "\n" not in msg
     left = tagged_processes(tag)
     assert left == [], f"processes left behind: {left}"
+
+
+def test_sigint_to_the_runner_stops_everything_with_130(short, tmp_path, ros_domain, monkeypatch):
+    """SIGINT mid-run: every node stopped, nothing left behind, `Interrupted` (exit code 130)."""
+    import os
+    import signal
+    import threading
+
+    from lauv_bringup.run import Interrupted
+
+    tag = uuid.uuid4().hex
+    monkeypatch.setenv("LAUV_TEST_TAG", tag)
+    sc = short.with_changes(duration_s=600.0)
+    timer = threading.Timer(8.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(Interrupted) as exc:
+            run(_opts(sc, tmp_path, ros_domain))
+    finally:
+        timer.cancel()
+    assert exc.value.exit_code == 130
+    assert tagged_processes(tag) == []

@@ -2,7 +2,9 @@
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
-on one line before any process is started.
+on one line before any process is started; 3 ``lauv run`` completed but the simulator counted
+lockstep timeouts, so the run is not deterministic (report printed, warning on stderr);
+130 interrupted (SIGINT/SIGTERM; every node stopped).
 
 DDS: every process started sets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the user set
 it; the ROS_DOMAIN_ID is the user's (default 0) unless ``--domain-id N`` is given.
@@ -100,7 +102,7 @@ def _cmd_run(args) -> int:
     else:
         print(format_report(res.report))
         print(f"recorded {res.mcap} ({res.wall_s:.1f} s wall); logs in {res.out_dir}/")
-    return 0
+    return 3 if opts.lockstep and res.timing.get("lockstep_timeouts") else 0
 
 
 def _delegate(module: str, argv: list[str]) -> int:
@@ -206,6 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()        # before any rclpy.init of any subcommand (empty = unset)
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     # report/replay take their own options: hand everything after the subcommand over

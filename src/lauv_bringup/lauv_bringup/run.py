@@ -65,6 +65,12 @@ class BadInput(RunError):
     exit_code = 2
 
 
+class Interrupted(RunError):
+    """SIGINT/SIGTERM to the runner: every node was stopped (exit code 130, as a shell expects)."""
+
+    exit_code = 130
+
+
 class NodeDied(RunError):
     """A node process exited while the run needed it."""
 
@@ -537,9 +543,11 @@ def child_env(domain_id: int | None, config: Path | None = None) -> dict:
     """Environment of every child: DDS on localhost unless the user chose otherwise; with
     Fast DDS, the quicker-discovery profile ``config/dds/fastdds_discovery.xml`` unless the
     user set a profiles file."""
-    env = dict(os.environ)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    from lauv_msgs_py.core.dds import local_discovery_env
+
+    env = local_discovery_env()
+    if not env.get("RMW_IMPLEMENTATION", "").strip():
+        env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
     profile = None if config is None else config / "dds" / "fastdds_discovery.xml"
     if (profile is not None and profile.is_file() and env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
             and not env.get("FASTDDS_DEFAULT_PROFILES_FILE") and not env.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
@@ -789,7 +797,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
             procs.procs["lauv_simulator"].signal(signal.SIGINT)
     except KeyboardInterrupt:
         procs.stop_all(sigint_timeout=5.0)
-        raise RunError("interrupted; all nodes stopped") from None
+        raise Interrupted("interrupted; all nodes stopped") from None
     except BaseException:
         procs.stop_all(sigint_timeout=3.0)
         raise
