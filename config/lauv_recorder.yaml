@@ -1,4 +1,4 @@
-# lauv_recorder: records every topic of the design (DESIGN.md) to one MCAP file (ROS 2 profile).
+# lauv_recorder: records every topic of the design (docs/design.md) to one MCAP file (ROS 2 profile).
 lauv_recorder:
   ros__parameters:
     output: "run.mcap"          # MCAP file written (closed cleanly on SIGINT/SIGTERM)

@@ -1,4 +1,4 @@
-"""A stand-in for every LAUV node, speaking the lockstep protocol of the brief on the DESIGN.md
+"""A stand-in for every LAUV node, speaking the lockstep protocol of the brief on the docs/design.md
 topics with trivial contents. Used to test ``lauv run``'s process management and lockstep
 driver without the real nodes:  ``python fake_node.py <node_name> --ros-args ...``.
 

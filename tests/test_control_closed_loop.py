@@ -1,7 +1,7 @@
 """Closed-loop must-shows of issue 4 on the plant core (lauv_dynamics.core.plant), true-state
 feedback, seeded: SMC, MSS, DSC (and the PID baseline) at 1.2 m/s.
 
-Conditions (DESIGN.md): 1 nominal; 2 plant coefficients perturbed +/-20 % (uncertainty.perturb,
+Conditions (docs/design.md): 1 nominal; 2 plant coefficients perturbed +/-20 % (uncertainty.perturb,
 seed 1); 3 constant 0.5 m/s current toward east (crossing the initial northward track);
 4 = 2 + 3 + a slowly varying 0.3 N m pitch and yaw disturbance moment (60 s period), as the
 shipped scenarios ``*_all.yaml``. Runs are cached per module, so each is simulated once.
@@ -322,7 +322,7 @@ def test_comparison_table(capsys):
             h = heading_metrics(run("heading_sc", law, cond))
             d = depth_metrics(run("depth_sc", law, cond))
             rows.append((cond, law, h, d))
-    lines = ["", "RMS = DESIGN.md RMS of setpoint - truth over the run; hold = RMS over the last 10 s"
+    lines = ["", "RMS = docs/design.md RMS of setpoint - truth over the run; hold = RMS over the last 10 s"
              " of each hold; TV = fin total variation rate",
              "cond law  | hdg RMS deg  hold deg  rudder TV rad/s  ts90 s | depth RMS m  hold m  "
              "elev TV rad/s  os m", "-" * 104]

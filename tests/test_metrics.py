@@ -1,4 +1,4 @@
-"""lauv_control.core.metrics against hand-computed answers (DESIGN.md report metrics)."""
+"""lauv_control.core.metrics against hand-computed answers (docs/design.md report metrics)."""
 from __future__ import annotations
 
 import math

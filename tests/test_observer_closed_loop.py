@@ -1,7 +1,7 @@
 """Issue 5 "must show": the estimator against the lauv_dynamics plant and sensor models in-process.
 
 The vehicle is steered by a PD on the TRUE state (lauv_observer.core.closed_loop.pd_on_truth),
-so the figures are the observer's own. Scenarios as DESIGN.md / config/scenarios: heading
+so the figures are the observer's own. Scenarios as docs/design.md / config/scenarios: heading
 schedule 0/90/-45/180 deg at 1.2 m/s, 2 m deep; pitch schedule +10/-10/0 deg from 25 m;
 scenario 2 = plant perturbed +/-20 % (uncertainty.perturb, seeds 1..6, noise seed 100 + seed),
 scenario 3 = 0.5 m/s current towards east (across the initial northward track). Default sensor
@@ -119,7 +119,7 @@ def _seed_params(bad: set, why: str):
 @pytest.mark.parametrize("turn", [False, True], ids=["straight", "turn"])
 def test_convergence_from_20_deg_and_5_deg_s_error_noise_free(turn):
     """Estimates enter 0.5 deg / 0.2 deg/s within 5 s and stay (20 s at 1.2 m/s), on a straight
-    run and in the DESIGN.md 0 -> 90 deg heading step started at t = 0 (saturated turn)."""
+    run and in the docs/design.md 0 -> 90 deg heading step started at t = 0 (saturated turn)."""
     x0 = _x0(2.0)
     sched = cl.Schedule(heading=((0.0, math.radians(90.0)),)) if turn else cl.Schedule()
     E = Estimator(P, CFG)

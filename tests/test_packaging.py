@@ -25,7 +25,7 @@ CONFIG = REPO / "config"
 PREFIX = Path(sys.prefix)
 PACKAGES = sorted(p.name for p in SRC.iterdir() if (p / "package.xml").is_file())
 
-#: the executables of DESIGN.md and the package that owns each
+#: the executables of docs/design.md and the package that owns each
 EXPECTED = {
     "lauv_simulator": "lauv_dynamics", "lauv_sensors": "lauv_dynamics", "lauv_observer": "lauv_observer",
     "lauv_heading_controller": "lauv_control", "lauv_pitch_controller": "lauv_control",

@@ -1,4 +1,4 @@
-# Depth schedule of DESIGN.md at 1.2 m/s: 0 -> 5 -> 15 -> 2 m (depth-to-pitch outer loop,
+# Depth schedule of docs/design.md at 1.2 m/s: 0 -> 5 -> 15 -> 2 m (depth-to-pitch outer loop,
 # pitch reference limited to +/-15 deg). Condition 1, nominal.
 description: "depth steps 0/5/15/2 m at 1.2 m/s; nominal"
 duration_s: 175.0

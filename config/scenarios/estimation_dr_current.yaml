@@ -1,4 +1,4 @@
-# Condition 3 of DESIGN.md: constant irrotational 0.5 m/s current flowing towards east, across
+# Condition 3 of docs/design.md: constant irrotational 0.5 m/s current flowing towards east, across
 # the initial northward track.
 extends: estimation_dr_nominal
 description: "estimation submerged (10 m) by dead reckoning, heading steps; 0.5 m/s cross current"

@@ -1,4 +1,4 @@
-# Estimation submerged with dead reckoning: the heading manoeuvres of DESIGN.md at 10 m, no GPS
+# Estimation submerged with dead reckoning: the heading manoeuvres of docs/design.md at 10 m, no GPS
 # fix ever, sensor noise on. Condition 1, nominal plant.
 description: "estimation submerged (10 m) by dead reckoning, heading steps; nominal plant, sensor noise"
 duration_s: 95.0

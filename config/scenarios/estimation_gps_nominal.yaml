@@ -1,4 +1,4 @@
-# Estimation at the surface with GPS: the heading manoeuvres of DESIGN.md at depth 0, observer
+# Estimation at the surface with GPS: the heading manoeuvres of docs/design.md at depth 0, observer
 # in the loop with GPS fixes, sensor noise on (the observer's problem). Condition 1, nominal plant.
 description: "estimation at the surface with GPS, heading steps; nominal plant, sensor noise"
 duration_s: 95.0

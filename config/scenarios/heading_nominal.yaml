@@ -1,4 +1,4 @@
-# Heading schedule of DESIGN.md at 1.2 m/s, 2 m deep: 0 -> 90 -> -45 -> 180 deg (the last step
+# Heading schedule of docs/design.md at 1.2 m/s, 2 m deep: 0 -> 90 -> -45 -> 180 deg (the last step
 # crosses +/-180). Condition 1, nominal: plant = controller model, no current, no sensor noise.
 description: "heading steps 0/90/-45/180 deg at 1.2 m/s, 2 m deep; nominal"
 duration_s: 95.0

@@ -1,4 +1,4 @@
-# Condition 4 of DESIGN.md: +/-20 % plant uncertainty, 0.5 m/s cross current, sensor noise and a
+# Condition 4 of docs/design.md: +/-20 % plant uncertainty, 0.5 m/s cross current, sensor noise and a
 # slowly varying disturbance moment (0.3 N m, 60 s period) together.
 extends: pitch_nominal
 description: "pitch steps +10/-10/0 deg at 1.2 m/s from 25 m; all: uncertainty, current, noise, disturbance"

@@ -1,4 +1,4 @@
-# Pitch schedule of DESIGN.md at 1.2 m/s, starting 25 m deep: 0 -> +10 -> -10 -> 0 deg
+# Pitch schedule of docs/design.md at 1.2 m/s, starting 25 m deep: 0 -> +10 -> -10 -> 0 deg
 # (nose-up positive; direct pitch mode). Condition 1, nominal.
 description: "pitch steps +10/-10/0 deg at 1.2 m/s from 25 m; nominal"
 duration_s: 95.0

@@ -1,6 +1,6 @@
 """``lauv campaign``: every scenario for every law, one results table (Markdown and CSV).
 
-Rows are scenario x law; columns the DESIGN.md report metrics. The CSV is one wide table;
+Rows are scenario x law; columns the docs/design.md report metrics. The CSV is one wide table;
 the Markdown has one table per block (heading, pitch, depth, observer, timing) holding the
 rows where that block was exercised, like the design source's result tables.
 """
@@ -91,7 +91,7 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
         + (f" at commit {commit}" if commit else "") + " "
         f"({platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}); "
         f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time, lockstep at 50 Hz control.",
-        f"Machine-readable: [{csv_path.name}]({csv_path.name}). Metrics as defined in DESIGN.md "
+        f"Machine-readable: [{csv_path.name}]({csv_path.name}). Metrics as defined in docs/design.md "
         "(errors: setpoint minus TRUE state; observer: estimate minus truth; settling time: worst "
         "step, 2 % band; '-' = not exercised or never settled).",
         "",

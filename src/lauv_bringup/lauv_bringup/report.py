@@ -1,4 +1,4 @@
-"""``lauv report RUN.mcap [--json] [--plots DIR]``: the DESIGN.md metrics from a recording alone.
+"""``lauv report RUN.mcap [--json] [--plots DIR]``: the docs/design.md metrics from a recording alone.
 
 No ROS graph is needed: messages are decoded with ``rclpy.serialization`` and converted back to
 NED/FRD with ``lauv_msgs_py.converters.eta_nu_from_odometry``; every metric is a function of
@@ -279,7 +279,7 @@ def control_jitter_ms_p99(actuators: dict) -> float | None:
 
 
 def compute_report(data: RunData) -> dict:
-    """The DESIGN.md report dict of a loaded run."""
+    """The docs/design.md report dict of a loaded run."""
     t_end = float(data.truth_eta.t[-1])
     sp = data.setpoints
     deg = math.degrees(1.0)
@@ -331,7 +331,7 @@ def compute_report(data: RunData) -> dict:
 
 
 def report_from_mcap(path: str | Path, partial: bool = False) -> dict:
-    """The DESIGN.md report of a recording (raises ReportError, a one-line message)."""
+    """The docs/design.md report of a recording (raises ReportError, a one-line message)."""
     return compute_report(load_run(path, partial=partial))
 
 
@@ -369,7 +369,7 @@ class _ArgParser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _ArgParser(prog="lauv report", description="Metrics (DESIGN.md) of a recorded run.")
+    p = _ArgParser(prog="lauv report", description="Metrics (docs/design.md) of a recorded run.")
     p.add_argument("mcap", help="the recording (run.mcap)")
     p.add_argument("--json", action="store_true", help="print the report JSON instead of the table")
     p.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR")

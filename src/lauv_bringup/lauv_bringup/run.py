@@ -846,7 +846,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
 
 
 def build_report(mcap: Path, opts: RunOptions, timing: dict, warnings: list) -> dict:
-    """The DESIGN.md report from ``run.mcap`` (issue-6 ``report_from_mcap``) + runner timing."""
+    """The docs/design.md report from ``run.mcap`` (issue-6 ``report_from_mcap``) + runner timing."""
     sc = opts.scenario
     if not mcap.is_file():
         raise RunError(f"the recorder wrote no {mcap}; see {opts.out_dir / 'lauv_recorder.log'}")

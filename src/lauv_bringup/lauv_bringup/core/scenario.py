@@ -79,7 +79,7 @@ class InitialState:
 
 @dataclass(frozen=True)
 class Conditions:
-    """The DESIGN.md test conditions: uncertainty, current, sensor noise, disturbance."""
+    """The docs/design.md test conditions: uncertainty, current, sensor noise, disturbance."""
 
     uncertainty: float = 0.0            # 1, relative perturbation amplitude of plant coefficients
     current_speed_m_s: float = 0.0      # m/s

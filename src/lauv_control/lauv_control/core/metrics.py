@@ -1,4 +1,4 @@
-"""Tracking and actuator metrics of the report (DESIGN.md, "Report JSON"), defined once here.
+"""Tracking and actuator metrics of the report (docs/design.md, "Report JSON"), defined once here.
 
 Inputs are plain 1-D arrays of equal length: sample times ``t`` (s, non-decreasing), the
 reference ``r(t)`` (piecewise constant: a setpoint schedule held between steps) and the
@@ -6,7 +6,7 @@ measured output ``y(t)`` (in the report: the TRUE state). Units are those of the
 (rad, m); the report converts to degrees. ``angle=True`` makes every difference the smallest
 signed angle (``wrap_angle``), for heading: a 170 -> -170 deg step is a +20 deg step.
 
-Definitions (error e = r - y, DESIGN.md: setpoint minus true state):
+Definitions (error e = r - y, docs/design.md: setpoint minus true state):
 - a *step* is a sample k > 0 where r changes: r[k] != r[k-1] (for angles: |wrap(r[k]-r[k-1])| > 1e-9);
   its size is Delta = r[k] - r[k-1] (wrapped for angles); it lasts until the next step or the
   end of the record. A *hold* is any constant-reference segment (the first one included).
@@ -187,7 +187,7 @@ def saturation_pct(cmd, limit: float, tol: float | None = None) -> float:
 
 
 def tracking_metrics(t, r, y, angle: bool = False) -> dict:
-    """All tracking metrics at once (units of y, percent, s); keys as DESIGN.md less the unit."""
+    """All tracking metrics at once (units of y, percent, s); keys as docs/design.md less the unit."""
     return {"rms_error": rms_error(t, r, y, angle),
             "max_abs_error": max_abs_error(t, r, y, angle),
             "overshoot": overshoot(t, r, y, angle),

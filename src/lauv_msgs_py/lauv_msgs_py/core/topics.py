@@ -1,4 +1,4 @@
-"""Topic names, QoS profiles and frame ids of the LAUV node graph (../shared/DESIGN.md).
+"""Topic names, QoS profiles and frame ids of the LAUV node graph (docs/design.md).
 
 Names are relative, so they resolve under the node namespace (default ``/lauv``) and stay
 remappable. QoS profiles are plain descriptions (no rclpy here); ``lauv_msgs_py.qos`` turns

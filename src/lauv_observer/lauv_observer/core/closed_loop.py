@@ -48,13 +48,13 @@ class Schedule:
 
 
 def heading_schedule(step_s: float = 30.0) -> Schedule:
-    """DESIGN.md heading schedule (config/scenarios/heading_*.yaml): 0, then 90, -45, 180 deg."""
+    """docs/design.md heading schedule (config/scenarios/heading_*.yaml): 0, then 90, -45, 180 deg."""
     d = math.radians
     return Schedule(heading=((0.0, 0.0), (5.0, d(90)), (5.0 + step_s, d(-45)), (5.0 + 2 * step_s, d(180))))
 
 
 def pitch_schedule(step_s: float = 30.0) -> Schedule:
-    """DESIGN.md pitch schedule (config/scenarios/pitch_*.yaml): +10, -10 and 0 deg, heading 0."""
+    """docs/design.md pitch schedule (config/scenarios/pitch_*.yaml): +10, -10 and 0 deg, heading 0."""
     d = math.radians
     return Schedule(heading=((0.0, 0.0),),
                     pitch=((0.0, 0.0), (5.0, d(10)), (5.0 + step_s, d(-10)), (5.0 + 2 * step_s, 0.0)))
