@@ -3,8 +3,8 @@
 # SI units; angles in degrees only where the key says _deg.
 lauv_observer:
   ros__parameters:
-    lockstep: false                 # one nav/odometry per sensors/imu message, stamped with it
-    publish_rate_hz: 50.0           # Hz (ROS time), nav/odometry rate without lockstep
+    lockstep: false                 # true: lockstep protocol (reliable sensor subscriptions, guard-ordered);
+                                    # false: real time (best effort); one nav/odometry per sensors/imu either way
     nav_mode: "gps"                 # gps | dead_reckoning (dead_reckoning ignores every fix)
     origin_lat_deg: 41.185          # deg, NED origin; MUST equal the sensors node's (Porto)
     origin_lon_deg: -8.706         # deg
@@ -91,3 +91,15 @@ lauv_observer:
     coast_angle_growth: 0.01        # rad/sqrt(s): attitude variance += growth^2 * t while coasting
     coast_rate_growth: 0.02         # rad/s/sqrt(s)
     coast_depth_growth: 0.05        # m/sqrt(s)
+
+    # Stamp gates (lauv_msgs_py/core/stamps.py), one per sensor topic; message stamps are the
+    # estimation time base, this node's clock only their reference. Rejections are counted.
+    stamp_future_tolerance_s: 0.5        # s: stamps further ahead of this node's clock are rejected
+    stamp_out_of_order_tolerance_s: 0.0  # s: stamps older than the topic's last accepted by more are rejected
+    stamp_max_jump_s: 10.0               # s: an IMU stamp further ahead of the last accepted is held ...
+    stamp_confirm_count: 5               # ... until this many consecutive consistent stamps confirm a new
+                                         # time base (also for stamps jumping back): estimator reset
+    stamp_clock_offset_warn_s: 1.0       # s: stamps further from this node's clock: counted, warned once
+                                         # (sensors on sim time: start with -p use_sim_time:=true)
+    stamp_base_window_s: 1.0             # s, real time: depth/DVL/GPS stamps further from the estimate's
+                                         # time (the IMU time base) are rejected (off_base)

@@ -228,3 +228,19 @@ def test_surge_coupling_must_be_a_bool():
     with pytest.raises(ParameterError) as ei:
         ObserverParams.from_mapping({"surge_coupling": "yes"})
     assert ei.value.key == "surge_coupling"
+
+
+def test_imu_not_newer_than_the_last_is_counted_not_applied():
+    """An IMU sample stamped at or before the last accepted IMU (dt <= 0) is not applied and is
+    counted in dropped['imu_stamp'] (it used to be skipped silently); a later one is applied."""
+    from lauv_observer.core.estimator import Estimator
+
+    est = Estimator(P, CFG)
+    s = est.initial(t=10.0)
+    s = est.imu(s, 10.02, [0.0, 0.0, 0.3])
+    s1 = est.imu(s, 10.02, [0.0, 0.0, 0.9])                # same stamp
+    s2 = est.imu(s1, 10.0, [0.0, 0.0, 0.9])                # older
+    assert s2.dropped["imu_stamp"] == 2 and s2.dropped["imu"] == 0
+    assert np.array_equal(s2.steer, s.steer) and s2.t == s.t == 10.02 and s2.t_imu == 10.02
+    s3 = est.imu(s2, 10.04, [0.0, 0.0, 0.9])
+    assert s3.t_imu == 10.04 and s3.steer[2] > s.steer[2] and s3.dropped["imu_stamp"] == 2

@@ -15,8 +15,10 @@ Sub-observers (``smo``): steering [v, r, psi, d_r] from psi, diving [w, q, theta
 rpm model with the turn's Coriolis speed loss (``surge_coupling``; optionally corrected by DVL minus
 current, ``surge_gain``); the fins follow the
 nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
-Bad data (non-finite or out of range) is dropped and counted in ``dropped``; a measurement is
-never allowed to turn the estimate non-finite (a last guard rejects any such step).
+Bad data (non-finite or out of range) is dropped and counted in ``dropped`` (per sensor; and
+``imu_stamp``: IMU samples whose stamp is not after the last accepted IMU's, dt <= 0, which are
+predicted to but not applied); a measurement is never allowed to turn the estimate non-finite
+(a last guard rejects any such step).
 """
 from __future__ import annotations
 
@@ -35,6 +37,8 @@ from . import smo
 from .params import ObserverParams
 
 SENSORS = ("imu", "depth", "dvl", "gps", "command")
+#: keys of EstimatorState.dropped: the sensors, and imu_stamp (IMU not newer than the last accepted)
+DROP_KEYS = SENSORS + ("imu_stamp",)
 
 
 @dataclass(frozen=True)
@@ -56,7 +60,7 @@ class EstimatorState:
     z_meas: float | None = None             # m, latest accepted depth
     v_dvl: np.ndarray | None = None         # (3,) m/s FRD, latest accepted DVL
     gyro: np.ndarray | None = None          # (3,) rad/s, latest accepted gyro
-    dropped: dict = field(default_factory=lambda: {k: 0 for k in SENSORS})
+    dropped: dict = field(default_factory=lambda: {k: 0 for k in DROP_KEYS})
     coast_events: int = 0                   # IMU silences longer than imu_timeout_s
     e_filt: float = 0.0                     # rad, low-passed heading innovation (gain level)
     P_steer: np.ndarray | None = None       # error covariance of steer (None: initial)
@@ -236,7 +240,7 @@ class Estimator:
         dt_meas = min(t - s.t_imu, 0.1) if s.t_imu > -math.inf else 0.02
         s = self.predict(s, t)
         if dt_meas <= 0.0:
-            return s
+            return self._drop(s, "imu_stamp")
         e_psi = smo.steering_innovation(s.steer, e[2])
         gs = self.cfg.steering
         e_filt = s.e_filt

@@ -3,14 +3,31 @@
 Only message <-> core conversion lives here; the estimator is ``lauv_observer.core.estimator``.
 Wire frames ENU/FLU via ``lauv_msgs_py.converters``; the core works in NED/FRD.
 
-- Without ``lockstep``: measurements are applied as they arrive; a timer at ``publish_rate_hz``
-  (ROS time, so /clock under ``use_sim_time``) publishes the estimate predicted to now.
+Time base: the message stamps. The node's clock is never a time of validity; it is only the
+reference of the stamp gates (``lauv_msgs_py.core.stamps``), one per sensor topic, which reject
+a non-finite stamp, a stamp more than ``stamp_future_tolerance_s`` ahead of the node's clock, a
+stamp older than the topic's last accepted one (``stamp_out_of_order_tolerance_s``) and a lone
+forward jump larger than ``stamp_max_jump_s`` (IMU only; the other topics may be silent for
+minutes, e.g. GPS under water); ``stamp_confirm_count`` consecutive self-consistent such stamps
+are a new time base (simulator restarted, clock jumped): on the IMU gate that re-initialises the
+estimator (the next valid IMU starts it), as does the node's clock jumping back. Without
+lockstep, a depth/DVL/GPS stamp further than ``stamp_base_window_s`` from the estimate's time
+(the IMU time base) is rejected too (``off_base``), so the covariance never integrates across two
+time bases. Rejections are counted per topic and reason (``summary()``) and logged (throttled);
+stamps more than ``stamp_clock_offset_warn_s`` from the node's clock are counted and warned once
+(the usual cause: sensors on simulated time, this node without ``use_sim_time``).
+
+- Without ``lockstep``: sensor subscriptions are best effort (``qos.sensor_qos``), so reliable and
+  best-effort publishers both connect. Exactly one nav/odometry per accepted sensors/imu message,
+  stamped with the IMU stamp: depth/DVL/GPS messages stamped after the estimate's time are held
+  and applied, sorted by stamp, just before the first IMU not older than them (while the IMU is
+  silent for more than ``imu_timeout_s`` they are applied at once: depth-only diving correction).
 - With ``lockstep``: exactly one nav/odometry per sensors/imu message, stamped with the IMU
   stamp. Every sensor callback only queues its message; the IMU callback then triggers a guard
   condition whose callback applies the queue sorted by (stamp, gps < dvl < depth < imu) and
   publishes. The result therefore does not depend on the order in which the executor happens to
   run the callbacks of one batch (it runs them in subscription order, not arrival order), so
-  two lockstep runs give the same estimates.
+  two lockstep runs give the same estimates. Subscriptions are reliable.
 GPS fixes are used only with ``nav_mode`` = gps and a NavSatFix status >= STATUS_FIX; the
 origin parameters must equal the sensors node's (same names, same defaults).
 """
@@ -19,13 +36,15 @@ from __future__ import annotations
 import math
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistWithCovarianceStamped
@@ -39,8 +58,9 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
+from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Verdict
 from lauv_msgs_py.node_main import run_node
-from lauv_msgs_py.qos import qos_profile
+from lauv_msgs_py.qos import qos_profile, sensor_qos
 
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
@@ -60,6 +80,10 @@ def _range_text(rng) -> str:
 
 #: lockstep queue order of the sensor messages of one stamp (applied in this order)
 GPS, DVL, DEPTH, IMU = 0, 1, 2, 3
+#: sensor name of each order (keys of the stamp gates and their counters)
+SENSOR_NAMES = ("gps", "dvl", "depth", "imu")
+#: rejection reasons counted per sensor: the stamp gate's, and off_base (not on the IMU time base)
+STAMP_REASONS = tuple(v.value for v in REJECTIONS) + ("off_base",)
 
 #: name -> (default, description, range or None, read_only); defaults equal config/lauv_observer.yaml
 _NAV = NavigationParams()
@@ -67,7 +91,6 @@ _FAULT = FaultParams()
 _BASE = ObserverParams()
 PARAMS = {
     "lockstep": (False, "one nav/odometry per imu message (issue 7 lockstep protocol)", None, True),
-    "publish_rate_hz": (50.0, "nav/odometry rate without lockstep, Hz (ROS time)", _fr(0.1, 1000.0), True),
     "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
@@ -157,8 +180,25 @@ for _f, _desc in (
 PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped (negative = above water), m",
                          _fr(-1000.0, 0.0), False)
 
-_NON_CORE = {"lockstep", "publish_rate_hz", "nav_mode", "origin_lat_deg",
-             "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa"}
+#: stamp gates (lauv_msgs_py.core.stamps.StampGateParams field <- node parameter)
+_STAMP = StampGateParams()
+PARAMS["stamp_future_tolerance_s"] = (_STAMP.future_tolerance_s, "stamps further ahead of this node's "
+                                      "clock are rejected, s", _fr(0.0, 1e6), True)
+PARAMS["stamp_out_of_order_tolerance_s"] = (_STAMP.out_of_order_tolerance_s, "stamps older than the "
+                                            "topic's last accepted one by more are rejected, s", _fr(0.0, 1e3), True)
+PARAMS["stamp_max_jump_s"] = (_STAMP.max_jump_s, "IMU stamps further ahead of the last accepted one are "
+                              "held until stamp_confirm_count confirm the jump, s", _fr(1e-3, 1e9), True)
+PARAMS["stamp_confirm_count"] = (_STAMP.confirm_count, "consecutive self-consistent out-of-range stamps that "
+                                 "confirm a new time base (reset)", [IntegerRange(from_value=1, to_value=1000, step=1)], True)
+PARAMS["stamp_clock_offset_warn_s"] = (_STAMP.clock_offset_warn_s, "stamps further from this node's clock "
+                                       "are counted and warned once, s", _fr(1e-3, 1e9), True)
+PARAMS["stamp_base_window_s"] = (1.0, "without lockstep: depth/DVL/GPS stamps further from the estimate's "
+                                 "time are rejected, s", _fr(1e-3, 1e6), True)
+
+_NON_CORE = {"lockstep", "nav_mode", "origin_lat_deg",
+             "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa",
+             "stamp_future_tolerance_s", "stamp_out_of_order_tolerance_s", "stamp_max_jump_s",
+             "stamp_confirm_count", "stamp_clock_offset_warn_s", "stamp_base_window_s"}
 
 
 def observer_params_from(values: dict) -> ObserverParams:
@@ -206,7 +246,27 @@ class ObserverNode(Node):
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
-        self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0}
+        self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0,
+                       "stamp_resets": 0, "clock_offset": 0}
+        gate = StampGateParams(future_tolerance_s=v["stamp_future_tolerance_s"],
+                               out_of_order_tolerance_s=v["stamp_out_of_order_tolerance_s"],
+                               max_jump_s=v["stamp_max_jump_s"], confirm_count=v["stamp_confirm_count"],
+                               clock_offset_warn_s=v["stamp_clock_offset_warn_s"])
+        if gate.max_jump_s <= gate.out_of_order_tolerance_s:
+            raise ParameterError("stamp_max_jump_s", gate.max_jump_s, "must exceed stamp_out_of_order_tolerance_s")
+        # IMU: forward jumps held until confirmed; the other topics may be silent for long
+        # (GPS under water), their time base is checked against the estimate's (off_base)
+        other = replace(gate, max_jump_s=math.inf)
+        self.gates = {name: StampGate(gate if name == "imu" else other) for name in SENSOR_NAMES}
+        self.stamp_rejected = {name: {r: 0 for r in STAMP_REASONS} for name in SENSOR_NAMES}
+        self.base_window_s = float(v["stamp_base_window_s"])
+        self.prev_now = None         # s, node clock at the previous sensor message
+        self.offset_warned = False
+        self.pending = []            # real time: (stamp, order, arrival, handler, msg) ahead of the estimate
+        self.n_in = 0                # real time: arrival counter (ties in pending)
+        self.last_nav_t = -math.inf  # s, stamp of the last nav/odometry published
+        self.dropped_before = {}     # estimator drop counts of the estimates before a reset
+        self.rejected_fixes_before = 0
         self.cmd_fresh = [True, True, True]  # lockstep: a command since the last nav (rudder, elevator, propeller)
         self.deferred_since = None   # lockstep: wall time since the guard waits for a command/depth
         self.depth_stamp = -math.inf  # lockstep: stamp of the newest depth message queued
@@ -215,20 +275,23 @@ class ObserverNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
 
         stream = qos_profile(topics.QOS_STREAM)
+        sensors = sensor_qos(self.lockstep)
         act = qos_profile(topics.QOS_ACTUATOR)
         self.pub = self.create_publisher(Odometry, topics.NAV_ODOMETRY, stream)
-        self.create_subscription(Imu, topics.SENSOR_IMU, self._sensor(IMU, self._on_imu), stream)
-        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._sensor(DEPTH, self._on_depth), stream)
+        self.create_subscription(Imu, topics.SENSOR_IMU, self._sensor(IMU, self._on_imu), sensors)
+        self.create_subscription(FluidPressure, topics.SENSOR_DEPTH, self._sensor(DEPTH, self._on_depth), sensors)
         self.create_subscription(TwistWithCovarianceStamped, topics.SENSOR_DVL,
-                                 self._sensor(DVL, self._on_dvl), stream)
-        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._sensor(GPS, self._on_gps), stream)
+                                 self._sensor(DVL, self._on_dvl), sensors)
+        self.create_subscription(NavSatFix, topics.SENSOR_GPS, self._sensor(GPS, self._on_gps), sensors)
         for i, name in enumerate(topics.ACTUATOR_TOPICS):
             self.create_subscription(Float64, name, lambda m, i=i: self._on_actuator(i, m), act)
         if self.lockstep:
             self.guard = self.create_guard_condition(self._on_guard)
             self.create_timer(0.1, self._retrigger, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        else:
-            self.create_timer(1.0 / v["publish_rate_hz"], self._on_timer)
+        # this node's clock jumping back (or switching time source) is a new time base
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-int(gate.future_tolerance_s * 1e9) - 1),
+                          on_clock_change=True), post_callback=self._on_clock_jump)
         self.get_logger().info(
             f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
 
@@ -262,8 +325,89 @@ class ObserverNode(Node):
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ helpers
-    def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+    def _now(self) -> float | None:
+        """This node's clock, s (ROS time), or None while it is unknown (use_sim_time and no
+        /clock received yet). A step back by more than the future tolerance resets the estimate."""
+        clock = self.get_clock()
+        ns = clock.now().nanoseconds
+        if ns == 0 and clock.ros_time_is_active:
+            return None
+        now = ns * 1e-9
+        if self.prev_now is not None and now < self.prev_now - self.gates["imu"].params.future_tolerance_s:
+            self._reset(f"this node's clock jumped back {self.prev_now - now:.3f} s", clear_all=True)
+        self.prev_now = now
+        return now
+
+    def _on_clock_jump(self, jump) -> None:
+        """rclpy time jump callback: the clock went back (or changed source): a new time base."""
+        self.prev_now = None
+        self._reset(f"this node's clock jumped ({jump.clock_change.name}, "
+                    f"{jump.delta.nanoseconds * 1e-9:+.3f} s)", clear_all=True)
+
+    def _reset(self, why: str, clear_all: bool = False, keep: str | None = None) -> None:
+        """A new time base: forget the estimate (the next valid IMU starts it again) and the
+        other topics' time bases (all of them with ``clear_all``, else all but ``keep``)."""
+        self.counts["stamp_resets"] += 1
+        self.get_logger().warning(f"time base reset: {why}; estimator re-initialised at the next valid IMU"
+                                  + (f" (estimate was at t = {self.state.t:.3f} s)" if self.state is not None else ""))
+        if self.state is not None:
+            for k, n in self.state.dropped.items():
+                self.dropped_before[k] = self.dropped_before.get(k, 0) + n
+            self.rejected_fixes_before += self.state.nav.fixes_rejected
+        self.state = None
+        self.mode = None
+        self.pending = []
+        self.queue = []
+        self.last_nav_t = -math.inf
+        self.depth_stamp = -math.inf
+        for name, g in self.gates.items():
+            if clear_all or name != keep:
+                g.clear()
+
+    def _reject(self, name: str, reason: str, t: float, now) -> None:
+        self.stamp_rejected[name][reason] += 1
+        ref = "unknown" if now is None else f"{now:.3f} s"
+        last = self.gates[name].last
+        base = f", estimate at {self.state.t:.3f} s" if self.state is not None else ""
+        self.get_logger().warning(
+            f"{name} stamp {t:.3f} s rejected ({reason}; node clock {ref}, last accepted "
+            f"{'none' if last is None else f'{last:.3f} s'}{base}); counts {self.stamp_rejected[name]}",
+            throttle_duration_sec=5.0)
+
+    @staticmethod
+    def _stamp(msg) -> float:
+        """Header stamp of a message, s (NaN if it has none)."""
+        try:
+            return conv.stamp_to_sec(msg.header.stamp)
+        except (LauvValueError, AttributeError):
+            return math.nan
+
+    def _gate(self, order: int, msg):
+        """Stamp (s) of a sensor message if its stamp gate lets it through, else None (counted,
+        logged). A confirmed new IMU time base resets the estimate."""
+        name = SENSOR_NAMES[order]
+        now = self._now()
+        t = self._stamp(msg)
+        chk = self.gates[name].check(t, now)
+        if chk.offset:
+            self.counts["clock_offset"] += 1
+            if not self.offset_warned:
+                self.offset_warned = True
+                self.get_logger().warning(
+                    f"{name} stamps are {t - now:+.3f} s from this node's clock: two time bases. If the "
+                    "sensors run on simulated time start this node with -p use_sim_time:=true (the "
+                    "estimate uses the message stamps only; counted as clock_offset)")
+        if chk.verdict is Verdict.RESET:
+            if order == IMU:
+                self._reset(f"imu stamps moved to a new time base at {t:.3f} s (confirmed by "
+                            f"{self.gates[name].params.confirm_count} consecutive stamps)", keep="imu")
+            else:
+                self.counts["stamp_resets"] += 1
+                self.get_logger().warning(f"{name}: stamps moved to a new time base at {t:.3f} s")
+        elif not chk.accepted:
+            self._reject(name, chk.verdict.value, t, now)
+            return None
+        return t
 
     def _bad(self, what: str, err) -> None:
         self.counts["bad_msg"] += 1
@@ -280,15 +424,15 @@ class ObserverNode(Node):
 
     # ------------------------------------------------------------------ callbacks
     def _sensor(self, order: int, handler):
-        """The subscription callback of a sensor: apply now, or (lockstep) queue for the guard."""
+        """The subscription callback of a sensor: gate its stamp, then apply it (real time) or
+        queue it for the guard (lockstep)."""
         if not self.lockstep:
-            return handler
+            return lambda msg: self._realtime(order, handler, msg)
 
         def queue(msg) -> None:
-            try:
-                stamp = conv.stamp_to_sec(msg.header.stamp)
-            except LauvValueError:
-                stamp = math.inf       # a bad stamp is handled (and counted) by the handler
+            stamp = self._gate(order, msg)
+            if stamp is None:
+                return
             self.queue.append((stamp, order, len(self.queue), handler, msg))
             if order == DEPTH and stamp > self.depth_stamp:
                 self.depth_stamp = stamp
@@ -437,16 +581,42 @@ class ObserverNode(Node):
         for _, _, _, handler, msg in queued:
             handler(msg)
 
-    def _on_timer(self) -> None:
-        if self.state is None:
+    def _realtime(self, order: int, handler, msg) -> None:
+        """Real time: gate the stamp; depth/DVL/GPS must be on the estimate's time base and are
+        held while stamped after it (and the IMU is fresh); an IMU applies the held messages not
+        newer than itself, sorted by (stamp, gps < dvl < depth), then itself, and publishes."""
+        if order != IMU and self.state is not None:
+            t = self._stamp(msg)
+            if abs(t - self.state.t) > self.base_window_s:      # checked first: the topic's gate
+                self._reject(SENSOR_NAMES[order], "off_base", t, self.prev_now)   # keeps its base
+                return
+        t = self._gate(order, msg)
+        if t is None:
             return
-        now = self._now()
-        if now > self.state.t:
-            self._publish(self.est.predict(self.state, now), now)
-        else:
-            # this node's /clock (best effort) can lag the sensor stream under load: the
-            # estimate is then published with its own, later, time of validity
+        self.n_in += 1
+        if order != IMU:
+            if self.state is not None:
+                t_imu = self.gates["imu"].last
+                if (t > self.state.t and t_imu is not None
+                        and t - t_imu <= self.cfg.faults.imu_timeout_s and len(self.pending) < 500):
+                    self.pending.append((t, order, self.n_in, handler, msg))
+                    return
+                self._flush(t)
+            handler(msg)
+            return
+        self._flush(t)
+        handler(msg)
+        if self.state is not None and self.state.t > self.last_nav_t:
             self._publish(self.state, self.state.t)
+
+    def _flush(self, t: float) -> None:
+        """Apply the held depth/DVL/GPS messages stamped at or before t (s), in stamp order."""
+        if not self.pending:
+            return
+        due = sorted((e for e in self.pending if e[0] <= t), key=lambda e: e[:3])
+        self.pending = [e for e in self.pending if e[0] > t]
+        for _, _, _, handler, msg in due:
+            handler(msg)
 
     def _publish(self, s, t: float) -> None:
         mode = self.est.mode(s)
@@ -461,14 +631,25 @@ class ObserverNode(Node):
             return
         self.pub.publish(msg)
         self.counts["nav"] += 1
+        self.last_nav_t = t
         self.cmd_fresh = [False, False, False]
 
+    def stamp_rejections(self) -> dict:
+        """{sensor: {reason: count}} of the rejected stamps, non-zero entries only."""
+        return {n: {r: c for r, c in d.items() if c} for n, d in self.stamp_rejected.items()
+                if any(d.values())}
+
     def summary(self) -> str:
-        d = self.state.dropped if self.state is not None else {}
-        rej = self.state.nav.fixes_rejected if self.state is not None else 0
+        d = dict(self.dropped_before)
+        for k, n in (self.state.dropped.items() if self.state is not None else ()):
+            d[k] = d.get(k, 0) + n
+        rej = self.rejected_fixes_before + (self.state.nav.fixes_rejected if self.state is not None else 0)
         return (f"observer: {self.counts['imu']} imu, {self.counts['nav']} nav published, "
                 f"dropped {d}, bad messages {self.counts['bad_msg']}, gps rejected {rej}, "
-                f"lockstep command waits expired {self.counts['command_waits_expired']}")
+                f"lockstep command waits expired {self.counts['command_waits_expired']}, "
+                f"stamps rejected {self.stamp_rejections()}, time base resets {self.counts['stamp_resets']}, "
+                f"stamps > {self.gates['imu'].params.clock_offset_warn_s:g} s from the node clock "
+                f"{self.counts['clock_offset']}")
 
 
 def main(args=None) -> int:
