@@ -94,7 +94,7 @@ lauv_observer:
 
     # Stamp gates (lauv_msgs_py/core/stamps.py), one per sensor topic; message stamps are the
     # estimation time base, this node's clock only their reference. Rejections are counted.
-    stamp_future_tolerance_s: 0.5        # s: stamps further ahead of this node's clock are rejected
+    stamp_future_tolerance_s: 1.0        # s: stamps further ahead of this node's clock are rejected
     stamp_out_of_order_tolerance_s: 0.0  # s: stamps older than the topic's last accepted by more are rejected
     stamp_max_jump_s: 10.0               # s: an IMU stamp further ahead of the last accepted is held ...
     stamp_confirm_count: 5               # ... until this many consecutive consistent stamps confirm a new

@@ -275,3 +275,24 @@ def test_one_nav_per_imu_real_time_50hz(rig_factory):
     assert rig.node.offset_warned and rig.node.counts["clock_offset"] >= len(got)
     _, _, pose, twist = conv.eta_nu_from_odometry(rig.nav[-1])
     assert pose[3, 3] < 1e-3 and pose[5, 5] < 1e-3 and twist[5, 5] < 1e-2
+
+
+def test_stale_clock_does_not_reject_current_stamps(rig_factory):
+    """On sim time the node's clock is the last /clock the executor took, which lags while a
+    backlog is drained: with /clock stopped at 100 s, IMU stamps running 2 s past it (paced at
+    50 Hz of wall time) are accepted, since the gate's reference adds the steady time since the
+    clock last changed; a +1 h stamp is still rejected."""
+    from lauv_msgs_py import converters as conv
+
+    rig = rig_factory(use_sim_time=True)
+    rig.step(100.0, 100.0, 0.0)
+    start = time.monotonic()
+    for k in range(1, 101):
+        while time.monotonic() < start + 0.02 * k:
+            rig.ex.spin_once(timeout_sec=0.002)
+        rig.step(100.0, 100.0 + 0.02 * k, 0.0)            # /clock stays at 100 s
+    rig.step(100.0, 100.0 + 3600.0, 0.0)
+    assert rig.node.get_clock().now().nanoseconds == 100 * 10**9
+    assert rig.stamps()[-1] == pytest.approx(102.0)
+    assert len(rig.nav) == 101
+    assert rig.node.stamp_rejected["imu"]["future"] == 1

@@ -80,8 +80,9 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
     t0 = min(truth) + SETTLE_S
     common = sorted(t for t in nav if t in truth and t >= t0)
     rate_hz = len([t for t in nav if t >= t0]) / (max(nav) - t0)
-    # a ROS timer does not catch up missed periods: on a loaded machine /clock can advance
-    # several periods between two executor turns, so only a floor is asserted
+    # one nav per IMU the observer receives (best effort): on a loaded machine it falls behind
+    # while it computes the gain designs of a new speed (and then loses IMU messages), so only a
+    # floor is asserted
     assert rate_hz > 10.0, f"nav/odometry at {rate_hz:.1f} Hz of ROS time"
     assert len(common) > 0.15 * RUN_S * 50, f"only {len(common)} matched samples"
     E = np.array([np.concatenate(nav[t][:2]) for t in common])
@@ -100,9 +101,9 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
           f"{turn:.1f} deg/s): yaw RMS {yaw:.3f} deg, yaw-rate RMS {rate:.3f} deg/s, pitch RMS "
           f"{pitch:.3f} deg, depth RMS {depth:.3f} m, position drift RMS {pos:.2f} m (start offset "
           f"{offset:.2f} m), nav at {rate_hz:.1f} Hz of ROS time")
-    # free-running real time: figures depend on the machine load (the estimate is predicted to
-    # the timer's ROS time from the latest sample); the figures are asserted in the
-    # lockstep test below, which does not depend on load
+    # free-running real time: figures depend on the machine load (IMU messages lost while the
+    # observer is behind); the figures are asserted in the lockstep test below, which
+    # does not depend on load
     # (measured: idle machine yaw 0.11 deg, yaw rate 0.11-0.14 deg/s, pitch 0.05 deg RMS; load
     # average 9 on 2 cores yaw 0.21 deg, yaw rate 0.25 deg/s, pitch 0.31 deg; at load 11-14 the
     # observer process falls > 1 s behind (max_gap_s) and the yaw error reached 3 deg)

@@ -24,7 +24,7 @@ def _stream(gate, t0, n, dt=0.02, now_lead=0.0):
 def test_defaults():
     p = StampGateParams()
     assert (p.future_tolerance_s, p.out_of_order_tolerance_s, p.max_jump_s, p.clock_offset_warn_s,
-            p.confirm_count) == (0.5, 0.0, 10.0, 1.0, 5)
+            p.confirm_count) == (1.0, 0.0, 10.0, 1.0, 5)
 
 
 @pytest.mark.parametrize("kw,key", [

@@ -65,7 +65,7 @@ def _positive(key: str, value, allow_zero: bool = True, allow_inf: bool = False)
 class StampGateParams:
     """Tolerances of a stamp gate, s (``confirm_count``: messages)."""
 
-    future_tolerance_s: float = 0.5        # s, stamps further ahead of the node's clock are rejected
+    future_tolerance_s: float = 1.0        # s, stamps further ahead of the node's clock are rejected
     out_of_order_tolerance_s: float = 0.0  # s, stamps older than the last accepted by more are rejected
     max_jump_s: float = 10.0               # s, a forward step from the last accepted larger than this
                                            #    is held until confirmed (inf: never)

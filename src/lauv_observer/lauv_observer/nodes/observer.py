@@ -261,6 +261,7 @@ class ObserverNode(Node):
         self.stamp_rejected = {name: {r: 0 for r in STAMP_REASONS} for name in SENSOR_NAMES}
         self.base_window_s = float(v["stamp_base_window_s"])
         self.prev_now = None         # s, node clock at the previous sensor message
+        self.clock_changed = 0.0     # s (steady), when that clock value was first read
         self.offset_warned = False
         self.pending = []            # real time: (stamp, order, arrival, handler, msg) ahead of the estimate
         self.n_in = 0                # real time: arrival counter (ties in pending)
@@ -326,17 +327,24 @@ class ObserverNode(Node):
 
     # ------------------------------------------------------------------ helpers
     def _now(self) -> float | None:
-        """This node's clock, s (ROS time), or None while it is unknown (use_sim_time and no
-        /clock received yet). A step back by more than the future tolerance resets the estimate."""
+        """Reference time of the stamp gates, s: this node's clock (ROS time) plus the steady
+        time since its value last changed, or None while it is unknown (use_sim_time and no
+        /clock received yet). Under use_sim_time the clock is the last /clock message the
+        executor has taken, which lags while it drains a backlog of sensor messages; the steady
+        extrapolation keeps such a lag from making current stamps look like the future (it can
+        only make the future rule more lenient). A step back of the clock by more than the
+        future tolerance resets the estimate."""
         clock = self.get_clock()
         ns = clock.now().nanoseconds
         if ns == 0 and clock.ros_time_is_active:
             return None
         now = ns * 1e-9
+        steady = time.monotonic()
         if self.prev_now is not None and now < self.prev_now - self.gates["imu"].params.future_tolerance_s:
             self._reset(f"this node's clock jumped back {self.prev_now - now:.3f} s", clear_all=True)
-        self.prev_now = now
-        return now
+        if now != self.prev_now:
+            self.prev_now, self.clock_changed = now, steady
+        return now + (steady - self.clock_changed)
 
     def _on_clock_jump(self, jump) -> None:
         """rclpy time jump callback: the clock went back (or changed source): a new time base."""
