@@ -210,6 +210,8 @@ def test_consistent_jump_back_resets_and_resumes(rig_factory, use_sim_time, capf
     """(c) Simulator restart: stamps (and, on sim time, /clock) jump from ~104 s back to 0 and go on
     consistently: the estimator is reset (warning, counted) and resumes on the new base: one
     nav per IMU with the new stamps, heading from the new measurements."""
+    from lauv_msgs_py import converters as conv
+
     rig = rig_factory(use_sim_time)
     for k in range(200):
         t = 100.0 + 0.02 * k
@@ -221,7 +223,7 @@ def test_consistent_jump_back_resets_and_resumes(rig_factory, use_sim_time, capf
         rig.step(t, t, -1.0)
     confirm = rig.node.gates["imu"].params.confirm_count
     assert rig.node.counts["stamp_resets"] >= 1
-    new = [m for m in rig.nav[200:]]
+    new = rig.nav[200:]
     st = rig.stamps(new)
     # on sim time the node's clock jumps back with /clock: reset at once; on wall time the gate
     # needs `confirm` consecutive consistent stamps (the first confirm - 1 rejected)
@@ -230,7 +232,7 @@ def test_consistent_jump_back_resets_and_resumes(rig_factory, use_sim_time, capf
     np.testing.assert_allclose(st, 0.02 * np.arange(1 + expect_lost, n_new + 1), atol=1e-9)
     assert _heading(new[-1]) == pytest.approx(-1.0, abs=0.02)
     assert rig.node.state.t == pytest.approx(0.02 * n_new)
-    _, _, pose, _ = __import__("lauv_msgs_py.converters", fromlist=["x"]).eta_nu_from_odometry(new[-1])
+    _, _, pose, _ = conv.eta_nu_from_odometry(new[-1])
     assert pose[5, 5] < 1e-2                  # no covariance integrated across the two bases
     err = capfd.readouterr().err
     assert "time base reset" in err, err[-2000:]
@@ -282,8 +284,6 @@ def test_stale_clock_does_not_reject_current_stamps(rig_factory):
     backlog is drained: with /clock stopped at 100 s, IMU stamps running 2 s past it (paced at
     50 Hz of wall time) are accepted, since the gate's reference adds the steady time since the
     clock last changed; a +1 h stamp is still rejected."""
-    from lauv_msgs_py import converters as conv
-
     rig = rig_factory(use_sim_time=True)
     rig.step(100.0, 100.0, 0.0)
     start = time.monotonic()

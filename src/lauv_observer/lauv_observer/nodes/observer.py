@@ -5,7 +5,8 @@ Wire frames ENU/FLU via ``lauv_msgs_py.converters``; the core works in NED/FRD.
 
 Time base: the message stamps. The node's clock is never a time of validity; it is only the
 reference of the stamp gates (``lauv_msgs_py.core.stamps``), one per sensor topic, which reject
-a non-finite stamp, a stamp more than ``stamp_future_tolerance_s`` ahead of the node's clock, a
+a non-finite stamp, a stamp more than ``stamp_future_tolerance_s`` ahead of the node's clock
+(plus the steady time since that clock last changed: a /clock left stale by a backlog), a
 stamp older than the topic's last accepted one (``stamp_out_of_order_tolerance_s``) and a lone
 forward jump larger than ``stamp_max_jump_s`` (IMU only; the other topics may be silent for
 minutes, e.g. GPS under water); ``stamp_confirm_count`` consecutive self-consistent such stamps
@@ -18,10 +19,11 @@ stamps more than ``stamp_clock_offset_warn_s`` from the node's clock are counted
 (the usual cause: sensors on simulated time, this node without ``use_sim_time``).
 
 - Without ``lockstep``: sensor subscriptions are best effort (``qos.sensor_qos``), so reliable and
-  best-effort publishers both connect. Exactly one nav/odometry per accepted sensors/imu message,
-  stamped with the IMU stamp: depth/DVL/GPS messages stamped after the estimate's time are held
-  and applied, sorted by stamp, just before the first IMU not older than them (while the IMU is
-  silent for more than ``imu_timeout_s`` they are applied at once: depth-only diving correction).
+  best-effort publishers both connect. Exactly one nav/odometry per accepted sensors/imu message
+  that advances the estimate, stamped with the estimate's time, i.e. the IMU stamp: depth/DVL/GPS
+  messages stamped after the estimate's time are held and applied, sorted by stamp, just before
+  the first IMU not older than them (while the IMU is silent for more than ``imu_timeout_s`` they
+  are applied at once: depth-only diving correction).
 - With ``lockstep``: exactly one nav/odometry per sensors/imu message, stamped with the IMU
   stamp. Every sensor callback only queues its message; the IMU callback then triggers a guard
   condition whose callback applies the queue sorted by (stamp, gps < dvl < depth < imu) and
