@@ -9,7 +9,9 @@ lauv_heading_controller:
   ros__parameters:
     lockstep: false
     control_rate_hz: 50.0
-    stale_timeout_s: 0.5
+    stale_hold_s: 0.5        # s, newest fresh estimate older (by its stamp): hold the last command
+    stale_timeout_s: 2.0     # s, older: fins neutral, propeller stale_rpm, controller reset (stale event)
+    stamp_future_tol_s: 0.1  # s, estimates stamped further ahead of the node clock are rejected
     vehicle_file: ''
     law: smc
     fin_max_deg: 25.0

@@ -40,7 +40,8 @@ def _node_class(name):
 
 def _odom(x, stamp_s):
     from lauv_msgs_py import converters as conv
-    return conv.odometry_from_eta_nu(x[:6], x[6:], conv.sec_to_stamp(stamp_s))
+    stamp = conv.ns_to_stamp(stamp_s) if isinstance(stamp_s, int) else conv.sec_to_stamp(stamp_s)
+    return conv.odometry_from_eta_nu(x[:6], x[6:], stamp)
 
 
 def _state(depth=2.0, heading=0.0, u=1.2):
@@ -91,6 +92,10 @@ def test_law_switch_at_run_time_and_refusal(rclpy_context):
     ("lauv_heading_controller", "law:=lqr", "law"),
     ("lauv_pitch_controller", "depth.lookahead_m:=-2.0", "depth.lookahead_m"),
     ("lauv_speed_controller", "speed.i_max_rpm:=0.0", "speed.i_max_rpm"),
+    ("lauv_speed_controller", "stale_hold_s:=3.0", "stale_hold_s"),        # not < stale_timeout_s
+    ("lauv_heading_controller", "stale_timeout_s:=-1.0", "stale_timeout_s"),
+    ("lauv_speed_controller", "stale_rpm:=5000.0", "stale_rpm"),            # > rpm_max
+    ("lauv_pitch_controller", "stamp_future_tol_s:=1", "stamp_future_tol_s"),  # int for a double
 ])
 def test_bad_start_parameter_exits_2(processes, exe, arg, key):
     p = processes.start(exe, "--ros-args", "-r", "__ns:=/lauv", "-p", arg)
@@ -134,12 +139,18 @@ class _Rig:
     def spin(self, t=0.01):
         self.ex.spin_once(timeout_sec=t)
 
-    def spin_for(self, seconds, odom_x=None, rate=50.0):
+    def now_ns(self) -> int:
+        """The controller node's clock (ns): estimates stamped with it are fresh."""
+        return self.node.get_clock().now().nanoseconds
+
+    def spin_for(self, seconds, odom_x=None, rate=50.0, stamp=None):
+        """Spin; with ``odom_x`` publish it at ``rate`` stamped ``stamp()`` (ns, default now)."""
         end = time.monotonic() + seconds
         nxt = time.monotonic()
         while time.monotonic() < end:
             if odom_x is not None and time.monotonic() >= nxt:
-                self.odom.publish(_odom(odom_x, time.monotonic()))
+                self.last_sent_ns = self.now_ns() if stamp is None else stamp()
+                self.odom.publish(_odom(odom_x, self.last_sent_ns))
                 nxt += 1.0 / rate
             self.spin(0.005)
 
@@ -155,7 +166,8 @@ class _Rig:
 
 def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
     from lauv_msgs_py.core import topics
-    rig = _Rig(rclpy_context, "lauv_pitch_controller")
+    rig = _Rig(rclpy_context, "lauv_pitch_controller",
+               overrides=[("stale_hold_s", 0.2), ("stale_timeout_s", 0.5)])
     try:
         x = _state(depth=2.0)
         rig.spin_for(0.3, x)
@@ -175,9 +187,9 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
         rig.spin_for(2.0, x)                 # the pitch reference filter swings over to +5 deg
         assert rig.node.mode == "pitch" and rig.node.setpoint == pytest.approx(math.radians(5.0))
         assert rig.cmds[-1] < 0.0                                    # nose up: -elevator
-        # stale: no odometry for > 0.5 s -> neutral, then recovery
+        # stale: no odometry for > stale_timeout_s = 0.5 s -> neutral, then recovery
         rig.spin_for(0.9)
-        assert rig.node.stale and rig.cmds[-1] == 0.0
+        assert rig.node.stale and rig.cmds[-1] == 0.0 and rig.node.monitor.events == 1
         n = len(rig.cmds)
         rig.spin_for(0.3)
         assert len(rig.cmds) > n and all(c == 0.0 for c in rig.cmds[n:])
@@ -189,7 +201,8 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
 
 def test_speed_and_heading_setpoints_and_stale(rclpy_context):
     from lauv_msgs_py.core import topics
-    rig = _Rig(rclpy_context, "lauv_speed_controller")
+    rig = _Rig(rclpy_context, "lauv_speed_controller",
+               overrides=[("stale_hold_s", 0.2), ("stale_timeout_s", 0.5), ("stale_rpm", 300.0)])
     try:
         x = _state(u=1.0)
         rig.publish(topics.SETPOINT_SPEED, 1.2)
@@ -200,7 +213,7 @@ def test_speed_and_heading_setpoints_and_stale(rclpy_context):
             rig.spin_for(0.1, x)
             assert rig.node.setpoint == 1.2
         rig.spin_for(0.9)
-        assert rig.cmds[-1] == 0.0                                   # stale: propeller off
+        assert rig.cmds[-1] == 300.0                                 # stale: propeller at stale_rpm
     finally:
         rig.close()
 

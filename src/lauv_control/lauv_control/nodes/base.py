@@ -3,15 +3,24 @@ in ``lauv_control.core``).
 
 - subscribes ``nav/odometry`` (the ESTIMATE; tests remap it to truth/odometry), decoded with
   ``lauv_msgs_py.converters.eta_nu_from_odometry`` into x = [eta, nu] NED/FRD;
-- publishes one command per control period: a timer at ``control_rate_hz`` in ROS time, or in
-  ``lockstep`` exactly one command per nav/odometry message: its callback only queues the
-  message and triggers a guard condition, whose callback computes and publishes, so setpoints
-  and propeller commands delivered in the same executor batch are applied first whatever the
-  subscription order (the result of a lockstep run must not depend on process timing);
-- stale estimate (no nav/odometry for ``stale_timeout_s`` of ROS time): neutral command (fins 0,
-  propeller 0), logged once, the controller state reset; recovers when data returns;
+- publishes exactly one command per nav/odometry message, computed when it arrives (dt = the
+  difference of consecutive estimate stamps, outside (0, 10 periods) one period):
+  - without ``lockstep`` (real time): in the subscription callback, for estimates that pass the
+    freshness gate (``lauv_control.core.stale.StampGate``: the stamp advances, is not from the
+    future, and is at most ``stale_hold_s`` old by the node clock); a watchdog timer at
+    ``control_rate_hz`` (ROS time) applies the stale policy when estimates stop or freeze
+    (``core.stale.StaleMonitor``: hold the last command up to ``stale_timeout_s``, then fins
+    neutral and propeller at ``stale_rpm``, one warning and one counted event per outage, the
+    controller state reset; recovery logged);
+  - with ``lockstep``: the callback only queues the message and triggers a guard condition,
+    whose callback computes and publishes, so setpoints and propeller commands delivered in the
+    same executor batch are applied first whatever the subscription order (the result of a
+    lockstep run must not depend on process timing); no freshness gate or stale policy (the
+    protocol delivers every estimate, in order, on simulated time);
 - setpoints are validated by the subclass; a rejected one is logged (throttled) and the last
-  valid one kept.
+  valid one kept;
+- at exit (``run_node``) one summary line: commands published, stale events, rejected
+  estimates by reason.
 """
 from __future__ import annotations
 
@@ -19,6 +28,7 @@ import math
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from nav_msgs.msg import Odometry
@@ -30,6 +40,8 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import qos_profile
 
+from ..core.stale import CLOCK_AGREE_S, FUTURE, LATE, REPEATED, Mode, StaleMonitor, StalePolicy, StampGate
+
 
 def frange(lo: float, hi: float):
     return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
@@ -38,15 +50,30 @@ def frange(lo: float, hi: float):
 #: parameters every controller node has: name -> (default, description, range, read_only)
 BASE_PARAMS = {
     "lockstep": (False, "one command per nav/odometry message (issue 7 lockstep protocol)", None, True),
-    "control_rate_hz": (50.0, "command rate without lockstep, Hz (ROS time)", frange(0.1, 1000.0), True),
-    "stale_timeout_s": (0.5, "no nav/odometry for this long (ROS time): neutral command, s",
-                        frange(0.01, 60.0), False),
+    "control_rate_hz": (50.0, "without lockstep: stale-policy watchdog rate, Hz (ROS time); the "
+                        "nominal period is also the dt of a first or out-of-range stamp step",
+                        frange(0.1, 1000.0), True),
+    "stale_hold_s": (0.5, "newest fresh estimate older than this (s, by its stamp): hold the last "
+                     "command (see lauv_control.core.stale)", None, False),
+    "stale_timeout_s": (2.0, "newest fresh estimate older than this (s): fins neutral, propeller "
+                        "stale_rpm, controller reset (one stale event); must be > stale_hold_s",
+                        None, False),
+    "stamp_future_tol_s": (0.1, "estimates stamped more than this ahead of the node clock are "
+                           "rejected, s", None, False),
     "vehicle_file": ("", "vehicle YAML of the controller's model ('' = built-in LAUV defaults)", None, True),
 }
 
+STALE_KEYS = ("stale_hold_s", "stale_timeout_s", "stamp_future_tol_s")
+
+
+def stale_policy_from(values: dict) -> StalePolicy:
+    """StalePolicy from the node parameter values (raises ParameterError naming the key)."""
+    return StalePolicy(hold_s=values["stale_hold_s"], timeout_s=values["stale_timeout_s"],
+                       future_tol_s=values["stamp_future_tol_s"])
+
 
 class ControllerNode(Node):
-    """Base class: parameters, estimate input, stale handling, timer/lockstep output."""
+    """Base class: parameters, estimate input, freshness and stale policy, command output."""
 
     OUTPUT_TOPIC = ""
 
@@ -57,7 +84,10 @@ class ControllerNode(Node):
             d = ParameterDescriptor(description=desc, read_only=ro)
             if rng is not None:
                 d.floating_point_range = rng
-            self.declare_parameter(pname, default, d)
+            try:
+                self.declare_parameter(pname, default, d)
+            except (InvalidParameterValueException, InvalidParameterTypeException) as e:
+                raise ParameterError(pname, "(override)", str(e).replace("\n", " ")) from None
         v = self.values()
         try:
             self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
@@ -65,16 +95,18 @@ class ControllerNode(Node):
             raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
         self.lockstep = bool(v["lockstep"])
         self.period = 1.0 / float(v["control_rate_hz"])
-        self.stale_timeout = float(v["stale_timeout_s"])
+        self.policy = stale_policy_from(v)
         self.configure(v)              # subclass: build the controller (raises ParameterError)
         self.add_on_set_parameters_callback(self._on_set)
 
-        self.x = None                  # latest estimate (12,)
-        self.t_est = None              # ROS time (s) of its arrival
-        self.t_prev_stamp = None       # stamp of the previous odometry (lockstep dt)
-        self.t_prev_tick = None
-        self.stale = True
-        self.stale_logged = False
+        self.x = None                  # latest estimate used for control (12,)
+        self.t_prev_stamp = None       # stamp (s) of the previous estimate used for control (dt)
+        self.gate = StampGate(self.policy)
+        self.monitor = StaleMonitor(self.policy)
+        self.n_invalid = 0             # undecodable / non-finite estimates
+        self.mismatch_warned = False
+        self.t_left_normal_ns = None   # node time at which control last left NORMAL
+        self.last_cmd = None
         self.n_commands = 0
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
@@ -83,7 +115,7 @@ class ControllerNode(Node):
         if self.lockstep:
             self.guard = self.create_guard_condition(self._on_guard)
         else:
-            self.create_timer(self.period, self._on_timer)
+            self.create_timer(self.period, self._on_watchdog)
 
     # ------------------------------------------------------------------ parameters
     def values(self) -> dict:
@@ -94,12 +126,13 @@ class ControllerNode(Node):
         for p in params:
             vals[p.name] = p.value
         try:
+            policy = stale_policy_from(vals)
             self.validate(vals)
         except (ParameterError, TypeError, ValueError) as e:
             return SetParametersResult(successful=False, reason=str(e))
         self.apply(vals)
-        if "stale_timeout_s" in [p.name for p in params]:
-            self.stale_timeout = float(vals["stale_timeout_s"])
+        if policy != self.policy:
+            self.policy = self.gate.policy = self.monitor.policy = policy
         return SetParametersResult(successful=True)
 
     # subclass hooks
@@ -116,10 +149,11 @@ class ControllerNode(Node):
         raise NotImplementedError
 
     def neutral(self) -> float:
+        """Command of the NEUTRAL stale mode (fins: 0 rad)."""
         return 0.0
 
     def reset_controller(self) -> None:
-        """Forget the controller state (called when the estimate goes stale)."""
+        """Forget the controller state (called at a stale event)."""
 
     # ------------------------------------------------------------------ helpers
     def now(self) -> float:
@@ -133,73 +167,143 @@ class ControllerNode(Node):
     def finite(value) -> bool:
         return isinstance(value, (int, float)) and math.isfinite(value)
 
+    @property
+    def stale(self) -> bool:
+        """Real time: control is not NORMAL (holding or neutral); always False in lockstep."""
+        return not self.lockstep and self.monitor.mode is not Mode.NORMAL
+
     # ------------------------------------------------------------------ input / output
     def _on_odom(self, msg: Odometry) -> None:
         if self.lockstep:
             self.nav_queue.append(msg)
             self.guard.trigger()
             return
-        self._use_odom(msg)
+        self._use_realtime(msg)
 
     def _on_guard(self) -> None:
         queued, self.nav_queue = self.nav_queue, []
         for msg in queued:
-            self._use_odom(msg)
+            self._use_lockstep(msg)
 
-    def _use_odom(self, msg: Odometry) -> None:
+    def _decode(self, msg: Odometry):
+        """x = [eta, nu] (12,) NED/FRD, or None (counted, logged) if unusable."""
         try:
             eta, nu, _, _ = conv.eta_nu_from_odometry(msg)
             x = np.concatenate([eta, nu])
             if not np.all(np.isfinite(x)):
                 raise LauvValueError("non-finite state")
         except LauvValueError as e:
-            self.get_logger().warning(f"dropped nav/odometry: {e}", throttle_duration_sec=2.0)
-            return
-        self.x = x
-        self.t_est = self.now()
-        stamp = conv.stamp_to_sec(msg.header.stamp)
-        if self.lockstep:
-            dt = self.period if self.t_prev_stamp is None else stamp - self.t_prev_stamp
-            self.t_prev_stamp = stamp
-            if not 0.0 < dt < 10.0 * self.period:
-                dt = self.period
-            self._recover_if_stale()
-            self._publish(self.compute(x, dt))
+            self.n_invalid += 1
+            self.get_logger().warning(f"dropped nav/odometry: {e} ({self.n_invalid} so far)",
+                                      throttle_duration_sec=2.0)
+            return None
+        return x
 
-    def _recover_if_stale(self) -> None:
-        if self.stale:
-            if self.stale_logged:
-                self.get_logger().info("nav/odometry is back: control resumed")
-            self.stale = False
-            self.stale_logged = False
-
-    def _on_timer(self) -> None:
-        now = self.now()
-        dt = self.period if self.t_prev_tick is None else now - self.t_prev_tick
-        self.t_prev_tick = now
+    def _dt(self, stamp: float) -> float:
+        """Stamp difference to the previous estimate used (s); one period if none or outside
+        (0, 10 periods)."""
+        dt = self.period if self.t_prev_stamp is None else stamp - self.t_prev_stamp
+        self.t_prev_stamp = stamp
         if not 0.0 < dt < 10.0 * self.period:
             dt = self.period
-        fresh = self.t_est is not None and (now - self.t_est) <= self.stale_timeout and now >= self.t_est
-        if not fresh:
-            if not self.stale:
-                self.reset_controller()
-            self.stale = True
-            if not self.stale_logged and self.t_est is not None:
-                self.get_logger().warning(
-                    f"nav/odometry stale (> {self.stale_timeout:.2f} s): neutral command")
-                self.stale_logged = True
-            self._publish(self.neutral())
+        return dt
+
+    def _use_lockstep(self, msg: Odometry) -> None:
+        x = self._decode(msg)
+        if x is None:
             return
-        self._recover_if_stale()
-        self._publish(self.compute(self.x, dt))
+        self.x = x
+        self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+
+    def _use_realtime(self, msg: Odometry) -> None:
+        x = self._decode(msg)
+        if x is None:
+            return
+        now_ns = self.get_clock().now().nanoseconds
+        stamp_ns = conv.stamp_to_ns(msg.header.stamp)
+        why = self.gate.offer(stamp_ns, now_ns)
+        if why is not None:
+            self._log_rejected(why)
+        elif self.gate.clock is False and not self.mismatch_warned:
+            self.mismatch_warned = True
+            self.get_logger().warning(
+                f"nav/odometry stamps are {self.gate.offset_s:.1f} s behind this node's clock "
+                f"(> {CLOCK_AGREE_S:g} s): the clocks disagree, so freshness falls back to arrival "
+                "time; if the graph runs on simulated time, start this node with "
+                "-p use_sim_time:=true")
+        mode = self._apply_policy(now_ns)
+        if why is None and mode is Mode.NORMAL:
+            self.x = x
+            self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+
+    def _log_rejected(self, why: str) -> None:
+        n = self.gate.rejected[why]
+        d = self.gate.offset_s
+        if why == FUTURE:
+            text = (f"nav/odometry stamped beyond stamp_future_tol_s = {self.policy.future_tol_s:g} s "
+                    "ahead of this node's clock: rejected (if every estimate is, check that this "
+                    "node and the estimator agree on use_sim_time)")
+        elif why == REPEATED:
+            text = "nav/odometry stamp did not advance (repeated or older): not used for control"
+        else:
+            text = (f"nav/odometry {d:.3f} s old on arrival (> stale_hold_s = {self.policy.hold_s:g} s): "
+                    "not used for control")
+        self.get_logger().warning(f"{text}; {n} so far", throttle_duration_sec=2.0)
+
+    def _apply_policy(self, now_ns: int) -> Mode:
+        """Step the stale policy at ``now_ns``; log and act on its transitions."""
+        mon = self.monitor
+        age = self.gate.age(now_ns)
+        mode = mon.step(age)
+        if mode is mon.previous:
+            return mode
+        log = self.get_logger()
+        if mon.previous is Mode.NORMAL:
+            self.t_left_normal_ns = now_ns
+        if mode is Mode.NEUTRAL:
+            self.reset_controller()
+            how = "none since the node clock jumped back" if age is None else f"{age:.2f} s old"
+            log.warning(f"nav/odometry stale (newest fresh estimate {how}, > stale_timeout_s = "
+                        f"{self.policy.timeout_s:g} s): fins neutral, propeller "
+                        f"{self.stale_rpm():g} rpm, controller reset (stale event {mon.events})")
+        elif mode is Mode.HOLD:
+            log.warning(f"nav/odometry late (newest fresh estimate {age:.2f} s old, > stale_hold_s = "
+                        f"{self.policy.hold_s:g} s): holding the last command",
+                        throttle_duration_sec=2.0)
+        elif mon.recovered:
+            out = (now_ns - self.t_left_normal_ns) * 1e-9 if self.t_left_normal_ns is not None else 0.0
+            log.info(f"nav/odometry is back after {out:.2f} s: control resumed")
+        return mode
+
+    def stale_rpm(self) -> float:
+        """Propeller rpm of NEUTRAL (the speed node sets it; 0 for the others, which do not
+        command the propeller)."""
+        return 0.0
+
+    def _on_watchdog(self) -> None:
+        mode = self._apply_policy(self.get_clock().now().nanoseconds)
+        if mode is Mode.NEUTRAL:
+            self._publish(self.neutral())
+        elif mode is Mode.HOLD and self.last_cmd is not None:
+            self._publish(self.last_cmd)
 
     def _publish(self, value: float) -> None:
-        self.pub.publish(Float64(data=float(value)))
+        self.last_cmd = float(value)
+        self.pub.publish(Float64(data=self.last_cmd))
         self.n_commands += 1
+
+    def summary(self) -> str:
+        """The exit summary line."""
+        r = self.gate.rejected
+        return (f"{self.get_name()}: {self.n_commands} commands published, "
+                f"{self.monitor.events} stale events, {self.monitor.holds} holds; rejected "
+                f"estimates: {r[REPEATED]} repeated or older stamp, {r[FUTURE]} future stamp, "
+                f"{r[LATE]} late, {self.n_invalid} invalid; {self.gate.by_arrival} judged by "
+                f"arrival time (clock mismatch), {self.gate.clock_resets} clock resets")
 
 
 def run_node(cls, args=None) -> int:
-    """main() of a controller node (see lauv_msgs_py.node_main.run_node)."""
+    """main() of a controller node (see lauv_msgs_py.node_main.run_node); logs the summary at exit."""
     from lauv_msgs_py.node_main import run_node as _run
 
-    return _run(cls, cls.NODE_NAME, args)
+    return _run(cls, cls.NODE_NAME, args, finish=lambda node: node.get_logger().info(node.summary()))

@@ -2,7 +2,8 @@
 
 rpm = steady speed map (lauv_dynamics.core.thruster.steady_rpm) + PI on the surge error,
 clipped to [0, rpm_max], with anti-windup (lauv_control.core.speed). Speed setpoints in
-[0, max_speed_mps]; before the first one the propeller is off.
+[0, max_speed_mps]; before the first one the propeller is off. Stale estimate (NEUTRAL, see
+lauv_control.core.stale): ``stale_rpm`` (default 0 rpm: the positively buoyant LAUV floats up).
 """
 from __future__ import annotations
 
@@ -13,10 +14,13 @@ from lauv_msgs_py.qos import qos_profile
 
 from ..core.config import speed_gains_from, speed_param_defaults
 from ..core.speed import SpeedController
+from ..core.stale import check_stale_rpm
 from .base import ControllerNode, frange, run_node
 
 NODE_NAME = "lauv_speed_controller"
-PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", frange(0.1, 5.0), False)}
+PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", frange(0.1, 5.0), False),
+          "stale_rpm": (0.0, "propeller command while the estimate is stale (NEUTRAL), rpm in "
+                        "[0, rpm_max]; 0 lets the positively buoyant vehicle float up", None, False)}
 for _k, _v in speed_param_defaults().items():
     PARAMS[_k] = (float(_v), f"speed loop gain {_k} (unit in the name or SI)", None, False)
 
@@ -36,14 +40,23 @@ class SpeedNode(ControllerNode):
 
     def configure(self, values: dict) -> None:
         self.ctrl = SpeedController(speed_gains_from(values), self.vehicle)
+        self.safe_rpm = check_stale_rpm(values["stale_rpm"], self.vehicle.rpm_max)
 
     def validate(self, values: dict) -> None:
         speed_gains_from(values)
+        check_stale_rpm(values["stale_rpm"], self.vehicle.rpm_max)
 
     def apply(self, values: dict) -> None:
         g = speed_gains_from(values)
         if g != self.ctrl.gains:
             self.ctrl = SpeedController(g, self.vehicle)
+        self.safe_rpm = check_stale_rpm(values["stale_rpm"], self.vehicle.rpm_max)
+
+    def neutral(self) -> float:
+        return self.safe_rpm
+
+    def stale_rpm(self) -> float:
+        return self.safe_rpm
 
     def reset_controller(self) -> None:
         self.ctrl.reset()
