@@ -88,6 +88,24 @@ def test_law_switch_at_run_time_and_refusal(rclpy_context):
         node.destroy_node()
 
 
+def test_stale_parameters_validated_at_run_time(rclpy_context):
+    from rclpy.parameter import Parameter
+    node = _node_class("lauv_speed_controller")(context=rclpy_context)
+    try:
+        r = node.set_parameters([Parameter("stale_hold_s", value=3.0)])[0]     # not < 2.0
+        assert not r.successful and "stale_hold_s" in r.reason
+        r = node.set_parameters([Parameter("stale_rpm", value=-5.0)])[0]
+        assert not r.successful and "stale_rpm" in r.reason
+        assert node.policy.hold_s == 0.5 and node.safe_rpm == 0.0
+        r = node.set_parameters([Parameter("stale_timeout_s", value=5.0), Parameter("stale_hold_s", value=3.0),
+                                 Parameter("stale_rpm", value=200.0)])[0]
+        assert r.successful
+        assert node.gate.policy.hold_s == node.monitor.policy.timeout_s - 2.0 == 3.0
+        assert node.neutral() == 200.0
+    finally:
+        node.destroy_node()
+
+
 @pytest.mark.parametrize("exe,arg,key", [
     ("lauv_heading_controller", "law:=lqr", "law"),
     ("lauv_pitch_controller", "depth.lookahead_m:=-2.0", "depth.lookahead_m"),
@@ -167,7 +185,7 @@ class _Rig:
 def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
     from lauv_msgs_py.core import topics
     rig = _Rig(rclpy_context, "lauv_pitch_controller",
-               overrides=[("stale_hold_s", 0.2), ("stale_timeout_s", 0.5)])
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.0)])
     try:
         x = _state(depth=2.0)
         rig.spin_for(0.3, x)
@@ -184,11 +202,12 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
         rig.spin_for(0.1, x)
         assert rig.node.mode == "depth"
         rig.publish(topics.SETPOINT_PITCH, math.radians(5.0))
-        rig.spin_for(2.0, x)                 # the pitch reference filter swings over to +5 deg
+        rig.spin_for(3.0, x)                 # the pitch reference filter swings over to +5 deg
+        # (from the depth mode's nose-down reference it crosses 0 only near 2 s: 3 s has margin)
         assert rig.node.mode == "pitch" and rig.node.setpoint == pytest.approx(math.radians(5.0))
         assert rig.cmds[-1] < 0.0                                    # nose up: -elevator
-        # stale: no odometry for > stale_timeout_s = 0.5 s -> neutral, then recovery
-        rig.spin_for(0.9)
+        # stale: no odometry for > stale_timeout_s = 1 s -> neutral, then recovery
+        rig.spin_for(1.5)
         assert rig.node.stale and rig.cmds[-1] == 0.0 and rig.node.monitor.events == 1
         n = len(rig.cmds)
         rig.spin_for(0.3)
@@ -202,7 +221,7 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
 def test_speed_and_heading_setpoints_and_stale(rclpy_context):
     from lauv_msgs_py.core import topics
     rig = _Rig(rclpy_context, "lauv_speed_controller",
-               overrides=[("stale_hold_s", 0.2), ("stale_timeout_s", 0.5), ("stale_rpm", 300.0)])
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.0), ("stale_rpm", 300.0)])
     try:
         x = _state(u=1.0)
         rig.publish(topics.SETPOINT_SPEED, 1.2)
@@ -212,7 +231,7 @@ def test_speed_and_heading_setpoints_and_stale(rclpy_context):
             rig.publish(topics.SETPOINT_SPEED, bad)
             rig.spin_for(0.1, x)
             assert rig.node.setpoint == 1.2
-        rig.spin_for(0.9)
+        rig.spin_for(1.5)
         assert rig.cmds[-1] == 300.0                                 # stale: propeller at stale_rpm
     finally:
         rig.close()
@@ -235,6 +254,36 @@ def test_heading_lockstep_one_command_per_odometry(rclpy_context):
         rig.publish(topics.SETPOINT_HEADING, float("nan"))
         rig.spin_for(0.1)
         assert rig.node.setpoint == pytest.approx(math.radians(-30.0))
+    finally:
+        rig.close()
+
+
+def test_heading_real_time_one_command_per_estimate_on_arrival(rclpy_context):
+    """Without lockstep: each fresh nav/odometry is answered by one command computed in its
+    callback, with dt = the stamp difference (the first: one period); the watchdog publishes
+    nothing while the estimate is fresh."""
+    from lauv_msgs_py.core import topics
+    rig = _Rig(rclpy_context, "lauv_heading_controller",
+               overrides=[("stale_hold_s", 2.0), ("stale_timeout_s", 4.0)])
+    node = rig.node
+    calls = []
+    compute = node.compute
+    node.compute = lambda x, dt: calls.append((dt, node.n_commands)) or compute(x, dt)
+    try:
+        rig.publish(topics.SETPOINT_HEADING, math.radians(-30.0))
+        assert wait_until(lambda: node.setpoint is not None, 10.0, rig.spin)
+        x = _state()
+        base = rig.now_ns() - 900_000_000                          # 0.9 s ago, 30 ms apart
+        for k in range(20):
+            rig.odom.publish(_odom(x, base + k * 30_000_000))
+            assert wait_until(lambda: len(calls) == k + 1, 10.0, rig.spin)
+        rig.spin_for(0.3)
+        assert len(calls) == 20
+        assert [dt for dt, _ in calls] == pytest.approx([0.02] + [0.03] * 19, abs=1e-6)
+        n0 = calls[0][1]
+        assert [n for _, n in calls] == list(range(n0, n0 + 20))  # nothing published in between
+        assert node.n_commands == n0 + 20 and not node.stale
+        assert rig.cmds[-1] > 0.0                                    # turn to port: +rudder
     finally:
         rig.close()
 

@@ -95,7 +95,7 @@ def test_frozen_estimate_is_stale(rclpy_context):
     from lauv_control.core.stale import REPEATED, Mode
     from lauv_msgs_py.core import topics
     rig = _Rig(rclpy_context, "lauv_speed_controller",
-               overrides=[("stale_hold_s", 0.3), ("stale_timeout_s", 0.8), ("stale_rpm", 250.0)])
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.2), ("stale_rpm", 250.0)])
     timed = _timed(rig, topics.ACTUATOR_PROPELLER)
     try:
         x = _state(u=1.0)
@@ -111,8 +111,8 @@ def test_frozen_estimate_is_stale(rclpy_context):
         rig.spin_for(0.2, x, stamp=lambda: frozen)
         assert rig.node.gate.last_stamp_ns == frozen
         n_rep = rig.node.gate.rejected[REPEATED]
-        assert n_rep >= 20                                 # ~50 over 1 s at 50 Hz
-        held, n_hold, n_neutral = _check_outage(timed, frozen, 0.3, 0.8, 250.0)
+        assert n_rep >= 20                                 # ~70 over 1.4 s at 50 Hz
+        held, n_hold, n_neutral = _check_outage(timed, frozen, 0.5, 1.2, 250.0)
         assert held > 900.0 and rig.node.monitor.events == 1
         assert computed == []                              # none computed from the frozen ones
         rig.spin_for(0.3, x)                               # stamps advance again
@@ -155,7 +155,7 @@ def test_stamps_on_another_clock_fall_back_to_arrival_time(rclpy_context):
     from lauv_control.core.stale import Mode
     from lauv_msgs_py.core import topics
     rig = _Rig(rclpy_context, "lauv_speed_controller",
-               overrides=[("stale_hold_s", 0.2), ("stale_timeout_s", 0.5)])
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.0)])
     try:
         x = _state(u=1.0)
         rig.publish(topics.SETPOINT_SPEED, 1.2)
@@ -180,8 +180,8 @@ def test_exit_summary_states_commands_stale_events_and_rejections(processes, rcl
     from lauv_msgs_py.core import topics
     from lauv_msgs_py.qos import qos_profile
 
-    p = processes.start("lauv_speed_controller", "--ros-args", "-p", "stale_hold_s:=0.2",
-                        "-p", "stale_timeout_s:=0.5")
+    p = processes.start("lauv_speed_controller", "--ros-args", "-p", "stale_hold_s:=0.5",
+                        "-p", "stale_timeout_s:=1.0")
     node = Node("tester", context=rclpy_context)
     ex = SingleThreadedExecutor(context=rclpy_context)
     ex.add_node(node)
@@ -201,7 +201,7 @@ def test_exit_summary_states_commands_stale_events_and_rejections(processes, rcl
             wait_until(lambda: False, 0.02, spin)
         stamp = now()
         odom.publish(_odom(x, stamp))
-        wait_until(lambda: False, 1.0, spin)               # > stale_timeout_s without estimates
+        wait_until(lambda: False, 1.6, spin)               # > stale_timeout_s without estimates
         odom.publish(_odom(x, now() + 3600 * S))
         odom.publish(_odom(x, stamp))                      # repeated
         wait_until(lambda: False, 0.3, spin)
