@@ -11,7 +11,7 @@ lauv_heading_controller:
     control_rate_hz: 50.0
     stale_hold_s: 0.5        # s, newest fresh estimate older (by its stamp): hold the last command
     stale_timeout_s: 2.0     # s, older: fins neutral, propeller stale_rpm, controller reset (stale event)
-    stamp_future_tol_s: 0.1  # s, estimates stamped further ahead of the node clock are rejected
+    stamp_future_tol_s: 1.0  # s, estimates stamped further ahead of the node clock (and newest estimate) are rejected
     vehicle_file: ''
     law: smc
     fin_max_deg: 25.0

@@ -258,6 +258,37 @@ def test_heading_lockstep_one_command_per_odometry(rclpy_context):
         rig.close()
 
 
+def test_lockstep_period_waits_for_the_previous_propeller_command(rclpy_context):
+    """Lockstep: nav k is computed only once propeller command k-1 is in (another writer, so it
+    can arrive after nav k), or after the 2 s fallback (counted); the run then does not depend
+    on that race."""
+    from std_msgs.msg import Float64
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+    rig = _Rig(rclpy_context, "lauv_heading_controller", overrides=[("lockstep", True)])
+    node = rig.node
+    prop = rig.tester.create_publisher(Float64, topics.ACTUATOR_PROPELLER, qos_profile(topics.QOS_ACTUATOR))
+    try:
+        assert wait_until(lambda: prop.get_subscription_count() > 0
+                          and node.count_publishers(topics.ACTUATOR_PROPELLER) > 0, 15.0, rig.spin)
+        x = _state()
+        rig.odom.publish(_odom(x, 0.0))                              # period 0: no command before it
+        assert wait_until(lambda: len(rig.cmds) == 1, 10.0, rig.spin)
+        rig.odom.publish(_odom(x, 0.02))                             # period 1 before propeller 0
+        assert wait_until(lambda: node.n_input_waits == 1, 10.0, rig.spin)
+        rig.spin_for(0.3)
+        assert len(rig.cmds) == 1 and node.n_input_waits_expired == 0
+        prop.publish(Float64(data=1000.0))                           # propeller command 0
+        assert wait_until(lambda: len(rig.cmds) == 2, 10.0, rig.spin)
+        assert node.surge.rpm == 1000.0                              # period 1 used command 0
+        rig.odom.publish(_odom(x, 0.04))                             # propeller 1 never comes
+        assert wait_until(lambda: len(rig.cmds) == 3, 15.0, rig.spin)
+        assert node.n_input_waits == 2 and node.n_input_waits_expired == 1
+        assert "lockstep input waits 2 (1 expired)" in node.summary()
+    finally:
+        rig.close()
+
+
 def test_heading_real_time_one_command_per_estimate_on_arrival(rclpy_context):
     """Without lockstep: each fresh nav/odometry is answered by one command computed in its
     callback, with dt = the stamp difference (the first: one period); the watchdog publishes

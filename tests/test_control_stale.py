@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from lauv_control.core.stale import (CLOCK_AGREE_S, FUTURE, LATE, REPEATED, Mode, StaleMonitor,
-                                     StalePolicy, StampGate, check_stale_rpm)
+from lauv_control.core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode,
+                                     StaleMonitor, StalePolicy, StampGate, check_stale_rpm)
 from lauv_msgs_py.core.errors import ParameterError
 
 pytestmark = pytest.mark.unit
@@ -19,7 +19,7 @@ T0 = 1_000 * S             # an arbitrary node time (ns)
 
 def test_policy_defaults_and_validation():
     p = StalePolicy()
-    assert (p.hold_s, p.timeout_s, p.future_tol_s) == (0.5, 2.0, 0.1)
+    assert (p.hold_s, p.timeout_s, p.future_tol_s) == (0.5, 2.0, 1.0)
     for kw, key in [({"hold_s": 2.0}, "stale_hold_s"), ({"hold_s": 3.0}, "stale_hold_s"),
                     ({"hold_s": 0.0}, "stale_hold_s"), ({"hold_s": math.nan}, "stale_hold_s"),
                     ({"timeout_s": -1.0}, "stale_timeout_s"), ({"timeout_s": math.inf}, "stale_timeout_s"),
@@ -70,7 +70,7 @@ def test_gate_fresh_repeated_older_and_age():
     assert g.age(T0 + 100_000_000) == pytest.approx(0.103)          # by the stamp
     assert g.offer(T0 - 3_000_000, T0 + 20_000_000) == REPEATED     # frozen stamp
     assert g.offer(T0 - 4_000_000, T0 + 40_000_000) == REPEATED     # older
-    assert g.rejected == {REPEATED: 2, FUTURE: 0, LATE: 0}
+    assert g.rejected == {REPEATED: 2, FUTURE: 0, LATE: 0, NO_CLOCK: 0}
     assert g.age(T0 + 1_000_000_000) == pytest.approx(1.003)        # rejected ones do not refresh it
     assert g.offer(T0 + 17_000_000, T0 + 1_000_000_000) == LATE     # advanced, 0.983 s old
     assert g.last_stamp_ns == T0 + 17_000_000 and g.rejected[LATE] == 1
@@ -81,7 +81,7 @@ def test_gate_fresh_repeated_older_and_age():
 
 
 def test_gate_future_stamp_rejected_and_does_not_poison_the_stream():
-    g = StampGate(StalePolicy(future_tol_s=0.1))
+    g = StampGate(StalePolicy(future_tol_s=0.1))        # tighter than the default 1 s
     assert g.offer(T0, T0) is None
     assert g.offer(T0 + 3600 * S, T0 + 20_000_000) == FUTURE          # +1 h
     assert g.offer(T0 + 150_000_000, T0 + 20_000_000) == FUTURE       # 0.13 s ahead
@@ -89,6 +89,27 @@ def test_gate_future_stamp_rejected_and_does_not_poison_the_stream():
     assert g.rejected[FUTURE] == 2 and g.last_stamp_ns == T0 + 100_000_000
     assert g.age(T0 + 20_000_000) == pytest.approx(-0.08)             # NORMAL for the monitor
     assert g.offer(T0 + 140_000_000, T0 + 40_000_000) is None
+
+
+def test_gate_before_the_node_clock_started():
+    g = StampGate(StalePolicy())
+    assert g.offer(20_000_000, 0) == NO_CLOCK                         # use_sim_time, no /clock yet
+    assert g.rejected[NO_CLOCK] == 1 and g.last_stamp_ns is None and g.age(0) is None
+    assert g.offer(40_000_000, 40_000_000) is None
+
+
+def test_gate_node_clock_lagging_behind_the_stream():
+    """A node clock frozen (no /clock processed) while estimates keep coming 20 ms apart: they
+    advance from the newest accepted stamp and are used; a jump beyond the tolerance is not."""
+    g = StampGate(StalePolicy(hold_s=0.5, future_tol_s=0.1))
+    assert g.offer(T0, T0) is None
+    for k in range(1, 51):                                            # 1 s of stamps, clock frozen
+        assert g.offer(T0 + k * 20_000_000, T0) is None, k
+    assert g.age(T0) == pytest.approx(-1.0)                           # NORMAL for the monitor
+    assert g.offer(T0 + 1_300_000_000, T0) == FUTURE                  # 0.3 s beyond the newest
+    assert g.offer(T0 + 3600 * S, T0) == FUTURE
+    assert g.rejected[FUTURE] == 2 and g.last_stamp_ns == T0 + 1_000_000_000
+    assert g.age(T0 + 1_600_000_000) == pytest.approx(0.6)            # the clock catches up
 
 
 def test_gate_clock_mismatch_falls_back_to_arrival_time():

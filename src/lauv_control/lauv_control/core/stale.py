@@ -9,7 +9,12 @@ control, when
 1. its stamp ADVANCES: a repeated or older stamp (a frozen estimator still publishing, a
    duplicate) is rejected and counted, so a stream that keeps arriving with a frozen stamp ages
    like a stream that stopped;
-2. it is not from the future: ``d = now - stamp < -future_tol_s`` is rejected and counted;
+2. it is not from the future: a stamp more than ``future_tol_s`` ahead of the node clock, or
+   of the newest accepted stamp where that is later, is rejected and counted. (A node's
+   simulated clock is only as new as the last /clock message it has processed, which under
+   load can lag the estimate stream by seconds while the estimates keep arriving in order;
+   stamps advancing from an accepted one are therefore not held against that lag. A first
+   stamp must be within ``future_tol_s`` of the node clock.)
 3. it is not LATE: while the node clock and the stamps agree, ``d <= hold_s`` (a late estimate
    is counted and not used, though its stamp becomes the newest).
 
@@ -54,6 +59,7 @@ CLOCK_AGREE_S = 1.0
 REPEATED = "repeated_or_older_stamp"
 FUTURE = "future_stamp"
 LATE = "late"
+NO_CLOCK = "no_clock"
 
 
 class Mode(enum.Enum):
@@ -75,7 +81,7 @@ class StalePolicy:
 
     hold_s: float = 0.5
     timeout_s: float = 2.0
-    future_tol_s: float = 0.1
+    future_tol_s: float = 1.0
 
     def __post_init__(self):
         _check("stale_hold_s", self.hold_s)
@@ -98,8 +104,9 @@ class StampGate:
     """Judges each estimate by its stamp (module doc) and keeps the age of the newest fresh one.
 
     ``offer(stamp_ns, now_ns)`` returns None for a FRESH estimate (use it for control) or the
-    reason it is not used: FUTURE, REPEATED (both discarded), LATE (its stamp advanced, so it
-    becomes the newest, but it was already older than ``hold_s`` on arrival). ``age(now_ns)``
+    reason it is not used: NO_CLOCK (node time 0: simulated time and no /clock yet), FUTURE,
+    REPEATED (all three discarded), LATE (its stamp advanced, so it becomes the newest, but it
+    was already older than ``hold_s`` on arrival). ``age(now_ns)``
     is the age of the newest fresh estimate, the input of :class:`StaleMonitor`: late
     estimates do not refresh it, so a stream that keeps arriving late still goes stale.
     State: ``clock`` (None = unknown, True = agree, False = mismatch: ages by arrival time).
@@ -109,7 +116,7 @@ class StampGate:
 
     def __init__(self, policy: StalePolicy):
         self.policy = policy
-        self.rejected = {REPEATED: 0, FUTURE: 0, LATE: 0}
+        self.rejected = {REPEATED: 0, FUTURE: 0, LATE: 0, NO_CLOCK: 0}
         self.by_arrival = 0
         self.clock_resets = 0
         self.forget()
@@ -122,11 +129,15 @@ class StampGate:
         self.offset_s = 0.0            # now - stamp of the newest accepted estimate, s
 
     def offer(self, stamp_ns: int, now_ns: int) -> str | None:
+        if now_ns <= 0:                # ROS time 0: use_sim_time and no /clock received yet
+            self.rejected[NO_CLOCK] += 1
+            return NO_CLOCK
         if self.last_arrival_ns is not None and now_ns < self.last_arrival_ns:
             self.forget()
             self.clock_resets += 1
         d = (now_ns - stamp_ns) * 1e-9
-        if d < -self.policy.future_tol_s:
+        ref_ns = now_ns if self.last_stamp_ns is None else max(now_ns, self.last_stamp_ns)
+        if (stamp_ns - ref_ns) * 1e-9 > self.policy.future_tol_s:
             self.rejected[FUTURE] += 1
             return FUTURE
         if self.last_stamp_ns is not None and stamp_ns <= self.last_stamp_ns:

@@ -64,14 +64,28 @@ class AttitudeNode(ControllerNode):
             self.rpm = float(msg.data)
         self.rpm_log.append((self.rpm_count, self.rpm))
         self.rpm_count += 1
+        if self.lockstep and self.deferred_since is not None:
+            self.guard.trigger()
+
+    def lockstep_ready(self) -> bool:
+        """Period k (the next nav/odometry) needs propeller command k-1: it is published before
+        nav k exists (the simulator has it before truth k), but by another writer, so it can
+        reach this node after nav k. Waited for unless nothing publishes the propeller."""
+        k = self.nav_count
+        return (k == 0 or self.rpm_count >= k
+                or self.count_publishers(topics.ACTUATOR_PROPELLER) == 0)
+
+    def lockstep_awaited(self) -> str:
+        return f"propeller command {self.nav_count - 1}"
 
     def _rpm_of_previous_period(self):
         """Lockstep: the propeller command of period k-1 while computing period k.
 
         The speed controller sends exactly one command per nav/odometry message. Command k-1
-        has arrived before nav k (the simulator waited for it before it published truth k), but
-        command k, computed from the same nav k as this node, may or may not have: using it would
-        make the run depend on which process was faster. So period k always uses command k-1.
+        was published before nav k (the simulator waited for it before it published truth k),
+        and the guard waits for it to arrive here (lockstep_ready); command k, computed from the
+        same nav k as this node, may or may not have arrived: using it would make the run depend
+        on which process was faster. So period k always uses command k-1.
         """
         k = self.nav_count
         self.nav_count += 1

@@ -25,9 +25,11 @@ in ``lauv_control.core``).
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -40,7 +42,12 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import qos_profile
 
-from ..core.stale import CLOCK_AGREE_S, FUTURE, LATE, REPEATED, Mode, StaleMonitor, StalePolicy, StampGate
+from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
+                          StalePolicy, StampGate)
+
+
+#: lockstep: wall time (s) the guard waits for an input of the period (see lockstep_ready)
+LOCKSTEP_INPUT_WAIT_S = 2.0
 
 
 def frange(lo: float, hi: float):
@@ -58,12 +65,10 @@ BASE_PARAMS = {
     "stale_timeout_s": (2.0, "newest fresh estimate older than this (s): fins neutral, propeller "
                         "stale_rpm, controller reset (one stale event); must be > stale_hold_s",
                         None, False),
-    "stamp_future_tol_s": (0.1, "estimates stamped more than this ahead of the node clock are "
+    "stamp_future_tol_s": (1.0, "estimates stamped more than this ahead of the node clock are "
                            "rejected, s", None, False),
     "vehicle_file": ("", "vehicle YAML of the controller's model ('' = built-in LAUV defaults)", None, True),
 }
-
-STALE_KEYS = ("stale_hold_s", "stale_timeout_s", "stamp_future_tol_s")
 
 
 def stale_policy_from(values: dict) -> StalePolicy:
@@ -112,8 +117,12 @@ class ControllerNode(Node):
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
         self.create_subscription(Odometry, topics.NAV_ODOMETRY, self._on_odom, qos_profile(topics.QOS_STREAM))
         self.nav_queue = []            # lockstep: nav/odometry messages waiting for the guard
+        self.deferred_since = None     # lockstep: wall time since the guard waits for an input
+        self.n_input_waits = 0         # lockstep: periods whose input the guard had to wait for
+        self.n_input_waits_expired = 0
         if self.lockstep:
             self.guard = self.create_guard_condition(self._on_guard)
+            self.create_timer(0.1, self._retrigger, clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(self.period, self._on_watchdog)
 
@@ -155,6 +164,15 @@ class ControllerNode(Node):
     def reset_controller(self) -> None:
         """Forget the controller state (called at a stale event)."""
 
+    def lockstep_ready(self) -> bool:
+        """Lockstep: every input the next queued nav/odometry's period needs is in (the
+        guard computes it only then, or after LOCKSTEP_INPUT_WAIT_S)."""
+        return True
+
+    def lockstep_awaited(self) -> str:
+        """Lockstep: what ``lockstep_ready`` waits for (for the warning)."""
+        return "an input"
+
     # ------------------------------------------------------------------ helpers
     def now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -181,9 +199,27 @@ class ControllerNode(Node):
         self._use_realtime(msg)
 
     def _on_guard(self) -> None:
-        queued, self.nav_queue = self.nav_queue, []
-        for msg in queued:
-            self._use_lockstep(msg)
+        while self.nav_queue:
+            if not self.lockstep_ready():
+                now = time.monotonic()
+                if self.deferred_since is None:
+                    self.deferred_since = now
+                    self.n_input_waits += 1
+                if now - self.deferred_since < LOCKSTEP_INPUT_WAIT_S:
+                    return                 # re-triggered by the awaited input (or the retry timer)
+                self.n_input_waits_expired += 1
+                self.get_logger().warning(
+                    f"lockstep: {self.lockstep_awaited()} did not arrive within "
+                    f"{LOCKSTEP_INPUT_WAIT_S:g} s; computing without it "
+                    f"({self.n_input_waits_expired} so far)", throttle_duration_sec=5.0)
+            self.deferred_since = None
+            self._use_lockstep(self.nav_queue.pop(0))
+
+    def _retrigger(self) -> None:
+        """Lockstep, wall clock: re-run a deferred guard so its wait expires even when no
+        further message arrives."""
+        if self.deferred_since is not None:
+            self.guard.trigger()
 
     def _decode(self, msg: Odometry):
         """x = [eta, nu] (12,) NED/FRD, or None (counted, logged) if unusable."""
@@ -238,17 +274,21 @@ class ControllerNode(Node):
 
     def _log_rejected(self, why: str) -> None:
         n = self.gate.rejected[why]
-        d = self.gate.offset_s
+        log = self.get_logger()
+        if why == NO_CLOCK:       # normal at start-up under use_sim_time
+            log.info(f"nav/odometry before this node's clock started (simulated time, no /clock "
+                     f"yet): not used; {n} so far", throttle_duration_sec=2.0)
+            return
         if why == FUTURE:
-            text = (f"nav/odometry stamped beyond stamp_future_tol_s = {self.policy.future_tol_s:g} s "
-                    "ahead of this node's clock: rejected (if every estimate is, check that this "
-                    "node and the estimator agree on use_sim_time)")
+            text = (f"nav/odometry stamped more than stamp_future_tol_s = {self.policy.future_tol_s:g} s "
+                    "ahead of this node's clock (and of the newest estimate): rejected (if every "
+                    "estimate is, check that this node and the estimator agree on use_sim_time)")
         elif why == REPEATED:
             text = "nav/odometry stamp did not advance (repeated or older): not used for control"
         else:
-            text = (f"nav/odometry {d:.3f} s old on arrival (> stale_hold_s = {self.policy.hold_s:g} s): "
-                    "not used for control")
-        self.get_logger().warning(f"{text}; {n} so far", throttle_duration_sec=2.0)
+            text = (f"nav/odometry {self.gate.offset_s:.3f} s old on arrival (> stale_hold_s = "
+                    f"{self.policy.hold_s:g} s): not used for control")
+        log.warning(f"{text}; {n} so far", throttle_duration_sec=2.0)
 
     def _apply_policy(self, now_ns: int) -> Mode:
         """Step the stale policy at ``now_ns``; log and act on its transitions."""
@@ -294,12 +334,15 @@ class ControllerNode(Node):
 
     def summary(self) -> str:
         """The exit summary line."""
-        r = self.gate.rejected
-        return (f"{self.get_name()}: {self.n_commands} commands published, "
+        r, g = self.gate.rejected, self.gate
+        line = (f"{self.get_name()}: {self.n_commands} commands published, "
                 f"{self.monitor.events} stale events, {self.monitor.holds} holds; rejected "
                 f"estimates: {r[REPEATED]} repeated or older stamp, {r[FUTURE]} future stamp, "
-                f"{r[LATE]} late, {self.n_invalid} invalid; {self.gate.by_arrival} judged by "
-                f"arrival time (clock mismatch), {self.gate.clock_resets} clock resets")
+                f"{r[LATE]} late, {r[NO_CLOCK]} before the clock started, {self.n_invalid} invalid; "
+                f"{g.by_arrival} judged by arrival time (clock mismatch), {g.clock_resets} clock resets")
+        if self.lockstep:
+            line += f"; lockstep input waits {self.n_input_waits} ({self.n_input_waits_expired} expired)"
+        return line
 
 
 def run_node(cls, args=None) -> int:
