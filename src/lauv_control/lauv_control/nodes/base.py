@@ -65,8 +65,8 @@ BASE_PARAMS = {
     "stale_timeout_s": (2.0, "newest fresh estimate older than this (s): fins neutral, propeller "
                         "stale_rpm, controller reset (one stale event); must be > stale_hold_s",
                         None, False),
-    "stamp_future_tol_s": (1.0, "estimates stamped more than this ahead of the node clock are "
-                           "rejected, s", None, False),
+    "stamp_future_tol_s": (1.0, "estimates stamped more than this ahead of the node clock (and of "
+                           "the newest accepted estimate) are rejected, s", None, False),
     "vehicle_file": ("", "vehicle YAML of the controller's model ('' = built-in LAUV defaults)", None, True),
 }
 
@@ -158,7 +158,7 @@ class ControllerNode(Node):
         raise NotImplementedError
 
     def neutral(self) -> float:
-        """Command of the NEUTRAL stale mode (fins: 0 rad)."""
+        """Command of the NEUTRAL stale mode (fins: 0 rad; the speed node: stale_rpm)."""
         return 0.0
 
     def reset_controller(self) -> None:
@@ -304,8 +304,8 @@ class ControllerNode(Node):
             self.reset_controller()
             how = "none since the node clock jumped back" if age is None else f"{age:.2f} s old"
             log.warning(f"nav/odometry stale (newest fresh estimate {how}, > stale_timeout_s = "
-                        f"{self.policy.timeout_s:g} s): fins neutral, propeller "
-                        f"{self.stale_rpm():g} rpm, controller reset (stale event {mon.events})")
+                        f"{self.policy.timeout_s:g} s): {self.OUTPUT_TOPIC} = {self.neutral():g} "
+                        f"(neutral), controller reset (stale event {mon.events})")
         elif mode is Mode.HOLD:
             log.warning(f"nav/odometry late (newest fresh estimate {age:.2f} s old, > stale_hold_s = "
                         f"{self.policy.hold_s:g} s): holding the last command",
@@ -314,11 +314,6 @@ class ControllerNode(Node):
             out = (now_ns - self.t_left_normal_ns) * 1e-9 if self.t_left_normal_ns is not None else 0.0
             log.info(f"nav/odometry is back after {out:.2f} s: control resumed")
         return mode
-
-    def stale_rpm(self) -> float:
-        """Propeller rpm of NEUTRAL (the speed node sets it; 0 for the others, which do not
-        command the propeller)."""
-        return 0.0
 
     def _on_watchdog(self) -> None:
         mode = self._apply_policy(self.get_clock().now().nanoseconds)

@@ -55,9 +55,6 @@ class SpeedNode(ControllerNode):
     def neutral(self) -> float:
         return self.safe_rpm
 
-    def stale_rpm(self) -> float:
-        return self.safe_rpm
-
     def reset_controller(self) -> None:
         self.ctrl.reset()
 
