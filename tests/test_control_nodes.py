@@ -40,7 +40,8 @@ def _node_class(name):
 
 def _odom(x, stamp_s):
     from lauv_msgs_py import converters as conv
-    return conv.odometry_from_eta_nu(x[:6], x[6:], conv.sec_to_stamp(stamp_s))
+    stamp = conv.ns_to_stamp(stamp_s) if isinstance(stamp_s, int) else conv.sec_to_stamp(stamp_s)
+    return conv.odometry_from_eta_nu(x[:6], x[6:], stamp)
 
 
 def _state(depth=2.0, heading=0.0, u=1.2):
@@ -87,10 +88,32 @@ def test_law_switch_at_run_time_and_refusal(rclpy_context):
         node.destroy_node()
 
 
+def test_stale_parameters_validated_at_run_time(rclpy_context):
+    from rclpy.parameter import Parameter
+    node = _node_class("lauv_speed_controller")(context=rclpy_context)
+    try:
+        r = node.set_parameters([Parameter("stale_hold_s", value=3.0)])[0]     # not < 2.0
+        assert not r.successful and "stale_hold_s" in r.reason
+        r = node.set_parameters([Parameter("stale_rpm", value=-5.0)])[0]
+        assert not r.successful and "stale_rpm" in r.reason
+        assert node.policy.hold_s == 0.5 and node.safe_rpm == 0.0
+        r = node.set_parameters([Parameter("stale_timeout_s", value=5.0), Parameter("stale_hold_s", value=3.0),
+                                 Parameter("stale_rpm", value=200.0)])[0]
+        assert r.successful
+        assert node.gate.policy.hold_s == node.monitor.policy.timeout_s - 2.0 == 3.0
+        assert node.neutral() == 200.0
+    finally:
+        node.destroy_node()
+
+
 @pytest.mark.parametrize("exe,arg,key", [
     ("lauv_heading_controller", "law:=lqr", "law"),
     ("lauv_pitch_controller", "depth.lookahead_m:=-2.0", "depth.lookahead_m"),
     ("lauv_speed_controller", "speed.i_max_rpm:=0.0", "speed.i_max_rpm"),
+    ("lauv_speed_controller", "stale_hold_s:=3.0", "stale_hold_s"),        # not < stale_timeout_s
+    ("lauv_heading_controller", "stale_timeout_s:=-1.0", "stale_timeout_s"),
+    ("lauv_speed_controller", "stale_rpm:=5000.0", "stale_rpm"),            # > rpm_max
+    ("lauv_pitch_controller", "stamp_future_tol_s:=1", "stamp_future_tol_s"),  # int for a double
 ])
 def test_bad_start_parameter_exits_2(processes, exe, arg, key):
     p = processes.start(exe, "--ros-args", "-r", "__ns:=/lauv", "-p", arg)
@@ -134,12 +157,18 @@ class _Rig:
     def spin(self, t=0.01):
         self.ex.spin_once(timeout_sec=t)
 
-    def spin_for(self, seconds, odom_x=None, rate=50.0):
+    def now_ns(self) -> int:
+        """The controller node's clock (ns): estimates stamped with it are fresh."""
+        return self.node.get_clock().now().nanoseconds
+
+    def spin_for(self, seconds, odom_x=None, rate=50.0, stamp=None):
+        """Spin; with ``odom_x`` publish it at ``rate`` stamped ``stamp()`` (ns, default now)."""
         end = time.monotonic() + seconds
         nxt = time.monotonic()
         while time.monotonic() < end:
             if odom_x is not None and time.monotonic() >= nxt:
-                self.odom.publish(_odom(odom_x, time.monotonic()))
+                self.last_sent_ns = self.now_ns() if stamp is None else stamp()
+                self.odom.publish(_odom(odom_x, self.last_sent_ns))
                 nxt += 1.0 / rate
             self.spin(0.005)
 
@@ -155,7 +184,8 @@ class _Rig:
 
 def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
     from lauv_msgs_py.core import topics
-    rig = _Rig(rclpy_context, "lauv_pitch_controller")
+    rig = _Rig(rclpy_context, "lauv_pitch_controller",
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.0)])
     try:
         x = _state(depth=2.0)
         rig.spin_for(0.3, x)
@@ -172,12 +202,13 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
         rig.spin_for(0.1, x)
         assert rig.node.mode == "depth"
         rig.publish(topics.SETPOINT_PITCH, math.radians(5.0))
-        rig.spin_for(2.0, x)                 # the pitch reference filter swings over to +5 deg
+        rig.spin_for(3.0, x)                 # the pitch reference filter swings over to +5 deg
+        # (from the depth mode's nose-down reference it crosses 0 only near 2 s: 3 s has margin)
         assert rig.node.mode == "pitch" and rig.node.setpoint == pytest.approx(math.radians(5.0))
         assert rig.cmds[-1] < 0.0                                    # nose up: -elevator
-        # stale: no odometry for > 0.5 s -> neutral, then recovery
-        rig.spin_for(0.9)
-        assert rig.node.stale and rig.cmds[-1] == 0.0
+        # stale: no odometry for > stale_timeout_s = 1 s -> neutral, then recovery
+        rig.spin_for(1.5)
+        assert rig.node.stale and rig.cmds[-1] == 0.0 and rig.node.monitor.events == 1
         n = len(rig.cmds)
         rig.spin_for(0.3)
         assert len(rig.cmds) > n and all(c == 0.0 for c in rig.cmds[n:])
@@ -189,7 +220,8 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
 
 def test_speed_and_heading_setpoints_and_stale(rclpy_context):
     from lauv_msgs_py.core import topics
-    rig = _Rig(rclpy_context, "lauv_speed_controller")
+    rig = _Rig(rclpy_context, "lauv_speed_controller",
+               overrides=[("stale_hold_s", 0.5), ("stale_timeout_s", 1.0), ("stale_rpm", 300.0)])
     try:
         x = _state(u=1.0)
         rig.publish(topics.SETPOINT_SPEED, 1.2)
@@ -199,8 +231,8 @@ def test_speed_and_heading_setpoints_and_stale(rclpy_context):
             rig.publish(topics.SETPOINT_SPEED, bad)
             rig.spin_for(0.1, x)
             assert rig.node.setpoint == 1.2
-        rig.spin_for(0.9)
-        assert rig.cmds[-1] == 0.0                                   # stale: propeller off
+        rig.spin_for(1.5)
+        assert rig.cmds[-1] == 300.0                                 # stale: propeller at stale_rpm
     finally:
         rig.close()
 
@@ -222,6 +254,67 @@ def test_heading_lockstep_one_command_per_odometry(rclpy_context):
         rig.publish(topics.SETPOINT_HEADING, float("nan"))
         rig.spin_for(0.1)
         assert rig.node.setpoint == pytest.approx(math.radians(-30.0))
+    finally:
+        rig.close()
+
+
+def test_lockstep_period_waits_for_the_previous_propeller_command(rclpy_context):
+    """Lockstep: nav k is computed only once propeller command k-1 is in (another writer, so it
+    can arrive after nav k), or after the 2 s fallback (counted); the run then does not depend
+    on that race."""
+    from std_msgs.msg import Float64
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+    rig = _Rig(rclpy_context, "lauv_heading_controller", overrides=[("lockstep", True)])
+    node = rig.node
+    prop = rig.tester.create_publisher(Float64, topics.ACTUATOR_PROPELLER, qos_profile(topics.QOS_ACTUATOR))
+    try:
+        assert wait_until(lambda: prop.get_subscription_count() > 0
+                          and node.count_publishers(topics.ACTUATOR_PROPELLER) > 0, 15.0, rig.spin)
+        x = _state()
+        rig.odom.publish(_odom(x, 0.0))                              # period 0: no command before it
+        assert wait_until(lambda: len(rig.cmds) == 1, 10.0, rig.spin)
+        rig.odom.publish(_odom(x, 0.02))                             # period 1 before propeller 0
+        assert wait_until(lambda: node.n_input_waits == 1, 10.0, rig.spin)
+        rig.spin_for(0.3)
+        assert len(rig.cmds) == 1 and node.n_input_waits_expired == 0
+        prop.publish(Float64(data=1000.0))                           # propeller command 0
+        assert wait_until(lambda: len(rig.cmds) == 2, 10.0, rig.spin)
+        assert node.surge.rpm == 1000.0                              # period 1 used command 0
+        rig.odom.publish(_odom(x, 0.04))                             # propeller 1 never comes
+        assert wait_until(lambda: len(rig.cmds) == 3, 15.0, rig.spin)
+        assert node.n_input_waits == 2 and node.n_input_waits_expired == 1
+        assert "lockstep input waits 2 (1 expired)" in node.summary()
+    finally:
+        rig.close()
+
+
+def test_heading_real_time_one_command_per_estimate_on_arrival(rclpy_context):
+    """Without lockstep: each fresh nav/odometry is answered by one command computed in its
+    callback, with dt = the stamp difference (the first: one period); the watchdog publishes
+    nothing while the estimate is fresh."""
+    from lauv_msgs_py.core import topics
+    rig = _Rig(rclpy_context, "lauv_heading_controller",
+               overrides=[("stale_hold_s", 2.0), ("stale_timeout_s", 4.0)])
+    node = rig.node
+    calls = []
+    compute = node.compute
+    node.compute = lambda x, dt: calls.append((dt, node.n_commands)) or compute(x, dt)
+    try:
+        rig.publish(topics.SETPOINT_HEADING, math.radians(-30.0))
+        assert wait_until(lambda: node.setpoint is not None, 10.0, rig.spin)
+        x = _state()
+        base = rig.now_ns() - 900_000_000                          # 0.9 s ago, 30 ms apart
+        for k in range(20):
+            rig.odom.publish(_odom(x, base + k * 30_000_000))
+            assert wait_until(lambda: len(calls) == k + 1, 10.0, rig.spin)
+        rig.spin_for(0.3)
+        assert len(calls) == 20
+        assert [dt for dt, _ in calls] == pytest.approx([0.02] + [0.03] * 19, abs=1e-6)
+        n0 = calls[0][1]
+        assert [n for _, n in calls] == list(range(n0, n0 + 20))  # nothing published in between
+        assert node.n_commands == n0 + 20 and not node.stale
+        assert rig.cmds[-1] > 0.0                                    # turn to port: +rudder
     finally:
         rig.close()
 
