@@ -431,27 +431,24 @@ class RecorderNode(Node):
 
 
 def main(args=None) -> int:
-    """Console script ``lauv_recorder``; SIGINT/SIGTERM drain the queues and close cleanly."""
-    import signal
-    import threading
-
+    """Console script ``lauv_recorder``; SIGINT/SIGTERM (once or repeated) drain the queues and
+    close the file cleanly."""
     from lauv_msgs_py.matched import MatchReporter
-    from lauv_msgs_py.spin import LeanExecutor
+    from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
+                                   interrupted)
     from rclpy.signals import SignalHandlerOptions
 
+    install_signal_handlers()   # only recorded: the loop ends at its next wake-up
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
     node = None
     code = 0
     try:
         node = RecorderNode()
         MatchReporter(node)
         executor = LeanExecutor(node)
-        while not stop.is_set() and rclpy.ok():
+        while not interrupted() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-        node.drain(executor)
+        node.drain(executor, max_s=1.0)   # bounded: the process is gone within 2 s of the signal
     except ParameterError as exc:
         rclpy.logging.get_logger(NODE_NAME).error(f"bad parameter: {exc}")
         code = 2
@@ -459,10 +456,12 @@ def main(args=None) -> int:
         pass
     finally:
         if node is not None:
-            node.close()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+            try:
+                node.close()
+            finally:
+                node.destroy_node()
+        rclpy.try_shutdown()
+    exit_if_interrupted(code)
     return code
 
 

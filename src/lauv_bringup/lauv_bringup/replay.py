@@ -327,16 +327,19 @@ class ReplayNode(Node):
         self._thread.join(timeout=2.0)
 
 
-def _spin_until_done(node: ReplayNode, stop_event: threading.Event | None = None) -> None:
+def _spin_until_done(node: ReplayNode) -> None:
+    """Spin until the playback is done or a signal is recorded (then ``_stop`` ends it)."""
     from rclpy.executors import SingleThreadedExecutor
+
+    from lauv_msgs_py.spin import interrupted
 
     ex = SingleThreadedExecutor()
     ex.add_node(node)
-    while rclpy.ok() and not node.done.is_set():
+    while rclpy.ok() and not node.done.is_set() and not interrupted():
         ex.spin_once(timeout_sec=0.05)
     # let reliable transport deliver the tail before the publishers go away
     t_end = time.monotonic() + 0.5
-    while rclpy.ok() and time.monotonic() < t_end:
+    while rclpy.ok() and time.monotonic() < t_end and not interrupted():
         ex.spin_once(timeout_sec=0.05)
 
 

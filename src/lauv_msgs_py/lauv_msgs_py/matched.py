@@ -15,6 +15,10 @@ changes, one ``std_msgs/String`` with JSON
 on ``graph/matched`` (reliable, transient local, depth 1: a late reader gets each node's latest
 counts; read it with :data:`READER_QOS`). ``lauv run`` waits on these counts (``lauv_bringup.graph.unmatched``) before it lets
 the simulator publish truth 0. ``ros2 topic echo /lauv/graph/matched`` shows them to a user.
+
+At shutdown (the context going away, an endpoint or the node destroyed under the timer) a
+check that cannot count or publish is skipped without a word; once the context is no longer
+valid the timer is cancelled.
 """
 from __future__ import annotations
 
@@ -68,11 +72,19 @@ class MatchReporter:
         self.check()
 
     def check(self) -> None:
-        now = counts(self.node)
-        if now != self.last:
-            self.last = now
-            self.pub.publish(self._String(data=json.dumps({"node": self.node.get_name(), **now},
-                                                           sort_keys=True)))
+        try:
+            now = counts(self.node)
+            if now != self.last:
+                self.pub.publish(self._String(data=json.dumps({"node": self.node.get_name(), **now},
+                                                               sort_keys=True)))
+                self.last = now
+        except RuntimeError:   # rclpy's RCLError / InvalidHandle: shutting down (module doc)
+            if not self.node.context.ok():
+                try:
+                    self.timer.cancel()
+                except RuntimeError:
+                    pass
+            # otherwise the count is tried again at the next check
 
 
 def parse(data: str) -> tuple[str, dict] | None:

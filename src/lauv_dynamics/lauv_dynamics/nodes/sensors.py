@@ -34,7 +34,8 @@ from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import LeanExecutor, install_signal_handlers
+from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
+                               interrupted)
 
 from ..core import sensors as S
 from .simulator import declare_all
@@ -173,8 +174,8 @@ class SensorsNode(Node):
 
 
 def main(args=None) -> int:
+    install_signal_handlers()   # only recorded: the loop ends at its next wake-up (lauv_msgs_py.spin)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    install_signal_handlers()
     node = None
     try:
         try:
@@ -185,7 +186,7 @@ def main(args=None) -> int:
         MatchReporter(node)
         executor = LeanExecutor(node)
         try:
-            while rclpy.ok():           # short waits so signals get handled between messages
+            while rclpy.ok() and not interrupted():
                 executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
@@ -194,6 +195,7 @@ def main(args=None) -> int:
             node.get_logger().info(node.summary())
             node.destroy_node()
         rclpy.try_shutdown()
+    exit_if_interrupted(0)
     return 0
 
 

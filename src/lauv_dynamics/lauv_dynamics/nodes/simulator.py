@@ -27,7 +27,6 @@ The simulation runs in its own thread; the executor only moves messages.
 from __future__ import annotations
 
 import math
-import signal
 import threading
 import time
 
@@ -50,7 +49,8 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import LeanExecutor, install_signal_handlers
+from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
+                               interrupted)
 
 from ..core import current as cur
 from ..core import uncertainty as unc
@@ -352,10 +352,12 @@ class SimulatorNode(Node):
 
 
 def main(args=None) -> int:
-    # SIGINT arrives as KeyboardInterrupt (no rclpy handler), so the context is still valid
-    # while the exit summary is logged
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    # signals are only recorded (lauv_msgs_py.spin): the loop below ends at its next wake-up and
+    # the context is still valid while the exit summary is logged; a repeated SIGINT (`lauv run`
+    # stops the simulator first, then the whole graph) cannot abort the stop and lose the
+    # summary with its lockstep-timeout count
     install_signal_handlers()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0
     try:
@@ -368,24 +370,19 @@ def main(args=None) -> int:
         executor = LeanExecutor(node)
         node.start()
         try:
-            while rclpy.ok() and node.fatal is None:   # short waits so signals get handled
+            while rclpy.ok() and node.fatal is None and not interrupted():
                 executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
-            # (a SIGINT inside rclpy's take_message is raised as KeyboardInterrupt by LeanExecutor)
             pass
     finally:
-        # a repeated SIGINT (`lauv run` stops the simulator first, then the whole graph) must not
-        # abort the stop and lose the exit summary with its lockstep-timeout count; SIGTERM still
-        # escalates
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.stop()
             node.get_logger().info(node.summary())
             if node.fatal:
                 code = 3
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.try_shutdown()
+        rclpy.try_shutdown()
+    exit_if_interrupted(code)
     return code
 
 
