@@ -130,3 +130,74 @@ def test_signal_inside_take_message_is_raised_as_keyboard_interrupt(rclpy_contex
     with pytest.raises(KeyboardInterrupt):
         lean._take(Sub)
     node.destroy_node()
+
+
+def test_one_wake_up_takes_at_most_max_batch_per_subscription(rclpy_context):
+    """A backlog drains in rounds of max_batch, a due timer served in between."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    from lauv_msgs_py.spin import LeanExecutor
+
+    pub_node, node = _nodes(rclpy_context)
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    got = []
+    node.create_subscription(Float64, "lean/batch", lambda m: got.append(m.data), qos)
+    pub = pub_node.create_publisher(Float64, "lean/batch", qos)
+    # (no service poll after the first: the polled full executor would take a message too)
+    lean = LeanExecutor(node, max_batch=4, service_period_s=1e3)
+    assert wait_until(lambda: pub.get_subscription_count() == 1, 15.0, lambda: lean.spin_once(0.02))
+    lean.spin_once(0.0)              # the one service poll
+    for i in range(20):
+        pub.publish(Float64(data=float(i)))
+    # all 20 are in the reader's queue once one has arrived and nothing new comes for a while
+    assert wait_until(lambda: len(got) > 0, 10.0, lambda: lean.spin_once(0.05))
+    assert len(got) <= 4
+    sizes = [len(got)]
+    while len(got) < 20:
+        n = len(got)
+        lean.spin_once(0.5)
+        sizes.append(len(got) - n)
+    assert got == [float(i) for i in range(20)]
+    assert max(sizes) <= 4 and sum(sizes) == 20
+    with pytest.raises(ValueError):
+        LeanExecutor(node, max_batch=0)
+    pub_node.destroy_node()
+    node.destroy_node()
+
+
+def test_spin_returns_once_a_signal_is_recorded(rclpy_context, monkeypatch):
+    from rclpy.node import Node
+
+    from lauv_msgs_py import spin
+
+    node = Node("lean_stop", context=rclpy_context)
+    lean = spin.LeanExecutor(node)
+    monkeypatch.setattr(spin, "_SIGNALS", [])
+    ticks = []
+    node.create_timer(0.01, lambda: (ticks.append(1), len(ticks) == 5 and spin._record(2, None)))
+    t0 = time.monotonic()
+    lean.spin()                      # the fifth tick records a "signal"
+    assert len(ticks) == 5 and spin.interrupted()
+    assert time.monotonic() - t0 < 5.0
+    node.destroy_node()
+
+
+def test_match_reporter_is_silent_after_the_context_is_gone(ros_domain):
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    from lauv_msgs_py.matched import MatchReporter
+
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=ros_domain)
+    from std_msgs.msg import Float64
+
+    node = Node("lean_matched", context=ctx)
+    node.create_publisher(Float64, "lean/x", 10)
+    rep = MatchReporter(node)
+    rclpy.shutdown(context=ctx)
+    rep.check()                      # counting now fails inside rclpy: no exception, timer off
+    assert rep.timer.is_canceled()
+    node.destroy_node()

@@ -22,6 +22,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.faults, pytest.mark.slow]
 
 TRIES = int(os.environ.get("LAUV_SHUTDOWN_TRIES", "21"))
 EXIT_WITHIN_S = 2.0
+LATE_S = 5.0            # how long a late process is still waited for (diagnosis only)
 WAYS = ("once", "twice", "group")
 NODES = ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
          "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder", "lauv_replay")
@@ -103,24 +104,29 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
                     time.sleep(rng.uniform(0.1, 0.3))
                     for p in procs.values():
                         _send(p, sig, False)
+                # every exit time (a late one is still waited for a while, to tell slow from hung)
+                t_exit = {}
+                while len(t_exit) < len(procs) and time.monotonic() < t0 + EXIT_WITHIN_S + LATE_S:
+                    for node, p in procs.items():
+                        if node not in t_exit and p.poll() is not None:
+                            t_exit[node] = time.monotonic() - t0
+                    time.sleep(0.01)
                 for node, p in procs.items():
-                    try:
-                        rc = p.wait(max(0.0, t0 + EXIT_WITHIN_S - time.monotonic()))
-                    except subprocess.TimeoutExpired:
-                        rc = None
-                    exit_s.append(time.monotonic() - t0)
+                    dt = t_exit.get(node)
+                    exit_s.append(dt if dt is not None else float("inf"))
                     text = (tmp_path / f"{node}-{i}.log").read_text(errors="replace")
                     bad = [b for b in BAD if b in text]
-                    if rc != 0 or bad:
-                        failures.append((i, node, sig.name, way, rc, bad))
-                        print(f"--- try {i} {node} {sig.name} {way}: rc {rc}, {bad}\n{text[-3000:]}")
+                    if p.returncode != 0 or dt is None or dt > EXIT_WITHIN_S or bad:
+                        failures.append((i, node, sig.name, way, p.returncode, dt, bad))
+                        print(f"--- try {i} {node} {sig.name} {way}: rc {p.returncode} after {dt} s, {bad}\n"
+                              f"{text[-3000:]}")
                 sim_log = tmp_path / f"lauv_simulator-{i}.log"
                 if procs["lauv_simulator"].returncode == 0 and simulator_timeouts(sim_log) is None:
-                    failures.append((i, "lauv_simulator", sig.name, way, 0, ["no exit summary"]))
+                    failures.append((i, "lauv_simulator", sig.name, way, 0, None, ["no exit summary"]))
                 if procs["lauv_recorder"].returncode == 0:
                     r = BagReader(tmp_path / f"rec-{i}.mcap")
                     if not r.complete or r.truncated:
-                        failures.append((i, "lauv_recorder", sig.name, way, 0, ["file not complete"]))
+                        failures.append((i, "lauv_recorder", sig.name, way, 0, None, ["file not complete"]))
             finally:
                 watcher.destroy_subscription(sub)
                 for p in procs.values():
@@ -131,5 +137,6 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
         watcher.destroy_node()
     n = TRIES * len(NODES)
     print(f"{TRIES} tries x {len(NODES)} nodes in {time.monotonic() - t_test:.0f} s: {len(failures)} failures "
-          f"of {n}; exit after the first signal max {max(exit_s):.2f} s")
+          f"of {n}; exit after the first signal: median {sorted(exit_s)[len(exit_s) // 2]:.2f} s, "
+          f"max {max(exit_s):.2f} s")
     assert not failures, failures

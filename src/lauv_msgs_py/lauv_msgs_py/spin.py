@@ -67,10 +67,10 @@ def interrupted() -> bool:
 def exit_if_interrupted(code: int) -> None:
     """After a recorded signal, once the node is destroyed and rclpy shut down (nothing left to
     clean up): flush Python's and C's output streams and end the process with ``code`` at once.
-    Without a signal it returns. The interpreter's own finalization (module teardown: scipy's
-    alone takes about a second on a loaded 2-core machine) would both delay the exit past any
-    reasonable stop timeout and reset the Python-level handler to the default action, so that a
-    second signal landing then kills the process (exit -2 / -15) after a clean stop."""
+    Without a signal it returns. The interpreter's own finalization (module teardown, long with
+    numpy/scipy loaded) would both delay the exit and reset the Python-level handler to the
+    default action, so that a second signal landing then would kill the process (exit -2 / -15)
+    after a clean stop."""
     if not interrupted():
         return
     import ctypes
