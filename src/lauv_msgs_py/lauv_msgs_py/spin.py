@@ -184,7 +184,8 @@ class LeanExecutor:
             if sub is None:
                 continue
             info = self._with_info[ptr]
-            for _ in range(batch):
+            n = batch
+            while n:   # (a countdown costs what the unbounded `while True` did; a range more)
                 got = self._take(sub)
                 if got is None:
                     break
@@ -192,6 +193,7 @@ class LeanExecutor:
                     sub.callback(got[0], got[1])
                 else:
                     sub.callback(got[0])
+                n -= 1
 
     def _take(self, sub):
         """``take_message`` of one subscription; the interrupt pybind11 turned into a
