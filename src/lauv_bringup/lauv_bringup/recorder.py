@@ -439,6 +439,9 @@ def main(args=None) -> int:
     from rclpy.signals import SignalHandlerOptions
 
     install_signal_handlers()   # only recorded: the loop ends at its next wake-up
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0

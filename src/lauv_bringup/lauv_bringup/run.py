@@ -726,6 +726,9 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
             os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
         ctx = Context()
         dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
+        from lauv_msgs_py.core.dds import ensure_local_discovery
+
+        ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
         rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
         driver = _Driver(ctx, opts.scenario, opts.lockstep, opts.measure_latency)
         # the same lean loop as every node: subscriptions on a minimal wait set, drained per

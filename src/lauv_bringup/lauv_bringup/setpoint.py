@@ -68,6 +68,9 @@ def cli_main(argv: list[str]) -> int:
 
     from lauv_msgs_py.qos import SETPOINT_QOS
 
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init()
     node = rclpy.create_node("lauv_setpoint", namespace=args.namespace)
     try:

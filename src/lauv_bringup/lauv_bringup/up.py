@@ -61,6 +61,9 @@ def _wait_up(procs, names: list[str], env: dict, timeout_s: float, stop) -> list
     from lauv_msgs_py.spin import LeanExecutor
 
     ctx = Context()
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
                signal_handler_options=SignalHandlerOptions.NO)
     seen: set[str] = set()

@@ -35,6 +35,9 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     :func:`lauv_msgs_py.spin.interrupted` is true), then ``finish(node)`` (e.g. log a summary)
     and destroy it. Returns the exit code: 0, or 2 for a bad parameter."""
     install_signal_handlers()
+    from .core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0

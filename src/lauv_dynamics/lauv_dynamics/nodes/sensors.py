@@ -175,6 +175,9 @@ class SensorsNode(Node):
 
 def main(args=None) -> int:
     install_signal_handlers()   # only recorded: the loop ends at its next wake-up (lauv_msgs_py.spin)
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:

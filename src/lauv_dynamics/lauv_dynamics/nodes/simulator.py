@@ -357,6 +357,9 @@ def main(args=None) -> int:
     # stops the simulator first, then the whole graph) cannot abort the stop and lose the
     # summary with its lockstep-timeout count
     install_signal_handlers()
+    from lauv_msgs_py.core.dds import ensure_local_discovery
+
+    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = 0
