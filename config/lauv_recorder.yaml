@@ -11,3 +11,4 @@ lauv_recorder:
     discovery_period_s: 0.5     # s, graph poll for extra topics
     metadata_file: ""           # JSON/YAML {record: {key: value}} stored as MCAP metadata at start
     metadata_json: ""           # the same as a JSON string
+    lockstep: false             # lockstep run: sensors/* reliable; false: best effort (records best-effort drivers too)

@@ -31,7 +31,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.topics import CLOCK, TOPIC_TABLE, QosSpec
+from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, QosSpec
+from lauv_msgs_py.qos import sensor_qos_spec
 
 NODE_NAME = "lauv_recorder"
 _IGNORED = ("/rosout", "/parameter_events")
@@ -47,6 +48,7 @@ DEFAULTS = {
     "discovery_period_s": 0.5,
     "metadata_file": "",
     "metadata_json": "",
+    "lockstep": False,
 }
 
 
@@ -63,6 +65,7 @@ class RecorderConfig:
     queue_depth: int = DEFAULTS["queue_depth"]         # messages, subscription history depth
     discovery_period_s: float = DEFAULTS["discovery_period_s"]  # s, graph poll for extras
     metadata: dict = field(default_factory=dict)       # {record: {key: value}} written at start
+    lockstep: bool = DEFAULTS["lockstep"]              # sensors/* reliable (lockstep) or best effort
 
     def __post_init__(self):
         if not self.output:
@@ -165,6 +168,8 @@ class RecorderNode(Node):
         self._clock_topic = self.resolve_topic_name(CLOCK)
         self._clock_marks: list[tuple[int, int]] = []   # (arrival wall ns, clock ns), recent
         for topic, type_name, spec in sorted(TOPIC_TABLE, key=lambda row: row[0] != CLOCK):
+            if topic in SENSOR_TOPICS:
+                spec = sensor_qos_spec(self.config.lockstep)
             self._subscribe(self.resolve_topic_name(topic), type_name, spec)
         # extras (names or globs) are subscribed once the graph tells their type
         self._patterns = [p for p in self.config.extra_topics if p]
@@ -208,6 +213,10 @@ class RecorderNode(Node):
             "discovery_period_s", DEFAULTS["discovery_period_s"],
             d("s, graph poll period for extra topics",
               floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0, step=0.0)])).value
+        p["lockstep"] = self.declare_parameter(
+            "lockstep", DEFAULTS["lockstep"],
+            d("lockstep run: sensors/* subscribed reliable like every topic; false: best effort, so a "
+              "best-effort (sensor-data QoS) driver is recorded too")).value
         mfile = self.declare_parameter(
             "metadata_file", DEFAULTS["metadata_file"],
             d("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start")).value
@@ -219,7 +228,7 @@ class RecorderNode(Node):
                               compression=p["compression"], chunk_size=p["chunk_size"],
                               max_chunk_age_s=p["max_chunk_age_s"], queue_depth=p["queue_depth"],
                               discovery_period_s=p["discovery_period_s"],
-                              metadata=load_metadata(mfile, mjson))
+                              metadata=load_metadata(mfile, mjson), lockstep=bool(p["lockstep"]))
 
     # ----------------------------------------------------------------- subscriptions
     def _subscribe(self, topic: str, type_name: str, spec: QosSpec | None) -> None:

@@ -194,8 +194,7 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
             continue
         p = read_params_file(config / f"{node}.yaml", node, opts.namespace)
         p["use_sim_time"] = bool(opts.use_sim_time)
-        if node != "lauv_recorder":
-            p["lockstep"] = bool(opts.lockstep)
+        p["lockstep"] = bool(opts.lockstep)
         if node in ("lauv_heading_controller", "lauv_pitch_controller"):
             p["law"] = opts.law
         if node in ("lauv_sensors", "lauv_observer"):
