@@ -93,14 +93,21 @@ C_STEERING = np.array([[0.0, 0.0, 1.0]])
 C_DIVING = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+@lru_cache(maxsize=16)
 def C_STEERING_AUG(n: int) -> np.ndarray:   # noqa: N802 (a matrix)
-    """C of the steering observer with n states (3, or 4 with d_r)."""
-    return np.hstack([C_STEERING, np.zeros((1, n - 3))])
+    """C of the steering observer with n states (3, or 4 with d_r); shared, read-only."""
+    return _readonly(np.hstack([C_STEERING, np.zeros((1, n - 3))]))
 
 
+@lru_cache(maxsize=16)
 def C_DIVING_AUG(n: int) -> np.ndarray:     # noqa: N802
-    """C of the diving observer with n states (4, or 5 with d_q)."""
-    return np.hstack([C_DIVING, np.zeros((2, n - 4))])
+    """C of the diving observer with n states (4, or 5 with d_q); shared, read-only."""
+    return _readonly(np.hstack([C_DIVING, np.zeros((2, n - 4))]))
 
 
 def augment(A, C, row: int):
@@ -131,7 +138,7 @@ def observability_rank(A, C) -> int:
 
 def sat(x):
     """Saturation function sat(x) = clip(x, -1, 1) (Slotine & Li 1991, eq. 7.21)."""
-    return np.clip(x, -1.0, 1.0)
+    return np.minimum(np.maximum(x, -1.0), 1.0)   # = np.clip, without its dispatch layers
 
 
 def luenberger_gain(A, C, poles) -> np.ndarray:
@@ -140,6 +147,10 @@ def luenberger_gain(A, C, poles) -> np.ndarray:
     C = np.atleast_2d(np.asarray(C, dtype=float))
     if observability_rank(A, C) < A.shape[0]:
         raise ParameterError("poles", tuple(poles), "the linearisation is not observable")
+    return _place(A, C, poles)
+
+
+def _place(A: np.ndarray, C: np.ndarray, poles) -> np.ndarray:
     return place_poles(A.T, C.T, np.asarray(poles, dtype=float)).gain_matrix.T
 
 
@@ -194,18 +205,49 @@ def pole_path(poles, sliding_poles, s: float) -> tuple:
     return tuple(float(x) for x in out)
 
 
-@lru_cache(maxsize=256)
-def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> tuple:
-    A, C = _linear_cached(kind, u_q, p, len(gains.poles))
-    L = luenberger_gain(A, C, gains.poles)
-    phi = np.asarray(gains.boundary_layer, dtype=float)
-    out = []
+class GainFamily:
+    """The designs K(s) of ``SCALE_LEVELS`` (up to ``gains.max_level``) at one speed bin.
+
+    Indexable like a tuple; each level's pole placement runs the first time the level is
+    asked for (a run mostly uses the lowest levels), so a new speed bin costs one or two
+    placements instead of one per level. Every design is the same as an eager one.
+    """
+
+    def __init__(self, kind: str, u_q: float, p, gains: SmoGains):
+        self._A, self._C = _linear_cached(kind, u_q, p, len(gains.poles))
+        self._gains = gains
+        self._u = float(u_q)
+        self.L = luenberger_gain(self._A, self._C, gains.poles)
+        self.phi = np.asarray(gains.boundary_layer, dtype=float)
+        self.levels = tuple(lev for lev in _leading_levels(gains.max_level))
+        self._designs: list = [None] * len(self.levels)
+
+    def __len__(self) -> int:
+        return len(self.levels)
+
+    def __getitem__(self, i: int) -> SmoDesign:
+        d = self._designs[i]
+        if d is None:
+            lev, g, L = self.levels[i], self._gains, self.L
+            # the pair (A, C) passed the observability test of ``luenberger_gain`` in __init__
+            Ls = L if lev == 0.0 else _place(self._A, self._C, pole_path(g.poles, g.sliding_poles, lev))
+            d = self._designs[i] = SmoDesign(L=L, K=(Ls - L) * self.phi[None, :], phi=self.phi, u=self._u)
+        return d
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+
+def _leading_levels(max_level: float):
     for lev in SCALE_LEVELS:
-        if lev > gains.max_level:
+        if lev > max_level:
             break
-        Ls = L if lev == 0.0 else luenberger_gain(A, C, pole_path(gains.poles, gains.sliding_poles, lev))
-        out.append(SmoDesign(L=L, K=(Ls - L) * phi[None, :], phi=phi, u=float(u_q)))
-    return tuple(out)
+        yield lev
+
+
+@lru_cache(maxsize=256)
+def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
+    return GainFamily(kind, u_q, p, gains)
 
 
 def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
@@ -221,15 +263,14 @@ def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
     need = gains.switching_scale * (max(float(bound), 0.0) + gains.switching_margin)
     if need <= 0.0:
         return fam[0]
-    i_cap = len(fam) - 1
-    for i, d in enumerate(fam[1:], 1):
-        if abs(d.K[1, 0]) >= need:
-            i_cap = i
-            break
-    if level is None:
-        return fam[i_cap]
-    i_lev = next((i for i, lv in enumerate(SCALE_LEVELS[:len(fam)]) if lv >= level), len(fam) - 1)
-    return fam[min(i_cap, i_lev)]
+    last = len(fam) - 1
+    i_lev = last if level is None else next((i for i, lv in enumerate(fam.levels) if lv >= level), last)
+    # the first level meeting the requirement, or the last; then at most i_lev (levels above
+    # i_lev are never needed, nor designed)
+    for i in range(1, i_lev + 1):
+        if abs(fam[i].K[1, 0]) >= need:
+            return fam[i]
+    return fam[i_lev]
 
 
 def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: float,
@@ -249,18 +290,30 @@ def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: f
                + abs(p.Y_rr * r * r) + abs(p.X_udot * u * r)) + rf * abs(p.Y_uudr * uu * rudder)
     N = (rel * (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.Y_vdot - p.X_udot) * u * v))
          + rd * (abs((p.N_r + p.N_ur * u) * r) + abs(p.N_rr * r * r)) + rf * abs(p.N_uudr * uu * rudder))
-    minv = _steering_minv(p)
+    m00, m01, m10, m11 = _minv_abs(p, "steering")
     f, g = reduced.steering_accel(v, r, u, p)
     r_dot = f[1] + g[1] * rudder
     frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
-    F_v = abs(minv[0, 0]) * Y + abs(minv[0, 1]) * N
-    F_r = abs(minv[1, 0]) * Y + abs(minv[1, 1]) * N + rel * frac * abs(r_dot)
+    F_v = m00 * Y + m01 * N
+    F_r = m10 * Y + m11 * N + rel * frac * abs(r_dot)
     return float(F_v), float(F_r)
 
 
 @lru_cache(maxsize=16)
 def _steering_minv(p) -> np.ndarray:
     return np.linalg.inv(reduced.steering_mass(p))
+
+
+@lru_cache(maxsize=16)
+def _diving_minv(p) -> np.ndarray:
+    return np.linalg.inv(reduced.diving_mass(p))
+
+
+@lru_cache(maxsize=32)
+def _minv_abs(p, kind: str) -> tuple:
+    """|M^-1| of the steering or diving mass matrix, row-major, as floats (cached)."""
+    minv = _steering_minv(p) if kind == "steering" else _diving_minv(p)
+    return tuple(abs(float(a)) for a in minv.ravel())
 
 
 def steering_error_bound(v: float, r: float, u: float, rudder: float, p, rel: float) -> float:
@@ -282,11 +335,11 @@ def diving_error_bound(w: float, q: float, theta: float, u: float, elevator: flo
          + abs(p.Z_qq * q * q) + abs(p.X_udot * u * q) + abs(p.Z_uuds * uu * elevator))
     M = (abs((p.M_w + p.M_uw * u) * w) + abs(p.M_ww * w * w) + abs((p.M_q + p.M_uq * u) * q)
          + abs(p.M_qq * q * q) + abs((p.X_udot - p.Z_wdot) * u * w) + abs(p.M_uuds * uu * elevator))
-    minv = np.linalg.inv(reduced.diving_mass(p))
+    _, _, m10, m11 = _minv_abs(p, "diving")
     f, g = reduced.diving_accel(w, q, theta, u, p)
     q_dot = f[1] + g[1] * elevator
     frac = abs(p.M_qdot) / (p.Iyy - p.M_qdot)
-    return float(rel * (abs(minv[1, 0]) * Z + abs(minv[1, 1]) * M + frac * abs(q_dot)))
+    return float(rel * (m10 * Z + m11 * M + frac * abs(q_dot)))
 
 
 def quantise_speed(u: float) -> float:
@@ -438,6 +491,35 @@ def _trim(kind: str, table: dict, n: int) -> np.ndarray:
     return full if n == len(full) else full[:m]
 
 
+@lru_cache(maxsize=16)
+def _process_q(kind: str, n: int) -> np.ndarray:
+    """``PROCESS_NOISE`` squared (n,), shared read-only."""
+    return _readonly(_trim(kind, PROCESS_NOISE, n) ** 2)
+
+
+@lru_cache(maxsize=16)
+def _eye(n: int) -> np.ndarray:
+    return _readonly(np.eye(n))
+
+
+_F_CACHE: dict = {}
+
+
+def _transition(A, dt: float) -> np.ndarray:
+    """F = I + A dt, cached for the (cached, read-only) linearisations A and the usual dt."""
+    key = (id(A), dt)
+    hit = _F_CACHE.get(key)
+    if hit is not None and hit[0] is A:
+        return hit[1]
+    A_arr = np.asarray(A)
+    F = np.eye(A_arr.shape[0]) + dt * A_arr
+    if not A_arr.flags.writeable:          # only arrays that cannot change under the cache
+        if len(_F_CACHE) > 512:
+            _F_CACHE.clear()
+        _F_CACHE[key] = (A, _readonly(F))
+    return F
+
+
 @lru_cache(maxsize=256)
 def _linear_cached(kind: str, u_q: float, p, n: int):
     """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
@@ -447,7 +529,7 @@ def _linear_cached(kind: str, u_q: float, p, n: int):
     A = lin.A
     if n == A.shape[0] + 1:
         A, C = augment(A, C, 1)
-    return A, C
+    return _readonly(A), C
 
 
 def linear_model(kind: str, u: float, p, n: int):
@@ -488,9 +570,8 @@ def propagate_covariance(P, A, kind: str, dt: float, model_q=None) -> np.ndarray
     (``model_error_noise``), or None.
     """
     P = np.asarray(P, dtype=float)
-    n = P.shape[0]
-    F = np.eye(n) + dt * np.asarray(A)
-    q = _trim(kind, PROCESS_NOISE, n) ** 2
+    F = _transition(A, dt)
+    q = _process_q(kind, P.shape[0])
     if model_q is not None:
         q = q + np.asarray(model_q, dtype=float)
     return F @ P @ F.T + np.diag(q * dt)
@@ -507,10 +588,11 @@ def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarra
     """
     P = np.asarray(P, dtype=float)
     C = np.atleast_2d(C)
-    S = np.diag(C @ P @ C.T + np.atleast_2d(R))
-    N = np.array([math.erf(ph / math.sqrt(2.0 * max(sj, 1e-30))) / ph for ph, sj in zip(d.phi, S)])
+    R = np.atleast_2d(np.asarray(R, dtype=float))
+    S = np.diag(C @ P @ C.T + R).tolist()
+    N = np.array([math.erf(ph / math.sqrt(2.0 * max(sj, 1e-30))) / ph for ph, sj in zip(d.phi.tolist(), S)])
     G = d.L + d.K * N[None, :]
     if used is not None:
         G = G * np.asarray(used, dtype=float)[None, :]
-    M = np.eye(P.shape[0]) - dt * G @ np.atleast_2d(C)
-    return M @ P @ M.T + dt * dt * G @ np.atleast_2d(R) @ G.T
+    M = _eye(P.shape[0]) - dt * G @ C
+    return M @ P @ M.T + dt * dt * G @ R @ G.T
