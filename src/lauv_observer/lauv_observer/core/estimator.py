@@ -21,7 +21,7 @@ never allowed to turn the estimate non-finite (a last guard rejects any such ste
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,8 +33,10 @@ from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
 from . import navigation as navmod
 from . import smo
 from .params import ObserverParams
+from .records import replace
 
 SENSORS = ("imu", "depth", "dvl", "gps", "command")
+_SUM = np.add.reduce
 
 
 @dataclass(frozen=True)
@@ -202,8 +204,9 @@ class Estimator:
         return self._guard(s, out)
 
     def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
-        total = (new.steer.sum() + new.dive.sum() + new.roll.sum() + new.fins.sum()
-                 + new.nav.s.sum() + new.nav.P.sum() + new.u)
+        add = _SUM   # = ndarray.sum, without its Python wrapper
+        total = (add(new.steer, None) + add(new.dive, None) + add(new.roll, None) + add(new.fins, None)
+                 + add(new.nav.s, None) + add(new.nav.P, None) + new.u)
         if math.isfinite(total):
             return new
         return replace(old, t=new.t)

@@ -16,11 +16,12 @@ rejected fixes that agree with each other force a reset (the estimate, not the G
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from .params import NavigationParams
+from .records import replace
 
 _I2 = np.eye(2)
 
