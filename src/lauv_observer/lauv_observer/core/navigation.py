@@ -57,6 +57,25 @@ class NavState:
         return cls(s=s, P=P)
 
 
+_F_CACHE: dict = {}
+
+
+def _transition(dt: float, over_ground: bool) -> np.ndarray:
+    """State transition of ``predict`` (4, 4): identity, plus dt I from current to position when
+    the velocity is water-relative. Cached per (dt, over_ground), read-only."""
+    key = (dt, over_ground)
+    F = _F_CACHE.get(key)
+    if F is None:
+        F = np.eye(4)
+        if not over_ground:
+            F[:2, 2:] = dt * _I2
+        F.setflags(write=False)
+        if len(_F_CACHE) > 256:
+            _F_CACHE.clear()
+        _F_CACHE[key] = F
+    return F
+
+
 def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
             over_ground: bool) -> NavState:
     """Propagate by ``dt`` (s) with horizontal velocity ``v_ned`` (2,), m/s.
@@ -67,9 +86,7 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     if dt <= 0.0:
         return state
     v = np.asarray(v_ned, dtype=float)
-    F = np.eye(4)
-    if not over_ground:
-        F[:2, 2:] = dt * _I2
+    F = _transition(dt, over_ground)
     s = F @ state.s
     s[:2] = s[:2] + v * dt
     speed = float(np.hypot(v[0], v[1]))
@@ -78,9 +95,9 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     else:
         q_vel = p.model_velocity_sigma_mps ** 2 * p.model_velocity_tau_s
     q_att = (speed * p.attitude_sigma_rad) ** 2 * p.model_velocity_tau_s
-    Q = np.zeros((4, 4))
-    Q[:2, :2] = (q_vel + q_att) * dt * _I2
-    Q[2:, 2:] = p.current_random_walk ** 2 * dt * _I2
+    qp = (q_vel + q_att) * dt
+    qc = p.current_random_walk ** 2 * dt
+    Q = np.diag([qp, qp, qc, qc])
     P = F @ state.P @ F.T + Q
     return replace(state, s=s, P=0.5 * (P + P.T))
 

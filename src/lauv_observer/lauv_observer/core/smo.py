@@ -379,13 +379,15 @@ def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p
     """
     v, r = x[0], x[1]
     f, g = reduced.steering_accel(v, r, u, p)
-    acc = f + g * rudder
     psi_dot = (q * np.sin(phi) + r * np.cos(phi)) / max(np.cos(theta), 0.1)
     if adapt is not None:
-        acc = acc + steering_regressor(x, rudder, u, p)[:2] @ np.asarray(adapt, dtype=float)
+        acc = f + g * rudder + steering_regressor(x, rudder, u, p)[:2] @ np.asarray(adapt, dtype=float)
+        a0, a1 = acc[0], acc[1]
+    else:   # element by element: the same IEEE operations as f + g * rudder
+        a0, a1 = f[0] + g[0] * rudder, f[1] + g[1] * rudder
     if len(x) == 4:
-        return np.array([acc[0], acc[1] + x[3], psi_dot, 0.0])
-    return np.array([acc[0], acc[1], psi_dot])
+        return np.array([a0, a1 + x[3], psi_dot, 0.0])
+    return np.array([a0, a1, psi_dot])
 
 
 def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) -> np.ndarray:
@@ -397,10 +399,9 @@ def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) ->
     """
     w, q, theta = x[0], x[1], x[2]
     f, g = reduced.diving_accel(w, q, theta, u, p)
-    acc = f + g * elevator
-    ct = np.cos(theta)
-    out = [acc[0], acc[1], q * np.cos(phi) - r * np.sin(phi),
-           -u * np.sin(theta) + v * ct * np.sin(phi) + w * ct * np.cos(phi)]
+    ct, cphi, sphi = np.cos(theta), np.cos(phi), np.sin(phi)
+    out = [f[0] + g[0] * elevator, f[1] + g[1] * elevator, q * cphi - r * sphi,
+           -u * np.sin(theta) + v * ct * sphi + w * ct * cphi]
     if len(x) == 5:
         out[1] += x[4]
         out.append(0.0)
