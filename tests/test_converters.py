@@ -167,6 +167,58 @@ def test_odometry_bad_input(eta, nu, kw, match):
         cv.odometry_from_eta_nu(eta, nu, 0.0, **kw)
 
 
+def _odometry_fields(m):
+    pp, tw = m.pose.pose, m.twist.twist
+    vals = [pp.position.x, pp.position.y, pp.position.z, pp.orientation.x, pp.orientation.y,
+            pp.orientation.z, pp.orientation.w, tw.linear.x, tw.linear.y, tw.linear.z,
+            tw.angular.x, tw.angular.y, tw.angular.z]
+    return (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.child_frame_id,
+            np.array(vals).tobytes(), np.asarray(m.pose.covariance).tobytes(),
+            np.asarray(m.twist.covariance).tobytes())
+
+
+def test_odometry_cdr_equals_the_message_path_seeded():
+    """The raw codec: every field of the deserialised bytes equals the message odometry_from_eta_nu
+    builds (bit for bit), the length equals serialize_message's, and the decoder returns the same
+    arrays as eta_nu_from_odometry of the deserialised message (bit for bit), for frame ids of
+    every length modulo the alignment."""
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    rng = np.random.default_rng(11)
+    for k in range(60):
+        eta, nu = random_state(rng)
+        covs = (random_cov(rng), random_cov(rng)) if k % 3 else (None, None)
+        kw = {"frame_id": "o" * (k % 9), "child_frame_id": "b" * (k % 5)}
+        msg = cv.odometry_from_eta_nu(eta, nu, 3.5 + 0.02 * k, *covs, **kw)
+        ref = serialize_message(msg)
+        raw = cv.odometry_cdr_from_eta_nu(eta, nu, 3.5 + 0.02 * k, *covs, **kw)
+        assert len(raw) == len(ref)
+        assert _odometry_fields(deserialize_message(raw, Odometry)) == _odometry_fields(msg)
+        want = cv.eta_nu_from_odometry(deserialize_message(ref, Odometry))
+        got = cv.eta_nu_from_odometry_cdr(ref)
+        for a, b in zip(want, got[:4]):
+            assert a.tobytes() == b.tobytes()
+        assert got[4] == msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        eta2, nu2, pc, tc, _ = cv.eta_nu_from_odometry_cdr(raw, covariances=False)
+        assert pc is None and tc is None
+        assert eta2.tobytes() == want[0].tobytes() and nu2.tobytes() == want[1].tobytes()
+
+
+def test_odometry_cdr_bad_buffers():
+    raw = cv.odometry_cdr_from_eta_nu(np.zeros(6), np.zeros(6), 1.0)
+    with pytest.raises(ConversionError, match="truncated"):
+        cv.eta_nu_from_odometry_cdr(raw[:-8])
+    with pytest.raises(ConversionError, match="little-endian"):
+        cv.eta_nu_from_odometry_cdr(b"\x00\x00" + raw[2:])
+    bad = bytearray(raw)
+    bad[-8 * 85:-8 * 84] = np.array([np.nan]).tobytes()     # position x
+    with pytest.raises(ConversionError, match="position"):
+        cv.eta_nu_from_odometry_cdr(bytes(bad))
+    with pytest.raises(ConversionError, match="zero norm"):
+        cv.eta_nu_from_odometry_cdr(cv.odometry_cdr_from_eta_nu(np.zeros(6), np.zeros(6), 1.0)[:-8 * 82]
+                                    + np.zeros(4).tobytes() + raw[-8 * 78:])
+
+
 def test_odometry_bad_messages():
     good = cv.odometry_from_eta_nu(np.zeros(6), np.zeros(6), 0.0)
     msg = cv.odometry_from_eta_nu(np.zeros(6), np.zeros(6), 0.0)

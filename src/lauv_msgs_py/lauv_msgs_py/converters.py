@@ -14,6 +14,7 @@ Covariance "not provided" follows sensor_msgs: element 0 = -1 (decoders then ret
 from __future__ import annotations
 
 import math
+import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -30,7 +31,7 @@ from .core.pressure import DEFAULT_PRESSURE, PressureParams
 
 __all__ = [
     "stamp_to_sec", "stamp_to_ns", "sec_to_stamp", "ns_to_stamp", "as_stamp",
-    "odometry_from_eta_nu", "eta_nu_from_odometry",
+    "odometry_from_eta_nu", "eta_nu_from_odometry", "odometry_cdr_from_eta_nu", "eta_nu_from_odometry_cdr",
     "navsatfix_from_ned", "ned_from_navsatfix", "navsatfix_covariance_ned", "navsatfix_has_fix",
     "fluid_pressure_from_depth", "depth_from_fluid_pressure", "depth_variance_from_fluid_pressure",
     "imu_from_euler_rates", "ImuData", "imu_to_arrays",
@@ -136,9 +137,7 @@ def odometry_from_eta_nu(eta, nu, stamp, pose_cov=None, twist_cov=None,
     covariances mapped by ``frames.pose_covariance_ned_to_enu`` / ``twist_covariance_frd_to_flu``
     and stored row-major (36). ``None`` covariances are sent as zeros (unknown).
     """
-    pos, q, lin, ang = frames.eta_nu_to_enu(eta, nu)
-    pc = np.zeros((6, 6)) if pose_cov is None else frames.pose_covariance_ned_to_enu(_cov(pose_cov, 6, "pose_cov"))
-    tc = np.zeros((6, 6)) if twist_cov is None else frames.twist_covariance_frd_to_flu(_cov(twist_cov, 6, "twist_cov"))
+    pos, q, lin, ang, pc, tc = _odometry_fields(eta, nu, pose_cov, twist_cov)
     msg = Odometry()
     msg.header.stamp = as_stamp(stamp)
     msg.header.frame_id = str(frame_id)
@@ -152,6 +151,15 @@ def odometry_from_eta_nu(eta, nu, stamp, pose_cov=None, twist_cov=None,
     msg.pose.covariance = np.ascontiguousarray(pc, dtype=np.float64).reshape(36)
     msg.twist.covariance = np.ascontiguousarray(tc, dtype=np.float64).reshape(36)
     return msg
+
+
+def _odometry_fields(eta, nu, pose_cov, twist_cov):
+    """Wire values of an Odometry: position ENU, quaternion (w, x, y, z), linear / angular FLU,
+    pose / twist covariances 6x6 (ROS order)."""
+    pos, q, lin, ang = frames.eta_nu_to_enu(eta, nu)
+    pc = np.zeros((6, 6)) if pose_cov is None else frames.pose_covariance_ned_to_enu(_cov(pose_cov, 6, "pose_cov"))
+    tc = np.zeros((6, 6)) if twist_cov is None else frames.twist_covariance_frd_to_flu(_cov(twist_cov, 6, "twist_cov"))
+    return pos, q, lin, ang, pc, tc
 
 
 def eta_nu_from_odometry(msg: Odometry):
@@ -170,6 +178,87 @@ def eta_nu_from_odometry(msg: Odometry):
     pose_cov = frames.pose_covariance_enu_to_ned(_msg_cov(msg.pose.covariance, 6, "pose covariance"))
     twist_cov = frames.twist_covariance_frd_to_flu(_msg_cov(msg.twist.covariance, 6, "twist covariance"))
     return eta, nu, pose_cov, twist_cov
+
+
+# --- Odometry as serialised CDR (raw publish / raw=True subscriptions) -------------------------
+#
+# nav_msgs/Odometry in CDR (XCDR1, the rmw default): 4-byte encapsulation header (0x00 0x01 =
+# little endian), then, aligned relative to the byte after it: stamp (int32 sec, uint32 nanosec),
+# frame_id and child_frame_id (uint32 length including the NUL, the bytes, NUL; 4-aligned), then,
+# 8-aligned, 85 float64: position (3), orientation x y z w (4), pose covariance (36), linear (3),
+# angular (3), twist covariance (36). The bytes of ``rclpy.serialization.serialize_message`` of the
+# message built by ``odometry_from_eta_nu`` except the alignment padding (zeros here; Fast CDR leaves
+# it unset), without building the message (tests/test_converters.py).
+
+_CDR_LE = b"\x00\x01\x00\x00"
+_ODOM_DOUBLES = 85
+
+
+def _cdr_string(out: bytearray, text: str) -> None:
+    b = text.encode("utf-8")
+    out += b"\x00" * (-(len(out) - 4) % 4)
+    out += struct.pack("<I", len(b) + 1) + b + b"\x00"
+
+
+def odometry_cdr_from_eta_nu(eta, nu, stamp, pose_cov=None, twist_cov=None,
+                             frame_id: str = topics.FRAME_WORLD,
+                             child_frame_id: str = topics.FRAME_BODY) -> bytes:
+    """As :func:`odometry_from_eta_nu`, but the serialised message (CDR bytes, little endian),
+    ready for ``Publisher.publish(bytes)``; no message object is built."""
+    pos, q, lin, ang, pc, tc = _odometry_fields(eta, nu, pose_cov, twist_cov)
+    st = as_stamp(stamp)
+    out = bytearray(_CDR_LE)
+    out += struct.pack("<iI", st.sec, st.nanosec)
+    _cdr_string(out, str(frame_id))
+    _cdr_string(out, str(child_frame_id))
+    out += b"\x00" * (-(len(out) - 4) % 8)
+    vals = np.empty(_ODOM_DOUBLES)
+    vals[0:3] = pos
+    vals[3:6] = q[1:4]
+    vals[6] = q[0]
+    vals[7:43] = np.asarray(pc, dtype=np.float64).reshape(36)
+    vals[43:46] = lin
+    vals[46:49] = ang
+    vals[49:85] = np.asarray(tc, dtype=np.float64).reshape(36)
+    out += vals.astype("<f8", copy=False).tobytes()
+    return bytes(out)
+
+
+def _cdr_skip_string(data, off: int) -> int:
+    off += -(off - 4) % 4
+    (n,) = struct.unpack_from("<I", data, off)
+    return off + 4 + n
+
+
+def eta_nu_from_odometry_cdr(data, covariances: bool = True):
+    """Serialised ``nav_msgs/Odometry`` (CDR bytes, as a ``raw=True`` subscription delivers it)
+    -> ``(eta, nu, pose_cov, twist_cov, stamp_ns)``, NED/FRD, the same arrays as
+    :func:`eta_nu_from_odometry` of the deserialised message; ``covariances`` False returns
+    None for both covariances (not converted). ConversionError for a truncated or big-endian
+    buffer, NaN/inf, a zero quaternion.
+    """
+    buf = memoryview(data)
+    if len(buf) < 24 or bytes(buf[:2]) != b"\x00\x01":
+        raise ConversionError("odometry CDR: not a little-endian CDR buffer")
+    try:
+        sec, nsec = struct.unpack_from("<iI", buf, 4)
+        off = _cdr_skip_string(buf, 12)
+        off = _cdr_skip_string(buf, off)
+        off += -(off - 4) % 8
+        if len(buf) < off + 8 * _ODOM_DOUBLES:
+            raise struct.error("short buffer")
+        v = np.frombuffer(buf, dtype="<f8", count=_ODOM_DOUBLES, offset=off).astype(float)
+    except (struct.error, ValueError) as e:
+        raise ConversionError(f"odometry CDR: truncated message ({e})") from None
+    eta, nu = frames.enu_to_eta_nu(as_finite(v[0:3], (3,), "odometry position"),
+                                   as_finite([v[6], v[3], v[4], v[5]], (4,), "odometry orientation"),
+                                   as_finite(v[43:46], (3,), "odometry linear velocity"),
+                                   as_finite(v[46:49], (3,), "odometry angular velocity"))
+    pose_cov = twist_cov = None
+    if covariances:
+        pose_cov = frames.pose_covariance_enu_to_ned(_msg_cov(v[7:43], 6, "pose covariance"))
+        twist_cov = frames.twist_covariance_frd_to_flu(_msg_cov(v[49:85], 6, "twist covariance"))
+    return eta, nu, pose_cov, twist_cov, int(sec) * _NS + int(nsec)
 
 
 # --- NavSatFix --------------------------------------------------------------------------------
