@@ -221,6 +221,14 @@ class GainFamily:
         self.phi = np.asarray(gains.boundary_layer, dtype=float)
         self.levels = tuple(lev for lev in _leading_levels(gains.max_level))
         self._designs: list = [None] * len(self.levels)
+        self._k_rate: list = [None] * len(self.levels)
+
+    def k_rate(self, i: int) -> float:
+        """|K[1, 0]| of level i: the switching gain of the rate state, per output unit."""
+        k = self._k_rate[i]
+        if k is None:
+            k = self._k_rate[i] = abs(float(self[i].K[1, 0]))
+        return k
 
     def __len__(self) -> int:
         return len(self.levels)
@@ -250,6 +258,7 @@ def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
     return GainFamily(kind, u_q, p, gains)
 
 
+
 def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
                      level: float | None = None) -> SmoDesign:
     """Switching gain meeting K_rate >= scale (F + eta) (Slotine & Li 1991, eq. 7.19).
@@ -268,7 +277,7 @@ def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
     # the first level meeting the requirement, or the last; then at most i_lev (levels above
     # i_lev are never needed, nor designed)
     for i in range(1, i_lev + 1):
-        if abs(fam[i].K[1, 0]) >= need:
+        if fam.k_rate(i) >= need:
             return fam[i]
     return fam[i_lev]
 
