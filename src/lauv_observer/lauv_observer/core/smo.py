@@ -258,7 +258,6 @@ def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
     return GainFamily(kind, u_q, p, gains)
 
 
-
 def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
                      level: float | None = None) -> SmoDesign:
     """Switching gain meeting K_rate >= scale (F + eta) (Slotine & Li 1991, eq. 7.19).
