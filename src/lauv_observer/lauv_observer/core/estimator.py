@@ -23,7 +23,7 @@ predicted to but not applied); a measurement is never allowed to turn the estima
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,10 +35,12 @@ from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
 from . import navigation as navmod
 from . import smo
 from .params import ObserverParams
+from .records import replace
 
 SENSORS = ("imu", "depth", "dvl", "gps", "command")
 #: keys of EstimatorState.dropped: the sensors, and imu_stamp (IMU not newer than the last accepted)
 DROP_KEYS = SENSORS + ("imu_stamp",)
+_SUM = np.add.reduce
 
 
 @dataclass(frozen=True)
@@ -206,8 +208,9 @@ class Estimator:
         return self._guard(s, out)
 
     def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
-        total = (new.steer.sum() + new.dive.sum() + new.roll.sum() + new.fins.sum()
-                 + new.nav.s.sum() + new.nav.P.sum() + new.u)
+        add = _SUM   # = ndarray.sum, without its Python wrapper
+        total = (add(new.steer, None) + add(new.dive, None) + add(new.roll, None) + add(new.fins, None)
+                 + add(new.nav.s, None) + add(new.nav.P, None) + new.u)
         if math.isfinite(total):
             return new
         return replace(old, t=new.t)
