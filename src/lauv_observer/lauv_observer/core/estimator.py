@@ -353,6 +353,13 @@ class Estimator:
         new = replace(s, nav=nav, t_gps=float(t) if ok else s.t_gps)
         return self._guard(s, new)
 
+    def warm_up(self, u_max_mps: float = 2.5) -> int:
+        """Design the steering and diving gain families of every 0.05 m/s speed bin up to
+        ``u_max_mps`` now (``smo.warm_up_designs``; the same gains as on first use); returns the
+        number of designs. For real time: the estimate then never waits for a pole placement."""
+        return (smo.warm_up_designs("steering", u_max_mps, self.p, self.cfg.steering)
+                + smo.warm_up_designs("diving", u_max_mps, self.p, self.cfg.diving))
+
     # ---------------------------------------------------------------- output
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""

@@ -258,6 +258,22 @@ def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
     return GainFamily(kind, u_q, p, gains)
 
 
+def warm_up_designs(kind: str, u_max: float, p, gains: SmoGains) -> int:
+    """Design now every level of the gain family of every speed bin from 0 to ``u_max`` (m/s),
+    in the cache a first use would fill (so the gains are the same); returns the number of
+    levels designed. A real-time observer calls it before it runs, so that a new speed bin
+    never stalls an estimate for the pole placements of its family."""
+    n = 0
+    for i in range(int(math.floor(max(0.0, float(u_max)) / _U_QUANTUM + 1e-9)) + 1):
+        fam = _family_cached(kind, quantise_speed(i * _U_QUANTUM), p, gains)
+        for j in range(len(fam)):
+            fam[j]
+            if j:
+                fam.k_rate(j)
+            n += 1
+    return n
+
+
 def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
                      level: float | None = None) -> SmoDesign:
     """Switching gain meeting K_rate >= scale (F + eta) (Slotine & Li 1991, eq. 7.19).

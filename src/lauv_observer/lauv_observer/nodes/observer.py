@@ -67,6 +67,9 @@ from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
 
 NODE_NAME = "lauv_observer"
+#: m/s, real time: the gain families are designed at start for the speed bins up to this (above
+#: the LAUV's top speed); a faster estimate designs its bin on first use, as in lockstep
+WARM_UP_SPEED_MPS = 2.5
 
 
 def _fr(lo, hi, step=0.0):
@@ -294,6 +297,13 @@ class ObserverNode(Node):
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-int(gate.future_tolerance_s * 1e9) - 1),
                           on_clock_change=True), post_callback=self._on_clock_jump)
+        if not self.lockstep:
+            # real time: every gain design now, before the first message, so that reaching a
+            # new speed never holds an estimate back for its pole placements
+            t0 = time.monotonic()
+            n = self.est.warm_up(WARM_UP_SPEED_MPS)
+            self.get_logger().info(f"{n} gain designs for 0-{WARM_UP_SPEED_MPS} m/s ready in "
+                                   f"{time.monotonic() - t0:.1f} s")
         self.get_logger().info(
             f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
 
