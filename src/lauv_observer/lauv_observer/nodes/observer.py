@@ -247,6 +247,14 @@ class ObserverNode(Node):
         self.lockstep = bool(v["lockstep"])
         self.nav_mode = v["nav_mode"]
         self.est = Estimator(self.vehicle, self.cfg)
+        if not self.lockstep:
+            # real time: every gain design now, before any subscription exists (so no backlog of
+            # old samples builds up meanwhile), so that reaching a new speed never holds an
+            # estimate back for its pole placements
+            t0 = time.monotonic()
+            n = self.est.warm_up(WARM_UP_SPEED_MPS)
+            self.get_logger().info(f"{n} gain designs for 0-{WARM_UP_SPEED_MPS} m/s ready in "
+                                   f"{time.monotonic() - t0:.1f} s")
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
@@ -297,13 +305,6 @@ class ObserverNode(Node):
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-int(gate.future_tolerance_s * 1e9) - 1),
                           on_clock_change=True), post_callback=self._on_clock_jump)
-        if not self.lockstep:
-            # real time: every gain design now, before the first message, so that reaching a
-            # new speed never holds an estimate back for its pole placements
-            t0 = time.monotonic()
-            n = self.est.warm_up(WARM_UP_SPEED_MPS)
-            self.get_logger().info(f"{n} gain designs for 0-{WARM_UP_SPEED_MPS} m/s ready in "
-                                   f"{time.monotonic() - t0:.1f} s")
         self.get_logger().info(
             f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
 
