@@ -8,7 +8,7 @@ import math
 import pytest
 
 from lauv_control.core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode,
-                                     StaleMonitor, StalePolicy, StampGate, check_stale_rpm)
+                                     StaleMonitor, StalePolicy, FreshnessGate, check_stale_rpm)
 from lauv_msgs_py.core.errors import ParameterError
 
 pytestmark = pytest.mark.unit
@@ -64,7 +64,7 @@ def test_monitor_hold_neutral_recovery_with_numbers():
 
 
 def test_gate_fresh_repeated_older_and_age():
-    g = StampGate(StalePolicy(hold_s=0.5, timeout_s=2.0))
+    g = FreshnessGate(StalePolicy(hold_s=0.5, timeout_s=2.0))
     assert g.age(T0) is None
     assert g.offer(T0 - 3_000_000, T0) is None and g.clock is True  # 3 ms old: fresh
     assert g.age(T0 + 100_000_000) == pytest.approx(0.103)          # by the stamp
@@ -81,7 +81,7 @@ def test_gate_fresh_repeated_older_and_age():
 
 
 def test_gate_future_stamp_rejected_and_does_not_poison_the_stream():
-    g = StampGate(StalePolicy(future_tol_s=0.1))        # tighter than the default 1 s
+    g = FreshnessGate(StalePolicy(future_tol_s=0.1))        # tighter than the default 1 s
     assert g.offer(T0, T0) is None
     assert g.offer(T0 + 3600 * S, T0 + 20_000_000) == FUTURE          # +1 h
     assert g.offer(T0 + 150_000_000, T0 + 20_000_000) == FUTURE       # 0.13 s ahead
@@ -92,7 +92,7 @@ def test_gate_future_stamp_rejected_and_does_not_poison_the_stream():
 
 
 def test_gate_before_the_node_clock_started():
-    g = StampGate(StalePolicy())
+    g = FreshnessGate(StalePolicy())
     assert g.offer(20_000_000, 0) == NO_CLOCK                         # use_sim_time, no /clock yet
     assert g.rejected[NO_CLOCK] == 1 and g.last_stamp_ns is None and g.age(0) is None
     assert g.offer(40_000_000, 40_000_000) is None
@@ -101,7 +101,7 @@ def test_gate_before_the_node_clock_started():
 def test_gate_node_clock_lagging_behind_the_stream():
     """A node clock frozen (no /clock processed) while estimates keep coming 20 ms apart: they
     advance from the newest accepted stamp and are used; a jump beyond the tolerance is not."""
-    g = StampGate(StalePolicy(hold_s=0.5, future_tol_s=0.1))
+    g = FreshnessGate(StalePolicy(hold_s=0.5, future_tol_s=0.1))
     assert g.offer(T0, T0) is None
     for k in range(1, 51):                                            # 1 s of stamps, clock frozen
         assert g.offer(T0 + k * 20_000_000, T0) is None, k
@@ -113,7 +113,7 @@ def test_gate_node_clock_lagging_behind_the_stream():
 
 
 def test_gate_clock_mismatch_falls_back_to_arrival_time():
-    g = StampGate(StalePolicy(hold_s=0.5))
+    g = FreshnessGate(StalePolicy(hold_s=0.5))
     wall = 1_700_000_000 * S
     assert g.offer(5 * S, wall) is None                               # sim stamps, wall clock
     assert g.clock is False and g.by_arrival == 1
@@ -131,7 +131,7 @@ def test_gate_clock_mismatch_falls_back_to_arrival_time():
 
 
 def test_gate_forgets_the_stream_when_the_clock_jumps_back():
-    g = StampGate(StalePolicy())
+    g = FreshnessGate(StalePolicy())
     assert g.offer(100 * S, 100 * S) is None
     assert g.age(50 * S) is None                                      # clock jumped back: unknown
     assert g.offer(2 * S, 2 * S) is None                              # a restarted simulation
@@ -142,7 +142,7 @@ def test_gate_forgets_the_stream_when_the_clock_jumps_back():
 def test_gate_and_monitor_frozen_estimate_goes_stale():
     """A stream still arriving at 50 Hz with a frozen stamp: hold after 0.5 s, neutral after 2 s."""
     p = StalePolicy(hold_s=0.5, timeout_s=2.0)
-    g, m = StampGate(p), StaleMonitor(p)
+    g, m = FreshnessGate(p), StaleMonitor(p)
     modes = []
     for k in range(200):                                              # 4 s at 50 Hz
         now = T0 + k * 20_000_000

@@ -3,7 +3,7 @@
 Times are seconds on the controller node's clock (ROS time: /clock under ``use_sim_time``);
 stamps are the estimate's ``header.stamp`` as integer nanoseconds.
 
-Freshness (:class:`StampGate`, one per nav/odometry stream). An estimate is FRESH, and used for
+Freshness (:class:`FreshnessGate`, one per nav/odometry stream). An estimate is FRESH, and used for
 control, when
 
 1. its stamp ADVANCES: a repeated or older stamp (a frozen estimator still publishing, a
@@ -55,7 +55,7 @@ from lauv_msgs_py.core.errors import ParameterError
 #: |now - stamp| (s) within which the node clock and the estimate stamps are taken to agree
 CLOCK_AGREE_S = 1.0
 
-#: rejection reasons of StampGate (keys of ``StampGate.rejected``)
+#: rejection reasons of FreshnessGate (keys of ``FreshnessGate.rejected``)
 REPEATED = "repeated_or_older_stamp"
 FUTURE = "future_stamp"
 LATE = "late"
@@ -100,7 +100,7 @@ def check_stale_rpm(rpm, rpm_max: float) -> float:
     return float(rpm)
 
 
-class StampGate:
+class FreshnessGate:
     """Judges each estimate by its stamp (module doc) and keeps the age of the newest fresh one.
 
     ``offer(stamp_ns, now_ns)`` returns None for a FRESH estimate (use it for control) or the

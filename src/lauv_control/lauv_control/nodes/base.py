@@ -6,7 +6,7 @@ in ``lauv_control.core``).
 - publishes exactly one command per nav/odometry message, computed when it arrives (dt = the
   difference of consecutive estimate stamps, outside (0, 10 periods) one period):
   - without ``lockstep`` (real time): in the subscription callback, for estimates that pass the
-    freshness gate (``lauv_control.core.stale.StampGate``: the stamp advances, is not from the
+    freshness gate (``lauv_control.core.stale.FreshnessGate``: the stamp advances, is not from the
     future, and is at most ``stale_hold_s`` old by the node clock); a watchdog timer at
     ``control_rate_hz`` (ROS time) applies the stale policy when estimates stop or freeze
     (``core.stale.StaleMonitor``: hold the last command up to ``stale_timeout_s``, then fins
@@ -43,7 +43,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import qos_profile
 
 from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
-                          StalePolicy, StampGate)
+                          StalePolicy, FreshnessGate)
 
 
 #: lockstep: wall time (s) the guard waits for an input of the period (see lockstep_ready)
@@ -106,7 +106,7 @@ class ControllerNode(Node):
 
         self.x = None                  # latest estimate used for control (12,)
         self.t_prev_stamp = None       # stamp (s) of the previous estimate used for control (dt)
-        self.gate = StampGate(self.policy)
+        self.gate = FreshnessGate(self.policy)
         self.monitor = StaleMonitor(self.policy)
         self.n_invalid = 0             # undecodable / non-finite estimates
         self.mismatch_warned = False
