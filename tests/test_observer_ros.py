@@ -72,12 +72,14 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
                 p.publish(Float64(data=cmd[n]))
             t_last_cmd = time.monotonic()
         ex.spin_once(timeout_sec=0.01)
-        if nav and truth and min(max(nav), max(truth)) - min(truth) > RUN_S + SETTLE_S:
+        if nav and truth and min(max(nav), max(truth)) - max(min(truth), min(nav)) > RUN_S + SETTLE_S:
             break
     ex.shutdown()
     node.destroy_node()
 
-    t0 = min(truth) + SETTLE_S
+    # settling counted from the first estimate (the real-time observer designs its gains before it
+    # subscribes, so it may start seconds after the simulator)
+    t0 = max(min(truth), min(nav)) + SETTLE_S
     common = sorted(t for t in nav if t in truth and t >= t0)
     rate_hz = len([t for t in nav if t >= t0]) / (max(nav) - t0)
     # one nav per IMU the observer receives (best effort): on a loaded machine it falls behind
