@@ -23,7 +23,7 @@ by :func:`options_from_strings` (one-line :class:`BringupError` naming the argum
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -220,8 +220,3 @@ def ros_args(spec: NodeSpec, namespace: str, params_file: str) -> list[str]:
     """The ``--ros-args`` of the node's process: namespace, node name, its parameter file."""
     return ["--ros-args", "-r", f"__ns:=/{namespace.strip('/')}", "-r", f"__node:={spec.name}",
             "--params-file", str(params_file)]
-
-
-def with_options(opts: GraphOptions, **changes) -> GraphOptions:
-    """A copy of ``opts`` with ``changes`` (validated again)."""
-    return replace(opts, **changes)
