@@ -49,7 +49,7 @@ def options(args) -> bringup.GraphOptions:
     return bringup.options_from_strings(values)
 
 
-def _wait_up(procs, names: list[str], env: dict, timeout_s: float, stop) -> list[str]:
+def _wait_up(procs, names: list[str], env: dict, namespace: str, timeout_s: float, stop) -> list[str]:
     """Wait until every node has published its ``graph/matched`` report (it is spinning);
     returns the nodes not seen by then."""
     import rclpy
@@ -69,7 +69,7 @@ def _wait_up(procs, names: list[str], env: dict, timeout_s: float, stop) -> list
     seen: set[str] = set()
     try:
         node = rclpy.create_node("lauv_up", context=ctx, start_parameter_services=False)
-        node.create_subscription(String, _matched_topic(env), lambda m: _seen(m, seen),
+        node.create_subscription(String, f"/{namespace}/{matched.TOPIC}", lambda m: _seen(m, seen),
                                  matched.READER_QOS)
         ex = LeanExecutor(node, ctx)
         deadline = time.monotonic() + timeout_s
@@ -81,10 +81,6 @@ def _wait_up(procs, names: list[str], env: dict, timeout_s: float, stop) -> list
     finally:
         rclpy.try_shutdown(context=ctx)
     return [n for n in names if n not in seen]
-
-
-def _matched_topic(env: dict) -> str:
-    return f"/{env['LAUV_UP_NAMESPACE']}/graph/matched"
 
 
 def _seen(msg, seen: set) -> None:
@@ -111,7 +107,6 @@ def up(args) -> int:
         sys.stderr.write(f"{prog}: error: {exc}\n")
         return getattr(exc, "exit_code", 2)
     env = child_env(args.domain_id, config)
-    env["LAUV_UP_NAMESPACE"] = opts.namespace
     stopping: list[int] = []
 
     def _stop(signum, frame):
@@ -123,7 +118,7 @@ def up(args) -> int:
     try:
         for sp in specs:
             procs.start(NodeProcess(sp.name, cmds[sp.name], out / f"{sp.name}.log", env))
-        missing = _wait_up(procs, [sp.name for sp in specs], env, 30.0, lambda: bool(stopping))
+        missing = _wait_up(procs, [sp.name for sp in specs], env, opts.namespace, 30.0, lambda: bool(stopping))
         if not stopping:
             if missing:
                 sys.stderr.write(f"{prog}: warning: not up after 30 s: {', '.join(missing)}\n")

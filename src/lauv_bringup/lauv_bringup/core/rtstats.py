@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lauv_msgs_py.core.frames import wrap_angle
+
 
 def stream_figures(arrivals_s, reference_arrivals_s=None) -> dict:
     """Rate and gaps of one message stream from its arrival times (s, one clock).
@@ -30,6 +32,5 @@ def stream_figures(arrivals_s, reference_arrivals_s=None) -> dict:
 
 def angle_rms_deg(est_rad, true_rad) -> float:
     """RMS of the wrapped angle difference est - true, deg."""
-    d = np.asarray(est_rad, dtype=float) - np.asarray(true_rad, dtype=float)
-    d = (d + np.pi) % (2.0 * np.pi) - np.pi
+    d = np.atleast_1d(wrap_angle(np.asarray(est_rad, dtype=float) - np.asarray(true_rad, dtype=float)))
     return float(np.degrees(np.sqrt(np.mean(d * d)))) if d.size else float("nan")
