@@ -443,15 +443,10 @@ def main(args=None) -> int:
     """Console script ``lauv_recorder``; SIGINT/SIGTERM (once or repeated) drain the queues and
     close the file cleanly."""
     from lauv_msgs_py.matched import MatchReporter
-    from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
-                                   interrupted)
-    from rclpy.signals import SignalHandlerOptions
+    from lauv_msgs_py.node_main import init_ros
+    from lauv_msgs_py.spin import LeanExecutor, exit_if_interrupted, interrupted
 
-    install_signal_handlers()   # only recorded: the loop ends at its next wake-up
-    from lauv_msgs_py.core.dds import ensure_local_discovery
-
-    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_ros(args)   # signals only recorded (the loop ends at its next wake-up), local DDS
     node = None
     code = 0
     try:

@@ -23,6 +23,18 @@ def _log_error(name: str, exc: Exception) -> None:
     print(f"[{name}] bad parameter: {exc}", file=sys.stderr, flush=True)
 
 
+def init_ros(args=None) -> None:
+    """What every LAUV node's main() does first: signals only recorded
+    (:func:`lauv_msgs_py.spin.install_signal_handlers`), DDS discovery on this machine unless the
+    user chose a range (:func:`lauv_msgs_py.core.dds.ensure_local_discovery`), then
+    ``rclpy.init`` without rclpy's own signal handler."""
+    from .core.dds import ensure_local_discovery
+
+    install_signal_handlers()
+    ensure_local_discovery()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+
+
 def _lean_spin(node) -> None:
     LeanExecutor(node).spin()
 
@@ -34,11 +46,7 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     :class:`lauv_msgs_py.spin.LeanExecutor`; a custom ``spin`` must return once
     :func:`lauv_msgs_py.spin.interrupted` is true), then ``finish(node)`` (e.g. log a summary)
     and destroy it. Returns the exit code: 0, or 2 for a bad parameter."""
-    install_signal_handlers()
-    from .core.dds import ensure_local_discovery
-
-    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_ros(args)
     node = None
     code = 0
     try:

@@ -24,7 +24,6 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from lauv_msgs_py import converters
@@ -34,7 +33,8 @@ from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
+from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
 from ..core import sensors as S
@@ -174,11 +174,7 @@ class SensorsNode(Node):
 
 
 def main(args=None) -> int:
-    install_signal_handlers()   # only recorded: the loop ends at its next wake-up (lauv_msgs_py.spin)
-    from lauv_msgs_py.core.dds import ensure_local_discovery
-
-    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_ros(args)   # signals only recorded (the loop ends at its next wake-up), local DDS
     node = None
     try:
         try:

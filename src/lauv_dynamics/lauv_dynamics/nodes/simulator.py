@@ -38,7 +38,6 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from nav_msgs.msg import Odometry
@@ -49,7 +48,8 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted, install_signal_handlers,
+from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
 from ..core import current as cur
@@ -356,11 +356,7 @@ def main(args=None) -> int:
     # the context is still valid while the exit summary is logged; a repeated SIGINT (`lauv run`
     # stops the simulator first, then the whole graph) cannot abort the stop and lose the
     # summary with its lockstep-timeout count
-    install_signal_handlers()
-    from lauv_msgs_py.core.dds import ensure_local_discovery
-
-    ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_ros(args)   # signals only recorded (the loop ends at its next wake-up), local DDS
     node = None
     code = 0
     try:
