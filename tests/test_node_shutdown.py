@@ -3,7 +3,9 @@ or SIGINT to its whole process group (what a terminal's Ctrl-C under ``ros2 laun
 SIGTERM the same ways. Each try starts the eight executables together as one running graph
 (the simulator paces in real time, so callbacks are publishing when the signal lands), waits
 until each has announced itself on ``graph/matched``, signals them all, and requires of each:
-exit code 0 within 2 s of the first signal, no traceback and no shutdown error in its output;
+exit code 0 within 2 s of the first signal, no traceback and no shutdown error in its output
+(a stop that the teardown watchdog of ``lauv_msgs_py.node_main.teardown`` had to end is printed
+with its stacks and counted in the summary line);
 the simulator's exit summary (lockstep-timeout count) is logged and the recorder's file is
 complete (closed, with its summary)."""
 from __future__ import annotations
@@ -79,6 +81,7 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
     ex = LeanExecutor(watcher)
     failures = []
     exit_s = []
+    watchdog = []      # stops ended by node_main.teardown's watchdog (exit 0, stacks logged)
     t_test = time.monotonic()
     try:
         for i in range(TRIES):
@@ -116,6 +119,9 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
                     exit_s.append(dt if dt is not None else float("inf"))
                     text = (tmp_path / f"{node}-{i}.log").read_text(errors="replace")
                     bad = [b for b in BAD if b in text]
+                    if "middleware teardown did not finish" in text:
+                        watchdog.append((i, node, sig.name, way))
+                        print(f"--- try {i} {node} {sig.name} {way}: teardown watchdog\n{text[-4000:]}")
                     if p.returncode != 0 or dt is None or dt > EXIT_WITHIN_S or bad:
                         failures.append((i, node, sig.name, way, p.returncode, dt, bad))
                         print(f"--- try {i} {node} {sig.name} {way}: rc {p.returncode} after {dt} s, {bad}\n"
@@ -138,5 +144,5 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
     n = TRIES * len(NODES)
     print(f"{TRIES} tries x {len(NODES)} nodes in {time.monotonic() - t_test:.0f} s: {len(failures)} failures "
           f"of {n}; exit after the first signal: median {sorted(exit_s)[len(exit_s) // 2]:.2f} s, "
-          f"max {max(exit_s):.2f} s")
+          f"max {max(exit_s):.2f} s; {len(watchdog)} ended by the teardown watchdog {watchdog}")
     assert not failures, failures

@@ -442,8 +442,7 @@ class RecorderNode(Node):
 def main(args=None) -> int:
     """Console script ``lauv_recorder``; SIGINT/SIGTERM (once or repeated) drain the queues and
     close the file cleanly."""
-    from lauv_msgs_py.matched import MatchReporter
-    from lauv_msgs_py.node_main import init_ros
+    from lauv_msgs_py.node_main import init_ros, node_ready, teardown
     from lauv_msgs_py.spin import LeanExecutor, exit_if_interrupted, interrupted
 
     init_ros(args)   # signals only recorded (the loop ends at its next wake-up), local DDS
@@ -451,7 +450,7 @@ def main(args=None) -> int:
     code = 0
     try:
         node = RecorderNode()
-        MatchReporter(node)
+        node_ready(node)
         executor = LeanExecutor(node)
         while not interrupted() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
@@ -462,12 +461,11 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            try:
+        try:
+            if node is not None:
                 node.close()
-            finally:
-                node.destroy_node()
-        rclpy.try_shutdown()
+        finally:
+            teardown(node, NODE_NAME, code)
     exit_if_interrupted(code)
     return code
 

@@ -8,6 +8,7 @@ then ``finish(node)`` runs, the node is destroyed, rclpy shut down, exit code 0.
 """
 from __future__ import annotations
 
+import gc
 import sys
 from typing import Callable
 
@@ -35,6 +36,18 @@ def init_ros(args=None) -> None:
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
 
+def node_ready(node) -> None:
+    """What every LAUV node does once it is built, before it spins: its matched-count reporter
+    (:class:`lauv_msgs_py.matched.MatchReporter`), and everything built so far (modules, the
+    node, its caches: ~10^5 objects with numpy/scipy loaded) moved out of the cyclic garbage
+    collector (``gc.freeze``): it lives until exit, and a full collection would otherwise walk
+    all of it inside some message callback."""
+    from .matched import MatchReporter
+
+    MatchReporter(node)
+    gc.freeze()
+
+
 def _lean_spin(node) -> None:
     LeanExecutor(node).spin()
 
@@ -51,9 +64,7 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     code = 0
     try:
         node = make_node()
-        from .matched import MatchReporter
-
-        MatchReporter(node)
+        node_ready(node)
         if not interrupted():
             (spin or _lean_spin)(node)
     except ParameterError as exc:
@@ -62,12 +73,64 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            try:
-                if finish is not None:
-                    finish(node)
-            finally:
-                node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            if node is not None and finish is not None:
+                finish(node)
+        finally:
+            teardown(node, name, code)
     exit_if_interrupted(code)
     return code
+
+
+#: after a signal, wall time (s) the middleware teardown (destroy_node, rclpy shutdown, exit) may
+#: take before the process ends without it (see :func:`teardown`)
+TEARDOWN_GRACE_S = 1.0
+
+
+def _expire(name: str, code: int) -> None:
+    """The teardown watchdog fired: say so with every thread's stack (straight to fd 2, no
+    stdio lock), flush C stdio from a helper thread that may not block the exit, and exit."""
+    import faulthandler
+    import os
+    import threading
+
+    os.write(2, (f"[{name}] shutdown: the middleware teardown did not finish within "
+                 f"{TEARDOWN_GRACE_S:g} s of the node's stop; exiting with code {code} without it. "
+                 "Stacks:\n").encode())
+    faulthandler.dump_traceback(all_threads=True)
+
+    def flush():
+        try:
+            import ctypes
+
+            ctypes.CDLL(None).fflush(None)
+        except (OSError, AttributeError):
+            pass
+
+    t = threading.Thread(target=flush, daemon=True)
+    t.start()
+    t.join(0.2)
+    os._exit(code)
+
+
+def teardown(node, name: str, code: int = 0) -> None:
+    """Destroy ``node`` (if any) and shut rclpy down: the end of every LAUV node's main().
+
+    After a signal the stop must stay bounded (a terminal's Ctrl-C, ``ros2 launch`` and
+    ``lauv run`` wait for it): the node's own work is done by then (summary logged, files
+    closed), and what is left is DDS teardown, which has been seen to hang, rarely
+    (docs/realtime.md). So a watchdog thread ends the process with ``code``
+    if teardown and exit take more than :data:`TEARDOWN_GRACE_S`, logging one line and every
+    thread's stack; should the hang hold the interpreter lock, ``faulthandler`` dumps the
+    stacks and exits with 1 a second later."""
+    if interrupted():
+        import faulthandler
+        import threading
+
+        faulthandler.dump_traceback_later(TEARDOWN_GRACE_S + 1.0, exit=True)
+        watchdog = threading.Timer(TEARDOWN_GRACE_S, _expire, (name, code))
+        watchdog.daemon = True
+        watchdog.start()
+    if node is not None:
+        node.destroy_node()
+    rclpy.try_shutdown()
