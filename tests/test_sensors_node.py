@@ -24,7 +24,7 @@ def _run(ctx, n=300, depth=0.07, **overrides):
     nu = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.01])
     try:
         for k in range(n):
-            node._on_truth(converters.odometry_from_eta_nu(eta, nu, converters.ns_to_stamp(k * 20_000_000)))
+            node._on_truth(converters.odometry_cdr_from_eta_nu(eta, nu, converters.ns_to_stamp(k * 20_000_000)))
     finally:
         node.destroy_node()
     return out

@@ -1,8 +1,9 @@
 """Common machinery of the three controller nodes (messages and parameters only; the laws are
 in ``lauv_control.core``).
 
-- subscribes ``nav/odometry`` (the ESTIMATE; tests remap it to truth/odometry), decoded with
-  ``lauv_msgs_py.converters.eta_nu_from_odometry`` into x = [eta, nu] NED/FRD;
+- subscribes ``nav/odometry`` (the ESTIMATE; tests remap it to truth/odometry) raw, decoded with
+  ``lauv_msgs_py.converters.eta_nu_from_odometry_cdr`` into x = [eta, nu] NED/FRD and the stamp
+  (no message object: the covariances are not used);
 - publishes exactly one command per nav/odometry message, computed when it arrives (dt = the
   difference of consecutive estimate stamps, outside (0, 10 periods) one period):
   - without ``lockstep`` (real time): in the subscription callback, for estimates that pass the
@@ -115,7 +116,8 @@ class ControllerNode(Node):
         self.n_commands = 0
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
-        self.create_subscription(Odometry, topics.NAV_ODOMETRY, self._on_odom, qos_profile(topics.QOS_STREAM))
+        self.create_subscription(Odometry, topics.NAV_ODOMETRY, self._on_odom, qos_profile(topics.QOS_STREAM),
+                                 raw=True)
         self.nav_queue = []            # lockstep: nav/odometry messages waiting for the guard
         self.deferred_since = None     # lockstep: wall time since the guard waits for an input
         self.n_input_waits = 0         # lockstep: periods whose input the guard had to wait for
@@ -191,7 +193,7 @@ class ControllerNode(Node):
         return not self.lockstep and self.monitor.mode is not Mode.NORMAL
 
     # ------------------------------------------------------------------ input / output
-    def _on_odom(self, msg: Odometry) -> None:
+    def _on_odom(self, msg: bytes) -> None:
         if self.lockstep:
             self.nav_queue.append(msg)
             self.guard.trigger()
@@ -221,10 +223,11 @@ class ControllerNode(Node):
         if self.deferred_since is not None:
             self.guard.trigger()
 
-    def _decode(self, msg: Odometry):
-        """x = [eta, nu] (12,) NED/FRD, or None (counted, logged) if unusable."""
+    def _decode(self, msg: bytes):
+        """(x, stamp_ns): x = [eta, nu] (12,) NED/FRD of a serialised nav/odometry, or None
+        (counted, logged) if unusable."""
         try:
-            eta, nu, _, _ = conv.eta_nu_from_odometry(msg)
+            eta, nu, _, _, stamp_ns = conv.eta_nu_from_odometry_cdr(msg, covariances=False)
             x = np.concatenate([eta, nu])
             if not np.all(np.isfinite(x)):
                 raise LauvValueError("non-finite state")
@@ -233,7 +236,7 @@ class ControllerNode(Node):
             self.get_logger().warning(f"dropped nav/odometry: {e} ({self.n_invalid} so far)",
                                       throttle_duration_sec=2.0)
             return None
-        return x
+        return x, stamp_ns
 
     def _dt(self, stamp: float) -> float:
         """Stamp difference to the previous estimate used (s); one period if none or outside
@@ -244,19 +247,20 @@ class ControllerNode(Node):
             dt = self.period
         return dt
 
-    def _use_lockstep(self, msg: Odometry) -> None:
-        x = self._decode(msg)
-        if x is None:
+    def _use_lockstep(self, msg: bytes) -> None:
+        got = self._decode(msg)
+        if got is None:
             return
+        x, stamp_ns = got
         self.x = x
-        self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+        self._publish(self.compute(x, self._dt(stamp_ns / 1e9)))
 
-    def _use_realtime(self, msg: Odometry) -> None:
-        x = self._decode(msg)
-        if x is None:
+    def _use_realtime(self, msg: bytes) -> None:
+        got = self._decode(msg)
+        if got is None:
             return
+        x, stamp_ns = got
         now_ns = self.get_clock().now().nanoseconds
-        stamp_ns = conv.stamp_to_ns(msg.header.stamp)
         why = self.gate.offer(stamp_ns, now_ns)
         if why is not None:
             self._log_rejected(why)
@@ -270,7 +274,7 @@ class ControllerNode(Node):
         mode = self._apply_policy(now_ns)
         if why is None and mode is Mode.NORMAL:
             self.x = x
-            self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+            self._publish(self.compute(x, self._dt(stamp_ns / 1e9)))
 
     def _log_rejected(self, why: str) -> None:
         n = self.gate.rejected[why]

@@ -32,8 +32,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
-from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.node_main import init_ros, node_ready, teardown
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
@@ -110,15 +109,15 @@ class SensorsNode(Node):
         self.pub_dvl = self.create_publisher(TwistWithCovarianceStamped, topics.SENSOR_DVL, STREAM_QOS)
         self.pub_depth = self.create_publisher(FluidPressure, topics.SENSOR_DEPTH, STREAM_QOS)
         self.pub_imu = self.create_publisher(Imu, topics.SENSOR_IMU, STREAM_QOS)
-        self.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth, STREAM_QOS)
+        self.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth, STREAM_QOS, raw=True)
         self.add_on_set_parameters_callback(lambda params: SetParametersResult(successful=True))
         self.get_logger().info(f"sensors ready: nav_mode={self.sp.nav_mode}, noise_scale={self.sp.noise_scale}, "
                                f"dvl {self.sp.dvl_rate_hz} Hz, gps {self.sp.gps_rate_hz} Hz, seed={v['seed']}")
 
-    def _on_truth(self, msg: Odometry) -> None:
+    def _on_truth(self, raw: bytes) -> None:
+        """One serialised truth/odometry (raw subscription: decoded without a message object)."""
         try:
-            eta, nu, _, _ = converters.eta_nu_from_odometry(msg)
-            t_ns = converters.stamp_to_ns(msg.header.stamp)
+            eta, nu, _, _, t_ns = converters.eta_nu_from_odometry_cdr(raw, covariances=False)
         except LauvValueError as e:
             self.counts["rejected"] += 1
             self.get_logger().warning(f"rejecting truth message: {e}", throttle_duration_sec=2.0)
@@ -128,7 +127,7 @@ class SensorsNode(Node):
             self.get_logger().warning("rejecting truth message with a non-increasing stamp", throttle_duration_sec=2.0)
             return
         self.counts["truth"] += 1
-        stamp = msg.header.stamp
+        stamp = converters.ns_to_stamp(t_ns)
         x = np.concatenate([eta, nu])
         t = t_ns * 1e-9
         if self.prev is None:
@@ -182,7 +181,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
-        MatchReporter(node)
+        node_ready(node)
         executor = LeanExecutor(node)
         try:
             while rclpy.ok() and not interrupted():
@@ -192,8 +191,7 @@ def main(args=None) -> int:
     finally:
         if node is not None:
             node.get_logger().info(node.summary())
-            node.destroy_node()
-        rclpy.try_shutdown()
+        teardown(node, NAME)
     exit_if_interrupted(0)
     return 0
 

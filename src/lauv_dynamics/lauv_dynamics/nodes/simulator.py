@@ -7,7 +7,11 @@ control period k at t_k = k / control_rate_hz (simulated time, from 0), integrat
 with physics_rate_hz / control_rate_hz RK4 substeps.
 
 Pacing: ``lockstep`` false -> wall-clock pacing by ``speed_factor`` (1 = real time, 0 = as fast
-as possible) with the latest commands. ``lockstep`` true -> after publishing truth k it waits
+as possible) with the latest commands; paced (``speed_factor`` > 0), ``/clock`` is published half a
+period after truth k, with the simulated time of that instant (t_k + T/2): the clock's wake-up of
+every node of the graph then falls between two sensor-to-actuator chains instead of on their
+start (docs/realtime.md); a message stamped t_k then reaches nodes whose clock reads t_k - T/2
+(the stamp gates' future tolerances are 1 s). ``lockstep`` true -> after publishing truth k it waits
 for one NEW message on each actuator topic (and, with ``lockstep_gate``, a std_msgs/UInt64 on
 ``lockstep/ack`` with data == k) or ``lockstep_timeout_s`` of wall time (counted), then
 integrates one period. Before truth 0 in lockstep it waits (up to lockstep_startup_timeout_s)
@@ -47,8 +51,7 @@ from lauv_msgs_py import converters
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
-from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.node_main import init_ros, node_ready, teardown
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
@@ -246,12 +249,14 @@ class SimulatorNode(Node):
         if self.thread.is_alive():
             self.thread.join(timeout=5.0)
 
-    def _publish(self) -> None:
+    def _publish(self, clock: bool = True) -> None:
+        """truth/odometry of period k (and /clock = t_k unless ``clock`` is False)."""
         ns = self.k * self.period_ns
         stamp = converters.ns_to_stamp(ns)
-        self.pub_clock.publish(Clock(clock=stamp))
+        if clock:
+            self.pub_clock.publish(Clock(clock=stamp))
         x = self.state.x
-        self.pub_truth.publish(converters.odometry_from_eta_nu(x[:6], x[6:], stamp))
+        self.pub_truth.publish(converters.odometry_cdr_from_eta_nu(x[:6], x[6:], stamp))   # serialised
 
     def _wait_for_peers(self) -> None:
         deadline = time.monotonic() + self.cfg["lockstep_startup_timeout_s"]
@@ -306,23 +311,32 @@ class SimulatorNode(Node):
             if lockstep:
                 self._wait_for_peers()
             wall0 = time.monotonic()
+            sf = self.cfg["speed_factor"]
+            paced = not lockstep and sf > 0.0
             while not self._stop.is_set():
                 with self.lock:
                     snapshot = list(self.rx)
-                self._publish()
+                self._publish(clock=not paced)
                 if lockstep:
                     self._wait_lockstep(snapshot)
-                else:
-                    sf = self.cfg["speed_factor"]
-                    if sf > 0.0:
-                        target = wall0 + (self.k + 1) * self.period_ns * 1e-9 / sf
-                        while not self._stop.is_set():
-                            left = target - time.monotonic()
-                            if left <= 0.0:
-                                break
-                            self._stop.wait(min(left, 0.1))
-                        if time.monotonic() - target > 1.0:
-                            wall0 = time.monotonic() - (self.k + 1) * self.period_ns * 1e-9 / sf  # re-anchor
+                elif paced:
+                    target = wall0 + (self.k + 1) * self.period_ns * 1e-9 / sf
+                    half = wall0 + (self.k + 0.5) * self.period_ns * 1e-9 / sf
+                    clock_due = True
+                    while not self._stop.is_set():
+                        now = time.monotonic()
+                        if clock_due and now >= half:
+                            clock_due = False
+                            self.pub_clock.publish(Clock(clock=converters.ns_to_stamp(
+                                self.k * self.period_ns + self.period_ns // 2)))
+                        left = (half if clock_due else target) - now
+                        if left <= 0.0:
+                            if clock_due:
+                                continue
+                            break
+                        self._stop.wait(min(left, 0.1))
+                    if time.monotonic() - target > 1.0:
+                        wall0 = time.monotonic() - (self.k + 1) * self.period_ns * 1e-9 / sf  # re-anchor
                 if self._stop.is_set():
                     break
                 with self.lock:
@@ -365,7 +379,7 @@ def main(args=None) -> int:
         except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
-        MatchReporter(node)
+        node_ready(node)
         executor = LeanExecutor(node)
         node.start()
         try:
@@ -379,8 +393,7 @@ def main(args=None) -> int:
             node.get_logger().info(node.summary())
             if node.fatal:
                 code = 3
-            node.destroy_node()
-        rclpy.try_shutdown()
+        teardown(node, NAME, code)
     exit_if_interrupted(code)
     return code
 

@@ -645,7 +645,7 @@ class ObserverNode(Node):
             self.mode = mode
         eta, nu, pose, twist = self.est.output(s)
         try:
-            msg = conv.odometry_from_eta_nu(eta, nu, t, pose, twist)
+            msg = conv.odometry_cdr_from_eta_nu(eta, nu, t, pose, twist)   # serialised: no message object
         except LauvValueError as e:
             self._bad("nav output", e)
             return
