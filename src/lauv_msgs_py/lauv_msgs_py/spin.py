@@ -8,8 +8,9 @@ period. :class:`LeanExecutor` waits on the guard conditions, timers and subscrip
 (and handles them in rclpy's order: guards, timers, subscriptions) and calls the callbacks
 directly (with the message info where the callback takes it, as rclpy does). Everything else -
 services, clients, QoS events - is left to an ordinary ``SingleThreadedExecutor`` that it polls
-without blocking at least every ``service_period_s`` of wall time, so ``ros2 param`` and event
-callbacks keep working, only served up to that period late.
+without blocking at least every ``service_period_s`` of wall time (0.25 s: each poll rebuilds the
+full wait set, 0.2-0.8 ms of CPU, see docs/performance.md), so ``ros2 param`` and event callbacks
+keep working, only served up to that period late.
 
 Fairness: one wake-up (a *round*) takes at most ``max_batch`` messages from each ready
 subscription, then waits again; a subscription with messages left is ready at once, so a
@@ -26,7 +27,7 @@ records the signal (:func:`interrupted`); nothing is raised asynchronously, so n
 cut half-way and the context stays valid until the node shuts it down itself. Use it with
 ``rclpy.init(signal_handler_options=SignalHandlerOptions.NO)`` (rclpy's own handler would shut
 the context down under a publishing callback). :meth:`LeanExecutor.spin` returns at the first
-wake-up after a signal (wake-ups are at most ``service_period_s`` apart); loops of their own
+wake-up after a signal (wake-ups are at most 0.1 s apart: its wait timeout); loops of their own
 check :func:`interrupted`. Any further signal is recorded and changes nothing. Once the node is
 cleaned up, :func:`exit_if_interrupted` ends the process without the interpreter's finalization.
 
@@ -96,7 +97,7 @@ class LeanExecutor:
     minimal wait set, at most ``max_batch`` messages per subscription per wake-up, the rest
     through a polled ``SingleThreadedExecutor``."""
 
-    def __init__(self, node, context=None, service_period_s: float = 0.05, max_batch: int = 8):
+    def __init__(self, node, context=None, service_period_s: float = 0.25, max_batch: int = 8):
         if int(max_batch) < 1:
             raise ValueError(f"max_batch must be >= 1, got {max_batch!r}")
         self.node = node
