@@ -204,14 +204,26 @@ def test_launch_file_declares_every_argument_with_its_default(monkeypatch):
 
 @pytest.mark.parametrize("values", [{}, {"law": "mss", "record": "true", "output": "/tmp/o.mcap",
                                          "namespace": "auv2", "speed_factor": "0.5"},
-                                    {"simulator": "false"}])
+                                    {"simulator": "false"}, {"rt_priority": "20", "record": "true"}])
 def test_launch_file_starts_exactly_the_graph_nodes(monkeypatch, values):
     _, nodes = _launch(monkeypatch, values)
     opts = bringup.options_from_strings(values)
     specs = bringup.graph_nodes(opts, CONFIG)
     got = [(n.kwargs["package"], n.kwargs["executable"], n.kwargs["name"], n.kwargs["namespace"],
-            n.kwargs["parameters"]) for n in nodes]
-    assert got == [(s.package, s.executable, s.name, opts.namespace, [s.parameters]) for s in specs]
+            n.kwargs["parameters"], n.kwargs.get("prefix")) for n in nodes]
+    assert got == [(s.package, s.executable, s.name, opts.namespace, [s.parameters],
+                    " ".join(s.prefix) if s.prefix else None) for s in specs]
+
+
+def test_rt_priority_prefixes_the_chain_not_the_recorder():
+    opts = bringup.options_from_strings({"rt_priority": "20", "record": "true"})
+    pre = {s.name: s.prefix for s in bringup.graph_nodes(opts, CONFIG)}
+    assert pre.pop("lauv_recorder") == ()
+    assert set(pre) == set(bringup.RT_NODES) and all(p == ("chrt", "-f", "20") for p in pre.values())
+    assert all(s.prefix == () for s in bringup.graph_nodes(bringup.options_from_strings({}), CONFIG))
+    for bad in ("100", "-1", "x"):
+        with pytest.raises(bringup.BringupError, match="rt_priority"):
+            bringup.options_from_strings({"rt_priority": bad})
 
 
 def test_launch_file_is_installed_where_ros2_launch_looks():

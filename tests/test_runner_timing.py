@@ -22,17 +22,36 @@ def _synthetic(n=500, dt=0.02, offset=100.0, lat_imu=0.001, lat_nav=0.004, lat_r
         tm.actuators[0].append(w + lat_rud + (0.002 if k % 100 == 0 else 0.0))
         tm.actuators[1].append(w + lat_rud + 0.0005)
         tm.actuators[2].append(w + lat_rud + 0.001)
+        # source timestamps: truth published at w, imu 1 ms, nav 4 ms, rudder 7 ms after it
+        # (every 50th rudder 2 ms later); k = 7 mod 50 has no estimate (dropped)
+        tm.src["truth"].append((w, t))
+        tm.src["imu"].append((w + lat_imu, t))
+        if k % 50 != 7:
+            tm.src["nav"].append((w + lat_nav, t))
+        tm.src["rudder"].append(w + lat_rud + (0.002 if k % 50 == 0 else 0.0))
     return tm
 
 
 def test_latency_and_jitter_known_answer():
     s = latency_stats(_synthetic(), 0.02)
-    # stamp -> wall offset is the fastest truth delivery (0.2 ms), so latency = 7 ms - 0.2 ms
-    assert s["sensor_to_actuator_latency_ms_p50"] == pytest.approx(6.8, abs=0.01)
-    assert s["sensor_to_actuator_latency_ms_p99"] == pytest.approx(6.8, abs=0.2)
+    # from the truth's publication to the rudder command's: 7 ms, 9 ms on every 50th period (2 %)
+    assert s["sensor_to_actuator_latency_ms_p50"] == pytest.approx(7.0, abs=1e-6)
+    assert s["sensor_to_actuator_latency_ms_max"] == pytest.approx(9.0, abs=1e-6)
+    assert s["sensor_to_actuator_latency_ms_p99"] == pytest.approx(9.0, abs=0.1)
+    assert s["hop_truth_to_imu_ms_p50"] == pytest.approx(1.0, abs=1e-6)
+    assert s["hop_imu_to_nav_ms_p50"] == pytest.approx(3.0, abs=1e-6)
+    assert s["hop_nav_to_rudder_ms_p50"] == pytest.approx(3.0, abs=1e-6)
+    # the 10 periods without an estimate are left out, not matched to a later one
+    assert s["samples"] == 490
     # every 100th rudder is 2 ms late: |interval - 20 ms| is 2 ms on 2 % of intervals
     assert s["control_period_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
-    assert s["samples"] >= 495
+
+
+def test_latency_needs_source_timestamps():
+    tm = _synthetic()
+    tm.src["rudder"].clear()
+    s = latency_stats(tm, 0.02)
+    assert s["sensor_to_actuator_latency_ms_p99"] is None and s["samples"] == 0
 
 
 def test_lockstep_breakdown_known_answer():

@@ -14,11 +14,15 @@ Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_br
   second Python process spinning ``while True: pass``):
   - ``nav_rate_hz``, ``nav_largest_gap_ms`` (largest interval between nav/odometry arrivals at
     the runner, from the first estimate on) and ``nav_per_imu`` (nav messages per IMU message);
-  - sensor-to-actuator latency p50/p99: from an IMU message's stamp, mapped to wall time by the
-    smallest (arrival - stamp) of the truth messages, to the arrival at the runner of the first
-    rudder command after the first nav/odometry that followed that IMU message;
+  - sensor-to-actuator latency p50/p90/p99/max, from DDS source timestamps: from the simulator
+    publishing the true state of t_k to the heading controller publishing the rudder command
+    computed from the estimate of t_k (through the sensors' IMU sample and the observer's
+    estimate, both stamped t_k), and the three hops (``lauv_bringup.run.source_latency``);
   - control period jitter p99 (|interval - 20 ms| of the rudder commands' arrival times);
   - ``cpu_share``: each node's CPU seconds over the graph's wall seconds (1.0 = one core).
+- ``realtime_idle_fifo`` and ``realtime_busy_loop_fifo``: the same with the sensor-to-actuator
+  chain under SCHED_FIFO (``rt_priority`` :data:`RT_BENCH_PRIORITY`, as ``lauv up
+  --rt-priority 20``), where this process may do that; otherwise ``skipped`` with the reason.
 """
 from __future__ import annotations
 
@@ -31,9 +35,12 @@ import time
 from pathlib import Path
 
 CORE_BENCHES = ("lauv_msgs_py", "lauv_dynamics", "lauv_control", "lauv_observer")
+#: SCHED_FIFO priority of the ``*_fifo`` real-time parts (``lauv up --rt-priority``)
+RT_BENCH_PRIORITY = 20
 
 
-def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id, out: Path) -> dict:
+def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id, out: Path,
+               rt_priority: int = 0) -> dict:
     from lauv_bringup.core.scenario import load_scenario
     from lauv_bringup.run import RunOptions, run
 
@@ -41,7 +48,7 @@ def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id,
     sc = sc.with_changes(duration_s=min(duration_s, sc.duration_s) if speed_factor == 0 else duration_s)
     opts = RunOptions(scenario=sc, out_dir=out, lockstep=(speed_factor == 0.0),
                       speed_factor=speed_factor, domain_id=domain_id,
-                      measure_latency=(speed_factor > 0.0))
+                      measure_latency=(speed_factor > 0.0), rt_priority=rt_priority)
     t0 = time.perf_counter()
     res = run(opts)
     fig = {k: v for k, v in res.timing.items() if v is not None}
@@ -60,14 +67,22 @@ def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
 
     out: dict = {}
     rt = realtime_s if realtime_s is not None else (20.0 if quick else 120.0)
-    parts = [("lockstep", 30.0 if quick else 1e9, 0.0, False)]
+    from lauv_bringup.core.bringup import rt_priority_problem
+
+    parts = [("lockstep", 30.0 if quick else 1e9, 0.0, False, 0)]
     if rt > 0:
-        parts += [("realtime_idle", rt, 1.0, False), ("realtime_busy_loop", rt, 1.0, True)]
+        parts += [("realtime_idle", rt, 1.0, False, 0), ("realtime_busy_loop", rt, 1.0, True, 0)]
+        why = rt_priority_problem(RT_BENCH_PRIORITY)
+        if why is None:
+            parts += [("realtime_idle_fifo", rt, 1.0, False, RT_BENCH_PRIORITY),
+                      ("realtime_busy_loop_fifo", rt, 1.0, True, RT_BENCH_PRIORITY)]
+        else:
+            out["realtime_idle_fifo"] = out["realtime_busy_loop_fifo"] = {"skipped": why}
     with tempfile.TemporaryDirectory(prefix="lauv-bench-") as tmp:
-        for name, dur, speed, busy in parts:
+        for name, dur, speed, busy, prio in parts:
             loop = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
             try:
-                out[name] = _graph_run(scenario, dur, speed, domain_id, Path(tmp) / name)
+                out[name] = _graph_run(scenario, dur, speed, domain_id, Path(tmp) / name, prio)
             except RunError as exc:
                 out[name] = {"error": str(exc)}
             finally:

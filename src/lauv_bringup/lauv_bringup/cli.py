@@ -77,7 +77,7 @@ def _run_options(args, scenario_name: str | None = None):
     out = Path(args.out) if args.out else Path("runs") / sc.name
     return RunOptions(scenario=sc, out_dir=out, lockstep=(speed == 0.0), speed_factor=speed,
                       domain_id=args.domain_id, progress=(not args.json and sys.stderr.isatty()),
-                      measure_latency=(speed > 0.0))
+                      measure_latency=(speed > 0.0), rt_priority=args.rt_priority)
 
 
 def _cmd_run(args) -> int:
@@ -167,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--domain-id", type=domain_id, metavar="N",
                    help="ROS_DOMAIN_ID for the run (default: the environment's)")
     r.add_argument("--json", action="store_true", help="print the report as JSON")
+    r.add_argument("--rt-priority", type=int, default=0, metavar="N",
+                   help="paced runs: SCHED_FIFO priority 1-99 of the simulator, sensors, observer and "
+                        "controllers (needs root, CAP_SYS_NICE or an rtprio limit); default 0: normal")
     r.set_defaults(func=_cmd_run)
 
     u = sub.add_parser("up", help="the graph in real time until Ctrl-C (the launch file's twin)")

@@ -15,12 +15,15 @@ node, its exit code and its log's tail); every child is stopped on every path ou
 child is started with a parent-death signal (``setpriv --pdeathsig KILL`` where available) so
 even a killed runner leaves nothing behind.
 
-Timing measured by the runner on the wall clock (``time.perf_counter``) with raw (undecoded)
-subscriptions: truth/odometry, sensors/imu, nav/odometry and the actuator topics. The
-sensor-to-actuator latency of period k is ``w(first rudder command received after the first
-nav/odometry that followed imu k) - (stamp_k + offset)``, where ``offset = min_k(w(truth k) -
-stamp_k)`` maps simulated stamps to wall time (exact in real-time pacing, where sim time runs
-at wall rate; the min removes the one-hop delivery delay of truth messages).
+Timing measured by the runner with raw (undecoded) subscriptions: truth/odometry, sensors/imu,
+nav/odometry and the actuator topics, each message's arrival on the wall clock
+(``time.perf_counter``) and, when paced, its DDS source timestamp (the writer's system clock at
+``publish``, from the message info). The sensor-to-actuator latency of period k is measured on
+the source timestamps, so the runner's own wake-up delay is not part of it:
+``src(first rudder command published after the estimate stamped t_k) - src(truth k)``: from the
+simulator publishing the true state of t_k, through the sensors' IMU sample of t_k and the
+observer's estimate of t_k (stamped with it), to the heading controller publishing the rudder
+command computed from that estimate. The same three hops are reported separately.
 """
 from __future__ import annotations
 
@@ -262,6 +265,9 @@ class Timing:
     imu: list = field(default_factory=list)         # (wall, stamp)
     nav: list = field(default_factory=list)         # wall
     actuators: tuple = field(default_factory=lambda: ([], [], []))  # wall, per actuator topic
+    #: DDS source timestamps (writer's system clock at publish, s) when paced: topic -> list of
+    #: (source, stamp) for truth, imu and nav; (source,) for rudder
+    src: dict = field(default_factory=lambda: {"truth": [], "imu": [], "nav": [], "rudder": []})
     acks: int = 0
     t_start_wall: float = 0.0   # first truth message
     t_end_wall: float = 0.0     # end reached
@@ -289,21 +295,54 @@ def latency_stats(timing: Timing, period_s: float) -> dict:
         out["nav_rate_hz"] = nf["rate_hz"]
         out["nav_largest_gap_ms"] = nf["largest_gap_ms"]
         out["nav_per_imu"] = nf["ratio"]
-    if len(timing.truth) > 10 and len(timing.imu) > 10 and len(timing.nav) > 10 and rud.size > 10:
-        tr = np.asarray(timing.truth, dtype=float)
-        offset = float(np.min(tr[:, 0] - tr[:, 1]))
-        imu = np.asarray(timing.imu, dtype=float)
-        nav = np.asarray(timing.nav, dtype=float)
-        i_nav = np.searchsorted(nav, imu[:, 0], side="right")
-        ok = i_nav < nav.size
-        nav_w = nav[i_nav[ok]]
-        i_rud = np.searchsorted(rud, nav_w, side="right")
-        ok2 = i_rud < rud.size
-        lat = rud[i_rud[ok2]] - (imu[ok][ok2, 1] + offset)
-        if lat.size:
-            out["sensor_to_actuator_latency_ms_p50"] = float(np.percentile(lat, 50) * 1e3)
-            out["sensor_to_actuator_latency_ms_p99"] = float(np.percentile(lat, 99) * 1e3)
-            out["samples"] = int(lat.size)
+    out.update(source_latency(timing.src))
+    return out
+
+
+def _pct(a, q: float) -> float:
+    import numpy as np
+
+    return float(np.percentile(a, q) * 1e3)
+
+
+def source_latency(src: dict) -> dict:
+    """Sensor-to-actuator latency (ms, p50/p90/p99/max) and its three hops (p50/p99) from DDS
+    source timestamps (module doc): truth k -> imu stamped t_k (sensors), imu -> nav stamped
+    t_k (observer), nav -> the first rudder command published after it (heading controller).
+    Periods whose imu or estimate never arrived are left out (the rates say so)."""
+    import numpy as np
+
+    out = {"sensor_to_actuator_latency_ms_p50": None, "sensor_to_actuator_latency_ms_p99": None,
+           "samples": 0}
+    if min(len(src["truth"]), len(src["imu"]), len(src["nav"]), len(src["rudder"])) <= 10:
+        return out
+    by = {}
+    for name in ("truth", "imu", "nav"):
+        a = np.asarray(src[name], dtype=float)
+        by[name] = {round(st * 1e6): w for w, st in a}     # stamp (us) -> source time
+    rud = np.sort(np.asarray(src["rudder"], dtype=float))
+    keys = sorted(set(by["truth"]) & set(by["imu"]) & set(by["nav"]))
+    if not keys:
+        return out
+    tr = np.array([by["truth"][k] for k in keys])
+    im = np.array([by["imu"][k] for k in keys])
+    nv = np.array([by["nav"][k] for k in keys])
+    i = np.searchsorted(rud, nv, side="left")
+    ok = i < rud.size
+    lat = rud[i[ok]] - tr[ok]
+    if not lat.size:
+        return out
+    out.update({
+        "sensor_to_actuator_latency_ms_p50": _pct(lat, 50),
+        "sensor_to_actuator_latency_ms_p90": _pct(lat, 90),
+        "sensor_to_actuator_latency_ms_p99": _pct(lat, 99),
+        "sensor_to_actuator_latency_ms_max": float(lat.max() * 1e3),
+        "samples": int(lat.size),
+        "hop_truth_to_imu_ms_p50": _pct(im - tr, 50), "hop_truth_to_imu_ms_p99": _pct(im - tr, 99),
+        "hop_imu_to_nav_ms_p50": _pct(nv - im, 50), "hop_imu_to_nav_ms_p99": _pct(nv - im, 99),
+        "hop_nav_to_rudder_ms_p50": _pct(rud[i[ok]] - nv[ok], 50),
+        "hop_nav_to_rudder_ms_p99": _pct(rud[i[ok]] - nv[ok], 99),
+    })
     return out
 
 
@@ -355,13 +394,14 @@ class _Driver:
         self.ack_pub = None   # created by enable_ack(): the simulator starts when it matches
         stream = qos_profile(topics.QOS_STREAM)
         act = qos_profile(topics.QOS_ACTUATOR)
+        self.measure = measure
         self.subs = [self.node.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth,
                                                    stream, raw=True)]
         self.counts = [0, 0, 0]         # actuator messages received, per topic
         self.count_offset = [0, 0, 0]   # commands missed (see _resync)
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
             self.subs.append(self.node.create_subscription(
-                Float64, t, (lambda raw, i=i: self._on_actuator(i, raw)), act, raw=True))
+                Float64, t, (lambda raw, info, i=i: self._on_actuator(i, raw, info)), act, raw=True))
         # every node's matched-endpoint counts (lauv_msgs_py.matched), for the connect check
         from std_msgs.msg import String
         from lauv_msgs_py import matched
@@ -403,9 +443,11 @@ class _Driver:
             self.next_event_step += 1
 
     # -- callbacks
-    def _on_truth(self, raw: bytes) -> None:
+    def _on_truth(self, raw: bytes, info: dict) -> None:
         w = time.perf_counter()
         t = _stamp(raw)
+        if self.measure:
+            self.timing.src["truth"].append((info["source_timestamp"] * 1e-9, t))
         k = int(round(t / self.period))
         if self.n_truth == 0:
             self.timing.t_start_wall, self.timing.t_start_sim = w, t
@@ -423,8 +465,10 @@ class _Driver:
         else:
             self.maybe_ack()
 
-    def _on_actuator(self, i: int, raw: bytes) -> None:
+    def _on_actuator(self, i: int, raw: bytes, info: dict) -> None:
         self.timing.actuators[i].append(time.perf_counter())
+        if i == 0 and self.measure:
+            self.timing.src["rudder"].append(info["source_timestamp"] * 1e-9)
         self.counts[i] += 1
         self.maybe_ack()
         self.maybe_finish()
@@ -499,11 +543,14 @@ class _Driver:
         return graphspec.unmatched({**self.matched, graphspec.RUNNER: matched.counts(self.node)},
                                    edges, NAMESPACE)
 
-    def _on_imu(self, raw: bytes) -> None:
-        self.timing.imu.append((time.perf_counter(), _stamp(raw)))
+    def _on_imu(self, raw: bytes, info: dict) -> None:
+        t = _stamp(raw)
+        self.timing.imu.append((time.perf_counter(), t))
+        self.timing.src["imu"].append((info["source_timestamp"] * 1e-9, t))
 
-    def _on_nav(self, raw: bytes) -> None:
+    def _on_nav(self, raw: bytes, info: dict) -> None:
         self.timing.nav.append(time.perf_counter())
+        self.timing.src["nav"].append((info["source_timestamp"] * 1e-9, _stamp(raw)))
 
 
 # ----------------------------------------------------------------------------- the run
@@ -519,9 +566,11 @@ class RunOptions:
     speed_factor: float = 0.0        # 0 = as fast as lockstep allows; 1 = real time
     domain_id: int | None = None     # None: keep the environment's ROS_DOMAIN_ID
     progress: bool = False           # \r progress line on stderr
-    connect_timeout_s: float = 30.0  # wall s for the graph to connect
+    connect_timeout_s: float = 90.0  # wall s for the graph to connect (paced: the observer designs its
+    #                                  gains before it subscribes, 5 s idle, ~30 s seen under load)
     stall_timeout_s: float = 20.0    # wall s without a truth message = failure
     measure_latency: bool = False    # subscribe to imu/nav for the latency figures
+    rt_priority: int = 0             # SCHED_FIFO priority of the chain nodes (bringup.RT_NODES), 0 = off
     lockstep_timeout_s: float = 5.0  # simulator's wall timeout per period
     report: bool = True              # build the report from run.mcap (tests of fakes: False)
     #: node -> command prefix replacing the node's console script (tests use fake nodes)
@@ -577,7 +626,7 @@ def node_specs(opts: RunOptions, config: Path) -> list[bringup.NodeSpec]:
         gopts = bringup.GraphOptions(namespace=NAMESPACE, law=sc.law, nav_mode=sc.nav, use_sim_time=True,
                                      speed_factor=float(opts.speed_factor), lockstep=bool(opts.lockstep),
                                      record=True, output=str((opts.out_dir / "run.mcap").resolve()),
-                                     overrides=sc.overrides)
+                                     rt_priority=int(opts.rt_priority), overrides=sc.overrides)
         return bringup.graph_nodes(gopts, config, layers)
     except bringup.BringupError as exc:
         raise BadInput(str(exc)) from None
@@ -600,6 +649,9 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
     if opts.speed_factor < 0 or not math.isfinite(opts.speed_factor):
         raise BadInput(f"--speed-factor must be >= 0, got {opts.speed_factor}")
     specs = node_specs(opts, config)
+    why = bringup.rt_priority_problem(opts.rt_priority)
+    if why is not None:
+        raise BadInput(f"--rt-priority {opts.rt_priority}: {why}")
     params = {sp.name: sp.parameters for sp in specs}
     known = {n: read_node_config(config, n) for n in NODES if (config / f"{n}.yaml").is_file()}
     from lauv_bringup.core.scenario import check_overrides_against
@@ -629,7 +681,7 @@ def node_commands(specs: list[bringup.NodeSpec], params_dir: Path,
             else [find_executable(sp.executable)]
         pfile = params_dir / f"{sp.name}.yaml"
         pfile.write_text(bringup.params_file_text(sp, namespace))
-        cmds[sp.name] = [*exe_cmd, *bringup.ros_args(sp, namespace, str(pfile))]
+        cmds[sp.name] = [*sp.prefix, *exe_cmd, *bringup.ros_args(sp, namespace, str(pfile))]
     return cmds
 
 

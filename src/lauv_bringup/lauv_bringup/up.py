@@ -35,6 +35,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from lauv_bringup.cli import domain_id
 
     p.add_argument("--domain-id", type=domain_id, metavar="N", help="ROS_DOMAIN_ID (default: the environment's)")
+    p.add_argument("--rt-priority", type=int, default=0, metavar="N",
+                   help="SCHED_FIFO priority 1-99 of the simulator, sensors, observer and controllers "
+                        "(needs root, CAP_SYS_NICE or an rtprio limit); default 0: normal scheduling")
 
 
 def options(args) -> bringup.GraphOptions:
@@ -45,7 +48,7 @@ def options(args) -> bringup.GraphOptions:
               "use_sim_time": "false" if args.no_sim_time else "auto",
               "record": "true" if args.record else "false",
               "output": str(Path(args.record).resolve()) if args.record else "run.mcap",
-              "params_file": args.params_file or ""}
+              "params_file": args.params_file or "", "rt_priority": str(args.rt_priority)}
     return bringup.options_from_strings(values)
 
 
@@ -101,6 +104,9 @@ def up(args) -> int:
         opts = options(args)
         config = config_dir()
         specs = bringup.graph_nodes(opts, config)
+        why = bringup.rt_priority_problem(opts.rt_priority)
+        if why is not None:
+            raise bringup.BringupError("--rt-priority", opts.rt_priority, why)
         out = check_out_dir(Path(args.out))
         cmds = node_commands(specs, out / "params", namespace=opts.namespace)
     except (bringup.BringupError, RunError, FileNotFoundError) as exc:

@@ -15,7 +15,8 @@ the complete parameter mapping it must get, built in layers (later wins):
 4. the user's overrides file (:func:`read_overrides`: a ROS 2 parameter file whose keys may be
    the bare node name, ``/<ns>/<node>``, ``/**/<node>`` or ``/**``).
 
-:func:`ros_args` turns a spec into the ``--ros-args`` of its process (``lauv up``, ``lauv run``);
+:func:`ros_args` turns a spec into the ``--ros-args`` of its process (``lauv up``, ``lauv run``),
+and ``NodeSpec.prefix`` is what goes before its executable (``chrt -f N`` with ``rt_priority``);
 ``share/lauv_bringup/launch/lauv.launch.py`` turns the same specs into ``launch_ros`` Node
 actions. Launch arguments and their defaults are :data:`LAUNCH_ARGUMENTS`, parsed and validated
 by :func:`options_from_strings` (one-line :class:`BringupError` naming the argument).
@@ -46,6 +47,9 @@ NODES = tuple(NODE_PACKAGES)
 #: nodes that stand in for the vehicle; left out with ``simulator:=false`` (real drivers)
 SIMULATION_NODES = ("lauv_simulator", "lauv_sensors")
 CONTROLLERS = ("lauv_heading_controller", "lauv_pitch_controller", "lauv_speed_controller")
+#: nodes of the sensor-to-actuator chain: the ones ``rt_priority`` puts under SCHED_FIFO (the
+#: recorder stays on normal scheduling, in the gaps)
+RT_NODES = ("lauv_simulator", "lauv_sensors", "lauv_observer") + CONTROLLERS
 #: the control laws of the heading and pitch controllers
 LAWS = ("smc", "mss", "dsc", "pid")
 NAV_MODES = ("gps", "dead_reckoning")
@@ -62,6 +66,8 @@ LAUNCH_ARGUMENTS = {
     "record": ("false", "also start the MCAP recorder"),
     "output": ("run.mcap", "the recorder's output file (with record:=true)"),
     "params_file": ("", "a ROS 2 parameter file of overrides (keys: node name, /ns/node, /**/node or /**)"),
+    "rt_priority": ("0", "SCHED_FIFO priority 1-99 of the simulator, sensors, observer and controllers "
+                    "(`chrt -f`; needs CAP_SYS_NICE or an rtprio limit); 0 = normal scheduling"),
 }
 
 
@@ -82,6 +88,7 @@ class GraphOptions:
     lockstep: bool = False               # lockstep protocol (``lauv run``); False: real time
     record: bool = False                 # start lauv_recorder
     output: str = "run.mcap"             # recorder output path
+    rt_priority: int = 0                 # SCHED_FIFO priority of RT_NODES (0 = normal scheduling)
     overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # node -> params, applied last
 
     def __post_init__(self):
@@ -97,6 +104,9 @@ class GraphOptions:
         if not (isinstance(self.speed_factor, (int, float)) and math.isfinite(self.speed_factor)
                 and self.speed_factor >= 0.0):
             raise BringupError("speed_factor", self.speed_factor, "must be a finite number >= 0")
+        if isinstance(self.rt_priority, bool) or not isinstance(self.rt_priority, int) \
+                or not 0 <= self.rt_priority <= 99:
+            raise BringupError("rt_priority", self.rt_priority, "must be an integer 0-99 (0 = normal scheduling)")
         if self.record and not str(self.output):
             raise BringupError("output", self.output, "must name a file when record is true")
         unknown = set(self.overrides) - set(NODES)
@@ -112,6 +122,7 @@ class NodeSpec:
     package: str       # ROS package that ships the executable
     executable: str    # console script / ``ros2 run`` executable
     parameters: dict   # name -> value, every layer applied
+    prefix: tuple = () # command words before the executable (``chrt -f N``), or none
 
 
 def _bool(name: str, text: str) -> bool:
@@ -138,10 +149,15 @@ def options_from_strings(values: Mapping[str, str]) -> GraphOptions:
         speed = float(v["speed_factor"])
     except ValueError:
         raise BringupError("speed_factor", v["speed_factor"], "must be a number") from None
+    try:
+        rt = int(v["rt_priority"])
+    except ValueError:
+        raise BringupError("rt_priority", v["rt_priority"], "must be an integer 0-99") from None
     overrides = read_overrides(Path(v["params_file"]), v["namespace"]) if v["params_file"] else {}
     return GraphOptions(namespace=v["namespace"], law=v["law"], nav_mode=v["nav_mode"],
                         simulator=simulator, use_sim_time=use_sim_time, speed_factor=speed,
-                        record=_bool("record", v["record"]), output=v["output"], overrides=overrides)
+                        record=_bool("record", v["record"]), output=v["output"], rt_priority=rt,
+                        overrides=overrides)
 
 
 def _params_block(path: Path, data: Any, node: str, namespace: str) -> dict:
@@ -205,8 +221,28 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
             p["output"] = str(opts.output)
         p.update((layers or {}).get(node, {}))
         p.update(opts.overrides.get(node, {}))
-        specs.append(NodeSpec(name=node, package=pkg, executable=node, parameters=p))
+        prefix = ("chrt", "-f", str(opts.rt_priority)) if opts.rt_priority and node in RT_NODES else ()
+        specs.append(NodeSpec(name=node, package=pkg, executable=node, parameters=p, prefix=prefix))
     return specs
+
+
+def rt_priority_problem(priority: int) -> str | None:
+    """None if this process may start programs under SCHED_FIFO ``priority`` (``chrt -f``
+    succeeds), else the one-line reason (no ``chrt``; not permitted: root or CAP_SYS_NICE, or an
+    rtprio limit, ``ulimit -r``, of at least ``priority``)."""
+    import subprocess
+
+    if not priority:
+        return None
+    try:
+        r = subprocess.run(["chrt", "-f", str(int(priority)), "true"], capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"chrt (util-linux) cannot run: {exc}"
+    if r.returncode != 0:
+        why = (r.stderr.strip().splitlines() or ["failed"])[-1]
+        return (f"SCHED_FIFO priority {priority} is not permitted here ({why}); it needs root, "
+                "CAP_SYS_NICE or an rtprio limit (ulimit -r)")
+    return None
 
 
 def params_file_text(spec: NodeSpec, namespace: str) -> str:
