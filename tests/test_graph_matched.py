@@ -90,3 +90,34 @@ def test_reporter_publishes_matched_counts_when_they_change(rclpy_context):
     assert matched.parse("not json") is None and matched.parse(json.dumps({"node": "x"})) is None
     for n in (a, b, watcher):
         n.destroy_node()
+
+
+@pytest.mark.ros
+def test_reporter_slows_down_once_settled_and_speeds_up_at_a_change(rclpy_context):
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    from lauv_msgs_py import matched
+    from lauv_msgs_py.spin import LeanExecutor
+
+    a = Node("slow_a", namespace=NS, context=rclpy_context)
+    b = Node("slow_b", namespace=NS, context=rclpy_context)
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    a.create_publisher(Float64, "s/x", qos)
+    rep = matched.MatchReporter(a, period_s=0.05, settle_s=0.25, slow_period_s=0.5)
+    ex = [LeanExecutor(n) for n in (a, b)]
+
+    def spin():
+        for e in ex:
+            e.spin_once(0.01)
+
+    assert rep.timer.timer_period_ns == 50_000_000
+    # 5 unchanged checks later (0.25 s): checked every 0.5 s
+    assert wait_until(lambda: rep.timer.timer_period_ns == 500_000_000, 15.0, spin)
+    b.create_subscription(Float64, "s/x", lambda m: None, qos)
+    # the next (slow) check sees the new reader, reports it and goes back to 0.05 s
+    assert wait_until(lambda: (rep.last or {}).get("pub", {}).get("/lauv/s/x") == 1, 15.0, spin)
+    assert rep.timer.timer_period_ns == 50_000_000
+    for n in (a, b):
+        n.destroy_node()

@@ -343,6 +343,12 @@ def source_latency(src: dict) -> dict:
         "hop_nav_to_rudder_ms_p50": _pct(rud[i[ok]] - nv[ok], 50),
         "hop_nav_to_rudder_ms_p99": _pct(rud[i[ok]] - nv[ok], 99),
     })
+    # where the tail is: p99 and max per 10 s of the run (start-up shows in the first window)
+    t_rel = tr[ok] - tr[0]
+    win = np.floor(t_rel / 10.0).astype(int)
+    out["sensor_to_actuator_latency_ms_p99_max_per_10s"] = [
+        [round(_pct(lat[win == w], 99), 2), round(float(lat[win == w].max() * 1e3), 2)]
+        for w in range(int(win.max()) + 1) if np.any(win == w)]
     return out
 
 

@@ -59,15 +59,21 @@ def counts(node) -> dict:
 class MatchReporter:
     """Publishes :func:`counts` of ``node`` on ``graph/matched`` each time they change, checked
     every ``period_s`` of wall time (a steady clock: nodes on simulated time have no /clock
-    before the simulator runs)."""
+    before the simulator runs) while the graph is forming; once the counts have not changed for
+    ``settle_s``, every ``slow_period_s`` (a check walks every endpoint of the node, and a
+    running graph's counts change only when a node comes or goes), back to ``period_s`` at the
+    first change."""
 
-    def __init__(self, node, period_s: float = 0.1):
+    def __init__(self, node, period_s: float = 0.1, settle_s: float = 5.0, slow_period_s: float = 1.0):
         from std_msgs.msg import String
 
         self._String = String
         self.node = node
         self.pub = node.create_publisher(String, TOPIC, QOS)
         self.last = None
+        self.period_ns, self.slow_period_ns = int(period_s * 1e9), int(slow_period_s * 1e9)
+        self.settle_checks = max(1, int(round(settle_s / period_s)))
+        self.unchanged = 0          # consecutive fast checks without a change
         self.timer = node.create_timer(period_s, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.check()
 
@@ -78,6 +84,13 @@ class MatchReporter:
                 self.pub.publish(self._String(data=json.dumps({"node": self.node.get_name(), **now},
                                                                sort_keys=True)))
                 self.last = now
+                if self.unchanged >= self.settle_checks:
+                    self.timer.timer_period_ns = self.period_ns
+                self.unchanged = 0
+            elif self.unchanged < self.settle_checks:
+                self.unchanged += 1
+                if self.unchanged == self.settle_checks:
+                    self.timer.timer_period_ns = self.slow_period_ns
         except RuntimeError:   # rclpy's RCLError / InvalidHandle: shutting down (module doc)
             if not self.node.context.ok():
                 try:
