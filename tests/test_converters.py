@@ -204,6 +204,36 @@ def test_odometry_cdr_equals_the_message_path_seeded():
         assert eta2.tobytes() == want[0].tobytes() and nu2.tobytes() == want[1].tobytes()
 
 
+def _imu_fields(m):
+    o, w, a = m.orientation, m.angular_velocity, m.linear_acceleration
+    vals = [o.x, o.y, o.z, o.w, w.x, w.y, w.z, a.x, a.y, a.z]
+    return (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, np.array(vals).tobytes(),
+            np.asarray(m.orientation_covariance).tobytes(), np.asarray(m.angular_velocity_covariance).tobytes(),
+            np.asarray(m.linear_acceleration_covariance).tobytes())
+
+
+def test_imu_cdr_equals_the_message_path_seeded():
+    """imu_cdr_from_euler_rates: the deserialised bytes equal, field by field and bit for bit, the
+    message imu_from_euler_rates builds, with and without orientation, acceleration and
+    covariances, for frame ids of every length modulo the alignment; same length as
+    serialize_message's."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import Imu
+
+    rng = np.random.default_rng(12)
+    for k in range(48):
+        euler = rng.uniform(-0.5, 0.5, 3) if k % 4 else None
+        omega = rng.normal(0.0, 0.1, 3)
+        accel = rng.normal(0.0, 1.0, 3) if k % 3 else None
+        cov = (lambda: random_cov(rng)[:3, :3]) if k % 2 else (lambda: None)
+        kw = {"accel": accel, "euler_cov": cov(), "omega_cov": cov(), "accel_cov": cov(),
+              "frame_id": "i" * (k % 9)}
+        msg = cv.imu_from_euler_rates(euler, omega, 7.25 + 0.02 * k, **kw)
+        raw = cv.imu_cdr_from_euler_rates(euler, omega, 7.25 + 0.02 * k, **kw)
+        assert len(raw) == len(serialize_message(msg))
+        assert _imu_fields(deserialize_message(raw, Imu)) == _imu_fields(msg)
+
+
 def test_odometry_cdr_bad_buffers():
     raw = cv.odometry_cdr_from_eta_nu(np.zeros(6), np.zeros(6), 1.0)
     with pytest.raises(ConversionError, match="truncated"):

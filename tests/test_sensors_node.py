@@ -13,13 +13,16 @@ pytestmark = pytest.mark.ros
 def _run(ctx, n=300, depth=0.07, **overrides):
     from rclpy.parameter import Parameter
 
+    from rclpy.serialization import deserialize_message
+
     from lauv_dynamics.nodes.sensors import SensorsNode
 
     params = [Parameter(k, value=v) for k, v in overrides.items()]
     node = SensorsNode(context=ctx, parameter_overrides=params)
     out = []
     for name, pub in (("gps", node.pub_gps), ("dvl", node.pub_dvl), ("depth", node.pub_depth), ("imu", node.pub_imu)):
-        pub.publish = (lambda m, name=name: out.append((name, m)))
+        pub.publish = (lambda m, name=name, t=pub.msg_type:
+                       out.append((name, deserialize_message(m, t) if isinstance(m, bytes) else m)))
     eta = np.array([3.0, -2.0, depth, 0.02, -0.01, 1.0])
     nu = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.01])
     try:

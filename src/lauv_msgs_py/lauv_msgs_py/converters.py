@@ -368,7 +368,8 @@ class ImuData(NamedTuple):
     accel_cov: np.ndarray | None
 
 
-def _fill_cov(dst_name, msg, cov, T, provided: bool, name: str):
+def _imu_cov(cov, T, provided: bool, name: str) -> np.ndarray:
+    """The 9 message values of an Imu covariance: -1 first if not provided, zeros if unknown."""
     if not provided:
         c = np.zeros(9)
         c[0] = -1.0
@@ -376,7 +377,20 @@ def _fill_cov(dst_name, msg, cov, T, provided: bool, name: str):
         c = np.zeros(9)
     else:
         c = (T @ _cov(cov, 3, name) @ T.T).reshape(9)
-    setattr(msg, dst_name, np.ascontiguousarray(c, dtype=np.float64))
+    return np.ascontiguousarray(c, dtype=np.float64)
+
+
+def _imu_fields(euler, omega, accel, euler_cov, omega_cov, accel_cov):
+    """The message values of :func:`imu_from_euler_rates`, ENU/FLU: quaternion (w, x, y, z) or
+    None, orientation covariance (9), angular velocity (3), its covariance (9), linear
+    acceleration (3, zeros if not provided), its covariance (9)."""
+    q = frames.ned_euler_to_enu_quat(as_finite(euler, (3,), "euler")) if euler is not None else None
+    co = _imu_cov(euler_cov, frames.T_EULER_NED_ENU, euler is not None, "euler_cov")
+    w = frames.frd_to_flu(as_finite(omega, (3,), "omega"))
+    cw = _imu_cov(omega_cov, frames.T_FRD_FLU, True, "omega_cov")
+    a = frames.frd_to_flu(as_finite(accel, (3,), "accel")) if accel is not None else np.zeros(3)
+    ca = _imu_cov(accel_cov, frames.T_FRD_FLU, accel is not None, "accel_cov")
+    return q, co, w, cw, a, ca
 
 
 def imu_from_euler_rates(euler, omega, stamp, accel=None, euler_cov=None, omega_cov=None,
@@ -388,20 +402,49 @@ def imu_from_euler_rates(euler, omega, stamp, accel=None, euler_cov=None, omega_
     (0, 0, -g)), sent FLU (at rest +g up), None = not provided. ``euler_cov`` maps with
     ``frames.T_EULER_NED_ENU``, the rate/acceleration covariances with ``T_FRD_FLU``.
     """
+    q, co, w, cw, a, ca = _imu_fields(euler, omega, accel, euler_cov, omega_cov, accel_cov)
     msg = Imu()
     msg.header.stamp = as_stamp(stamp)
     msg.header.frame_id = str(frame_id)
-    if euler is not None:
-        _set_quat(msg.orientation, frames.ned_euler_to_enu_quat(as_finite(euler, (3,), "euler")))
-    _fill_cov("orientation_covariance", msg, euler_cov, frames.T_EULER_NED_ENU, euler is not None, "euler_cov")
-    w = frames.frd_to_flu(as_finite(omega, (3,), "omega"))
+    if q is not None:
+        _set_quat(msg.orientation, q)
+    msg.orientation_covariance = co
     msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = _vec(w)
-    _fill_cov("angular_velocity_covariance", msg, omega_cov, frames.T_FRD_FLU, True, "omega_cov")
+    msg.angular_velocity_covariance = cw
     if accel is not None:
-        a = frames.frd_to_flu(as_finite(accel, (3,), "accel"))
         msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = _vec(a)
-    _fill_cov("linear_acceleration_covariance", msg, accel_cov, frames.T_FRD_FLU, accel is not None, "accel_cov")
+    msg.linear_acceleration_covariance = ca
     return msg
+
+
+#: sensor_msgs/Imu in CDR after the header: orientation x y z w (4), its covariance (9), angular
+#: velocity (3), covariance (9), linear acceleration (3), covariance (9), 8-aligned
+_IMU_DOUBLES = 37
+
+
+def imu_cdr_from_euler_rates(euler, omega, stamp, accel=None, euler_cov=None, omega_cov=None,
+                             accel_cov=None, frame_id: str = topics.FRAME_IMU) -> bytes:
+    """As :func:`imu_from_euler_rates`, but the serialised message (CDR bytes, little endian,
+    the layout of the Odometry section above), ready for ``Publisher.publish(bytes)``."""
+    q, co, w, cw, a, ca = _imu_fields(euler, omega, accel, euler_cov, omega_cov, accel_cov)
+    st = as_stamp(stamp)
+    out = bytearray(_CDR_LE)
+    out += struct.pack("<iI", st.sec, st.nanosec)
+    _cdr_string(out, str(frame_id))
+    out += b"\x00" * (-(len(out) - 4) % 8)
+    vals = np.empty(_IMU_DOUBLES)
+    if q is None:
+        vals[0:4] = (0.0, 0.0, 0.0, 1.0)       # the message's default orientation
+    else:
+        vals[0:3] = q[1:4]
+        vals[3] = q[0]
+    vals[4:13] = co
+    vals[13:16] = w
+    vals[16:25] = cw
+    vals[25:28] = a
+    vals[28:37] = ca
+    out += vals.astype("<f8", copy=False).tobytes()
+    return bytes(out)
 
 
 def _decode_cov(values, T, name):

@@ -162,8 +162,8 @@ class SensorsNode(Node):
         # imu
         euler, omega, accel, ce, co, ca = S.imu_measure(x, nu_dot_lin, self.bias, (t_ns - self.t0_ns) * 1e-9,
                                                         self.sp, self.rng)
-        self.pub_imu.publish(converters.imu_from_euler_rates(euler, omega, stamp, accel=accel, euler_cov=ce,
-                                                             omega_cov=co, accel_cov=ca))
+        self.pub_imu.publish(converters.imu_cdr_from_euler_rates(euler, omega, stamp, accel=accel, euler_cov=ce,
+                                                                 omega_cov=co, accel_cov=ca))   # serialised
         self.counts["imu"] += 1
 
     def summary(self) -> str:
