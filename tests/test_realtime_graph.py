@@ -1,10 +1,12 @@
 """The real-time tier: the whole graph as processes in REAL time, started like a user does
 (`lauv up`, and the README's by-hand recipe line by line), observer in the loop, for 70 s of
 simulated time: `lauv up` once on the machine as it is and once beside a CPU-bound busy loop, the
-by-hand recipe once. It asserts behaviour, not speed:
+by-hand recipe once, and `lauv up --rt-priority 20` (the chain under SCHED_FIFO) beside a busy
+loop where that is permitted. It asserts behaviour, not speed:
 
-- nav/odometry >= 95 % of the sensors/imu messages, no gap over 100 ms from the first estimate on
-  (arrival times at this test's own subscriber);
+- nav/odometry >= 95 % of the sensors/imu messages, no gap over 100 ms from the first estimate on,
+  both in the arrival times at this test's own subscriber and in the DDS source timestamps (as
+  the observer published them);
 - yaw RMS of the estimate against the truth <= 0.5 deg, depth estimate error <= 0.3 m after
   settling; the vehicle reaches the commanded heading and depth;
 - zero stale-estimate events in every controller, and every node exits 0 on the stop.
@@ -50,16 +52,17 @@ def _collector(context):
     from lauv_msgs_py.qos import qos_profile
 
     node = Node("rt_collector", namespace="/lauv", context=context, start_parameter_services=False)
-    data = {"truth": {}, "nav": [], "imu": []}
+    data = {"truth": {}, "nav": [], "imu": [], "nav_src": []}
     be = qos_profile(topics.QOS_STREAM)
 
     def on_truth(m):
         eta, _, _, _ = conv.eta_nu_from_odometry(m)
         data["truth"][conv.stamp_to_ns(m.header.stamp)] = (eta[5], eta[2])
 
-    def on_nav(m):
+    def on_nav(m, info):
         eta, _, _, _ = conv.eta_nu_from_odometry(m)
         data["nav"].append((time.monotonic(), conv.stamp_to_ns(m.header.stamp), eta[5], eta[2]))
+        data["nav_src"].append(info["source_timestamp"] * 1e-9)   # the observer's publish time
 
     def on_imu(m):
         data["imu"].append(time.monotonic())
@@ -93,9 +96,10 @@ def readme_by_hand_commands() -> list[list[str]]:
 class _LauvUp:
     """The graph as `lauv up` starts it."""
 
-    def __init__(self, env, domain, out: Path):
+    def __init__(self, env, domain, out: Path, rt_priority: int = 0):
         self.out = out
-        self.p = subprocess.Popen([str(BIN / "lauv"), "up", "--out", str(out), "--domain-id", str(domain)],
+        self.p = subprocess.Popen([str(BIN / "lauv"), "up", "--out", str(out), "--domain-id", str(domain),
+                                   "--rt-priority", str(rt_priority)],
                                   env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                   start_new_session=True)
 
@@ -159,13 +163,20 @@ def test_readme_by_hand_recipe_is_the_whole_graph_on_sim_time():
             assert "use_sim_time:=true" in c, c
 
 
-@pytest.mark.parametrize("start, load", [("lauv_up", "idle"), ("lauv_up", "busy_loop"), ("by_hand", "idle")])
+@pytest.mark.parametrize("start, load", [("lauv_up", "idle"), ("lauv_up", "busy_loop"), ("by_hand", "idle"),
+                                         ("lauv_up_fifo", "busy_loop")])
 def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ros_domain, rclpy_context, tmp_path):
+    from lauv_bringup.core.bringup import rt_priority_problem
     from lauv_msgs_py.core import topics
     from lauv_msgs_py.spin import LeanExecutor
 
+    if start == "lauv_up_fifo" and rt_priority_problem(20):
+        pytest.skip(f"lauv up --rt-priority 20: {rt_priority_problem(20)}")
     busy = _busy_loop(ros_env) if load == "busy_loop" else None
-    graph = (_LauvUp if start == "lauv_up" else _ByHand)(ros_env, ros_domain, tmp_path / "graph")
+    if start == "by_hand":
+        graph = _ByHand(ros_env, ros_domain, tmp_path / "graph")
+    else:
+        graph = _LauvUp(ros_env, ros_domain, tmp_path / "graph", rt_priority=20 if start == "lauv_up_fifo" else 0)
     node, data, pubs, Float64 = _collector(rclpy_context)
     ex = LeanExecutor(node, rclpy_context)
     try:
@@ -200,7 +211,8 @@ def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ro
         node.destroy_node()
 
     nav = np.array([(w, s, y, z) for w, s, y, z in data["nav"]], dtype=float)
-    fig = stream_figures(nav[:, 0], data["imu"])
+    fig = stream_figures(nav[:, 0], data["imu"])             # as this test's subscriber saw it
+    src = stream_figures(data["nav_src"])                    # as the observer published it
     rows = [(s, y, z, *data["truth"][int(s)]) for _, s, y, z in nav if int(s) in data["truth"]]
     est = np.array(rows, dtype=float)
     t = (est[:, 0] - t0_ns) * 1e-9
@@ -211,7 +223,8 @@ def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ro
     heading_end = math.degrees(abs(math.remainder(float(np.mean(est[end, 3])) - math.pi / 2, 2 * math.pi)))
     depth_end = float(np.max(np.abs(est[end, 4] - 2.0)))
     summary = (f"{start}/{load}: nav {fig['rate_hz']:.2f} Hz, ratio {fig['ratio']:.3f}, largest gap "
-               f"{fig['largest_gap_ms']:.1f} ms, yaw RMS {yaw_rms:.3f} deg, depth err {depth_err:.3f} m, "
+               f"{fig['largest_gap_ms']:.1f} ms at this subscriber, {src['largest_gap_ms']:.1f} ms as "
+               f"published, yaw RMS {yaw_rms:.3f} deg, depth err {depth_err:.3f} m, "
                f"heading at end {heading_end:.2f} deg off, depth at end {depth_end:.3f} m off")
     print(summary)
     (tmp_path / "figures.txt").write_text(summary + "\n")
@@ -219,7 +232,7 @@ def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ro
     assert clean, stop_text
     assert len(est) >= 0.95 * len(nav), "nav stamps do not match the truth stamps (one time base)"
     assert fig["ratio"] >= 0.95, summary
-    assert fig["largest_gap_ms"] <= 100.0, summary
+    assert fig["largest_gap_ms"] <= 100.0 and src["largest_gap_ms"] <= 100.0, summary
     assert yaw_rms <= 0.5, summary
     assert depth_err <= 0.3, summary
     assert heading_end <= 3.0 and depth_end <= 0.3, summary
