@@ -41,6 +41,8 @@ def test_latency_and_jitter_known_answer():
     assert s["hop_truth_to_imu_ms_p50"] == pytest.approx(1.0, abs=1e-6)
     assert s["hop_imu_to_nav_ms_p50"] == pytest.approx(3.0, abs=1e-6)
     assert s["hop_nav_to_rudder_ms_p50"] == pytest.approx(3.0, abs=1e-6)
+    # nav published every 20 ms but one in 50 missing: largest published gap 40 ms
+    assert s["nav_largest_gap_ms_published"] == pytest.approx(40.0, abs=1e-6)
     # the 10 periods without an estimate are left out, not matched to a later one
     assert s["samples"] == 490
     # every 100th rudder is 2 ms late: |interval - 20 ms| is 2 ms on 2 % of intervals

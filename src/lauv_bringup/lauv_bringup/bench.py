@@ -13,7 +13,9 @@ Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_br
   120 s (20 s with --quick), on the machine as it is and beside one CPU-bound busy loop (a
   second Python process spinning ``while True: pass``):
   - ``nav_rate_hz``, ``nav_largest_gap_ms`` (largest interval between nav/odometry arrivals at
-    the runner, from the first estimate on) and ``nav_per_imu`` (nav messages per IMU message);
+    the runner, from the first estimate on), ``nav_largest_gap_ms_published`` (the same from the
+    DDS source timestamps: the stream as the observer published it, without the runner's own
+    scheduling delay) and ``nav_per_imu`` (nav messages per IMU message);
   - sensor-to-actuator latency p50/p90/p99/max, from DDS source timestamps: from the simulator
     publishing the true state of t_k to the heading controller publishing the rudder command
     computed from the estimate of t_k (through the sensors' IMU sample and the observer's

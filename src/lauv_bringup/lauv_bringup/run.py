@@ -295,6 +295,11 @@ def latency_stats(timing: Timing, period_s: float) -> dict:
         out["nav_rate_hz"] = nf["rate_hz"]
         out["nav_largest_gap_ms"] = nf["largest_gap_ms"]
         out["nav_per_imu"] = nf["ratio"]
+    if len(timing.src["nav"]) > 10:
+        from lauv_bringup.core.rtstats import stream_figures
+
+        # the stream as the observer published it (DDS source timestamps): no subscriber's delay
+        out["nav_largest_gap_ms_published"] = stream_figures([w for w, _ in timing.src["nav"]])["largest_gap_ms"]
     out.update(source_latency(timing.src))
     return out
 
