@@ -39,7 +39,6 @@ lauv_pitch_controller:
       eta2: 0.3
       phi2: 0.15
       rate_max_deg_s: 20.0
-      tau: 0.1
       gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma S2 (0 = off)
       d_max_deg_s2: 30.0
     dsc:

@@ -15,6 +15,7 @@ import pytest
 
 from lauv_control.core import closedloop as CL
 from lauv_control.core import metrics as M
+from lauv_control.core.laws import law_names
 from lauv_dynamics.core.current import current_ned
 from lauv_dynamics.core.model import Environment, floating_depth
 from lauv_dynamics.core.params import VehicleParams
@@ -26,8 +27,8 @@ pytestmark = pytest.mark.unit
 P = VehicleParams.default()
 D = math.degrees
 R = math.radians
-LAWS = ("smc", "mss", "dsc")
-ALL_LAWS = LAWS + ("pid",)
+ALL_LAWS = law_names()
+LAWS = tuple(n for n in ALL_LAWS if n != "pid")   # the model-based laws; PID is the baseline
 FIN = P.fin_max_rad
 
 # heading: 0 -> 90 -> -45 -> 180 deg (scenario order), 40 s holds for the limit-cycle check
@@ -261,8 +262,7 @@ def _pitch_hold(law: str, gamma: float, moment, T: float):
     from dataclasses import replace
     from lauv_control.core.gains import default_pitch_gains
     g = default_pitch_gains()
-    g = replace(g, smc=replace(g.smc, gamma=gamma), mss=replace(g.mss, gamma=gamma),
-                dsc=replace(g.dsc, gamma=gamma))
+    g = g.with_laws(**{n: replace(g.laws[n], gamma=gamma) for n in LAWS})
     return CL.run(T, P, P, law, pitch=((0.0, 0.0),), pitch_gains=g,
                   env=lambda t: Environment(tau_disturbance=np.array([0, 0, 0, 0, moment(t), 0])),
                   state=CL.initial_state(P, depth_m=25.0))

@@ -9,9 +9,11 @@ import pytest
 
 from lauv_control.core import config as C
 from lauv_control.core.common import RefSample
-from lauv_control.core.controller import AttitudeController, AxisGains, PitchDepthController, check_law, make_law
+from lauv_control.core.controller import AttitudeController, AxisGains, PitchDepthController, make_law
 from lauv_control.core.depth import DepthGains, DepthLoop
+from lauv_control.core.dsc import DscGains
 from lauv_control.core.gains import default_heading_gains, default_pitch_gains
+from lauv_control.core.laws import check_law, law_names
 from lauv_control.core.mss import MssGains
 from lauv_control.core.pid import PidGains
 from lauv_control.core.reference import ReferenceFilter, ReferenceGains
@@ -24,7 +26,7 @@ from lauv_msgs_py.core.errors import ParameterError
 pytestmark = pytest.mark.unit
 
 P = VehicleParams.default()
-LAWS = ("smc", "mss", "dsc", "pid")
+LAWS = law_names()
 
 
 def state(psi=0.0, theta=0.0, r=0.0, q=0.0, u=1.2, z=5.0):
@@ -35,7 +37,7 @@ def state(psi=0.0, theta=0.0, r=0.0, q=0.0, u=1.2, z=5.0):
 
 @pytest.mark.parametrize("cls,key,value", [
     (SmcGains, "k", -1.0), (SmcGains, "phi", 0.0), (SmcGains, "lam", float("nan")),
-    (SmcGains, "lam_i", -0.1), (MssGains, "k2", 0.0), (MssGains, "tau", -0.1),
+    (SmcGains, "lam_i", -0.1), (MssGains, "k2", 0.0), (DscGains, "tau", -0.1),
     (PidGains, "kp_rate", 0.0), (PidGains, "ki_rate", -1.0), (ReferenceGains, "omega", 0.0),
     (ReferenceGains, "rate_max", math.radians(31.0)), (DepthGains, "theta_max", math.radians(16.0)),
     (DepthGains, "lookahead_m", 0.0), (SpeedGains, "i_max_rpm", 0.0),

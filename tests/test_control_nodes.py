@@ -74,7 +74,8 @@ def test_law_switch_at_run_time_and_refusal(rclpy_context):
     node = _node_class("lauv_heading_controller")(context=rclpy_context)
     try:
         assert node.ctrl.law_name == "smc"
-        for law in ("mss", "dsc", "pid", "smc"):
+        from lauv_control.core.laws import law_names
+        for law in [n for n in law_names() if n != "smc"] + ["smc"]:   # ends on the default
             r = node.set_parameters([Parameter("law", value=law)])[0]
             assert r.successful and node.ctrl.law_name == law
         r = node.set_parameters([Parameter("law", value="lqr")])[0]

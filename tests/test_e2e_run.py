@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from conftest import tagged_processes
+from lauv_control.core.laws import law_names
 
 pytestmark = pytest.mark.e2e
 
@@ -67,7 +68,7 @@ def _nominal_limits(rep):
     assert rep["observer"] is not None and rep["observer"]["yaw_rms_error_deg"] < 1.0
 
 
-@pytest.mark.parametrize("law", ["smc", "mss", "dsc", "pid"])
+@pytest.mark.parametrize("law", law_names())
 def test_law_meets_nominal_limits_with_observer(runs, law):
     rep, timing, out = runs(law, "ci_heading_depth", "--law", law, "--seed", "3")
     assert rep["scenario"] == "ci_heading_depth" and rep["law"] == law and rep["nav"] == "gps"

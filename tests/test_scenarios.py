@@ -5,6 +5,7 @@ import textwrap
 import pytest
 
 from lauv_bringup.core import scenario as S
+from lauv_control.core.laws import law_names
 from lauv_msgs_py.core import topics
 
 pytestmark = pytest.mark.unit
@@ -23,7 +24,7 @@ def test_every_shipped_scenario_loads():
     for s in scs.values():
         assert s.description and "\n" not in s.description
         assert s.schedule and s.duration_s > 0
-        assert s.law in S.LAWS and s.nav in S.NAV_MODES
+        assert s.law in law_names() and s.nav in S.NAV_MODES
 
 
 def test_conditions_of_design():

@@ -15,6 +15,8 @@ import sys
 import time
 from pathlib import Path
 
+from lauv_control.core.laws import law_names
+
 BLOCKS = {
     "heading": ("rms_error_deg", "max_abs_error_deg", "overshoot_pct", "settling_time_s",
                 "steady_state_error_deg", "rudder_tv_rad_s", "rudder_saturation_pct"),
@@ -125,7 +127,7 @@ def campaign_main(args) -> int:
         sys.stderr.write(f"lauv campaign: error: {exc}\n")
         return 2
     command = "lauv campaign" + (f" --scenarios {' '.join(args.scenarios)}" if args.scenarios else "") \
-        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != ["smc", "mss", "dsc", "pid"] else "")
+        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != list(law_names()) else "")
     rows = []
     commit = source_commit()
     t0 = time.perf_counter()

@@ -16,7 +16,8 @@ import json
 import sys
 from pathlib import Path
 
-from lauv_bringup.core.scenario import LAWS, NAV_MODES, ScenarioError
+from lauv_bringup.core.scenario import NAV_MODES, ScenarioError
+from lauv_control.core.laws import law_names
 
 
 class _Parser(argparse.ArgumentParser):
@@ -154,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run the whole node graph on a scenario")
     r.add_argument("scenario", nargs="?", help="scenario name (see `lauv scenarios`) or YAML path; "
                    "default: default")
-    r.add_argument("--law", choices=LAWS, help="heading/pitch control law (default: the scenario's)")
+    r.add_argument("--law", choices=law_names(), help="heading/pitch control law (default: the scenario's)")
     r.add_argument("--nav", choices=NAV_MODES, help="navigation mode (default: the scenario's)")
     r.add_argument("--out", help="output directory (default runs/<scenario>)")
     r.add_argument("--seed", type=int, help="seed of uncertainty, noise, disturbance")
@@ -195,7 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=_cmd_bench)
 
     c = sub.add_parser("campaign", help="every scenario x every law -> docs/results.md/.csv")
-    c.add_argument("--laws", nargs="+", choices=LAWS, default=list(LAWS))
+    c.add_argument("--laws", nargs="+", choices=law_names(), default=list(law_names()))
     c.add_argument("--scenarios", nargs="+", help="scenario names (default: all but default/ci_*)")
     c.add_argument("--out", default="runs/campaign", help="run directories")
     c.add_argument("--md", default="docs/results.md")

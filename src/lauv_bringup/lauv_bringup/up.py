@@ -17,11 +17,12 @@ import time
 from pathlib import Path
 
 from lauv_bringup.core import bringup
+from lauv_control.core.laws import law_names
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """``lauv up``'s options: the launch file's arguments, plus where the logs go."""
-    p.add_argument("--law", choices=bringup.LAWS, default="smc", help="heading and pitch law")
+    p.add_argument("--law", choices=law_names(), default="smc", help="heading and pitch law")
     p.add_argument("--nav", choices=bringup.NAV_MODES, default="gps", help="navigation mode")
     p.add_argument("--namespace", default=bringup.DEFAULT_NAMESPACE, help="ROS namespace (default lauv)")
     p.add_argument("--speed-factor", type=float, default=1.0, metavar="X",

@@ -24,6 +24,7 @@ from .core.common import RefSample
 from .core.controller import AttitudeController, PitchDepthController, make_law
 from .core.depth import DepthGains
 from .core.gains import default_heading_gains, default_pitch_gains
+from .core.laws import law_names
 
 
 def _time_us(fn, n: int, repeats: int = 7) -> float:
@@ -44,7 +45,7 @@ def run_benchmarks(quick: bool = False) -> dict:
     ref = RefSample(0.5, 0.05, 0.01)
     out: dict = {"law_update_us": {}}
     g = default_heading_gains()
-    for law in ("smc", "mss", "dsc", "pid"):
+    for law in law_names():
         obj = make_law(law, "heading", g, p)
         out["law_update_us"][law] = _time_us(lambda: obj.update(x, ref, 0.02), n)
     base = out["law_update_us"]["pid"]

@@ -29,6 +29,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from lauv_control.core.laws import law_names
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import ParameterError
 
@@ -46,15 +47,13 @@ NODES = tuple(NODE_PACKAGES)
 #: nodes that stand in for the vehicle; left out with ``simulator:=false`` (real drivers)
 SIMULATION_NODES = ("lauv_simulator", "lauv_sensors")
 CONTROLLERS = ("lauv_heading_controller", "lauv_pitch_controller", "lauv_speed_controller")
-#: the control laws of the heading and pitch controllers
-LAWS = ("smc", "mss", "dsc", "pid")
 NAV_MODES = ("gps", "dead_reckoning")
 DEFAULT_NAMESPACE = topics.DEFAULT_NAMESPACE.strip("/")
 
 #: launch argument -> (default as text, description); ``lauv up`` has the same options
 LAUNCH_ARGUMENTS = {
     "namespace": (DEFAULT_NAMESPACE, "ROS namespace of every node and topic"),
-    "law": ("smc", "heading and pitch control law: smc | mss | dsc | pid"),
+    "law": ("smc", f"heading and pitch control law: {' | '.join(law_names())}"),
     "nav_mode": ("gps", "navigation: gps (fixes at the surface) | dead_reckoning"),
     "simulator": ("true", "start the simulator and the sensor models (false: real drivers publish sensors/*)"),
     "use_sim_time": ("auto", "nodes on the simulator's /clock: true | false | auto (= simulator)"),
@@ -90,8 +89,8 @@ class GraphOptions:
                              and all(c.isalnum() or c == "_" for c in part) for part in ns.split("/")):
             raise BringupError("namespace", self.namespace, "must be a ROS name such as 'lauv'")
         object.__setattr__(self, "namespace", ns)
-        if self.law not in LAWS:
-            raise BringupError("law", self.law, f"must be one of {', '.join(LAWS)}")
+        if self.law not in law_names():
+            raise BringupError("law", self.law, f"must be one of {', '.join(law_names())}")
         if self.nav_mode not in NAV_MODES:
             raise BringupError("nav_mode", self.nav_mode, f"must be one of {', '.join(NAV_MODES)}")
         if not (isinstance(self.speed_factor, (int, float)) and math.isfinite(self.speed_factor)

@@ -35,10 +35,11 @@ from typing import Any, Mapping
 
 import yaml
 
+from lauv_control.core.laws import law_names
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import ParameterError
 
-from .bringup import LAWS, NAV_MODES, NODES  # noqa: F401 - one home: the graph's node list
+from .bringup import NAV_MODES, NODES  # noqa: F401 - one home: the graph's node list
 
 #: schedule key -> (setpoint topic, factor to SI)
 SETPOINT_KEYS = {
@@ -155,8 +156,8 @@ class Scenario:
         import dataclasses
 
         src = self.source or self.name
-        if law is not None and law not in LAWS:
-            raise ScenarioError(src, "law", law, f"unknown law (expected one of {', '.join(LAWS)})")
+        if law is not None and law not in law_names():
+            raise ScenarioError(src, "law", law, f"unknown law (expected one of {', '.join(law_names())})")
         if nav is not None and nav not in NAV_MODES:
             raise ScenarioError(src, "nav", nav,
                                 f"unknown nav mode (expected one of {', '.join(NAV_MODES)})")
@@ -297,8 +298,8 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
     if nav not in NAV_MODES:
         raise ScenarioError(src, "nav", nav, f"expected one of {', '.join(NAV_MODES)}")
     law = raw.get("law", "smc")
-    if law not in LAWS:
-        raise ScenarioError(src, "law", law, f"expected one of {', '.join(LAWS)}")
+    if law not in law_names():
+        raise ScenarioError(src, "law", law, f"expected one of {', '.join(law_names())}")
     seed = raw.get("seed", 1)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ScenarioError(src, "seed", seed, "must be an integer >= 0")

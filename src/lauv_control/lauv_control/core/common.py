@@ -18,7 +18,6 @@ from lauv_msgs_py.core.frames import wrap_angle
 HEADING = "heading"
 PITCH = "pitch"
 AXES = (HEADING, PITCH)
-LAWS = ("smc", "mss", "dsc", "pid")
 
 #: speed range (m/s) used to evaluate the nominal model from the measured surge speed
 U_MODEL_MIN = 0.5

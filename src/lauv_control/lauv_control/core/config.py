@@ -15,6 +15,7 @@ from lauv_msgs_py.core.errors import ParameterError
 from .controller import AxisGains
 from .depth import DepthGains
 from .gains import default_heading_gains, default_pitch_gains
+from .laws import law_names
 from .speed import SpeedGains
 
 #: dataclass field -> (parameter suffix, factor param -> field)
@@ -28,7 +29,6 @@ _DEG = {
     "d_max": ("d_max_deg_s2", math.pi / 180.0),
 }
 _SKIP = ("fin_max",)
-AXIS_GROUPS = ("reference", "smc", "mss", "dsc", "pid")
 
 
 def _group_params(prefix: str, obj) -> dict:
@@ -70,17 +70,17 @@ def axis_param_defaults(axis: str) -> dict:
     """Default flat parameters of the heading or pitch laws (values of the YAML)."""
     g = default_heading_gains() if axis == "heading" else default_pitch_gains()
     out = {}
-    for grp in AXIS_GROUPS:
-        out.update(_group_params(grp, getattr(g, grp)))
+    out.update(_group_params("reference", g.reference))
+    for name in law_names():
+        out.update(_group_params(name, g.law(name)))
     return out
 
 
 def axis_gains_from(axis: str, values: dict, fin_max_rad: float) -> AxisGains:
     """AxisGains from flat parameter values (missing keys keep the defaults)."""
     g = default_heading_gains() if axis == "heading" else default_pitch_gains()
-    return AxisGains(**{grp: _group_from(grp, getattr(g, grp), values,
-                                         None if grp == "reference" else fin_max_rad)
-                        for grp in AXIS_GROUPS})
+    return AxisGains(_group_from("reference", g.reference, values, None),
+                     {name: _group_from(name, g.law(name), values, fin_max_rad) for name in law_names()})
 
 
 def depth_param_defaults() -> dict:

@@ -2,54 +2,61 @@
 
 - ``AttitudeController(axis, gains, params, law)``: ``update(x, setpoint_rad, dt) -> fin``;
   the setpoint (heading: any real, wrapped) goes through the reference filter, whose output
-  the law (smc|mss|dsc|pid) tracks. ``set_law(name)`` switches at run time (the new law
+  the law (one of ``law_names()``) tracks. ``set_law(name)`` switches at run time (the new law
   starts from a reset state; the reference continues).
 - ``PitchDepthController``: mode ``"depth"`` (depth setpoint, m, -> DepthLoop -> pitch
   reference limited to +/-15 deg) or ``"pitch"`` (direct pitch setpoint, rad); same laws.
-``AxisGains`` bundles every law's gains for one axis, so switching laws needs no reload.
+``AxisGains`` bundles every registered law's gains for one axis, so switching laws needs no reload.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
 
 from lauv_msgs_py.core.errors import ParameterError
 
-from .common import HEADING, LAWS, PITCH, RefSample, check_axis
+from .common import HEADING, PITCH, RefSample, check_axis
 from .depth import DepthGains, DepthLoop
-from .dsc import DscLaw
-from .mss import MssGains, MssLaw
-from .pid import PidGains, PidLaw
+from .laws import law_names, law_spec
 from .reference import ReferenceFilter, ReferenceGains
-from .smc import SmcGains, SmcLaw
 
 
 @dataclass(frozen=True)
 class AxisGains:
-    """All gains of one axis: reference filter and each law (MSS and DSC share MssGains)."""
+    """All gains of one axis: the reference filter and each registered law's (``laws``: name ->
+    gains, completed with the ``gains_type()`` defaults); ``g.<law>`` reads one law's gains."""
 
     reference: ReferenceGains = field(default_factory=ReferenceGains)
-    smc: SmcGains = field(default_factory=SmcGains)
-    mss: MssGains = field(default_factory=MssGains)
-    dsc: MssGains = field(default_factory=MssGains)
-    pid: PidGains = field(default_factory=PidGains)
+    laws: Mapping[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self):
+        given = dict(self.laws)
+        for name, g in given.items():
+            if type(g) is not law_spec(name).gains_type:
+                raise ParameterError(name, g, f"must be a {law_spec(name).gains_type.__name__}")
+        full = {n: given[n] if n in given else law_spec(n).gains_type() for n in law_names()}
+        object.__setattr__(self, "laws", MappingProxyType(full))
 
-def check_law(name: str) -> str:
-    if name not in LAWS:
-        raise ParameterError("law", name, f"unknown law, expected one of {'|'.join(LAWS)}")
-    return name
+    def __getattr__(self, name: str):
+        law_gains = self.__dict__.get("laws")
+        if not name.startswith("_") and law_gains is not None and name in law_gains:
+            return law_gains[name]
+        raise AttributeError(name)
+
+    def law(self, name: str):
+        """The gains of law ``name`` (its defaults if it was registered after this object)."""
+        g = self.laws.get(name)
+        return g if g is not None else law_spec(name).gains_type()
+
+    def with_laws(self, **gains) -> "AxisGains":
+        """A copy with some laws' gains replaced."""
+        return AxisGains(self.reference, {**self.laws, **gains})
 
 
 def make_law(name: str, axis: str, gains: AxisGains, params):
-    """A fresh law object of ``name`` for ``axis``."""
-    check_law(name)
-    if name == "smc":
-        return SmcLaw(axis, gains.smc, params)
-    if name == "mss":
-        return MssLaw(axis, gains.mss, params)
-    if name == "dsc":
-        return DscLaw(axis, gains.dsc, params)
-    return PidLaw(axis, gains.pid, params)
+    """A fresh law object of ``name`` for ``axis`` (from the registry, ``laws.py``)."""
+    return law_spec(name).law(axis, gains.law(name), params)
 
 
 class AttitudeController:

@@ -6,21 +6,35 @@ derivative:
     S2 = rate - z
     delta = [ z_dot - f_hat - k2 S2 - eta2 sat(S2/phi2) ] / b_hat,   z_dot = (rate_v - z) / tau
 so no derivative of rate_v is needed (Swaroop et al. 2000, eqs. 9-12); the filter error
-z - rate_v stays O(tau) and the closed loop is bounded for tau small enough. Same gains as
-MSS (``MssGains``, field ``tau``). Explicit state: sigma, z, the axis model, last S1, S2.
+z - rate_v stays O(tau) and the closed loop is bounded for tau small enough. Gains: those of
+MSS plus ``tau`` (``DscGains``). Explicit state: sigma, z, the axis model, last S1, S2.
 """
 from __future__ import annotations
 
-from .common import RefSample
+from dataclasses import dataclass
+
+from .common import RefSample, check_positive
 from .mss import MssGains, MssLaw
+
+
+@dataclass(frozen=True)
+class DscGains(MssGains):
+    """DSC gains of one axis: the MSS gains and the filter time constant of the virtual rate."""
+
+    tau: float = 0.1            # s, filter time constant, tau z_dot + z = rate_v
+
+    def __post_init__(self):
+        super().__post_init__()
+        check_positive(self, "tau")
 
 
 class DscLaw(MssLaw):
     """Dynamic surface controller; ``update(x, ref, dt) -> fin (rad)``."""
 
     name = "dsc"
+    gains_type = DscGains
 
-    def __init__(self, axis: str, gains: MssGains, params):
+    def __init__(self, axis: str, gains: DscGains, params):
         super().__init__(axis, gains, params)
         self.z = None       # rad/s, filtered virtual rate
 

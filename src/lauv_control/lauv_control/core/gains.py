@@ -1,5 +1,7 @@
 """Default gains of the heading and pitch axes (equal to config/lauv_*_controller.yaml).
 
+Every law not named here has its gains dataclass defaults on both axes.
+
 Switching gain from the reachability condition (smc.py, Slotine & Li 1991 eq. 7.20): the fin
 effectiveness of the +/-20 % plant lies within beta = 1.2 of the model, the disturbance moment
 of scenario 4 (0.3 N m) is 0.14 rad/s^2 of yaw/pitch acceleration and the remaining model
@@ -13,10 +15,8 @@ from __future__ import annotations
 import math
 
 from .controller import AxisGains
-from .mss import MssGains
 from .pid import PidGains
 from .reference import ReferenceGains
-from .smc import SmcGains
 
 
 def default_heading_gains() -> AxisGains:
@@ -24,10 +24,7 @@ def default_heading_gains() -> AxisGains:
     return AxisGains(
         reference=ReferenceGains(omega=0.6, zeta=1.0, rate_max=math.radians(10.0),
                                  accel_max=math.radians(5.0)),
-        smc=SmcGains(),
-        mss=MssGains(),
-        dsc=MssGains(),
-        pid=PidGains(kp_angle=0.8, ki_angle=0.0, kp_rate=3.0, ki_rate=2.0),
+        laws={"pid": PidGains(kp_angle=0.8, ki_angle=0.0, kp_rate=3.0, ki_rate=2.0)},
     )
 
 
@@ -36,8 +33,5 @@ def default_pitch_gains() -> AxisGains:
     return AxisGains(
         reference=ReferenceGains(omega=1.0, zeta=1.0, rate_max=math.radians(10.0),
                                  accel_max=math.radians(20.0)),
-        smc=SmcGains(),
-        mss=MssGains(),
-        dsc=MssGains(),
-        pid=PidGains(kp_angle=1.2, ki_angle=0.1, kp_rate=3.0, ki_rate=2.0),
+        laws={"pid": PidGains(kp_angle=1.2, ki_angle=0.1, kp_rate=3.0, ki_rate=2.0)},
     )

@@ -27,7 +27,7 @@ from .common import AxisModel, RefSample, angle_error, check_finite, check_posit
 
 @dataclass(frozen=True)
 class MssGains:
-    """MSS (and DSC) gains of one axis."""
+    """MSS gains of one axis (DSC: ``dsc.DscGains`` adds its filter time constant)."""
 
     k1: float = 0.8             # 1/s, angle surface gain
     eta1: float = 0.02          # rad/s, angle surface switching gain
@@ -41,13 +41,12 @@ class MssGains:
     phi2: float = 0.15          # rad/s, rate surface boundary layer
     rate_max: float = math.radians(20.0)  # rad/s, virtual rate limit
     fin_max: float = math.radians(25.0)   # rad, fin command limit
-    tau: float = 0.1            # s, DSC filter time constant (unused by MSS)
     gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma S2 (0 = off)
     d_max: float = math.radians(30.0)  # rad/s^2, clamp of |d_hat|
 
     def __post_init__(self):
         check_finite(self)
-        check_positive(self, "k1", "phi1", "sigma_max", "k2", "phi2", "rate_max", "fin_max", "tau",
+        check_positive(self, "k1", "phi1", "sigma_max", "k2", "phi2", "rate_max", "fin_max",
                        "int_rate_gate", "int_band", "d_max")
         check_positive(self, "eta1", "eta2", "lam_i", "gamma", allow_zero=True)
 
@@ -59,6 +58,7 @@ class MssLaw:
     """
 
     name = "mss"
+    gains_type = MssGains
 
     def __init__(self, axis: str, gains: MssGains, params):
         self.gains = gains

@@ -46,6 +46,7 @@ class PidLaw:
     """
 
     name = "pid"
+    gains_type = PidGains
 
     def __init__(self, axis: str, gains: PidGains, params):
         self.gains = gains

@@ -77,6 +77,7 @@ class SmcLaw:
     """
 
     name = "smc"
+    gains_type = SmcGains
 
     def __init__(self, axis: str, gains: SmcGains, params):
         self.gains = gains

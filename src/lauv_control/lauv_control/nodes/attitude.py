@@ -9,16 +9,15 @@ from std_msgs.msg import Float64
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.qos import qos_profile
 
-from ..core.common import LAWS
 from ..core.config import axis_gains_from, axis_param_defaults
-from ..core.controller import check_law
+from ..core.laws import check_law, law_names
 from ..core.speed import SurgeModel
 from .base import ControllerNode, frange
 
 
 def attitude_params(axis: str) -> dict:
     out = {
-        "law": ("smc", f"control law: {'|'.join(LAWS)} (switchable at run time)", None, False),
+        "law": ("smc", f"control law: {'|'.join(law_names())} (switchable at run time)", None, False),
         "fin_max_deg": (25.0, "fin command limit, deg", frange(0.1, 25.0), False),
     }
     for k, v in axis_param_defaults(axis).items():
