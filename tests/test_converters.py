@@ -11,7 +11,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, NavSatFix, NavSatStatus
 
 from lauv_msgs_py import converters as cv
-from lauv_msgs_py.core import frames, geodesy
+from lauv_msgs_py.core import geodesy, gnc
 from lauv_msgs_py.core.errors import ConversionError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
@@ -124,7 +124,7 @@ def test_odometry_roundtrip_seeded():
         P, T = random_cov(rng), random_cov(rng)
         eta2, nu2, P2, T2 = cv.eta_nu_from_odometry(cv.odometry_from_eta_nu(eta, nu, 1.0, P, T))
         np.testing.assert_allclose(eta2[:3], eta[:3], atol=1e-12)
-        np.testing.assert_allclose(frames.wrap_angle(eta2[3:] - eta[3:]), 0.0, atol=1e-9)
+        np.testing.assert_allclose(gnc.wrap_angle(eta2[3:] - eta[3:]), 0.0, atol=1e-9)
         np.testing.assert_allclose(nu2, nu, atol=1e-15)
         np.testing.assert_allclose(P2, P, atol=1e-12)
         np.testing.assert_allclose(T2, T, atol=1e-12)
@@ -355,7 +355,7 @@ def test_imu_roundtrip_seeded_with_covariances():
         acc = rng.normal(size=3)
         C = [random_cov(rng, 3) for _ in range(3)]
         d = cv.imu_to_arrays(cv.imu_from_euler_rates(eta[3:], nu[3:], 0.0, acc, *C))
-        np.testing.assert_allclose(frames.wrap_angle(d.euler - eta[3:]), 0.0, atol=1e-9)
+        np.testing.assert_allclose(gnc.wrap_angle(d.euler - eta[3:]), 0.0, atol=1e-9)
         np.testing.assert_allclose(d.omega, nu[3:], atol=1e-15)
         np.testing.assert_allclose(d.accel, acc, atol=1e-15)
         for got, want in zip((d.euler_cov, d.omega_cov, d.accel_cov), C):

@@ -4,9 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from lauv_dynamics.core.model import Environment, rotation
+from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.params import VehicleParams
 from lauv_dynamics.core.plant import PlantState, drifting_velocity, step
+from lauv_msgs_py.core.gnc import euler_to_rotation
 
 pytestmark = pytest.mark.unit
 
@@ -30,6 +31,6 @@ def test_ground_velocity_equals_current_from_the_start():
     worst = 0.0
     for _ in range(200):   # 2 s at 100 Hz, thrust and fins off
         s = step(s, np.zeros(3), 0.01, p, env)
-        ground = rotation(s.x[:6]) @ s.x[6:9]
+        ground = euler_to_rotation(*s.x[3:6]) @ s.x[6:9]
         worst = max(worst, float(np.linalg.norm(ground[:2] - vc[:2])))
     assert worst < 5e-3, worst   # only the 1 N reserve buoyancy moves it relative to the water

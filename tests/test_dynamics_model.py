@@ -10,6 +10,7 @@ from lauv_dynamics.core.integrator import rk4_step
 from lauv_dynamics.core.model import Environment, GimbalLockError, Terms
 from lauv_dynamics.core.params import VehicleParams, mass_matrix
 from lauv_dynamics.core.plant import PlantState, rigid_body_step, step, step_batch
+from lauv_msgs_py.core.gnc import euler_to_rotation, skew
 
 pytestmark = pytest.mark.unit
 P = VehicleParams.default()
@@ -61,9 +62,9 @@ def test_kinematics_against_finite_differences_and_orthonormal():
         np.testing.assert_allclose(xd[:6], J @ nu, atol=1e-12)
         # R_dot = R S(omega): finite differences of R along eta_dot
         h = 1e-6
-        Rp = mdl.rotation(eta + h * xd[:6])
-        Rm = mdl.rotation(eta - h * xd[:6])
-        np.testing.assert_allclose((Rp - Rm) / (2 * h), R @ mdl.skew(nu[3:]), atol=1e-7)
+        Rp = euler_to_rotation(*(eta + h * xd[:6])[3:6])
+        Rm = euler_to_rotation(*(eta - h * xd[:6])[3:6])
+        np.testing.assert_allclose((Rp - Rm) / (2 * h), R @ skew(nu[3:]), atol=1e-7)
 
 
 def test_gimbal_lock_raises():

@@ -9,6 +9,7 @@ from lauv_dynamics.core.model import Environment, Terms
 from lauv_dynamics.core.params import VehicleParams
 from lauv_dynamics.core.plant import PlantState, simulate
 from lauv_dynamics.core.thruster import steady_rpm
+from lauv_msgs_py.core.gnc import euler_to_rotation
 
 pytestmark = pytest.mark.unit
 P = VehicleParams.default()
@@ -145,7 +146,7 @@ def test_elevator_sign_nose_down():
 
 
 def _ground_velocity(x):
-    return mdl.rotation(x[:6]) @ x[6:9]
+    return euler_to_rotation(*x[3:6]) @ x[6:9]
 
 
 def test_current_drift_converges_to_current():

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from lauv_msgs_py.core import frames
+from lauv_msgs_py.core import frames, gnc
 from lauv_msgs_py.core.errors import ConversionError
 
 pytestmark = pytest.mark.unit
@@ -42,7 +42,7 @@ def test_heading_east_is_enu_yaw_zero():
 def test_compass_heading_to_enu_yaw(psi_ned, yaw_enu):
     """north -> +pi/2, east -> 0, south -> -pi/2, west -> pi, north-east -> pi/4, south-west -> -3pi/4."""
     yaw = enu_rpy(frames.ned_euler_to_enu_quat([0.0, 0.0, psi_ned]))[2]
-    assert abs(frames.wrap_angle(yaw - yaw_enu)) < 1e-12
+    assert abs(gnc.wrap_angle(yaw - yaw_enu)) < 1e-12
 
 
 def test_north_velocity_is_enu_plus_y():
@@ -89,15 +89,15 @@ def test_body_vectors_frd_to_flu():
                                          (-3 * PI / 2, PI / 2), (2 * PI, 0.0), (7.0, 7.0 - 2 * PI),
                                          (-100.0, -100.0 + 32 * PI)])
 def test_wrap_angle_known(a, expected):
-    assert frames.wrap_angle(a) == pytest.approx(expected, abs=1e-12)
+    assert gnc.wrap_angle(a) == pytest.approx(expected, abs=1e-12)
 
 
 def test_wrap_angle_array_and_heading_step_across_180():
-    out = frames.wrap_angle(np.array([PI - 0.1 - (-PI + 0.1), 0.5, -0.5]))
+    out = gnc.wrap_angle(np.array([PI - 0.1 - (-PI + 0.1), 0.5, -0.5]))
     np.testing.assert_allclose(out, [2 * PI - 0.2 - 2 * PI, 0.5, -0.5], atol=1e-12)
     # setpoint 180 deg from 170 deg: error +10 deg, not -350
-    assert frames.wrap_angle(math.radians(180) - math.radians(170)) == pytest.approx(math.radians(10))
-    assert frames.wrap_angle(math.radians(-170) - math.radians(170)) == pytest.approx(math.radians(20))
+    assert gnc.wrap_angle(math.radians(180) - math.radians(170)) == pytest.approx(math.radians(10))
+    assert gnc.wrap_angle(math.radians(-170) - math.radians(170)) == pytest.approx(math.radians(20))
 
 
 def test_rotation_matches_scipy_zyx():
@@ -105,7 +105,7 @@ def test_rotation_matches_scipy_zyx():
     for _ in range(50):
         phi, psi = rng.uniform(-PI, PI, 2)
         theta = rng.uniform(-1.5, 1.5)
-        R = frames.euler_to_rotation(phi, theta, psi)
+        R = gnc.euler_to_rotation(phi, theta, psi)
         np.testing.assert_allclose(R, Rotation.from_euler("ZYX", [psi, theta, phi]).as_matrix(), atol=1e-12)
         w, x, y, z = frames.euler_to_quat(phi, theta, psi)
         assert same_rotation([w, x, y, z], np.roll(Rotation.from_matrix(R).as_quat(), 1))
@@ -151,7 +151,7 @@ RATE = st.floats(-10.0, 10.0, allow_nan=False)
 @given(ANGLE, PITCH, ANGLE)
 def test_euler_quat_roundtrip(phi, theta, psi):
     out = frames.quat_to_euler(frames.euler_to_quat(phi, theta, psi))
-    np.testing.assert_allclose(frames.wrap_angle(out - [phi, theta, psi]), 0.0, atol=1e-8)
+    np.testing.assert_allclose(gnc.wrap_angle(out - [phi, theta, psi]), 0.0, atol=1e-8)
 
 
 @PROPS
@@ -161,10 +161,10 @@ def test_ned_euler_enu_quat_roundtrip_and_unit_norm(phi, theta, psi):
     assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-12)
     assert q[0] >= 0.0
     out = frames.enu_quat_to_ned_euler(q)
-    np.testing.assert_allclose(frames.wrap_angle(out - [phi, theta, psi]), 0.0, atol=1e-8)
+    np.testing.assert_allclose(gnc.wrap_angle(out - [phi, theta, psi]), 0.0, atol=1e-8)
     # the ENU/FLU Euler angles are (phi, -theta, pi/2 - psi)
     rpy = enu_rpy(q)
-    np.testing.assert_allclose(frames.wrap_angle(rpy - [phi, -theta, PI / 2 - psi]), 0.0, atol=1e-8)
+    np.testing.assert_allclose(gnc.wrap_angle(rpy - [phi, -theta, PI / 2 - psi]), 0.0, atol=1e-8)
 
 
 @PROPS
@@ -172,7 +172,7 @@ def test_ned_euler_enu_quat_roundtrip_and_unit_norm(phi, theta, psi):
 def test_eta_nu_roundtrip(eta, nu):
     eta2, nu2 = frames.enu_to_eta_nu(*frames.eta_nu_to_enu(eta, nu))
     np.testing.assert_allclose(eta2[:3], eta[:3], atol=1e-9)
-    np.testing.assert_allclose(frames.wrap_angle(eta2[3:] - np.array(eta[3:])), 0.0, atol=1e-8)
+    np.testing.assert_allclose(gnc.wrap_angle(eta2[3:] - np.array(eta[3:])), 0.0, atol=1e-8)
     np.testing.assert_allclose(nu2, nu, atol=1e-12)
 
 
@@ -180,7 +180,7 @@ def test_eta_nu_roundtrip(eta, nu):
 @given(ANGLE, PITCH, ANGLE, st.tuples(RATE, RATE, RATE))
 def test_body_velocity_rotates_consistently(phi, theta, psi, v):
     """R_b^n v in NED mapped to ENU equals R_flu^enu applied to the FLU vector."""
-    v_ned = frames.euler_to_rotation(phi, theta, psi) @ np.array(v)
+    v_ned = gnc.euler_to_rotation(phi, theta, psi) @ np.array(v)
     q = frames.ned_euler_to_enu_quat([phi, theta, psi])
     v_enu = frames.quat_to_rotation(q) @ frames.frd_to_flu(v)
     np.testing.assert_allclose(v_enu, frames.ned_to_enu(v_ned), atol=1e-9)

@@ -12,12 +12,13 @@ import pytest
 from lauv_control.core import closedloop as CL
 from lauv_control.core import config as C
 from lauv_control.core import laws
-from lauv_control.core.common import AxisModel, RefSample, angle_error, check_finite, check_positive, clip
+from lauv_control.core.common import AxisModel, RefSample, angle_error, check_finite, check_positive
 from lauv_control.core.controller import AttitudeController, AxisGains, PitchDepthController, make_law
 from lauv_control.core.depth import DepthGains
 from lauv_control.core.gains import default_heading_gains, default_pitch_gains
 from lauv_dynamics.core.params import VehicleParams
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.gnc import clip
 
 pytestmark = pytest.mark.unit
 

@@ -28,7 +28,7 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
     from lauv_dynamics.core.params import VehicleParams
     from lauv_msgs_py import converters as conv
     from lauv_msgs_py.core import topics
-    from lauv_msgs_py.core.frames import wrap_angle
+    from lauv_msgs_py.core.gnc import wrap_angle
     from lauv_msgs_py.qos import qos_profile
 
     ros = ["--ros-args", "-r", f"__ns:={NS}"]
@@ -174,7 +174,7 @@ def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
           f"sim time reached {nav_stamps[-1] / 1e9:.2f} s")
     assert len(set(nav_stamps)) == len(nav_stamps)          # one nav per stamp
     assert sorted(nav_stamps) == sorted(common)             # every imu stamp got exactly one nav
-    from lauv_msgs_py.core.frames import wrap_angle
+    from lauv_msgs_py.core.gnc import wrap_angle
 
     ts = sorted(t for t in nav if t in truth and t >= SETTLE_S * 1e9)
     E = np.array([np.concatenate(nav[t]) for t in ts])

@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from lauv_msgs_py.core import frames
+from lauv_msgs_py.core import gnc
 
 pytestmark = pytest.mark.ros
 
@@ -172,7 +172,7 @@ def test_odometry_roundtrip_between_processes(ros_env, tmp_path):
         d = got[str(i)]
         assert d["frame_id"] == "odom" and d["child_frame_id"] == "base_link"
         eta, eta2 = np.array(case["eta"]), np.array(d["eta"])
-        err = np.concatenate([eta2[:3] - eta[:3], frames.wrap_angle(eta2[3:] - eta[3:]),
+        err = np.concatenate([eta2[:3] - eta[:3], gnc.wrap_angle(eta2[3:] - eta[3:]),
                               np.array(d["nu"]) - case["nu"],
                               (np.array(d["pose_cov"]) - case["pose_cov"]).ravel(),
                               (np.array(d["twist_cov"]) - case["twist_cov"]).ravel()])

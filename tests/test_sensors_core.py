@@ -6,7 +6,7 @@ import pytest
 
 from lauv_dynamics.core import sensors as S
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 
 pytestmark = pytest.mark.unit
 SP = S.SensorParams()

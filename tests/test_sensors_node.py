@@ -6,6 +6,7 @@ import pytest
 
 from lauv_dynamics.core.sensors import specific_force
 from lauv_msgs_py import converters
+from lauv_msgs_py.core.gnc import wrap_angle
 
 pytestmark = pytest.mark.ros
 
@@ -51,7 +52,7 @@ def test_order_rates_stamps(rclpy_context):
 def test_covariances_match_noise(rclpy_context):
     out = _run(rclpy_context, n=1500, depth=5.0)
     imu = [converters.imu_to_arrays(m) for n, m in out if n == "imu"]
-    yaw_err = np.array([converters.frames.wrap_angle(d.euler[2] - 1.0) for d in imu])
+    yaw_err = np.array([wrap_angle(d.euler[2] - 1.0) for d in imu])
     assert np.var(yaw_err) == pytest.approx(imu[-1].euler_cov[2, 2], rel=0.15)
     acc = np.array([d.accel for d in imu[1:]])
     assert np.var(acc[:, 0]) == pytest.approx(imu[-1].accel_cov[0, 0], rel=0.15)

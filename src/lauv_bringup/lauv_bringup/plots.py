@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from lauv_bringup.report import RunData, held_reference  # noqa: E402
+from lauv_msgs_py.core.gnc import wrap_angle  # noqa: E402
 
 _AXES = {
     # name: (eta column, angle?, scale to display unit, display unit, fin command)
@@ -27,16 +28,12 @@ _AXES = {
 }
 
 
-def _wrap(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
 def _continuous(true, other, angle):
     """For angles: the true value unwrapped, and ``other`` shifted next to it (no +/-180 jumps)."""
     if not angle:
         return true, other
     tu = np.unwrap(true)
-    return tu, tu + _wrap(other - true)
+    return tu, tu + wrap_angle(other - true)
 
 
 def _axis_figure(data: RunData, name: str, block: dict, out: Path) -> Path:
@@ -55,7 +52,7 @@ def _axis_figure(data: RunData, name: str, block: dict, out: Path) -> Path:
         tn = data.nav_eta.t
         yn = data.nav_eta.v[:, col]
         yt = np.interp(tn, t_abs, y_c)
-        yn_c = yt + (_wrap(yn - np.interp(tn, t_abs, y)) if angle else yn - np.interp(tn, t_abs, y))
+        yn_c = yt + (wrap_angle(yn - np.interp(tn, t_abs, y)) if angle else yn - np.interp(tn, t_abs, y))
         a.plot(tn - data.t0, yn_c * scale, "C1", lw=1.0, alpha=0.8, label="estimated")
     a.set_title(f"{name}: reference, true and estimated")
     a.set_xlabel("time (s)")
@@ -89,7 +86,7 @@ def _axis_figure(data: RunData, name: str, block: dict, out: Path) -> Path:
     a.grid(True, alpha=0.3)
     a.legend(loc="best")
     a = ax[2]
-    e = (_wrap(r - y) if angle else r - y) * scale
+    e = (wrap_angle(r - y) if angle else r - y) * scale
     a.plot(t[ok], e[ok], "C3")
     a.set_title(f"{name} error (setpoint - true)")
     a.set_xlabel("time (s)")
@@ -125,7 +122,7 @@ def _observer_figure(data: RunData, out: Path) -> Path:
     pos = np.column_stack([np.interp(tn, tt, data.truth_eta.v[:, c]) for c in range(3)])
     dp = data.nav_eta.v[:, :3] - pos
     fig, ax = plt.subplots(3, 1, figsize=(9, 9), constrained_layout=True)
-    ax[0].plot(tn - data.t0, np.degrees(_wrap(data.nav_eta.v[:, 5] - psi)), "C1")
+    ax[0].plot(tn - data.t0, np.degrees(wrap_angle(data.nav_eta.v[:, 5] - psi)), "C1")
     ax[0].set_ylabel("yaw error (deg)")
     ax[0].set_title("observer errors (estimate - truth)")
     ax[1].plot(tn - data.t0, np.degrees(data.nav_nu.v[:, 5] - r), "C1")

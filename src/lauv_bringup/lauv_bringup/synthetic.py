@@ -27,6 +27,7 @@ import numpy as np
 
 from lauv_msgs_py import bag
 from lauv_msgs_py.core import topics
+from lauv_msgs_py.core.gnc import wrap_angle
 from lauv_msgs_py.core.msgdef import spec_profile
 
 NS = "/lauv"
@@ -73,13 +74,13 @@ class SyntheticSpec:
         return np.arange(n) * self.dt
 
     def heading_true(self, t) -> np.ndarray:
-        d = _wrap(self.psi1 - self.psi0)
+        d = wrap_angle(self.psi1 - self.psi0)
         s = np.clip(np.asarray(t) - self.t_step, 0.0, None)
         y = self.psi0 + np.where(np.asarray(t) >= self.t_step, d * (1.0 - np.exp(-s / self.tau)), 0.0)
-        return _wrap(y)
+        return wrap_angle(y)
 
     def heading_rate_true(self, t) -> np.ndarray:
-        d = _wrap(self.psi1 - self.psi0)
+        d = wrap_angle(self.psi1 - self.psi0)
         s = np.asarray(t) - self.t_step
         return np.where(s >= 0, d / self.tau * np.exp(-np.clip(s, 0, None) / self.tau), 0.0)
 
@@ -96,10 +97,6 @@ class SyntheticSpec:
     def fin(self, t) -> np.ndarray:
         t = np.asarray(t)
         return np.where((t >= self.t_sat0 - 1e-9) & (t < self.t_sat1 - 1e-9), self.fin_limit, self.fin_base)
-
-
-def _wrap(a):
-    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def write_synthetic_run(path: str | Path, spec: SyntheticSpec = SyntheticSpec(),
@@ -157,7 +154,7 @@ def write_synthetic_run(path: str | Path, spec: SyntheticSpec = SyntheticSpec(),
         nu = np.array([1.2, 0.0, 0.0, 0.0, 0.0, r[k]])
         w.write_message(_full(topics.TRUTH_ODOMETRY), odometry_from_eta_nu(eta, nu, ns_to_stamp(ns)), ns)
         eta_n = eta + np.array([off[0], off[1], off[2], 0.0, spec.pitch_offset, spec.yaw_offset])
-        eta_n[5] = float(_wrap(eta_n[5]))
+        eta_n[5] = float(wrap_angle(eta_n[5]))
         nu_n = nu + np.array([0.0, 0.0, 0.0, 0.0, 0.0, spec.yaw_rate_offset])
         w.write_message(_full(topics.NAV_ODOMETRY), odometry_from_eta_nu(eta_n, nu_n, ns_to_stamp(ns)), ns)
         late = int(round(spec.jitter_ms * 1e6)) if (k % spec.jitter_every == spec.jitter_every - 1) else 0

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 
 
 def stream_figures(arrivals_s, reference_arrivals_s=None) -> dict:

@@ -15,6 +15,7 @@ import numpy as np
 from lauv_dynamics.core import plant
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.thruster import steady_rpm
+from lauv_msgs_py.core.gnc import X_D, X_PSI, X_U, X_V, X_W
 
 from .controller import AttitudeController, AxisGains, PitchDepthController
 from .depth import DepthGains
@@ -53,15 +54,15 @@ def initial_state(p, depth_m: float = 10.0, heading_rad: float = 0.0, speed_mps:
     water from the start, no artificial impact of the current at t = 0).
     """
     x = np.zeros(12)
-    x[2] = depth_m
-    x[5] = heading_rad
-    x[6] = speed_mps
+    x[X_D] = depth_m
+    x[X_PSI] = heading_rad
+    x[X_U] = speed_mps
     if current is not None:
         c, s_ = math.cos(heading_rad), math.sin(heading_rad)
         cn, ce, cd = (float(a) for a in current)
-        x[6] += c * cn + s_ * ce
-        x[7] += -s_ * cn + c * ce
-        x[8] += cd
+        x[X_U] += c * cn + s_ * ce
+        x[X_V] += -s_ * cn + c * ce
+        x[X_W] += cd
     return plant.PlantState(x=x, actuators=np.array([0.0, 0.0, float(steady_rpm(speed_mps, p))]))
 
 
@@ -80,9 +81,9 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
     state = state or initial_state(plant_params)
     surge = SurgeModel(ctrl_params)
     rpm_prev = float(state.actuators[2])
-    heading = heading or ((0.0, float(state.x[5])),)
+    heading = heading or ((0.0, float(state.x[X_PSI])),)
     if pitch is None and depth is None:
-        depth = ((0.0, float(state.x[2])),)
+        depth = ((0.0, float(state.x[X_D])),)
     n = int(round(duration_s / dt_control))
     K = n + 1
     T = np.zeros(K)

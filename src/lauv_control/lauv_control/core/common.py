@@ -1,4 +1,4 @@
-"""Shared pieces of the control laws: reference samples, saturation, validation, axis models.
+"""Shared pieces of the control laws: reference samples, validation, axis models.
 
 State convention of every law: ``estimate`` is the 12-vector x = [eta (6), nu (6)]
 (NED earth frame, FRD body frame, ZYX Euler angles; Fossen 2021 eq. 2.3). Commands are fin
@@ -13,7 +13,7 @@ import numpy as np
 
 from lauv_dynamics.core import reduced
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import X_PHI, X_PSI, X_Q, X_R, X_THETA, X_U, X_V, X_W, wrap_angle
 
 HEADING = "heading"
 PITCH = "pitch"
@@ -31,16 +31,6 @@ class RefSample:
     value: float
     rate: float = 0.0
     accel: float = 0.0
-
-
-def sat(x: float) -> float:
-    """Unit saturation sat(x) = clip(x, -1, 1) (boundary layer, Slotine & Li 1991 sec. 7.2)."""
-    return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
-
-
-def clip(x: float, lim: float) -> float:
-    """Symmetric clip to [-lim, lim]."""
-    return -lim if x < -lim else (lim if x > lim else x)
 
 
 def check_positive(obj, *names, allow_zero: bool = False) -> None:
@@ -116,27 +106,27 @@ class AxisModel:
         self.rate_hat = None
 
     def speed(self, x) -> float:
-        u = float(x[6]) if self.water_speed is None else self.water_speed
+        u = float(x[X_U]) if self.water_speed is None else self.water_speed
         return min(max(u, U_MODEL_MIN), U_MODEL_MAX)
 
     def angle(self, x) -> float:
-        return float(x[5] if self.axis == HEADING else x[4])
+        return float(x[X_PSI] if self.axis == HEADING else x[X_THETA])
 
     def rate(self, x) -> float:
-        return float(x[11] if self.axis == HEADING else x[10])
+        return float(x[X_R] if self.axis == HEADING else x[X_Q])
 
     def _accel(self, x):
         u = self.speed(x)
         if self.axis == HEADING:
-            return reduced.steering_accel(self.vel, float(x[11]), u, self.p)
-        return reduced.diving_accel(self.heave(x, u), float(x[10]), float(x[4]), u, self.p)
+            return reduced.steering_accel(self.vel, float(x[X_R]), u, self.p)
+        return reduced.diving_accel(self.heave(x, u), float(x[X_Q]), float(x[X_THETA]), u, self.p)
 
     @staticmethod
     def heave(x, u_w: float) -> float:
         """Heave velocity through the water w_r (m/s) from the depth rate (see class doc)."""
-        phi, theta = float(x[3]), float(x[4])
+        phi, theta = float(x[X_PHI]), float(x[X_THETA])
         cphi, sphi, cth, sth = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
-        u, v, w = float(x[6]), float(x[7]), float(x[8])
+        u, v, w = float(x[X_U]), float(x[X_V]), float(x[X_W])
         z_dot = -sth * u + cth * sphi * v + cth * cphi * w
         return (z_dot + u_w * sth - v * sphi * cth) / max(cphi * cth, 0.1)
 
@@ -149,7 +139,7 @@ class AxisModel:
         """Observer step over dt with the applied rudder (heading only)."""
         if self.axis != HEADING:
             return
-        r = float(x[11])
+        r = float(x[X_R])
         if self.rate_hat is None:
             self.rate_hat = r
         f, g = self._accel(x)

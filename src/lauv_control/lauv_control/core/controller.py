@@ -15,6 +15,7 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.gnc import X_PSI, X_THETA
 
 from .common import HEADING, PITCH, RefSample, check_axis
 from .depth import DepthGains, DepthLoop
@@ -91,7 +92,7 @@ class AttitudeController:
 
     def update(self, x, setpoint: float, dt: float) -> float:
         if not self.filter.initialised:
-            i = 5 if self.axis == HEADING else 4
+            i = X_PSI if self.axis == HEADING else X_THETA
             self.filter.reset(float(x[i]))
         self.ref = self.filter.update(setpoint, dt)
         return self.law.update(x, self.ref, dt)

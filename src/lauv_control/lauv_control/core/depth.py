@@ -18,8 +18,9 @@ import math
 from dataclasses import dataclass
 
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.gnc import X_D, X_THETA, X_U, X_W, clip
 
-from .common import check_finite, check_positive, clip
+from .common import check_finite, check_positive
 
 PITCH_REF_LIMIT = math.radians(15.0)
 
@@ -55,8 +56,8 @@ class DepthLoop:
 
     def update(self, x, depth_ref_m: float, dt: float) -> float:
         g = self.gains
-        z = float(x[2])
-        theta, u, w = float(x[4]), float(x[6]), float(x[8])
+        z = float(x[X_D])
+        theta, u, w = float(x[X_THETA]), float(x[X_U]), float(x[X_W])
         z_dot = -u * math.sin(theta) + w * math.cos(theta)
         e_z = z - depth_ref_m
         raw = (math.atan(e_z / g.lookahead_m) + g.kd * z_dot

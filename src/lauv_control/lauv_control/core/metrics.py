@@ -32,14 +32,11 @@ import math
 import numpy as np
 
 from lauv_msgs_py.core.errors import LauvValueError
+from lauv_msgs_py.core.gnc import wrap_angle
 
 SETTLING_BAND = 0.02
 STEADY_WINDOW_S = 5.0
 _ANGLE_TOL = 1e-9
-
-
-def _wrap(a):
-    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def _check(t, *arrays):
@@ -62,7 +59,7 @@ def _check(t, *arrays):
 
 def _diff(a, b, angle: bool):
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
-    return _wrap(d) if angle else d
+    return wrap_angle(d) if angle else d
 
 
 def error(r, y, angle: bool = False) -> np.ndarray:

@@ -22,7 +22,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .common import AxisModel, RefSample, angle_error, check_finite, check_positive, clip, sat
+from lauv_msgs_py.core.gnc import clip, sat
+
+from .common import AxisModel, RefSample, angle_error, check_finite, check_positive
 
 
 @dataclass(frozen=True)

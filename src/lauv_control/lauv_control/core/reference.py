@@ -15,9 +15,9 @@ import math
 from dataclasses import dataclass
 
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import clip, wrap_angle
 
-from .common import RefSample, check_finite, check_positive, clip
+from .common import RefSample, check_finite, check_positive
 
 #: hard upper bound on any heading reference rate (PARAMETERS.md guidance limit)
 HEADING_RATE_LIMIT = math.radians(30.0)

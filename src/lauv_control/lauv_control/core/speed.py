@@ -11,8 +11,9 @@ import math
 from dataclasses import dataclass
 
 from lauv_dynamics.core.thruster import steady_rpm, steady_speed, surge_drag, thrust
+from lauv_msgs_py.core.gnc import X_U, clip
 
-from .common import check_finite, check_positive, clip
+from .common import check_finite, check_positive
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class SpeedController:
         if speed_ref_mps <= 0.0:
             self.integral = 0.0
             return 0.0
-        e = speed_ref_mps - float(x[6])
+        e = speed_ref_mps - float(x[X_U])
         ff = float(steady_rpm(speed_ref_mps, self.p))
         raw = ff + g.kp * e + g.ki * self.integral
         cmd = min(max(raw, 0.0), self.p.rpm_max)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from std_msgs.msg import Float64
 
 from lauv_msgs_py.core import topics
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 from lauv_msgs_py.qos import qos_profile
 
 from ..core.controller import AttitudeController

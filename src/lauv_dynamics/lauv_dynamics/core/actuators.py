@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from lauv_msgs_py.core.gnc import clamp
+
 from .params import VehicleParams
 
 
@@ -45,10 +47,6 @@ def actuator_step_scalar(actual, command, dt: float, p: VehicleParams) -> np.nda
     fm, lim = p.fin_max_rad, p.fin_rate_max_rad_s * dt
     kf = 1.0 - math.exp(-dt / p.fin_time_constant_s)
     kp = 1.0 - math.exp(-dt / p.prop_time_constant_s)
-
-    def clip(v, lo, hi):
-        return lo if v < lo else (hi if v > hi else v)
-
-    out = [clip(a + clip(kf * (clip(c, -fm, fm) - a), -lim, lim), -fm, fm) for a, c in ((ar, cr), (ae, ce))]
-    out.append(clip(an + kp * (clip(cn, 0.0, p.rpm_max) - an), 0.0, p.rpm_max))
+    out = [clamp(a + clamp(kf * (clamp(c, -fm, fm) - a), -lim, lim), -fm, fm) for a, c in ((ar, cr), (ae, ce))]
+    out.append(clamp(an + kp * (clamp(cn, 0.0, p.rpm_max) - an), 0.0, p.rpm_max))
     return np.array(out)

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.gnc import clamp, euler_to_rotation, skew
 
 from .params import VehicleParams, added_mass, mass_matrix, rigid_body_mass
 
@@ -146,9 +147,7 @@ class _ScalarLib:
     sqrt = staticmethod(math.sqrt)
     acos = staticmethod(math.acos)
 
-    @staticmethod
-    def clip(x, lo, hi):
-        return lo if x < lo else (hi if x > hi else x)
+    clip = staticmethod(clamp)
 
     @staticmethod
     def check_pitch(cth):
@@ -372,11 +371,6 @@ def state_derivative_batch(X, actuators, p: VehicleParams, env: Environment | No
 
 # --- the individual terms, as matrices (for tests, the reduced models and documentation) ------
 
-def skew(a) -> np.ndarray:
-    """S(a), S(a) b = a x b (eq. 2.10)."""
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
 def coriolis_from_mass(M, nu) -> np.ndarray:
     """C(nu) of a symmetric mass matrix M, skew-symmetric form (Fossen 2021 Thm 3.2; eq. 2.28/2.33)."""
     M = np.asarray(M, dtype=float)
@@ -436,17 +430,6 @@ def _term(p, x, act, terms) -> np.ndarray:
     return mass_matrix(p) @ state_derivative(x, act, p, None, terms)[6:]
 
 
-def rotation(eta) -> np.ndarray:
-    """R_b^n(Theta) (3, 3) (eq. 2.18)."""
-    phi, theta, psi = eta[3], eta[4], eta[5]
-    cphi, sphi, cth, sth = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
-        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
-        [-sth, cth * sphi, cth * cphi]])
-
-
 def jacobian(eta) -> np.ndarray:
     """J(eta) = blockdiag(R_b^n, T(Theta)) (6, 6) (eq. 2.6); raises GimbalLockError at +/-90 deg."""
     phi, theta = eta[3], eta[4]
@@ -455,7 +438,7 @@ def jacobian(eta) -> np.ndarray:
         raise GimbalLockError("pitch at +/-90 deg: T(Theta) singular")
     cphi, sphi, tth = math.cos(phi), math.sin(phi), math.tan(theta)
     J = np.zeros((6, 6))
-    J[:3, :3] = rotation(eta)
+    J[:3, :3] = euler_to_rotation(eta[3], eta[4], eta[5])
     J[3:, 3:] = [[1.0, sphi * tth, cphi * tth], [0.0, cphi, -sphi], [0.0, sphi / cth, cphi / cth]]
     return J
 

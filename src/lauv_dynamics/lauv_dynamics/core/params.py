@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.gnc import skew
 
 # fields whose sign physics fixes: added-mass derivatives and diagonal damping are <= 0
 _NON_POSITIVE = (
@@ -150,11 +151,6 @@ class VehicleParams:
 
 
 FIELD_NAMES = tuple(f.name for f in fields(VehicleParams))
-
-
-def skew(a) -> np.ndarray:
-    """S(a) with S(a) b = a x b (Fossen 2021, eq. 2.10)."""
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
 def rigid_body_mass(p: VehicleParams) -> np.ndarray:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lauv_msgs_py.core.errors import LauvValueError
+from lauv_msgs_py.core.gnc import euler_to_rotation
 
 from .actuators import actuator_step, actuator_step_scalar
 from .integrator import rk4_step
@@ -123,9 +124,7 @@ def drifting_velocity(eta, surge_through_water_mps: float, current_ned) -> np.nd
     (design eq. 2.29 solved for nu with nu_r = [u_r, 0, ...]). A run started at rest in a
     current starts drifting with the water, as a real vehicle would, instead of being kicked
     by the current at t = 0."""
-    from .model import rotation
-
     nu = np.zeros(6)
     nu[0] = surge_through_water_mps
-    nu[:3] += rotation(np.asarray(eta, dtype=float)).T @ np.asarray(current_ned, dtype=float)
+    nu[:3] += euler_to_rotation(*np.asarray(eta, dtype=float)[3:6]).T @ np.asarray(current_ned, dtype=float)
     return nu

@@ -28,7 +28,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 
 NAV_MODES = ("gps", "dead_reckoning")
 

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from .errors import ConversionError
+from .gnc import euler_to_rotation
 
 #: NED -> ENU permutation (its own inverse): (n, e, d) -> (e, n, -d)
 T_NED_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
@@ -47,13 +48,6 @@ def _vec3(v, name: str) -> np.ndarray:
     return arr
 
 
-def wrap_angle(angle):
-    """Smallest signed angle: map any real angle (rad) to [-pi, pi) (Fossen's ``ssa``)."""
-    a = np.asarray(angle, dtype=float)
-    out = (a + np.pi) % (2.0 * np.pi) - np.pi
-    return float(out) if out.ndim == 0 else out
-
-
 def ned_to_enu(v) -> np.ndarray:
     """Earth-frame vector(s) NED -> ENU (positions, velocities); shape (..., 3)."""
     return _vec3(v, "ned vector") @ T_NED_ENU.T
@@ -72,18 +66,6 @@ def frd_to_flu(v) -> np.ndarray:
 def flu_to_frd(v) -> np.ndarray:
     """Body-frame vector(s) FLU -> FRD; shape (..., 3)."""
     return _vec3(v, "flu vector") @ T_FRD_FLU.T
-
-
-def euler_to_rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    """``R_b^n(Theta)`` for ZYX Euler angles, rad (Fossen 2021, eq. 2.18)."""
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
-        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
-        [-sth, cth * sphi, cth * cphi],
-    ])
 
 
 def rotation_to_euler(R) -> np.ndarray:

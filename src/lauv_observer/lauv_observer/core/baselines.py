@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from lauv_dynamics.core import plant as plantmod
 from lauv_dynamics.core import sensors
 from lauv_dynamics.core import thruster
 from lauv_dynamics.core.model import Environment
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import wrap_angle
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,8 @@ import numpy as np
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core import thruster
 from lauv_dynamics.core.integrator import rk4_step
-from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
+from lauv_msgs_py.core.gnc import (DIVE_Q, DIVE_THETA, DIVE_W, DIVE_Z, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R,
+                                   STEER_V, euler_to_rotation, wrap_angle)
 
 from . import navigation as navmod
 from . import smo
@@ -143,31 +144,31 @@ class Estimator:
         """Open-loop model prediction over dt (s) with the latest commands."""
         p = self.p
         fins = act.actuator_step(s.fins, s.cmd, dt, p)
-        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[0], s.steer[1], s.dive[0], s.dive[1])
-        phi, theta = s.roll[0], s.dive[2]
+        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[STEER_V], s.steer[STEER_R], s.dive[DIVE_W], s.dive[DIVE_Q])
+        phi, theta = s.roll[ROLL_PHI], s.dive[DIVE_THETA]
         gs = self.cfg.steering
         if gs.adapt:
             th = np.zeros(2) if s.adapt is None else s.adapt
             sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
+            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[DIVE_Q], phi, theta, p, th)
             A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
             sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
             s = replace(s, adapt=th, sens=sens)
         else:
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
-        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
+            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[DIVE_Q], phi, theta, p)
+        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[STEER_V], s.steer[STEER_R], phi, p)
         roll = rk4_step(self._roll_f, s.roll, dt)
-        steer[2] = wrap_angle(steer[2])
+        steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
         # horizontal velocity for navigation
-        R = euler_to_rotation(phi, theta, s.steer[2])
+        R = euler_to_rotation(phi, theta, s.steer[STEER_PSI])
         dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
         if dvl_ok:
             nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
         else:
-            v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+            v_w = R @ np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W]])
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
         Ps, Pd = self._covs(s)
-        Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p,
+        Fb = smo.steering_error_bounds(s.steer[STEER_V], s.steer[STEER_R], s.u, s.fins[0], p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
         Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
                                       smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))
@@ -273,9 +274,9 @@ class Estimator:
                                               update=abs(s.e_filt) <= gs.boundary_layer[0])
             steer = steer + dx
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
-        steer[2] = wrap_angle(steer[2])
+        steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
-        ev = wrap_angle(e[0] - s.roll[0])
+        ev = wrap_angle(e[0] - s.roll[ROLL_PHI])
         roll = s.roll + dt_meas * self._roll_L * ev
         c = self.cfg
         Ps, Pd = self._covs(s)
@@ -284,7 +285,7 @@ class Estimator:
         Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), Rd, dt_meas,
                                     used=(True, z_meas is not None))
         if self.cfg.use_gyro and w is not None:
-            roll[1], dive[1], steer[1] = w
+            roll[ROLL_P], dive[DIVE_Q], steer[STEER_R] = w
             Ps, Pd = _pin(Ps, 1, c.gyro_noise_rad_s ** 2), _pin(Pd, 1, c.gyro_noise_rad_s ** 2)
         new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd)
         return self._guard(s, new)
@@ -313,10 +314,10 @@ class Estimator:
         s = self.predict(s, t)
         if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(np.abs(v) > self.cfg.faults.max_abs_velocity_mps):
             return self._drop(s, "dvl")
-        R = euler_to_rotation(s.roll[0], s.dive[2], s.steer[2])
+        R = euler_to_rotation(s.roll[ROLL_PHI], s.dive[DIVE_THETA], s.steer[STEER_PSI])
         if s.t_dvl == -math.inf and s.t_imu > -math.inf:
             s = self._split_first_dvl(s, v, R)
-        v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+        v_w = R @ np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W]])
         nav = navmod.update_current(s.nav, (R @ v)[:2], v_w[:2], self.cfg.navigation, max(dt_meas, 1e-3))
         # surge: ground surge minus the current seen in the body frame
         c_body = nav.current_body(R)
@@ -335,12 +336,12 @@ class Estimator:
         Ps, Pd = self._covs(s)
         var_c = float(np.trace(s.nav.P[2:, 2:])) / 2.0
         c_body = s.nav.current_body(R)
-        d = np.asarray(v, dtype=float) - c_body - np.array([s.u, s.steer[0], s.dive[0]])
+        d = np.asarray(v, dtype=float) - c_body - np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W]])
         k = np.array([self.cfg.velocity_sigma_mps ** 2, Ps[0, 0], Pd[0, 0]])
         k = k / (k + var_c)
         steer, dive = s.steer.copy(), s.dive.copy()
-        steer[0] += k[1] * d[1]
-        dive[0] += k[2] * d[2]
+        steer[STEER_V] += k[1] * d[1]
+        dive[DIVE_W] += k[2] * d[2]
         return replace(s, u=float(s.u + k[0] * d[0]), steer=steer, dive=dive)
 
     def gps(self, s: EstimatorState, t: float, ne) -> EstimatorState:
@@ -364,8 +365,8 @@ class Estimator:
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
         c, p = self.cfg, self.p
-        Fs = smo.steering_error_bound(s.steer[0], s.steer[1], s.u, s.fins[0], p, c.steering.model_error_rel)
-        Fd = smo.diving_error_bound(s.dive[0], s.dive[1], s.dive[2], s.u, s.fins[1], p, c.diving.model_error_rel)
+        Fs = smo.steering_error_bound(s.steer[STEER_V], s.steer[STEER_R], s.u, s.fins[0], p, c.steering.model_error_rel)
+        Fd = smo.diving_error_bound(s.dive[DIVE_W], s.dive[DIVE_Q], s.dive[DIVE_THETA], s.u, s.fins[1], p, c.diving.model_error_rel)
         lev = (max(0.0, abs(s.e_filt) - s.e_floor) / c.steering.innovation_layer[0]
                if c.steering.innovation_tau_s > 0.0 else None)
         return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),
@@ -386,10 +387,10 @@ class Estimator:
         """
         c = self.cfg
         fl = c.faults
-        phi, theta, psi = s.roll[0], s.dive[2], s.steer[2]
-        eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[3], phi, theta, psi])
+        phi, theta, psi = s.roll[ROLL_PHI], s.dive[DIVE_THETA], s.steer[STEER_PSI]
+        eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[DIVE_Z], phi, theta, psi])
         R = euler_to_rotation(phi, theta, psi)
-        nu = np.array([s.u, s.steer[0], s.dive[0], s.roll[1], s.dive[1], s.steer[1]])
+        nu = np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W], s.roll[ROLL_P], s.dive[DIVE_Q], s.steer[STEER_R]])
         nu[:3] = nu[:3] + s.nav.current_body(R)
         t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
         Ps, Pd = self._covs(s)

@@ -84,7 +84,7 @@ from scipy.signal import place_poles
 
 from lauv_dynamics.core import reduced
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.frames import wrap_angle
+from lauv_msgs_py.core.gnc import sat, wrap_angle
 
 from .params import SmoGains
 
@@ -134,11 +134,6 @@ def observability_matrix(A, C) -> np.ndarray:
 def observability_rank(A, C) -> int:
     """Numerical rank of the observability matrix (full rank n = observable)."""
     return int(np.linalg.matrix_rank(observability_matrix(A, C)))
-
-
-def sat(x):
-    """Saturation function sat(x) = clip(x, -1, 1) (Slotine & Li 1991, eq. 7.21)."""
-    return np.minimum(np.maximum(x, -1.0), 1.0)   # = np.clip, without its dispatch layers
 
 
 def luenberger_gain(A, C, poles) -> np.ndarray:
