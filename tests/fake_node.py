@@ -19,7 +19,9 @@ from rosgraph_msgs.msg import Clock
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from std_msgs.msg import Float64, UInt64
+from lauv_msgs_py.core import lockstep
 from lauv_msgs_py.matched import MatchReporter
+from lauv_msgs_py.qos import qos_profile
 
 REL = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 SP = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -125,7 +127,8 @@ class FakeSim(Node):
         self.ack = -1
         for i, t in enumerate(ACTS):
             self.create_subscription(Float64, t, lambda m, i=i: self._seen(i), QoSProfile(depth=10))
-        self.ack_sub = self.create_subscription(UInt64, "lockstep/ack", self._ack, QoSProfile(depth=10))
+        self.ack_sub = self.create_subscription(UInt64, lockstep.ACK_TOPIC, self._ack,
+                                                qos_profile(lockstep.QOS_ACK))
         self.timeouts = 0
 
     def _seen(self, i):

@@ -190,6 +190,8 @@ def test_non_finite_state_exits_3_with_last_good_state(processes):
 def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
     from std_msgs.msg import UInt64
 
+    from lauv_msgs_py.core import lockstep
+
     acked = []
 
     def send_ack(k):
@@ -198,10 +200,10 @@ def test_lockstep_gate_waits_for_ack(rclpy_context, processes):
             acked.append(k)
 
     drv = _Driver(rclpy_context, rudder=0.0, rpm=900.0, after=send_ack)
-    ack = drv.node.create_publisher(UInt64, "lockstep/ack", 10)
+    ack = drv.node.create_publisher(UInt64, lockstep.ACK_TOPIC, 10)
     sim = processes.start("lauv_simulator", *NS, "-p", "lockstep:=true", "-p", "lockstep_gate:=true",
                           "-p", "lockstep_timeout_s:=1.0")
-    assert wait_until(lambda: drv.node.count_subscribers("lockstep/ack") >= 1, timeout=20, spin=drv.spin)
+    assert wait_until(lambda: drv.node.count_subscribers(lockstep.ACK_TOPIC) >= 1, timeout=20, spin=drv.spin)
     t0 = time.monotonic()
     try:
         assert wait_until(lambda: len(drv.truth) >= 60, timeout=60, spin=drv.spin)

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from lauv_bringup.core.scenario import NAV_MODES, ScenarioError
+from lauv_bringup.up import domain_id
 from lauv_control.core.laws import law_names
 
 
@@ -133,18 +134,6 @@ def _cmd_campaign(args) -> int:
     from lauv_bringup.campaign import campaign_main
 
     return campaign_main(args)
-
-
-def domain_id(text: str) -> int:
-    """argparse type of ``--domain-id``: 0..232, the range Fast DDS can map to ports (on Linux
-    0..101 and 215..232 stay clear of the ephemeral ports)."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= v <= 232:
-        raise argparse.ArgumentTypeError(f"{v} is out of range 0..232 (ROS_DOMAIN_ID)")
-    return v
 
 
 def build_parser() -> argparse.ArgumentParser:

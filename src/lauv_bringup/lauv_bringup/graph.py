@@ -12,12 +12,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 
-RUNNER = "lauv_runner"
-SIM, SENS, OBS = "lauv_simulator", "lauv_sensors", "lauv_observer"
-HDG, PIT, SPD, REC = ("lauv_heading_controller", "lauv_pitch_controller",
-                      "lauv_speed_controller", "lauv_recorder")
+# short aliases of the node names (lauv_msgs_py.core.lockstep)
+RUNNER, SIM, SENS, OBS = L.RUNNER, L.SIMULATOR, L.SENSORS, L.OBSERVER
+HDG, PIT, SPD, REC = L.HEADING_CONTROLLER, L.PITCH_CONTROLLER, L.SPEED_CONTROLLER, L.RECORDER
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,7 @@ def expected_edges(scenario=None, lockstep: bool = True) -> list[Edge]:
           Edge(topics.SETPOINT_PITCH, RUNNER, PIT), Edge(topics.SETPOINT_SPEED, RUNNER, SPD)]
     e += [Edge(t, RUNNER, REC) for t in topics.SETPOINT_TOPICS]
     if lockstep:
-        e.append(Edge("lockstep/ack", RUNNER, SIM))
+        e.append(Edge(L.ACK_TOPIC, RUNNER, SIM))
     return e
 
 
@@ -75,15 +75,14 @@ def describe(edges: list[Edge]) -> str:
     return f"missing {shown}{more}"
 
 
-def check_single_graph(node, ns: str) -> None:
-    """Raise RuntimeError-like RunError if another LAUV graph shares this domain."""
-    from lauv_bringup.run import RunError
-
+def other_graph(node, ns: str) -> str | None:
+    """Why another LAUV graph shares this domain (more than one truth publisher), or None."""
     t = _fqn(topics.TRUTH_ODOMETRY, ns)
     n = len(node.get_publishers_info_by_topic(t))
     if n > 1:
-        raise RunError(f"{n} publishers on {t}: another LAUV graph runs on this ROS_DOMAIN_ID; "
-                       "use `lauv run --domain-id N` with a free domain")
+        return (f"{n} publishers on {t}: another LAUV graph runs on this ROS_DOMAIN_ID; "
+                "use `lauv run --domain-id N` with a free domain")
+    return None
 
 
 def _need(edges: list[Edge], ns: str) -> tuple[dict, dict]:

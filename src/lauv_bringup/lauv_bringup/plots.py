@@ -17,7 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from lauv_bringup.report import RunData, held_reference  # noqa: E402
+from lauv_bringup.rundata import RunData, held_reference  # noqa: E402
 from lauv_msgs_py.core.gnc import wrap_angle  # noqa: E402
 
 _AXES = {

@@ -29,12 +29,12 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from lauv_msgs_py import bag as bagmod
-from lauv_msgs_py.core import msgdef
+from lauv_msgs_py.core import lockstep, msgdef
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, QosSpec
 from lauv_msgs_py.qos import sensor_qos_spec
 
-NODE_NAME = "lauv_recorder"
+NODE_NAME = lockstep.RECORDER
 _IGNORED = ("/rosout", "/parameter_events")
 
 DEFAULTS = {

@@ -22,7 +22,6 @@ import argparse
 import json
 import math
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,45 +29,10 @@ import numpy as np
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import topics
 
-DEFAULT_FIN_LIMIT_RAD = math.radians(25.0)
-
+from .rundata import DEFAULT_FIN_LIMIT_RAD, RunData, Series, _empty, held_reference
 
 class ReportError(bagmod.BagError):
     """The recording cannot give a report (one-line message)."""
-
-
-@dataclass
-class Series:
-    """Time series: ``t`` (s) and values (N,) or (N, k)."""
-
-    t: np.ndarray
-    v: np.ndarray
-
-    @property
-    def empty(self) -> bool:
-        return self.t.size == 0
-
-
-def _empty(k: int = 0) -> Series:
-    return Series(np.zeros(0), np.zeros((0, k)) if k else np.zeros(0))
-
-
-@dataclass
-class RunData:
-    """Everything the report and the plots use, in NED/FRD, SI (s, m, rad)."""
-
-    info: dict = field(default_factory=dict)
-    recorder: dict = field(default_factory=dict)
-    truth_eta: Series = field(default_factory=lambda: _empty(6))
-    truth_nu: Series = field(default_factory=lambda: _empty(6))
-    nav_eta: Series = field(default_factory=lambda: _empty(6))
-    nav_nu: Series = field(default_factory=lambda: _empty(6))
-    setpoints: dict = field(default_factory=dict)   # name -> Series (heading, depth, pitch, speed)
-    actuators: dict = field(default_factory=dict)   # name -> Series (rudder, elevator, propeller)
-    t0: float = 0.0                                  # s, the time origin of the plots
-    fin_limit_rad: float = DEFAULT_FIN_LIMIT_RAD
-    messages_recorded: int = 0
-    complete: bool = True
 
 
 # ------------------------------------------------------------------------- extraction
@@ -155,15 +119,6 @@ def load_run(path: str | Path, partial: bool = False) -> RunData:
 
 
 # ---------------------------------------------------------------------------- metrics
-def held_reference(sp: Series, t: np.ndarray) -> np.ndarray:
-    """Setpoint held from each log time on, sampled at ``t`` (NaN before the first one)."""
-    idx = np.searchsorted(sp.t, t, side="right") - 1
-    out = np.full(t.shape, np.nan)
-    ok = idx >= 0
-    out[ok] = sp.v[idx[ok]]
-    return out
-
-
 def _window(own: Series, other: Series | None, t_end: float) -> tuple[float, float] | None:
     """[first own setpoint, first other-mode setpoint after it) or None if not exercised."""
     if own.empty:

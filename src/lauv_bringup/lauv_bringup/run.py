@@ -6,7 +6,7 @@ fully qualified name so it applies under ``__ns:=/lauv``); start every node but 
 wait until the graph is connected (every expected publisher/subscriber pair seen, the runner's
 own endpoints matched); publish the t = 0 setpoints; start the simulator; drive the schedule
 (lockstep: after the three actuator commands of period k, publish the setpoints due at
-t_{k+1}, then ``lockstep/ack`` = k + ACK_WINDOW, or less before a setpoint event, see
+t_{k+1}, then ``lockstep/ack`` = k + ``ACK_WINDOW`` (``lauv_msgs_py.core.lockstep``), or less before a setpoint event, see
 :meth:`_Driver.maybe_ack`); stop every process
 (SIGINT, timeout, SIGTERM, SIGKILL; the recorder last); report from ``DIR/run.mcap``.
 
@@ -39,18 +39,15 @@ from typing import Any, Callable
 
 import yaml
 
+from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 from lauv_bringup.core import bringup
 from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError
 from lauv_bringup import graph as graphspec
 
 NAMESPACE = topics.DEFAULT_NAMESPACE
-ACK_TOPIC = "lockstep/ack"
-#: periods the simulator may run ahead of the runner between setpoint events (see _Driver.maybe_ack)
-ACK_WINDOW = 4
-#: order in which nodes are stopped (the recorder last, so it records everything in flight)
-STOP_ORDER = ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",
-              "lauv_pitch_controller", "lauv_speed_controller", "lauv_recorder")
+#: order in which nodes are stopped: the start order (the recorder last, so it records everything in flight)
+STOP_ORDER = L.NODES
 
 
 class RunError(Exception):
@@ -214,7 +211,7 @@ class ProcessSet:
     def stop_all(self, **kw) -> None:
         order = [n for n in STOP_ORDER if n in self.procs]
         order += [n for n in self.procs if n not in order]
-        rec = [n for n in order if n == "lauv_recorder"]
+        rec = [n for n in order if n == L.RECORDER]
         self.stop([n for n in order if n not in rec], **kw)
         if rec:
             self.stop(rec, **kw)
@@ -333,7 +330,6 @@ class _Driver:
 
     def __init__(self, context, scenario: Scenario, lockstep: bool, measure: bool):
         from rclpy.node import Node
-        from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
         from std_msgs.msg import Float64, UInt64
         from nav_msgs.msg import Odometry
         from sensor_msgs.msg import Imu
@@ -341,7 +337,7 @@ class _Driver:
         from lauv_msgs_py.qos import qos_profile
 
         self.Float64, self.UInt64 = Float64, UInt64
-        self.node = Node("lauv_runner", namespace=NAMESPACE, context=context,
+        self.node = Node(L.RUNNER, namespace=NAMESPACE, context=context,
                          start_parameter_services=False)
         self.scenario = scenario
         self.lockstep = lockstep
@@ -349,9 +345,7 @@ class _Driver:
         self.timing = Timing()
         self.setpoint_pubs = {t: self.node.create_publisher(Float64, t, qos_profile(topics.QOS_SETPOINT))
                               for t in topics.SETPOINT_TOPICS}
-        self.ack_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                                  reliability=ReliabilityPolicy.RELIABLE,
-                                  durability=DurabilityPolicy.VOLATILE)
+        self.ack_qos = qos_profile(L.QOS_ACK)
         self.ack_pub = None   # created by enable_ack(): the simulator starts when it matches
         stream = qos_profile(topics.QOS_STREAM)
         act = qos_profile(topics.QOS_ACTUATOR)
@@ -392,7 +386,7 @@ class _Driver:
     def enable_ack(self) -> None:
         """Create the ``lockstep/ack`` publisher (the simulator holds truth 0 until it exists)."""
         if self.ack_pub is None:
-            self.ack_pub = self.node.create_publisher(self.UInt64, ACK_TOPIC, self.ack_qos)
+            self.ack_pub = self.node.create_publisher(self.UInt64, L.ACK_TOPIC, self.ack_qos)
 
     # -- setpoints
     def publish_setpoints_through(self, step: int) -> None:
@@ -472,7 +466,7 @@ class _Driver:
                 or not self._commands_in(k) or not self._ack_matched()):
             return
         self.publish_setpoints_through(k + 1)
-        ack = max(k, min(k + ACK_WINDOW, self._next_event_after(k + 1) - 2, self.end_step - 1))
+        ack = max(k, min(k + L.ACK_WINDOW, self._next_event_after(k + 1) - 2, self.end_step - 1))
         if ack <= self.last_acked:
             return
         self.ack_pub.publish(self.UInt64(data=ack))
@@ -496,7 +490,7 @@ class _Driver:
         """Edges not matched at both ends (each node's ``graph/matched`` counts, this node's own)."""
         from lauv_msgs_py import matched
 
-        return graphspec.unmatched({**self.matched, graphspec.RUNNER: matched.counts(self.node)},
+        return graphspec.unmatched({**self.matched, L.RUNNER: matched.counts(self.node)},
                                    edges, NAMESPACE)
 
     def _on_imu(self, raw: bytes) -> None:
@@ -569,10 +563,10 @@ def node_specs(opts: RunOptions, config: Path) -> list[bringup.NodeSpec]:
     sc = opts.scenario
     layers = condition_parameters(sc)
     # truth and /clock to the sensors, the recorder and the runner: all matched before truth 0
-    layers["lauv_simulator"] = {**layers.get("lauv_simulator", {}),
+    layers[L.SIMULATOR] = {**layers.get(L.SIMULATOR, {}),
                                 "lockstep_gate": bool(opts.lockstep), "lockstep_min_subscribers": 3,
                                 "lockstep_timeout_s": float(opts.lockstep_timeout_s)}
-    layers["lauv_recorder"] = {"metadata_file": str((opts.out_dir / "metadata.json").resolve())}
+    layers[L.RECORDER] = {"metadata_file": str((opts.out_dir / "metadata.json").resolve())}
     try:
         gopts = bringup.GraphOptions(namespace=NAMESPACE, law=sc.law, nav_mode=sc.nav, use_sim_time=True,
                                      speed_factor=float(opts.speed_factor), lockstep=bool(opts.lockstep),
@@ -716,7 +710,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         # (starting it with the others, before the matched check existed, lost the first
         # command to the runner in one run of about twenty)
         for node in NODES:
-            if node != "lauv_simulator":
+            if node != L.SIMULATOR:
                 procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
         import rclpy
         from rclpy.context import Context
@@ -746,9 +740,9 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
                 executor.spin_once(timeout_sec=0.05)
 
         spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep)
-        pre = [e for e in spec if "lauv_simulator" not in (e.publisher, e.subscriber)]
+        pre = [e for e in spec if L.SIMULATOR not in (e.publisher, e.subscriber)]
         # the ack edge matches last: the simulator holds truth 0 until the ack writer exists
-        body = [e for e in spec if e.topic != ACK_TOPIC]
+        body = [e for e in spec if e.topic != L.ACK_TOPIC]
 
         def connected(edges):
             return not graphspec.missing(driver.node, edges, NAMESPACE) and not driver.unmatched(edges)
@@ -761,12 +755,14 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         spin_until(lambda: connected(pre), opts.connect_timeout_s, lambda: why(pre))
         # initial setpoints (transient local: also reach late joiners)
         driver.publish_setpoints_through(0)
-        procs.start(NodeProcess("lauv_simulator", cmds["lauv_simulator"],
+        procs.start(NodeProcess(L.SIMULATOR, cmds[L.SIMULATOR],
                                 opts.out_dir / "lauv_simulator.log", env))
         spin_until(lambda: connected(body) or driver.n_truth > 0, opts.connect_timeout_s,
                    lambda: why(body))
         driver.enable_ack()
-        graphspec.check_single_graph(driver.node, NAMESPACE)
+        other = graphspec.other_graph(driver.node, NAMESPACE)
+        if other:
+            raise RunError(other)
         say("graph connected; running")
         t0 = time.perf_counter()
         last_check = last_truth_wall = t0
@@ -792,12 +788,12 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
             sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
         procs.check(driver.t_sim)
         cpu = procs.cpu_seconds()
-        cpu["lauv_runner"] = time.process_time() - cpu0
+        cpu[L.RUNNER] = time.process_time() - cpu0
         if opts.lockstep:
             # the simulator now waits for an ack that will not come: stop it before tearing
             # down this node (participant deletion can take seconds on a loaded machine), or
             # its lockstep timeout runs out, it counts a timeout and integrates one more period
-            procs.procs["lauv_simulator"].signal(signal.SIGINT)
+            procs.procs[L.SIMULATOR].signal(signal.SIGINT)
     except KeyboardInterrupt:
         procs.stop_all(sigint_timeout=5.0)
         raise Interrupted("interrupted; all nodes stopped") from None

@@ -20,6 +20,18 @@ from lauv_bringup.core import bringup
 from lauv_control.core.laws import law_names
 
 
+def domain_id(text: str) -> int:
+    """argparse type of ``--domain-id``: 0..232, the range Fast DDS can map to ports (on Linux
+    0..101 and 215..232 stay clear of the ephemeral ports)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= v <= 232:
+        raise argparse.ArgumentTypeError(f"{v} is out of range 0..232 (ROS_DOMAIN_ID)")
+    return v
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """``lauv up``'s options: the launch file's arguments, plus where the logs go."""
     p.add_argument("--law", choices=law_names(), default="smc", help="heading and pitch law")
@@ -33,8 +45,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--record", metavar="FILE", help="also record every topic to this MCAP file")
     p.add_argument("--params-file", metavar="FILE", help="ROS 2 parameter file of overrides")
     p.add_argument("--out", default="runs/up", help="directory of the node logs and parameter files")
-    from lauv_bringup.cli import domain_id
-
     p.add_argument("--domain-id", type=domain_id, metavar="N", help="ROS_DOMAIN_ID (default: the environment's)")
 
 

@@ -30,23 +30,25 @@ from typing import Any, Mapping
 import yaml
 
 from lauv_control.core.laws import law_names
+from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import ParameterError
 
 #: node name (= executable) -> package, in start order
 NODE_PACKAGES = {
-    "lauv_simulator": "lauv_dynamics",
-    "lauv_sensors": "lauv_dynamics",
-    "lauv_observer": "lauv_observer",
-    "lauv_heading_controller": "lauv_control",
-    "lauv_pitch_controller": "lauv_control",
-    "lauv_speed_controller": "lauv_control",
-    "lauv_recorder": "lauv_bringup",
+    L.SIMULATOR: "lauv_dynamics",
+    L.SENSORS: "lauv_dynamics",
+    L.OBSERVER: "lauv_observer",
+    L.HEADING_CONTROLLER: "lauv_control",
+    L.PITCH_CONTROLLER: "lauv_control",
+    L.SPEED_CONTROLLER: "lauv_control",
+    L.RECORDER: "lauv_bringup",
 }
-NODES = tuple(NODE_PACKAGES)
+NODES = L.NODES
+assert tuple(NODE_PACKAGES) == NODES
 #: nodes that stand in for the vehicle; left out with ``simulator:=false`` (real drivers)
-SIMULATION_NODES = ("lauv_simulator", "lauv_sensors")
-CONTROLLERS = ("lauv_heading_controller", "lauv_pitch_controller", "lauv_speed_controller")
+SIMULATION_NODES = (L.SIMULATOR, L.SENSORS)
+CONTROLLERS = (L.HEADING_CONTROLLER, L.PITCH_CONTROLLER, L.SPEED_CONTROLLER)
 NAV_MODES = ("gps", "dead_reckoning")
 DEFAULT_NAMESPACE = topics.DEFAULT_NAMESPACE.strip("/")
 
@@ -189,18 +191,18 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
     for node, pkg in NODE_PACKAGES.items():
         if node in SIMULATION_NODES and not opts.simulator:
             continue
-        if node == "lauv_recorder" and not opts.record:
+        if node == L.RECORDER and not opts.record:
             continue
         p = read_params_file(config / f"{node}.yaml", node, opts.namespace)
         p["use_sim_time"] = bool(opts.use_sim_time)
         p["lockstep"] = bool(opts.lockstep)
-        if node in ("lauv_heading_controller", "lauv_pitch_controller"):
+        if node in (L.HEADING_CONTROLLER, L.PITCH_CONTROLLER):
             p["law"] = opts.law
-        if node in ("lauv_sensors", "lauv_observer"):
+        if node in (L.SENSORS, L.OBSERVER):
             p["nav_mode"] = opts.nav_mode
-        if node == "lauv_simulator":
+        if node == L.SIMULATOR:
             p["speed_factor"] = float(opts.speed_factor)
-        if node == "lauv_recorder":
+        if node == L.RECORDER:
             p["output"] = str(opts.output)
         p.update((layers or {}).get(node, {}))
         p.update(opts.overrides.get(node, {}))

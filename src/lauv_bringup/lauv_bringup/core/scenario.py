@@ -36,6 +36,7 @@ from typing import Any, Mapping
 import yaml
 
 from lauv_control.core.laws import law_names
+from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import ParameterError
 
@@ -414,6 +415,5 @@ def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
     sensors = {"seed": int(sc.seed) + 1000, "noise": bool(c.sensor_noise), "nav_mode": sc.nav}
     observer = {"nav_mode": sc.nav}
     ctrl = {"law": sc.law}
-    return {"lauv_simulator": sim, "lauv_sensors": sensors, "lauv_observer": observer,
-            "lauv_heading_controller": dict(ctrl), "lauv_pitch_controller": dict(ctrl),
-            "lauv_speed_controller": {}}
+    return {L.SIMULATOR: sim, L.SENSORS: sensors, L.OBSERVER: observer,
+            L.HEADING_CONTROLLER: dict(ctrl), L.PITCH_CONTROLLER: dict(ctrl), L.SPEED_CONTROLLER: {}}

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from std_msgs.msg import Float64
 
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.gnc import wrap_angle
 from lauv_msgs_py.qos import qos_profile
 
@@ -17,7 +17,7 @@ from ..core.controller import AttitudeController
 from .attitude import AttitudeNode, attitude_params
 from .base import run_node
 
-NODE_NAME = "lauv_heading_controller"
+NODE_NAME = lockstep.HEADING_CONTROLLER
 PARAMS = attitude_params("heading")
 
 

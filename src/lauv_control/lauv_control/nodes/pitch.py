@@ -11,7 +11,7 @@ import math
 
 from std_msgs.msg import Float64
 
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.qos import qos_profile
 
 from ..core.config import depth_gains_from, depth_param_defaults
@@ -19,7 +19,7 @@ from ..core.controller import PitchDepthController
 from .attitude import AttitudeNode, attitude_params
 from .base import frange, run_node
 
-NODE_NAME = "lauv_pitch_controller"
+NODE_NAME = lockstep.PITCH_CONTROLLER
 PARAMS = attitude_params("pitch")
 PARAMS["max_depth_m"] = (100.0, "deepest accepted depth setpoint, m", frange(0.1, 1000.0), False)
 PARAMS["pitch_max_deg"] = (15.0, "largest accepted |pitch setpoint|, deg", frange(0.1, 45.0), False)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from std_msgs.msg import Float64
 
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.qos import qos_profile
 
 from ..core.config import speed_gains_from, speed_param_defaults
@@ -17,7 +17,7 @@ from ..core.speed import SpeedController
 from ..core.stale import check_stale_rpm
 from .base import ControllerNode, frange, run_node
 
-NODE_NAME = "lauv_speed_controller"
+NODE_NAME = lockstep.SPEED_CONTROLLER
 PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", frange(0.1, 5.0), False),
           "stale_rpm": (0.0, "propeller command while the estimate is stale (NEUTRAL), rpm in "
                         "[0, rpm_max]; 0 lets the positively buoyant vehicle float up", None, False)}

@@ -27,7 +27,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from lauv_msgs_py import converters
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
@@ -40,7 +40,7 @@ from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
 from ..core import sensors as S
 from .simulator import declare_all
 
-NAME = "lauv_sensors"
+NAME = lockstep.SENSORS
 _D = math.pi / 180.0
 # name: (default, description, (lo, hi) or None, read_only)
 PARAMS = {

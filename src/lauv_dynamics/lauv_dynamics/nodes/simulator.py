@@ -38,15 +38,14 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, UInt64
 
 from lauv_msgs_py import converters
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
-from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
+from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS, qos_profile
 from lauv_msgs_py.matched import MatchReporter
 from lauv_msgs_py.node_main import init_ros
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
@@ -58,9 +57,7 @@ from ..core.model import Environment, floating_depth
 from ..core.params import VehicleParams, load_vehicle
 from ..core.plant import PlantState, drifting_velocity, step
 
-NAME = "lauv_simulator"
-ACK_TOPIC = "lockstep/ack"
-ACK_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+NAME = lockstep.SIMULATOR
 
 _BIG = 1.0e9
 # name: (default, description, (lo, hi) or None, read_only)
@@ -158,7 +155,8 @@ class SimulatorNode(Node):
         for i, t in enumerate(topics.ACTUATOR_TOPICS):
             self.sub_cmd.append(self.create_subscription(Float64, t, lambda m, i=i: self._on_command(i, m),
                                                          ACTUATOR_QOS))
-        self.sub_ack = self.create_subscription(UInt64, ACK_TOPIC, self._on_ack, ACK_QOS)
+        self.sub_ack = self.create_subscription(UInt64, lockstep.ACK_TOPIC, self._on_ack,
+                                               qos_profile(lockstep.QOS_ACK))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.thread = threading.Thread(target=self._run, name="lauv_simulator_loop", daemon=True)
         self.get_logger().info(
@@ -279,7 +277,7 @@ class SimulatorNode(Node):
                     self.counts["lockstep_timeouts"] += 1
                     missing = [topics.ACTUATOR_TOPICS[i] for i in range(3) if self.rx[i] <= snapshot[i]]
                     if gate and self.ack < self.k:
-                        missing.append(f"{ACK_TOPIC} == {self.k}")
+                        missing.append(f"{lockstep.ACK_TOPIC} == {self.k}")
                     self.get_logger().warning(
                         f"lockstep timeout at k={self.k} waiting for {missing} "
                         f"({self.counts['lockstep_timeouts']} so far)", throttle_duration_sec=2.0)

@@ -55,7 +55,7 @@ from std_msgs.msg import Float64
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
-from lauv_msgs_py.core import topics
+from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
@@ -66,7 +66,7 @@ from lauv_msgs_py.qos import qos_profile, sensor_qos
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
 
-NODE_NAME = "lauv_observer"
+NODE_NAME = lockstep.OBSERVER
 #: m/s, real time: the gain families are designed at start for the speed bins up to this (above
 #: the LAUV's top speed); a faster estimate designs its bin on first use, as in lockstep
 WARM_UP_SPEED_MPS = 2.5
