@@ -141,3 +141,87 @@ def warm_up(pubs, out_path, rng, timeout: float = 30.0) -> None:
         from rclpy.duration import Duration
 
         pub.wait_for_all_acked(Duration(seconds=10))
+
+
+def check_mcap_summary(path) -> dict:
+    """Strict check of a complete MCAP file's summary and indexes (MCAP spec): closing magic;
+    the footer's summary CRC; every summary offset names a group of records of its opcode; every
+    chunk index points at a chunk record of that length and time range whose message indexes
+    (at the offsets listed) point at message records of that channel and log time in the
+    decompressed chunk; every metadata index points at a metadata record of that name; the
+    statistics count the messages per channel. Returns {channel topic: message count}."""
+    import io
+    import struct
+    import zlib
+
+    import zstandard
+    from mcap.data_stream import ReadDataStream
+    from mcap.opcode import Opcode
+    from mcap.records import Chunk, Message, MessageIndex, Metadata
+    from mcap.reader import make_reader
+
+    raw = open(path, "rb").read()
+    magic = b"\x89MCAP0\r\n"
+    assert raw[:8] == magic and raw[-8:] == magic
+    footer_at = len(raw) - 8 - (9 + 20)
+    assert raw[footer_at] == Opcode.FOOTER
+    summary_start, offsets_start, crc = struct.unpack_from("<QQI", raw, footer_at + 9)
+    assert summary_start > 0 and offsets_start > summary_start
+    assert crc == zlib.crc32(raw[summary_start:footer_at + 9 + 16]), "summary CRC"
+
+    def record_at(off):
+        op = raw[off]
+        (length,) = struct.unpack_from("<Q", raw, off + 1)
+        return op, length, raw[off + 9:off + 9 + length]
+
+    pos = offsets_start
+    groups = {}
+    while pos < footer_at:
+        op, length, body = record_at(pos)
+        assert op == Opcode.SUMMARY_OFFSET
+        g_op, g_start, g_len = struct.unpack_from("<BQQ", body)
+        q = g_start
+        while q < g_start + g_len:
+            o, ln, _ = record_at(q)
+            assert o == g_op, (Opcode(g_op).name, o)
+            q += 9 + ln
+        assert q == g_start + g_len
+        groups[Opcode(g_op)] = g_len
+        pos += 9 + length
+    for op in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.STATISTICS, Opcode.CHUNK_INDEX,
+               Opcode.METADATA_INDEX):
+        assert op in groups, op
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+    n_chunk_messages = {}
+    for ci in summary.chunk_indexes:
+        op, length, body = record_at(ci.chunk_start_offset)
+        assert op == Opcode.CHUNK and 9 + length == ci.chunk_length
+        chunk = Chunk.read(ReadDataStream(io.BytesIO(body)))
+        assert (chunk.message_start_time, chunk.message_end_time) == (ci.message_start_time, ci.message_end_time)
+        data = zstandard.decompress(chunk.data, chunk.uncompressed_size) if chunk.compression == "zstd" \
+            else chunk.data
+        assert len(data) == chunk.uncompressed_size == ci.uncompressed_size
+        assert zlib.crc32(data) == chunk.uncompressed_crc
+        for cid, off in ci.message_index_offsets.items():
+            op, length, body = record_at(off)
+            assert op == Opcode.MESSAGE_INDEX
+            mi = MessageIndex.read(ReadDataStream(io.BytesIO(body)))
+            assert mi.channel_id == cid and mi.records
+            for log_time, moff in mi.records:
+                assert data[moff] == Opcode.MESSAGE
+                (mlen,) = struct.unpack_from("<Q", data, moff + 1)
+                m = Message.read(ReadDataStream(io.BytesIO(data[moff + 9:moff + 9 + mlen])), mlen)
+                assert (m.channel_id, m.log_time) == (cid, log_time)
+                assert ci.message_start_time <= log_time <= ci.message_end_time
+            n_chunk_messages[cid] = n_chunk_messages.get(cid, 0) + len(mi.records)
+    for mdi in summary.metadata_indexes:
+        op, length, body = record_at(mdi.offset)
+        assert op == Opcode.METADATA and 9 + length == mdi.length
+        assert Metadata.read(ReadDataStream(io.BytesIO(body))).name == mdi.name
+    stats = summary.statistics
+    assert {k: v for k, v in stats.channel_message_counts.items() if v} == n_chunk_messages
+    assert stats.message_count == sum(n_chunk_messages.values())
+    assert stats.channel_count == len(summary.channels)
+    return {summary.channels[cid].topic: n for cid, n in n_chunk_messages.items()}

@@ -1,4 +1,4 @@
-"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, bench, campaign.
+"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, recover, bench, campaign.
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
@@ -128,6 +128,21 @@ def _cmd_up(args) -> int:
     return up(args)
 
 
+def _cmd_recover(args) -> int:
+    """``lauv recover IN OUT``: a cut recording rewritten complete (lauv_msgs_py.bag.recover)."""
+    from lauv_msgs_py.bag import BagError, recover
+
+    try:
+        s = recover(args.input, args.output, compression=args.compression)
+    except BagError as exc:
+        return _fail("lauv recover", exc, 2)
+    how = "complete" if s["source_complete"] else f"cut: {s['source_error']}"
+    print(f"{args.output}: {s['messages']} messages on {s['channels']} channels, "
+          f"{s['metadata']} metadata records ({s['salvaged_from_cut_chunk']} records from a cut "
+          f"chunk); input {args.input} was {how}")
+    return 0
+
+
 def _cmd_campaign(args) -> int:
     from lauv_bringup.campaign import campaign_main
 
@@ -185,6 +200,13 @@ def build_parser() -> argparse.ArgumentParser:
         q = sub.add_parser(name, help=helptext, add_help=False)
         q.add_argument("rest", nargs=argparse.REMAINDER)
         q.set_defaults(func=(lambda a, m=name: _delegate(m, a.rest)))
+
+    v = sub.add_parser("recover", help="rewrite a recording cut short (SIGKILL) with its summary "
+                       "and indexes, so every MCAP reader opens it")
+    v.add_argument("input", help="the cut recording")
+    v.add_argument("output", help="the complete file written (not the input)")
+    v.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd")
+    v.set_defaults(func=_cmd_recover)
 
     b = sub.add_parser("bench", help="performance benchmarks (cores and the node graph)")
     b.add_argument("--json", action="store_true")

@@ -12,7 +12,14 @@ A clean :meth:`BagWriter.close` writes the summary (statistics, indexes).
 Run metadata records (MCAP ``Metadata``, string -> string maps) used by the project:
 ``lauv_run`` (scenario, law, nav, seed, software_version, ...), ``lauv_parameters``
 (node name -> parameter YAML), ``lauv_vehicle`` / ``lauv_scenario`` (file path and text),
-``lauv_recorder`` (written by the recorder at clean close: counts, drops, clock spans).
+``lauv_recorder`` (written by the recorder at start: wall-clock start time, software version;
+again at a clean close: counts, drops, clock spans), ``lauv_recover`` (written by
+:func:`recover`: what was rewritten from a cut file).
+
+A file cut short (SIGKILL, power loss) has no summary, no footer and no closing magic: MCAP
+readers that seek to the footer reject it. :func:`scan_records` reads every record up to the
+cut (and the decompressible prefix of a cut chunk); :func:`recover` rewrites them into a
+complete file (summary, statistics, chunk/message/metadata indexes, footer).
 """
 from __future__ import annotations
 
@@ -21,12 +28,16 @@ import io
 import json
 import struct
 import time
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Iterator
 
-from mcap.records import Channel, DataEnd, Footer, Header, Metadata, Message, Schema, Statistics
-from mcap.stream_reader import StreamReader
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, DataEnd, Footer,
+                          Header, Message, MessageIndex, Metadata, MetadataIndex, Schema,
+                          Statistics, SummaryOffset)
 from mcap.writer import CompressionType, Writer
 
 from lauv_msgs_py.core import msgdef
@@ -43,6 +54,7 @@ PARAMETERS_RECORD = "lauv_parameters"
 VEHICLE_RECORD = "lauv_vehicle"
 SCENARIO_RECORD = "lauv_scenario"
 RECORDER_RECORD = "lauv_recorder"
+RECOVER_RECORD = "lauv_recover"
 
 
 class BagError(Exception):
@@ -195,6 +207,215 @@ class BagWriter:
         self.close()
 
 
+# --------------------------------------------------------------------------- record scan
+_RECORD_READERS = {
+    Opcode.HEADER: Header.read, Opcode.FOOTER: Footer.read, Opcode.SCHEMA: Schema.read,
+    Opcode.CHANNEL: Channel.read, Opcode.CHUNK: Chunk.read, Opcode.MESSAGE_INDEX: MessageIndex.read,
+    Opcode.CHUNK_INDEX: ChunkIndex.read, Opcode.ATTACHMENT: Attachment.read,
+    Opcode.ATTACHMENT_INDEX: AttachmentIndex.read, Opcode.STATISTICS: Statistics.read,
+    Opcode.METADATA: Metadata.read, Opcode.METADATA_INDEX: MetadataIndex.read,
+    Opcode.SUMMARY_OFFSET: SummaryOffset.read, Opcode.DATA_END: DataEnd.read,
+}
+
+
+class _Cut(Exception):
+    """A record extends past the end of the data."""
+
+
+def _parse(opcode: int, body: bytes):
+    """One record from its body (``None`` for an unknown opcode, skipped as the spec says)."""
+    stream = ReadDataStream(io.BytesIO(body))
+    if opcode == Opcode.MESSAGE:
+        return Message.read(stream, len(body))
+    reader = _RECORD_READERS.get(opcode)
+    return None if reader is None else reader(stream)
+
+
+def _split_chunk(data: bytes, out: list) -> None:
+    """Append the schema, channel and message records of uncompressed chunk ``data`` to
+    ``out`` (other opcodes are skipped); raises :class:`_Cut` if the last record is cut."""
+    pos, end = 0, len(data)
+    while pos < end:
+        if pos + 9 > end:
+            raise _Cut(pos)
+        opcode = data[pos]
+        (length,) = struct.unpack_from("<Q", data, pos + 1)
+        body_end = pos + 9 + length
+        if body_end > end:
+            raise _Cut(pos)
+        if opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
+            out.append(_parse(opcode, bytes(data[pos + 9:body_end])))
+        pos = body_end
+
+
+def _decompress(chunk: Chunk, partial: bool) -> bytes:
+    """The chunk's records; with ``partial`` the decodable prefix of cut compressed data."""
+    if chunk.compression == "zstd":
+        import zstandard
+
+        if partial:
+            return zstandard.ZstdDecompressor().decompressobj().decompress(chunk.data)
+        return zstandard.ZstdDecompressor().decompress(chunk.data, max_output_size=chunk.uncompressed_size)
+    if chunk.compression == "lz4":
+        import lz4.frame
+
+        if partial:
+            return lz4.frame.LZ4FrameDecompressor().decompress(chunk.data)
+        return lz4.frame.decompress(chunk.data)
+    if chunk.compression == "":
+        return chunk.data
+    raise BagError(f"unsupported chunk compression '{chunk.compression}'")
+
+
+@dataclass
+class RecordScan:
+    """Every readable record of an MCAP file, in file order, chunks opened (their schemas,
+    channels and messages in place of the chunk record).
+
+    ``complete``: the footer and the closing magic were read. ``error``: why reading stopped
+    before them ('' if complete). ``salvaged``: records taken from the decodable prefix of a
+    chunk cut short (the file ended inside it)."""
+
+    records: list = field(default_factory=list)
+    complete: bool = False
+    error: str = ""
+    salvaged: int = 0
+
+
+def scan_records(raw: bytes) -> RecordScan:
+    """Read ``raw`` (a whole MCAP file, clean or cut) record by record up to the first record
+    that is cut or corrupt. Chunk CRCs are checked; a chunk that fails its CRC ends the scan."""
+    if len(raw) < len(MAGIC) or raw[:len(MAGIC)] != MAGIC:
+        raise BagError("not an MCAP file (no MCAP magic)")
+    out = RecordScan()
+    pos, end = len(MAGIC), len(raw)
+    view = memoryview(raw)
+    try:
+        while pos < end:
+            try:
+                if pos + 9 > end:
+                    raise _Cut(pos)
+                opcode = raw[pos]
+                (length,) = struct.unpack_from("<Q", raw, pos + 1)
+                body_end = pos + 9 + length
+                if body_end > end:
+                    raise _Cut(pos)
+                rec = _parse(opcode, bytes(view[pos + 9:body_end]))
+            except _Cut:
+                if raw[pos] == Opcode.CHUNK and pos + 9 + 40 <= end:
+                    out.salvaged = _salvage_chunk(bytes(view[pos + 9:end]), out.records)
+                out.error = f"the file ends inside a record at byte {pos} of {end}"
+                return out
+            pos = body_end
+            if isinstance(rec, Chunk):
+                data = _decompress(rec, partial=False)
+                if rec.uncompressed_crc and zlib.crc32(data) != rec.uncompressed_crc:
+                    out.error = f"chunk at byte {pos - 9 - length} fails its CRC"
+                    return out
+                try:
+                    _split_chunk(data, out.records)
+                except _Cut:
+                    out.error = f"a record of the chunk at byte {pos - 9 - length} is cut"
+                    return out
+            elif rec is not None:
+                out.records.append(rec)
+                if isinstance(rec, Footer):
+                    if raw[pos:pos + len(MAGIC)] == MAGIC:
+                        out.complete = True
+                    else:
+                        out.error = "no closing magic after the footer"
+                    return out
+        out.error = f"the file ends after {end} bytes without a footer"
+    except Exception as exc:  # noqa: BLE001 - McapError, zstd/lz4/struct errors of a corrupt record
+        out.error = f"{type(exc).__name__}: {exc}".splitlines()[0] + f" (at byte {pos})"
+    return out
+
+
+def _salvage_chunk(body: bytes, records: list) -> int:
+    """Records of a chunk whose body is cut short: decode the prefix, keep whole records."""
+    try:
+        chunk = Chunk.read(ReadDataStream(io.BytesIO(body)))
+        data = _decompress(chunk, partial=True)
+    except Exception:  # noqa: BLE001 - nothing decodable
+        return 0
+    got: list = []
+    try:
+        _split_chunk(data, got)
+    except Exception:  # noqa: BLE001 - _Cut or a corrupt record: keep the whole ones before it
+        pass
+    records.extend(got)
+    return len(got)
+
+
+def recover(src: str | Path, dst: str | Path, compression: str = "zstd",
+            chunk_size: int = 1 << 20) -> dict:
+    """Rewrite every readable record of ``src`` (:func:`scan_records`) into ``dst``, a complete
+    MCAP file: the same header profile, schemas, channels, messages (file order, times and bytes
+    unchanged), metadata and attachments, then a summary (schemas, channels, statistics), chunk,
+    message, metadata and attachment indexes, summary offsets and the footer. Appends a
+    ``lauv_recover`` metadata record (source, its size, why it ended, counts). ``dst`` is written
+    to a temporary file and renamed, so it is never a half-written file. Returns the counts."""
+    src, dst = Path(src), Path(dst)
+    try:
+        raw = src.read_bytes()
+    except OSError as exc:
+        raise BagError(f"cannot read {src}: {exc.strerror}") from None
+    if dst.exists() and dst.resolve() == src.resolve():
+        raise BagError("the output must not be the input")
+    try:
+        scan = scan_records(raw)
+    except BagError as exc:
+        raise BagError(f"{src}: {exc}") from None
+    if compression not in _COMPRESSION:
+        raise BagError(f"unknown compression '{compression}' (zstd, lz4 or none)")
+    tmp = dst.with_name(f".{dst.name}.recover-tmp")
+    header = next((r for r in scan.records if isinstance(r, Header)), None)
+    schema_ids: dict[int, int] = {0: 0}
+    channel_ids: dict[int, int] = {}
+    counts = {"messages": 0, "schemas": 0, "channels": 0, "metadata": 0, "attachments": 0,
+              "orphan_messages": 0}
+    try:
+        with open(tmp, "wb") as f:
+            w = Writer(f, chunk_size=int(chunk_size), compression=_COMPRESSION[compression])
+            w.start(profile=header.profile if header else PROFILE,
+                    library=header.library if header and header.library else LIBRARY)
+            for r in scan.records:
+                if isinstance(r, Schema):
+                    if r.id not in schema_ids:
+                        schema_ids[r.id] = w.register_schema(r.name, r.encoding, r.data)
+                        counts["schemas"] += 1
+                elif isinstance(r, Channel):
+                    if r.id not in channel_ids and r.schema_id in schema_ids:
+                        channel_ids[r.id] = w.register_channel(r.topic, r.message_encoding,
+                                                               schema_ids[r.schema_id], dict(r.metadata))
+                        counts["channels"] += 1
+                elif isinstance(r, Message):
+                    cid = channel_ids.get(r.channel_id)
+                    if cid is None:
+                        counts["orphan_messages"] += 1
+                        continue
+                    w.add_message(cid, r.log_time, r.data, r.publish_time, r.sequence)
+                    counts["messages"] += 1
+                elif isinstance(r, Metadata):
+                    w.add_metadata(r.name, dict(r.metadata))
+                    counts["metadata"] += 1
+                elif isinstance(r, Attachment):
+                    w.add_attachment(r.create_time, r.log_time, r.name, r.media_type, r.data)
+                    counts["attachments"] += 1
+            summary = {"source": str(src), "source_bytes": len(raw),
+                       "source_complete": scan.complete, "source_error": scan.error,
+                       "salvaged_from_cut_chunk": scan.salvaged, **counts,
+                       "recovered_wall_ns": time.time_ns()}
+            w.add_metadata(RECOVER_RECORD, {k: (v if isinstance(v, str) else json.dumps(v))
+                                            for k, v in summary.items()})
+            w.finish()
+        tmp.replace(dst)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise BagError(f"cannot write {dst}: {exc.strerror}") from None
+    return summary
+
+
 # --------------------------------------------------------------------------- reading
 @dataclass
 class TopicInfo:
@@ -236,6 +457,7 @@ class BagReader:
             raise BagError(f"cannot read {self.path}: {exc.strerror}") from None
         if len(raw) < len(MAGIC) or raw[:len(MAGIC)] != MAGIC:
             raise BagError(f"{self.path} is not an MCAP file")
+        self.salvaged = 0
         self.profile = ""
         self.topics: dict[str, TopicInfo] = {}
         self.metadata: dict[str, dict] = {}
@@ -250,55 +472,48 @@ class BagReader:
     def _read(self, raw: bytes) -> None:
         schemas: dict[int, Schema] = {}
         channels: dict[int, tuple[TopicInfo, str]] = {}
-        reader = StreamReader(io.BytesIO(raw), skip_magic=False)
-        try:
-            for rec in reader.records:
-                if isinstance(rec, Schema):
-                    schemas[rec.id] = rec
-                elif isinstance(rec, Channel):
-                    if rec.id in channels:
-                        continue
-                    schema = schemas.get(rec.schema_id)
-                    type_name = schema.name if schema is not None else ""
-                    info = self.topics.get(rec.topic)
-                    if info is None:
-                        qos = []
-                        text = rec.metadata.get("offered_qos_profiles", "")
-                        if text:
-                            try:
-                                qos = msgdef.parse_qos_profiles_yaml(text)
-                            except Exception:  # noqa: BLE001 - a bad YAML only loses QoS
-                                qos = []
-                        info = TopicInfo(rec.topic, type_name, qos,
-                                         schema.data.decode(errors="replace") if schema else "",
-                                         0, dict(rec.metadata))
-                        self.topics[rec.topic] = info
-                    channels[rec.id] = (info, type_name)
-                elif isinstance(rec, Message):
-                    entry = channels.get(rec.channel_id)
-                    if entry is None:
-                        continue
-                    info, type_name = entry
-                    info.message_count += 1
-                    self.messages.append(BagMessage(info.topic, type_name, rec.log_time,
-                                                    rec.publish_time, rec.data, rec.sequence))
-                elif isinstance(rec, Metadata):
-                    self.metadata_records.append((rec.name, dict(rec.metadata)))
-                    self.metadata.setdefault(rec.name, {}).update(rec.metadata)
-                elif isinstance(rec, Statistics):
-                    self.statistics = rec
-                elif isinstance(rec, Footer):
-                    self.complete = True
-                elif isinstance(rec, DataEnd):
-                    pass
-                elif isinstance(rec, Header):
-                    self.profile = rec.profile
-        except Exception as exc:  # noqa: BLE001 - McapError, EOF, zstd/lz4 errors on a cut chunk
-            self.truncated = True
-            self.complete = False
-            self.error = f"{type(exc).__name__}: {exc}".splitlines()[0]
-        if not self.complete and not self.truncated:
-            self.truncated = True
+        scan = scan_records(raw)
+        for rec in scan.records:
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                if rec.id in channels:
+                    continue
+                schema = schemas.get(rec.schema_id)
+                type_name = schema.name if schema is not None else ""
+                info = self.topics.get(rec.topic)
+                if info is None:
+                    qos = []
+                    text = rec.metadata.get("offered_qos_profiles", "")
+                    if text:
+                        try:
+                            qos = msgdef.parse_qos_profiles_yaml(text)
+                        except Exception:  # noqa: BLE001 - a bad YAML only loses QoS
+                            qos = []
+                    info = TopicInfo(rec.topic, type_name, qos,
+                                     schema.data.decode(errors="replace") if schema else "",
+                                     0, dict(rec.metadata))
+                    self.topics[rec.topic] = info
+                channels[rec.id] = (info, type_name)
+            elif isinstance(rec, Message):
+                entry = channels.get(rec.channel_id)
+                if entry is None:
+                    continue
+                info, type_name = entry
+                info.message_count += 1
+                self.messages.append(BagMessage(info.topic, type_name, rec.log_time,
+                                                rec.publish_time, rec.data, rec.sequence))
+            elif isinstance(rec, Metadata):
+                self.metadata_records.append((rec.name, dict(rec.metadata)))
+                self.metadata.setdefault(rec.name, {}).update(rec.metadata)
+            elif isinstance(rec, Statistics):
+                self.statistics = rec
+            elif isinstance(rec, Header):
+                self.profile = rec.profile
+        self.complete = scan.complete
+        self.truncated = not scan.complete
+        self.error = scan.error
+        self.salvaged = scan.salvaged
 
     # ------------------------------------------------------------------ helpers
     def iter_messages(self, topics: Iterable[str] | None = None) -> Iterator[BagMessage]:
