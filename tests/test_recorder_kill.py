@@ -1,5 +1,7 @@
 """SIGKILL the recorder mid-run: the file is still readable (completed chunks recovered) and
-holds >= 95 % of what was published before the kill, missing only the last fraction of a second."""
+holds >= 95 % of what was published before the kill, missing only the last fraction of a second;
+`lauv recover` rewrites it into a complete file that mcap's standard (seeking) reader opens with
+exactly the messages of the partial reader, the run's metadata and the recorder's start record."""
 from __future__ import annotations
 
 import signal
@@ -8,7 +10,8 @@ import time
 import numpy as np
 import pytest
 
-from lauv_bag_testutil import fill_random, recorded, topic_publishers, wait_matched, warm_up
+from lauv_bag_testutil import (check_mcap_summary, fill_random, recorded, topic_publishers,
+                               wait_matched, warm_up)
 
 pytestmark = pytest.mark.ros
 
@@ -19,7 +22,7 @@ DURATION_S = 6.0
 def test_sigkill_keeps_95_percent(rclpy_context, processes, tmp_path):
     from rclpy.node import Node
 
-    from lauv_msgs_py.bag import BagReader
+    from lauv_msgs_py.bag import RECORDER_RECORD, RECOVER_RECORD, BagReader
     from lauv_msgs_py.core import topics as T
     from lauv_msgs_py.qos import qos_profile
 
@@ -27,7 +30,8 @@ def test_sigkill_keeps_95_percent(rclpy_context, processes, tmp_path):
         T.TRUTH_ODOMETRY, T.NAV_ODOMETRY, T.SENSOR_IMU, T.SENSOR_DEPTH,
         T.ACTUATOR_RUDDER, T.ACTUATOR_ELEVATOR, T.ACTUATOR_PROPELLER)]
     out = tmp_path / "killed.mcap"
-    rec = processes.start("lauv_recorder", "--ros-args", "-r", "__ns:=/lauv", "-p", f"output:={out}")
+    rec = processes.start("lauv_recorder", "--ros-args", "-r", "__ns:=/lauv", "-p", f"output:={out}",
+                          "-p", "metadata_json:='{\"lauv_run\": {\"scenario\": \"kill\", \"seed\": 7}}'")
     node = Node("kill_publisher", namespace="/lauv", context=rclpy_context)
     pubs = topic_publishers(node, table, qos_profile)
     assert wait_matched(pubs)
@@ -74,3 +78,27 @@ def test_sigkill_keeps_95_percent(rclpy_context, processes, tmp_path):
             stamps = [m.publish_time_ns for m in recs[t]]
             assert stamps == [(i + 1) * 20_000_000 for i in range(len(stamps))], t
         assert got[t] >= sent[t] - int(0.5 * RATE_HZ), t   # at most the last 0.5 s lost
+    lost = {t: sent[t] - got[t] for t in pubs}
+    print(f"kill test: lost at the kill per topic {lost} (1 message = {1e3 / RATE_HZ:.0f} ms)")
+
+    # lauv recover -> a complete file the standard reader opens, same messages as the partial read
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from mcap.reader import make_reader
+
+    fixed = tmp_path / "recovered.mcap"
+    p = subprocess.run([str(Path(sys.executable).parent / "lauv"), "recover", str(out), str(fixed)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    with open(fixed, "rb") as f:
+        reader = make_reader(f)
+        std = [(c.topic, m.log_time, m.data) for _, c, m in reader.iter_messages(log_time_order=False)]
+        meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    assert std == [(m.topic, m.log_time_ns, m.data) for m in r.messages]
+    assert check_mcap_summary(fixed) == {t: i.message_count for t, i in r.topics.items() if i.message_count}
+    assert meta["lauv_run"]["scenario"] == "kill"
+    assert int(meta[RECORDER_RECORD]["wall_start_ns"]) > 1.7e18        # dated, although cut
+    assert meta[RECORDER_RECORD]["software_version"].startswith("0.")
+    assert meta[RECOVER_RECORD]["source_complete"] == "false"

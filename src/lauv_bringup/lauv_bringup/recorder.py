@@ -3,9 +3,12 @@
 ROS 2 profile as rosbag2's MCAP storage writes it (:mod:`lauv_msgs_py.bag`). Messages are taken
 serialised (``raw=True``) and written unchanged; ``log_time`` = receive time on the node's
 clock (simulated time with ``use_sim_time``), ``publish_time`` = header stamp where one exists.
-Counts per topic, detects loss (DDS publication sequence gaps per single-publisher topic; QoS-
-incompatible publishers are warned about) and, on
-SIGINT/SIGTERM, writes the ``lauv_recorder`` metadata record, the summary, and logs the counts.
+Counts per topic, detects loss (DDS publication sequence gaps per publisher,
+:mod:`lauv_bringup.core.sequence`; QoS-incompatible publishers are warned about) and, on
+SIGINT/SIGTERM, writes the ``lauv_recorder`` metadata record, the summary (with a channel for
+every subscribed topic, messages or not), and logs the counts. At start it writes a
+``lauv_recorder`` record with the wall-clock start time and the software version, so a file
+cut by SIGKILL is dated too.
 
 Run metadata: parameter ``metadata_file`` (JSON or YAML file) or ``metadata_json`` (string),
 both an object ``{record_name: {key: value}}``, e.g. ``{"lauv_run": {"scenario": "default",
@@ -28,6 +31,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from lauv_bringup.core.sequence import SequenceStreams
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
@@ -141,7 +145,7 @@ class TopicStats:
     written: int = 0
     gaps: int = 0          # messages missing in publication sequence numbers
     write_errors: int = 0
-    last_seq: int | None = None
+    seqs: SequenceStreams = field(default_factory=SequenceStreams)
     spec: QosSpec | None = None
 
 
@@ -164,6 +168,7 @@ class RecorderNode(Node):
             raise ParameterError("output", self.config.output, str(exc)) from None
         for name, record in self.config.metadata.items():
             self._bag.add_metadata(str(name), record)
+        self._bag.add_metadata(bagmod.RECORDER_RECORD, self.start_record())
         # /clock first: within one executor batch its callback then runs before the others
         self._clock_topic = self.resolve_topic_name(CLOCK)
         self._clock_marks: list[tuple[int, int]] = []   # (arrival wall ns, clock ns), recent
@@ -354,25 +359,19 @@ class RecorderNode(Node):
         now = self._log_time(topic, data, info)
         st.received += 1
         seq = info.get("publication_sequence_number") if isinstance(info, dict) else None
-        if seq is not None:
-            if st.last_seq is not None and seq > st.last_seq + 1:
-                # a gap is loss only if one publisher owns the sequence (checked on gaps only)
-                if self.count_publishers(topic) <= 1:
-                    st.gaps += seq - st.last_seq - 1
-                    self.get_logger().warning(
-                        f"{topic}: {seq - st.last_seq - 1} messages missing before sequence {seq}",
-                        throttle_duration_sec=1.0)
-            elif st.last_seq is None and seq > 1 and not (st.spec and st.spec.transient_local):
-                self.get_logger().info(f"{topic}: first message has publication sequence {seq}: "
-                                       f"{seq - 1} were published before the recorder matched")
-            st.last_seq = seq
+        if seq is not None and seq > 0:   # 0: not supported by the middleware
+            gap, new = st.seqs.observe(int(seq), lambda: self.count_publishers(topic))
+            if gap:
+                st.gaps += gap
+                self.get_logger().warning(f"{topic}: {gap} messages missing before sequence {seq}",
+                                          throttle_duration_sec=1.0)
+            elif new and seq > 1 and not (st.spec and st.spec.transient_local):
+                self.get_logger().info(f"{topic}: first message of a publisher has publication "
+                                       f"sequence {seq}: {seq - 1} were published before the "
+                                       "recorder matched")
         try:
             if not self._bag.has_topic(topic):
-                infos = self.get_publishers_info_by_topic(topic)
-                profiles = [qos_to_dict(i.qos_profile) for i in infos]
-                if not profiles and st.spec is not None:
-                    profiles = [msgdef.spec_profile(st.spec.reliable, st.spec.transient_local, st.spec.depth)]
-                self._bag.add_topic(topic, st.type_name, profiles)
+                self._add_channel(topic, st)
             self._bag.write(topic, data, now)
             st.written += 1
         except Exception as exc:  # noqa: BLE001 - never lose silently: count and log
@@ -384,7 +383,28 @@ class RecorderNode(Node):
                 self._first = (now, wall)
             self._last = (now, wall)
 
+    def _add_channel(self, topic: str, st: TopicStats) -> None:
+        """The topic's channel, with its publishers' offered QoS (the subscription's if none)."""
+        infos = self.get_publishers_info_by_topic(topic)
+        profiles = [qos_to_dict(i.qos_profile) for i in infos]
+        if not profiles and st.spec is not None:
+            profiles = [msgdef.spec_profile(st.spec.reliable, st.spec.transient_local, st.spec.depth)]
+        self._bag.add_topic(topic, st.type_name, profiles)
+
     # --------------------------------------------------------------------- stop
+    def start_record(self) -> dict:
+        """The ``lauv_recorder`` record written at start: wall-clock start (ns since the Unix
+        epoch and ISO 8601 UTC), software version, node, output."""
+        from datetime import datetime, timezone
+
+        from lauv_bringup.provenance import software_version
+
+        return {"wall_start_ns": self._wall_start_ns,
+                "wall_start_utc": datetime.fromtimestamp(self._wall_start_ns / 1e9, timezone.utc)
+                .isoformat(timespec="milliseconds"),
+                "software_version": software_version(),
+                "node": self.get_fully_qualified_name(), "output": self.config.output}
+
     def summary(self) -> dict:
         """Counts and loss figures as stored in the ``lauv_recorder`` record."""
         counts = {t: s.received for t, s in self._stats.items()}
@@ -425,6 +445,12 @@ class RecorderNode(Node):
             return {}
         s = self.summary()
         try:
+            for topic, st in self._stats.items():   # a channel for every subscribed topic
+                if not self._bag.has_topic(topic):
+                    try:
+                        self._add_channel(topic, st)
+                    except Exception as exc:  # noqa: BLE001 - the file still closes
+                        self.get_logger().warning(f"{topic}: no channel: {exc}")
             self._bag.add_metadata(bagmod.RECORDER_RECORD, s)
         finally:
             self._bag.close()

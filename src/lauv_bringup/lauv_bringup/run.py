@@ -43,6 +43,7 @@ from lauv_msgs_py.core import topics
 from lauv_bringup.core import bringup
 from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError
 from lauv_bringup import graph as graphspec
+from lauv_bringup.provenance import software_version
 
 NAMESPACE = topics.DEFAULT_NAMESPACE
 ACK_TOPIC = "lockstep/ack"
@@ -631,25 +632,6 @@ def node_commands(specs: list[bringup.NodeSpec], params_dir: Path,
         pfile.write_text(bringup.params_file_text(sp, namespace))
         cmds[sp.name] = [*exe_cmd, *bringup.ros_args(sp, namespace, str(pfile))]
     return cmds
-
-
-def software_version() -> str:
-    """Package version (and the git commit of a source checkout, if any)."""
-    try:
-        from importlib.metadata import version
-
-        v = version("lauv_bringup")
-    except Exception:  # pragma: no cover
-        v = "unknown"
-    try:
-        here = Path(__file__).resolve().parents[3]
-        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
-                             capture_output=True, text=True, timeout=5)
-        if rev.returncode == 0 and rev.stdout.strip():
-            v += f"+g{rev.stdout.strip()}"
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return v
 
 
 def write_metadata(path: Path, opts: RunOptions, params: dict, cmds: dict, config: Path) -> None:
