@@ -38,7 +38,7 @@ def lauv_run(tmp: Path, *args, timeout=600):
     assert p.returncode == 0, p.stderr[-2000:]
     rep = json.loads(p.stdout)
     timing = json.loads((tmp / "timing.json").read_text())
-    print(f"\nlauv run {' '.join(args)}: {wall:.1f} s wall, RTF {timing['real_time_factor']:.2f}, "
+    print(f"\nlauv run {' '.join(args)}: {wall:.1f} s wall, RTF {timing['runner_real_time_factor']:.2f}, "
           f"lockstep timeouts {timing.get('lockstep_timeouts')}")
     return rep, timing
 
@@ -95,6 +95,25 @@ def test_same_seed_same_numbers(runs):
             else:
                 assert math.isclose(v, w, rel_tol=1e-9, abs_tol=1e-9), (block, k, v, w)
     assert a["duration_s"] == b["duration_s"]
+
+
+def test_report_json_is_lauv_report_of_the_file(runs):
+    """One definition per metric name: report.json (and `lauv run --json`) equal `lauv report
+    run.mcap --json` on every key; the runner's own wall-clock figures are in timing.json under
+    other names; seed and software version are in the report."""
+    rep, timing, out = runs("smc", "ci_heading_depth", "--law", "smc", "--seed", "3")
+    p = subprocess.run([LAUV, "report", str(out / "run.mcap"), "--json"], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    from_file = json.loads(p.stdout)
+    saved = json.loads((out / "report.json").read_text())
+    assert saved == rep
+    assert set(saved) == set(from_file) and set(saved["timing"]) == set(from_file["timing"])
+    assert saved == from_file
+    assert saved["seed"] == 3 and saved["software_version"].startswith("0.")
+    assert saved["timing"]["real_time_factor"] > 0
+    assert not {"real_time_factor", "control_period_jitter_ms_p99"} & set(timing)
+    assert timing["runner_real_time_factor"] > 0
 
 
 def test_dead_reckoning_run(runs):

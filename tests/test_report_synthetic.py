@@ -90,8 +90,8 @@ def test_depth_not_exercised_is_null_and_top_level(synthetic, report):
     assert rep["depth"] is None
     assert (rep["scenario"], rep["law"], rep["nav"]) == ("synthetic", "smc", "gps")
     close(rep["duration_s"], spec.duration_s)
-    assert list(rep) == ["scenario", "law", "nav", "duration_s", "heading", "pitch", "depth",
-                         "observer", "timing"]
+    assert list(rep) == ["scenario", "law", "nav", "seed", "software_version", "duration_s",
+                         "heading", "pitch", "depth", "observer", "timing"]
 
 
 def test_depth_block_second_order(tmp_path):
@@ -214,3 +214,23 @@ def test_partial_recording_reports_with_flag(tmp_path):
     rep = R.report_from_mcap(path, partial=True)
     assert rep["heading"] is not None
     assert rep["timing"]["real_time_factor"] is None and rep["timing"]["messages_dropped"] is None
+
+
+def test_run_report_equals_lauv_report_of_its_file(synthetic, report, tmp_path):
+    """`lauv run`'s report.json is the file's report: a runner timing with other figures
+    (its own real-time factor and rudder arrival jitter) changes nothing in it; seed and
+    software version come from the lauv_run record."""
+    import dataclasses
+
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.run import RunOptions, build_report
+
+    path, spec = synthetic
+    sc = dataclasses.replace(load_scenario("ci_heading_depth"), name=spec.scenario, law=spec.law,
+                             nav=spec.nav)
+    timing = {"runner_real_time_factor": 9.9, "rudder_arrival_jitter_ms_p99": 278.5}
+    for lockstep in (True, False):
+        run_rep = build_report(path, RunOptions(scenario=sc, out_dir=tmp_path, lockstep=lockstep),
+                               timing, [])
+        assert json.loads(json.dumps(run_rep)) == json.loads(json.dumps(report))
+    assert report["seed"] == 0 and report["software_version"] == "synthetic"

@@ -45,7 +45,7 @@ def test_lockstep_run_completes(short, tmp_path, ros_domain, monkeypatch):
     # k = 45..48 and 146..149 add none (a truth that arrives with the next one adds none either)
     assert 2 <= res.timing["acks"] <= 45 + 97
     assert res.timing["sim_s"] == pytest.approx(3.0)
-    assert res.timing["real_time_factor"] > 0
+    assert res.timing["runner_real_time_factor"] > 0
     for n in NODES:
         assert (tmp_path / "out" / f"{n}.log").is_file()
         params = (tmp_path / "out" / "params" / f"{n}.yaml").read_text()

@@ -31,7 +31,7 @@ def test_latency_and_jitter_known_answer():
     assert s["sensor_to_actuator_latency_ms_p50"] == pytest.approx(6.8, abs=0.01)
     assert s["sensor_to_actuator_latency_ms_p99"] == pytest.approx(6.8, abs=0.2)
     # every 100th rudder is 2 ms late: |interval - 20 ms| is 2 ms on 2 % of intervals
-    assert s["control_period_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
+    assert s["rudder_arrival_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
     assert s["samples"] >= 495
 
 

@@ -31,19 +31,9 @@ BLOCKS = {
 def source_commit(where: Path | None = None) -> str | None:
     """Short git commit of the checkout the campaign runs in ("+dirty" with uncommitted changes
     to tracked files), or None outside a checkout."""
-    import subprocess
+    from lauv_bringup.provenance import git_revision
 
-    cwd = str(where or Path.cwd())
-    try:
-        rev = subprocess.run(["git", "-C", cwd, "rev-parse", "--short", "HEAD"],
-                             capture_output=True, text=True, timeout=10)
-        if rev.returncode != 0 or not rev.stdout.strip():
-            return None
-        dirty = subprocess.run(["git", "-C", cwd, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return rev.stdout.strip() + ("+dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return None
+    return git_revision(where or Path.cwd())
 
 
 def default_scenarios() -> list[str]:

@@ -14,12 +14,20 @@ def source_checkout() -> Path | None:
     return root if (root / "src" / "lauv_bringup").is_dir() else None
 
 
-def _git(root: Path, *args: str) -> str | None:
+def git_revision(root: Path) -> str | None:
+    """Short commit of the git checkout at ``root``, ``+dirty`` if tracked files differ from it
+    (untracked files do not count); None outside a checkout or without git."""
     try:
-        p = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=5)
+        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=10)
+        if rev.returncode != 0 or not rev.stdout.strip():
+            return None
+        status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                                capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return None
-    return p.stdout if p.returncode == 0 else None
+    dirty = status.returncode != 0 or bool(status.stdout.strip())
+    return rev.stdout.strip() + ("+dirty" if dirty else "")
 
 
 def software_version() -> str:
@@ -31,12 +39,5 @@ def software_version() -> str:
     except Exception:  # noqa: BLE001 - metadata missing: not installed
         v = "unknown"
     root = source_checkout()
-    if root is None:
-        return v
-    rev = _git(root, "rev-parse", "--short", "HEAD")
-    if rev and rev.strip():
-        v += f"+g{rev.strip()}"
-        status = _git(root, "status", "--porcelain", "--untracked-files=no")
-        if status is None or status.strip():
-            v += "+dirty"
-    return v
+    rev = git_revision(root) if root is not None else None
+    return f"{v}+g{rev}" if rev else v

@@ -14,7 +14,10 @@ evaluated). Errors are setpoint minus TRUE state; the observer block is nav minu
 reported as null (JSON has no infinity). Timing: ``real_time_factor`` (simulated / wall time
 between the first and last message) and ``messages_dropped`` come from the recorder's
 ``lauv_recorder`` record (null if absent); ``control_period_jitter_ms_p99`` is the 99th
-percentile of |interval - median interval| of the actuator log times, ms.
+percentile of |interval - median interval| of the actuator log times, ms. ``seed`` and
+``software_version`` are the ``lauv_run`` record's (null if absent). ``lauv run`` writes this
+same dict as ``report.json``; its runner's own wall-clock figures are in ``timing.json`` under
+other names (``runner_real_time_factor``, ``rudder_arrival_jitter_ms_p99``).
 """
 from __future__ import annotations
 
@@ -305,6 +308,8 @@ def compute_report(data: RunData) -> dict:
         "scenario": str(info.get("scenario", "unknown")),
         "law": str(info.get("law", "unknown")),
         "nav": str(info.get("nav", "unknown")),
+        "seed": opt_int(info.get("seed")),
+        "software_version": None if info.get("software_version") is None else str(info["software_version"]),
         "duration_s": float(t_end - data.truth_eta.t[0]),
         "heading": None if h is None else {
             "rms_error_deg": h["rms_error"], "max_abs_error_deg": h["max_abs_error"],

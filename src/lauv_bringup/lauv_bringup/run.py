@@ -271,17 +271,19 @@ class Timing:
 
 
 def latency_stats(timing: Timing, period_s: float) -> dict:
-    """Control period jitter p99 (ms), sensor-to-actuator latency p50/p99 (ms) and the
+    """Rudder arrival jitter p99 (ms: 99th percentile of |interval - control period| of the
+    runner's arrivals; not the report's ``control_period_jitter_ms_p99``, which is computed
+    from the recorded log times), sensor-to-actuator latency p50/p99 (ms) and the
     nav/odometry stream's rate, largest gap (from the first estimate on) and messages per IMU
     message (``core.rtstats.stream_figures``), all from the runner's wall-clock arrivals."""
     import numpy as np
 
-    out = {"control_period_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
+    out = {"rudder_arrival_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
            "sensor_to_actuator_latency_ms_p99": None, "samples": 0}
     rud = np.asarray(timing.actuators[0], dtype=float)
     if rud.size > 10:
         d = np.diff(rud)
-        out["control_period_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
+        out["rudder_arrival_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
         out["control_period_ms_mean"] = float(d.mean() * 1e3)
     if len(timing.nav) > 10:
         from lauv_bringup.core.rtstats import stream_figures
@@ -806,7 +808,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     tm = driver.timing
     sim_span = tm.t_end_sim - tm.t_start_sim
     wall_span = tm.t_end_wall - tm.t_start_wall
-    timing = {"real_time_factor": (sim_span / wall_span) if wall_span > 0 else None,
+    timing = {"runner_real_time_factor": (sim_span / wall_span) if wall_span > 0 else None,
               "wall_s_graph": wall_span, "sim_s": sim_span, "acks": tm.acks,
               **latency_stats(tm, opts.scenario.period_s)}
     if opts.lockstep:
@@ -831,7 +833,9 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
 
 
 def build_report(mcap: Path, opts: RunOptions, timing: dict, warnings: list) -> dict:
-    """The docs/design.md report from ``run.mcap`` (issue-6 ``report_from_mcap``) + runner timing."""
+    """The docs/design.md report of ``run.mcap``: ``report_from_mcap`` of the file, so it equals
+    ``lauv report run.mcap --json``; the runner's wall-clock figures (``timing``) stay in
+    timing.json under their own names."""
     sc = opts.scenario
     if not mcap.is_file():
         raise RunError(f"the recorder wrote no {mcap}; see {opts.out_dir / 'lauv_recorder.log'}")
@@ -848,13 +852,12 @@ def build_report(mcap: Path, opts: RunOptions, timing: dict, warnings: list) -> 
     rep = dict(rep)
     rep["scenario"], rep["law"], rep["nav"] = sc.name, sc.law, sc.nav
     rep.setdefault("duration_s", sc.duration_s)
+    # the file's figures only (as `lauv report`): the runner's are in timing.json by other names
     tblock = dict(rep.get("timing") or {})
-    tblock["real_time_factor"] = timing["real_time_factor"]
-    if not opts.lockstep and timing.get("control_period_jitter_ms_p99") is not None:
-        tblock["control_period_jitter_ms_p99"] = timing["control_period_jitter_ms_p99"]
+    tblock.setdefault("real_time_factor", None)
     tblock.setdefault("control_period_jitter_ms_p99", None)
     tblock.setdefault("messages_recorded", None)
     tblock.setdefault("messages_dropped", None)
     rep["timing"] = tblock
-    order = ["scenario", "law", "nav", "duration_s", "heading", "pitch", "depth", "observer", "timing"]
+    order = ["scenario", "law", "nav", "seed", "software_version", "duration_s", "heading", "pitch", "depth", "observer", "timing"]
     return {k: rep[k] for k in order if k in rep} | {k: v for k, v in rep.items() if k not in order}
