@@ -9,4 +9,5 @@ lauv_replay:
     topics: ""                  # only these topics: names or globs, separated by spaces or commas
     remap: ""                   # from:=to pairs, separated by spaces or commas
     wait_for_subscribers_s: 0.0 # s, wait (wall) for a subscriber on every replayed topic first
+    consumers: ""               # node names (name or /ns/name) wait_for_subscribers_s waits for, not any subscriber
     partial: false              # accept a truncated recording (replay what is recoverable)

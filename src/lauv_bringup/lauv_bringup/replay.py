@@ -9,6 +9,13 @@ wall time ``t0 + (log_time - log_time_start) / rate``; QoS from the recorded
 live observer re-runs navigation on recorded data.
 
 Topic filters are names or globs; a relative one (``sensors/*``) matches any namespace.
+
+``--wait-for-subscribers S`` waits up to S s (wall) before the first message: for a subscriber
+on every replayed topic, or, with ``--consumers NODE ...``, for the named nodes (``name`` in any
+namespace or ``/ns/name``): each must subscribe to at least one replayed topic, and every
+subscription the graph shows on each replayed topic a consumer subscribes to must be matched by
+the replay's publisher (its matched count >= the subscriptions discovered), so no consumer
+misses the start because some other subscriber (the recorder) was there first.
 """
 from __future__ import annotations
 
@@ -44,6 +51,7 @@ DEFAULTS = {
     "topics": "",
     "remap": "",
     "wait_for_subscribers_s": 0.0,
+    "consumers": "",
     "partial": False,
 }
 
@@ -132,6 +140,7 @@ class ReplayConfig:
     topics: tuple = ()               # filters (names or globs)
     remap: tuple = ()                # (from, to) pairs
     wait_for_subscribers_s: float = 0.0  # s wall to wait for a subscriber on every topic
+    consumers: tuple = ()            # node names waited for instead of any subscriber
     partial: bool = False            # accept a truncated recording
 
     def __post_init__(self):
@@ -143,6 +152,20 @@ class ReplayConfig:
             raise ParameterError("start_offset_s", self.start_offset_s, "must be >= 0")
         if not (math.isfinite(self.wait_for_subscribers_s) and 0.0 <= self.wait_for_subscribers_s <= 600.0):
             raise ParameterError("wait_for_subscribers_s", self.wait_for_subscribers_s, "must be in [0, 600] s")
+        for c in self.consumers:
+            if not c or c.endswith("/") or not all(ch.isalnum() or ch in "_/" for ch in c):
+                raise ParameterError("consumers", c, "must be node names (name or /namespace/name)")
+        if self.consumers and self.wait_for_subscribers_s <= 0:
+            raise ParameterError("consumers", " ".join(self.consumers),
+                                 "needs wait_for_subscribers_s > 0 (how long to wait for them)")
+
+
+def consumer_matches(consumer: str, node_name: str, node_namespace: str) -> bool:
+    """``name`` matches that node name in any namespace; ``/ns/name`` only that node."""
+    if not consumer.startswith("/"):
+        return consumer == node_name
+    full = node_namespace.rstrip("/") + "/" + node_name
+    return consumer == full
 
 
 @dataclass
@@ -243,6 +266,10 @@ class ReplayNode(Node):
         v["wait_for_subscribers_s"] = self.declare_parameter(
             "wait_for_subscribers_s", DEFAULTS["wait_for_subscribers_s"],
             d("s (wall) to wait for a subscriber on every replayed topic before starting")).value
+        v["consumers"] = self.declare_parameter(
+            "consumers", DEFAULTS["consumers"],
+            d("node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
+              "waits for, instead of any subscriber")).value
         v["partial"] = self.declare_parameter(
             "partial", DEFAULTS["partial"], d("accept a truncated recording")).value
         split = lambda s: tuple(x for x in str(s).replace(",", " ").split() if x)  # noqa: E731
@@ -254,7 +281,7 @@ class ReplayNode(Node):
                             start_offset_s=float(v["start_offset_s"]), clock=bool(v["clock"]),
                             topics=split(v["topics"]), remap=remaps,
                             wait_for_subscribers_s=float(v["wait_for_subscribers_s"]),
-                            partial=bool(v["partial"]))
+                            consumers=split(v["consumers"]), partial=bool(v["partial"]))
 
     # ------------------------------------------------------------------ playback
     def _publish_clock(self, ns: int) -> None:
@@ -263,17 +290,43 @@ class ReplayNode(Node):
         msg.clock.sec, msg.clock.nanosec = divmod(int(ns), 1_000_000_000)
         self._clock_pub.publish(msg)
 
+    def _consumers_missing(self) -> list[str]:
+        """Named consumers not yet ready (see the module docstring), with the reason."""
+        out = []
+        for c in self.config.consumers:
+            topics = []
+            for t, pub in self._pubs.items():
+                infos = self.get_subscriptions_info_by_topic(pub.topic_name)
+                if any(consumer_matches(c, i.node_name, i.node_namespace) for i in infos):
+                    topics.append(pub.topic_name)
+                    if pub.get_subscription_count() < len(infos):
+                        out.append(f"{c} ({pub.topic_name} not matched yet)")
+                        break
+            else:
+                if not topics:
+                    out.append(f"{c} (no subscription on a replayed topic)")
+        return out
+
     def _wait_subscribers(self) -> None:
         limit = self.config.wait_for_subscribers_s
         if limit <= 0:
             return
         deadline = time.monotonic() + limit
         while time.monotonic() < deadline and not self._stop.is_set():
-            if all(p.get_subscription_count() > 0 for p in self._pubs.values()):
+            if self.config.consumers:
+                if not self._consumers_missing():
+                    self.get_logger().info(f"consumers ready: {' '.join(self.config.consumers)}")
+                    return
+            elif all(p.get_subscription_count() > 0 for p in self._pubs.values()):
                 return
             time.sleep(0.01)
+        if self._stop.is_set():
+            return
+        if self.config.consumers:
+            self.get_logger().warning(f"starting without consumers: {self._consumers_missing()}")
+            return
         missing = [t for t, p in self._pubs.items() if p.get_subscription_count() == 0]
-        if missing and not self._stop.is_set():
+        if missing:
             self.get_logger().warning(f"starting without subscribers on {missing}")
 
     def _sleep_until(self, target: float, clock_from: tuple | None, cap_ns: int = 0) -> None:
@@ -374,6 +427,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="publish topic FROM as TO")
     p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                    help="wait up to S s (wall) for a subscriber on every topic before starting")
+    p.add_argument("--consumers", nargs="+", default=[], metavar="NODE",
+                   help="with --wait-for-subscribers: wait for these nodes (name or /ns/name) to "
+                   "subscribe and be matched, not for any subscriber")
     p.add_argument("--partial", action="store_true", help="accept a truncated recording")
     return p
 
@@ -391,13 +447,15 @@ def cli_main(argv=None) -> int:
         cfg = ReplayConfig(input=args.mcap, rate=args.rate, loop=args.loop, start_offset_s=args.start,
                            clock=args.clock, topics=tuple(args.topics),
                            remap=tuple(parse_remaps(args.remap)),
-                           wait_for_subscribers_s=args.wait_for_subscribers, partial=args.partial)
+                           wait_for_subscribers_s=args.wait_for_subscribers,
+                           consumers=tuple(args.consumers), partial=args.partial)
         plan(cfg)  # validate before any ROS work
     except SystemExit as exc:  # --help
         return int(exc.code or 0)
     except ParameterError as exc:
         opt = {"rate": "--rate", "start_offset_s": "--start", "input": "RUN.mcap",
-               "wait_for_subscribers_s": "--wait-for-subscribers"}.get(exc.key, exc.key)
+               "wait_for_subscribers_s": "--wait-for-subscribers",
+               "consumers": "--consumers"}.get(exc.key, exc.key)
         print(f"lauv replay: error: {opt} {exc.value!r}: {exc.reason}", file=sys.stderr)
         return 2
     except bagmod.BagError as exc:
@@ -411,6 +469,7 @@ def cli_main(argv=None) -> int:
                  Parameter("clock", value=cfg.clock), Parameter("topics", value=" ".join(cfg.topics)),
                  Parameter("remap", value=" ".join(f"{a}:={b}" for a, b in cfg.remap)),
                  Parameter("wait_for_subscribers_s", value=float(cfg.wait_for_subscribers_s)),
+                 Parameter("consumers", value=" ".join(cfg.consumers)),
                  Parameter("partial", value=cfg.partial)]
     return run_node(lambda: ReplayNode(parameter_overrides=overrides), NODE_NAME,
                     ["lauv_replay", *ros_args], spin=_spin_until_done, finish=_stop,
