@@ -46,7 +46,7 @@ def test_latency_and_jitter_known_answer():
     # the 10 periods without an estimate are left out, not matched to a later one
     assert s["samples"] == 490
     # every 100th rudder is 2 ms late: |interval - 20 ms| is 2 ms on 2 % of intervals
-    assert s["control_period_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
+    assert s["rudder_arrival_jitter_ms_p99"] == pytest.approx(2.0, abs=1e-6)
 
 
 def test_latency_needs_source_timestamps():
