@@ -6,6 +6,7 @@ lauv_speed_controller:
     stale_hold_s: 0.5        # s, newest fresh estimate older (by its stamp): hold the last command
     stale_timeout_s: 2.0     # s, older: fins neutral, propeller stale_rpm, controller reset (stale event)
     stamp_future_tol_s: 1.0  # s, estimates stamped further ahead of the node clock (and newest estimate) are rejected
+    publish_state: true      # internals on control/<axis>/state each period (lauv_control.core.internals)
     vehicle_file: ''
     max_speed_mps: 2.0
     stale_rpm: 0.0           # rpm while stale (0: the positively buoyant LAUV floats up)

@@ -18,13 +18,14 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
-from std_msgs.msg import Float64, UInt64
+from std_msgs.msg import Float64, Float64MultiArray, UInt64
 from lauv_msgs_py.matched import MatchReporter
 
 REL = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 SP = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
 ACTS = ("actuators/rudder", "actuators/elevator", "actuators/propeller")
+STATES = ("control/heading/state", "control/pitch/state", "control/speed/state")
 
 
 def _exit_at(name):
@@ -61,6 +62,7 @@ class Fake(Node):
                         "lauv_speed_controller": (ACTS[2], ["speed"])}[name]
             self.sp = 0.0
             self.pub = self.create_publisher(Float64, act, QoSProfile(depth=10))
+            self.state = self.create_publisher(Float64MultiArray, STATES[ACTS.index(act)], REL)
             for s in sps:
                 self.create_subscription(Float64, f"setpoint/{s}", self.on_sp, SP)
             self.create_subscription(Odometry, "nav/odometry", self.on_nav, REL)
@@ -78,6 +80,8 @@ class Fake(Node):
                 self.create_subscription(Float64, t, self.on_any, QoSProfile(depth=10))
             for s in ("heading", "depth", "pitch", "speed"):
                 self.create_subscription(Float64, f"setpoint/{s}", self.on_any, SP)
+            for t in STATES:
+                self.create_subscription(Float64MultiArray, t, self.on_any, REL)
 
     def check_exit(self, t):
         if 0.0 <= self.exit_at <= t:

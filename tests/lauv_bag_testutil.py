@@ -39,7 +39,15 @@ def fill_random(msg, rng, stamp_ns: int | None = None):
             setattr(msg, name, [_scalar(base, rng) for _ in range(n)])
         elif kind.startswith("sequence<"):
             base = kind[len("sequence<"):-1].split(",")[0]
-            setattr(msg, name, [_scalar(base, rng) for _ in range(int(rng.integers(0, 4)))])
+            n = int(rng.integers(0, 4))
+            if "/" in base:   # a sequence of messages (e.g. MultiArrayLayout.dim)
+                from lauv_msgs_py.bag import message_class
+
+                pkg, _, typ = base.partition("/")
+                mc = message_class(f"{pkg}/msg/{typ}")
+                setattr(msg, name, [fill_random(mc(), rng, stamp_ns) for _ in range(n)])
+            else:
+                setattr(msg, name, [_scalar(base, rng) for _ in range(n)])
         elif "/" in kind:
             sub = getattr(msg, name)
             if kind == "builtin_interfaces/Time":
@@ -60,6 +68,10 @@ def assert_same_fields(ros_msg, decoded, path: str = "") -> None:
         where = f"{path}.{name}"
         if "/" in kind and not kind.startswith("sequence<") and not _ARRAY.match(kind):
             assert_same_fields(a, b, where)
+        elif kind.startswith("sequence<") and "/" in kind:   # a sequence of messages
+            assert len(a) == len(b), where
+            for i, (x, y) in enumerate(zip(a, b)):
+                assert_same_fields(x, y, f"{where}[{i}]")
         elif _ARRAY.match(kind) or kind.startswith("sequence<"):
             la = [x.item() if hasattr(x, "item") else x for x in list(a)]
             assert la == list(b), where
@@ -94,7 +106,7 @@ WARM_SENTINEL = -1.0e300   # Float64 data of warm-up messages (stamps of the oth
 def _warm_msg(cls, rng):
     msg = fill_random(cls(), rng, stamp_ns=1)
     if hasattr(msg, "data"):
-        msg.data = WARM_SENTINEL
+        msg.data = [WARM_SENTINEL] if hasattr(msg, "layout") else WARM_SENTINEL
     return msg
 
 
@@ -107,7 +119,10 @@ def is_warm(m) -> bool:
         return msg.header.stamp.sec == 0 and msg.header.stamp.nanosec == 1
     if hasattr(msg, "clock"):
         return msg.clock.sec == 0 and msg.clock.nanosec == 1
-    return getattr(msg, "data", None) == WARM_SENTINEL
+    data = getattr(msg, "data", None)
+    if hasattr(msg, "layout"):   # Float64MultiArray
+        return len(data) == 1 and data[0] == WARM_SENTINEL
+    return data == WARM_SENTINEL
 
 
 def recorded(reader, topic: str) -> list:

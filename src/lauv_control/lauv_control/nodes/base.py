@@ -19,6 +19,9 @@ in ``lauv_control.core``).
     protocol delivers every estimate, in order, on simulated time);
 - setpoints are validated by the subclass; a rejected one is logged (throttled) and the last
   valid one kept;
+- with ``publish_state`` (default true), after each computed command its internals on
+  ``control/<axis>/state`` (std_msgs/Float64MultiArray, layout ``lauv_control.core.internals``;
+  not for the held or neutral commands of the stale policy);
 - at exit (``run_node``) one summary line: commands published, stale events, rejected
   estimates by reason.
 """
@@ -34,7 +37,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
@@ -42,6 +45,7 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import internals
 from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
                           StalePolicy, FreshnessGate)
 
@@ -67,6 +71,8 @@ BASE_PARAMS = {
                         None, False),
     "stamp_future_tol_s": (1.0, "estimates stamped more than this ahead of the node clock (and of "
                            "the newest accepted estimate) are rejected, s", None, False),
+    "publish_state": (True, "publish the controller internals on control/<axis>/state each period "
+                      "(layout: lauv_control.core.internals)", None, True),
     "vehicle_file": ("", "vehicle YAML of the controller's model ('' = built-in LAUV defaults)", None, True),
 }
 
@@ -81,6 +87,8 @@ class ControllerNode(Node):
     """Base class: parameters, estimate input, freshness and stale policy, command output."""
 
     OUTPUT_TOPIC = ""
+    STATE_AXIS = ""                # internals layout (lauv_control.core.internals.FIELDS key)
+    STATE_TOPIC = ""
 
     def __init__(self, name: str, params: dict, **kwargs):
         super().__init__(name, **kwargs)
@@ -115,6 +123,12 @@ class ControllerNode(Node):
         self.n_commands = 0
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
+        self.state_pub = None
+        if bool(v["publish_state"]) and self.STATE_TOPIC:
+            self.state_pub = self.create_publisher(Float64MultiArray, self.STATE_TOPIC,
+                                                   qos_profile(topics.QOS_STREAM))
+            n = len(internals.FIELDS[self.STATE_AXIS])
+            self.state_dim = [MultiArrayDimension(label=internals.label(self.STATE_AXIS), size=n, stride=n)]
         self.create_subscription(Odometry, topics.NAV_ODOMETRY, self._on_odom, qos_profile(topics.QOS_STREAM))
         self.nav_queue = []            # lockstep: nav/odometry messages waiting for the guard
         self.deferred_since = None     # lockstep: wall time since the guard waits for an input
@@ -163,6 +177,10 @@ class ControllerNode(Node):
 
     def reset_controller(self) -> None:
         """Forget the controller state (called at a stale event)."""
+
+    def state_values(self, stamp_s: float, x, cmd: float) -> dict:
+        """Field -> value of the internals after ``compute`` (lauv_control.core.internals)."""
+        return {}
 
     def lockstep_ready(self) -> bool:
         """Lockstep: every input the next queued nav/odometry's period needs is in (the
@@ -249,7 +267,9 @@ class ControllerNode(Node):
         if x is None:
             return
         self.x = x
-        self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+        stamp = conv.stamp_to_sec(msg.header.stamp)
+        self._publish(self.compute(x, self._dt(stamp)))
+        self._publish_state(stamp, x)
 
     def _use_realtime(self, msg: Odometry) -> None:
         x = self._decode(msg)
@@ -270,7 +290,9 @@ class ControllerNode(Node):
         mode = self._apply_policy(now_ns)
         if why is None and mode is Mode.NORMAL:
             self.x = x
-            self._publish(self.compute(x, self._dt(conv.stamp_to_sec(msg.header.stamp))))
+            stamp = conv.stamp_to_sec(msg.header.stamp)
+            self._publish(self.compute(x, self._dt(stamp)))
+            self._publish_state(stamp, x)
 
     def _log_rejected(self, why: str) -> None:
         n = self.gate.rejected[why]
@@ -326,6 +348,14 @@ class ControllerNode(Node):
         self.last_cmd = float(value)
         self.pub.publish(Float64(data=self.last_cmd))
         self.n_commands += 1
+
+    def _publish_state(self, stamp_s: float, x) -> None:
+        if self.state_pub is None:
+            return
+        msg = Float64MultiArray()
+        msg.layout.dim = self.state_dim
+        msg.data = internals.pack(self.STATE_AXIS, self.state_values(stamp_s, x, self.last_cmd))
+        self.state_pub.publish(msg)
 
     def summary(self) -> str:
         """The exit summary line."""

@@ -13,6 +13,7 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.frames import wrap_angle
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import internals
 from ..core.controller import AttitudeController
 from .attitude import AttitudeNode, attitude_params
 from .base import run_node
@@ -27,10 +28,13 @@ class HeadingNode(AttitudeNode):
     NODE_NAME = NODE_NAME
     OUTPUT_TOPIC = topics.ACTUATOR_RUDDER
     AXIS = "heading"
+    STATE_AXIS = "heading"
+    STATE_TOPIC = topics.CONTROL_HEADING_STATE
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, PARAMS, **kwargs)
         self.setpoint = None
+        self.has_setpoint = False   # a setpoint arrived (else: holding the first measured heading)
         self.create_subscription(Float64, topics.SETPOINT_HEADING, self._on_setpoint,
                                  qos_profile(topics.QOS_SETPOINT))
         self.get_logger().info(f"heading controller up: law={self.ctrl.law_name} lockstep={self.lockstep}")
@@ -52,12 +56,18 @@ class HeadingNode(AttitudeNode):
             self.reject("setpoint/heading", msg.data, "not finite")
             return
         self.setpoint = wrap_angle(float(msg.data))
+        self.has_setpoint = True
 
     def compute(self, x, dt: float) -> float:
         if self.setpoint is None:
             self.setpoint = float(x[5])
         self.ctrl.set_water_speed(self.water_speed(dt))
         return self.ctrl.update(x, self.setpoint, dt)
+
+
+    def state_values(self, stamp_s: float, x, cmd: float) -> dict:
+        mode = internals.HEADING_MODES["tracking" if self.has_setpoint else "none"]
+        return internals.attitude_values(self.ctrl, stamp_s, self.setpoint, x, cmd, mode)
 
 
 def main(args=None) -> int:

@@ -14,6 +14,7 @@ from std_msgs.msg import Float64
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import internals
 from ..core.config import depth_gains_from, depth_param_defaults
 from ..core.controller import PitchDepthController
 from .attitude import AttitudeNode, attitude_params
@@ -33,6 +34,8 @@ class PitchNode(AttitudeNode):
     NODE_NAME = NODE_NAME
     OUTPUT_TOPIC = topics.ACTUATOR_ELEVATOR
     AXIS = "pitch"
+    STATE_AXIS = "pitch"
+    STATE_TOPIC = topics.CONTROL_PITCH_STATE
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, PARAMS, **kwargs)
@@ -94,6 +97,13 @@ class PitchNode(AttitudeNode):
         if self.mode is None:
             return 0.0
         return self.ctrl.update(x, self.mode, self.setpoint, dt)
+
+
+    def state_values(self, stamp_s: float, x, cmd: float) -> dict:
+        if self.mode is None:
+            return {"stamp_s": stamp_s, "mode": internals.PITCH_MODES[None], "command": cmd,
+                    **internals.law_values(self.ctrl.pitch.law)}
+        return internals.pitch_values(self.ctrl, stamp_s, self.mode, self.setpoint, x, cmd)
 
 
 def main(args=None) -> int:

@@ -12,6 +12,7 @@ from std_msgs.msg import Float64
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import internals
 from ..core.config import speed_gains_from, speed_param_defaults
 from ..core.speed import SpeedController
 from ..core.stale import check_stale_rpm
@@ -30,6 +31,8 @@ class SpeedNode(ControllerNode):
 
     NODE_NAME = NODE_NAME
     OUTPUT_TOPIC = topics.ACTUATOR_PROPELLER
+    STATE_AXIS = "speed"
+    STATE_TOPIC = topics.CONTROL_SPEED_STATE
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, PARAMS, **kwargs)
@@ -71,6 +74,10 @@ class SpeedNode(ControllerNode):
 
     def compute(self, x, dt: float) -> float:
         return self.ctrl.update(x, self.setpoint, dt)
+
+
+    def state_values(self, stamp_s: float, x, cmd: float) -> dict:
+        return internals.speed_values(self.ctrl, stamp_s, self.setpoint, x, cmd)
 
 
 def main(args=None) -> int:

@@ -30,6 +30,10 @@ SENSOR_DVL = "sensors/dvl"                  # geometry_msgs/TwistWithCovarianceS
 SENSOR_GPS = "sensors/gps"                  # sensor_msgs/NavSatFix
 NAV_ODOMETRY = "nav/odometry"               # nav_msgs/Odometry, the observer's estimate
 CLOCK = "/clock"                            # rosgraph_msgs/Clock, absolute name
+#: controller internals, std_msgs/Float64MultiArray, layout in lauv_control.core.internals
+CONTROL_HEADING_STATE = "control/heading/state"   # lauv_heading_controller
+CONTROL_PITCH_STATE = "control/pitch/state"       # lauv_pitch_controller (pitch and depth loop)
+CONTROL_SPEED_STATE = "control/speed/state"       # lauv_speed_controller
 
 FRAME_WORLD = "odom"        # ENU world frame on the wire
 FRAME_BODY = "base_link"    # FLU body frame on the wire
@@ -40,6 +44,7 @@ FRAME_GPS = "base_link"
 SETPOINT_TOPICS = (SETPOINT_HEADING, SETPOINT_DEPTH, SETPOINT_PITCH, SETPOINT_SPEED)
 ACTUATOR_TOPICS = (ACTUATOR_RUDDER, ACTUATOR_ELEVATOR, ACTUATOR_PROPELLER)
 SENSOR_TOPICS = (SENSOR_IMU, SENSOR_DEPTH, SENSOR_DVL, SENSOR_GPS)
+CONTROL_STATE_TOPICS = (CONTROL_HEADING_STATE, CONTROL_PITCH_STATE, CONTROL_SPEED_STATE)
 
 
 @dataclass(frozen=True)
@@ -75,5 +80,8 @@ TOPIC_TABLE = (
     (SENSOR_DVL, "geometry_msgs/msg/TwistWithCovarianceStamped", QOS_STREAM),
     (SENSOR_GPS, "sensor_msgs/msg/NavSatFix", QOS_STREAM),
     (NAV_ODOMETRY, "nav_msgs/msg/Odometry", QOS_STREAM),
+    (CONTROL_HEADING_STATE, "std_msgs/msg/Float64MultiArray", QOS_STREAM),
+    (CONTROL_PITCH_STATE, "std_msgs/msg/Float64MultiArray", QOS_STREAM),
+    (CONTROL_SPEED_STATE, "std_msgs/msg/Float64MultiArray", QOS_STREAM),
     (CLOCK, "rosgraph_msgs/msg/Clock", QOS_CLOCK),
 )
