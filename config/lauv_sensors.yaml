@@ -25,6 +25,9 @@ lauv_sensors:
     gps_vertical_sigma_m: 3.0         # m
     gps_antenna_max_depth_m: 0.2      # m: antenna dry while the CB is shallower (floats at 0.072 m)
     gps_fix_delay_s: 5.0              # s from surfacing to the first fix
+    yaw_bias_deg: 0.0                 # constant AHRS heading bias, deg (0 = none)
+    gyro_bias_offset_deg_s: 0.0       # constant gyro bias on each axis, deg/s, added to the random bias
+    dvl_scale_factor: 0.0             # DVL scale-factor error: v_dvl = (1 + k) v (0.005 = +0.5 %)
     origin_lat_deg: 41.185            # NED origin (Leixoes, Porto)
     origin_lon_deg: -8.706
     water_density: 1000.0             # kg/m^3 for depth -> pressure (as the plant's rho)

@@ -18,10 +18,11 @@ lauv_simulator:
     current_tau_s: 0.0               # s, Gauss-Markov time constant (0 = constant current)
     current_speed_sigma_mps: 0.0     # m/s, stationary std of the speed
     current_direction_sigma_deg: 0.0 # deg, stationary std of the direction
-    disturbance_kind: "none"         # none | constant | sinusoidal | random (Gauss-Markov)
+    disturbance_kind: "none"         # none | constant | sinusoidal | random (Gauss-Markov) | step
     disturbance_amplitude: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # [X, Y, Z, K, M, N] N, N m, body FRD
     disturbance_period_s: 20.0       # s, sinusoidal period
     disturbance_tau_s: 30.0          # s, random: correlation time
+    disturbance_start_s: 0.0         # s, step: switch-on time (simulated)
     start_at_surface: true           # at rest floating at the surface (initial_depth_m ignored)
     initial_north_m: 0.0
     initial_east_m: 0.0

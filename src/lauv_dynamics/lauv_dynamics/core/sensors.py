@@ -18,6 +18,11 @@ measurement AND the covariance of the noise it actually added (scaled by ``noise
   above water: depth of the CB z < antenna_max_depth_m (the surface model floats the stopped
   LAUV at z = 0.072 m); after each surfacing the first fix comes only after fix_delay_s;
   ``nav_mode = 'dead_reckoning'`` never gives a fix.
+Deterministic sensor errors (default 0, so the exact and the noisy suites are unchanged; not
+scaled by ``noise_scale``, not in the reported covariances: the estimator does not know them):
+``yaw_bias_rad`` added to the AHRS heading (e.g. a residual magnetic-calibration error),
+``gyro_bias_offset_rad_s`` added to the gyro bias on each axis, and ``dvl_scale_factor`` k with
+v_dvl = (1 + k) v (a sound-speed or transducer-alignment scale error).
 Rates: IMU and depth at every truth message; DVL and GPS decimated by stamp (``due``).
 """
 from __future__ import annotations
@@ -33,6 +38,10 @@ from lauv_msgs_py.core.frames import wrap_angle
 NAV_MODES = ("gps", "dead_reckoning")
 
 
+#: signed fields (every other number must be >= 0)
+_SIGNED = ("yaw_bias_rad", "gyro_bias_offset_rad_s", "dvl_scale_factor")
+
+
 def _check_nonneg(obj):
     for f in fields(obj):
         v = getattr(obj, f.name)
@@ -40,7 +49,7 @@ def _check_nonneg(obj):
             continue
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise ParameterError(f.name, v, "must be a finite number")
-        if v < 0.0:
+        if v < 0.0 and f.name not in _SIGNED:
             raise ParameterError(f.name, v, "must be >= 0")
         object.__setattr__(obj, f.name, float(v))
 
@@ -69,6 +78,9 @@ class SensorParams:
     gps_antenna_max_depth_m: float = 0.2        # m, CB depth below which the antenna is wet
     gps_fix_delay_s: float = 5.0                # s, time to the first fix after surfacing
     nav_mode: str = "gps"                       # gps | dead_reckoning
+    yaw_bias_rad: float = 0.0                   # rad, constant AHRS heading bias
+    gyro_bias_offset_rad_s: float = 0.0         # rad/s, constant gyro bias added on each axis
+    dvl_scale_factor: float = 0.0               # 1, DVL scale-factor error: v_dvl = (1 + k) v
 
     def __post_init__(self):
         if self.nav_mode not in NAV_MODES:
@@ -77,6 +89,8 @@ class SensorParams:
         for k in ("dvl_rate_hz", "gps_rate_hz"):
             if getattr(self, k) <= 0.0:
                 raise ParameterError(k, getattr(self, k), "must be > 0")
+        if not -0.5 < self.dvl_scale_factor < 0.5:
+            raise ParameterError("dvl_scale_factor", self.dvl_scale_factor, "must be in (-0.5, 0.5)")
         if self.dvl_min_altitude_m >= self.dvl_max_altitude_m:
             raise ParameterError("dvl_min_altitude_m", self.dvl_min_altitude_m, "must be < dvl_max_altitude_m")
 
@@ -122,9 +136,9 @@ def imu_measure(x, nu_dot_lin, bias, t: float, params: SensorParams, rng, g: flo
     x = np.asarray(x, dtype=float)
     sig_e = k * np.array([params.attitude_sigma_rad, params.attitude_sigma_rad, params.yaw_sigma_rad])
     euler = x[3:6] + sig_e * _n(rng, 3)
-    euler[2] = wrap_angle(euler[2])
+    euler[2] = wrap_angle(euler[2] + params.yaw_bias_rad)
     sg = k * params.gyro_sigma_rad_s
-    omega = x[9:12] + np.asarray(bias, dtype=float) + sg * _n(rng, 3)
+    omega = x[9:12] + np.asarray(bias, dtype=float) + params.gyro_bias_offset_rad_s + sg * _n(rng, 3)
     sa = k * params.accel_sigma_m_s2
     accel = specific_force(x, nu_dot_lin, g) + sa * _n(rng, 3)
     bias_var = (k * params.gyro_bias_sigma0_rad_s) ** 2 + (k * params.gyro_bias_walk_rad_s_sqrt_s) ** 2 * max(t, 0.0)
@@ -148,7 +162,7 @@ def dvl_valid(x, params: SensorParams) -> bool:
 def dvl_measure(x, params: SensorParams, rng):
     """(velocity over ground FRD (3,), cov (3, 3), valid) of the DVL."""
     s = params.noise_scale * params.dvl_sigma_m_s
-    v = np.asarray(x, dtype=float)[6:9] + s * _n(rng, 3)
+    v = (1.0 + params.dvl_scale_factor) * np.asarray(x, dtype=float)[6:9] + s * _n(rng, 3)
     return v, np.eye(3) * s * s, dvl_valid(x, params)
 
 

@@ -5,6 +5,7 @@
   controllers and the observer keep the nominal ``VehicleParams``. Rigid-body data (m, W, B,
   inertia, r_G) and the thruster law are not perturbed. Factors > 0 keep every sign.
 - additive body-frame disturbance tau_d(t) (6,) (N, N m): ``constant`` (= amplitude),
+  ``step`` (0 before ``start_s``, amplitude from t >= start_s on; simulated time),
   ``sinusoidal`` (amplitude * sin(2 pi t / period + phase)), ``random`` (first-order
   Gauss-Markov per axis, stationary std = amplitude, time constant tau_s; exact discretisation
   as in current.py), or ``none``.
@@ -47,18 +48,19 @@ def perturbation_factors(p_nominal: VehicleParams, p_perturbed: VehicleParams) -
     return out
 
 
-DISTURBANCE_KINDS = ("none", "constant", "sinusoidal", "random")
+DISTURBANCE_KINDS = ("none", "constant", "sinusoidal", "random", "step")
 
 
 @dataclass(frozen=True)
 class DisturbanceParams:
     """Additive generalised force tau_d(t) on the plant, body frame FRD."""
 
-    kind: str = "none"                                              # none|constant|sinusoidal|random
+    kind: str = "none"                                              # none|constant|sinusoidal|random|step
     amplitude: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)               # N, N m per axis [X..N]
     period_s: float = 20.0                                          # s, sinusoidal period
     phase_rad: float = 0.0                                          # rad, sinusoidal phase
     tau_s: float = 30.0                                             # s, random: correlation time
+    start_s: float = 0.0                                            # s, step: switch-on time
 
     def __post_init__(self):
         if self.kind not in DISTURBANCE_KINDS:
@@ -73,12 +75,14 @@ class DisturbanceParams:
                 raise ParameterError(k, v, "must be > 0")
         if not math.isfinite(self.phase_rad):
             raise ParameterError("phase_rad", self.phase_rad, "must be finite")
+        if not (isinstance(self.start_s, (int, float)) and math.isfinite(self.start_s) and self.start_s >= 0.0):
+            raise ParameterError("start_s", self.start_s, "must be finite and >= 0")
 
 
 def initial_disturbance(params: DisturbanceParams, rng: np.random.Generator | None = None) -> np.ndarray:
     """tau_d at t = 0 (random: drawn from the stationary distribution)."""
     amp = np.array(params.amplitude)
-    if params.kind == "constant":
+    if params.kind == "constant" or (params.kind == "step" and params.start_s <= 0.0):
         return amp
     if params.kind == "sinusoidal":
         return amp * math.sin(params.phase_rad)
@@ -95,6 +99,8 @@ def disturbance_step(tau_prev, t_next: float, dt: float, params: DisturbancePara
         return np.zeros(6)
     if params.kind == "constant":
         return amp
+    if params.kind == "step":
+        return amp if t_next >= params.start_s - 1e-9 else np.zeros(6)
     if params.kind == "sinusoidal":
         return amp * math.sin(2.0 * math.pi * t_next / params.period_s + params.phase_rad)
     a = math.exp(-dt / params.tau_s)

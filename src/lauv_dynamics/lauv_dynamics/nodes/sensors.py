@@ -66,6 +66,10 @@ PARAMS = {
     "gps_vertical_sigma_m": (3.0, "GPS vertical noise std, m", (0.0, 1000.0), True),
     "gps_antenna_max_depth_m": (0.2, "antenna above water while the CB depth is below this, m", (-1.0, 10.0), True),
     "gps_fix_delay_s": (5.0, "time from surfacing to the first fix, s", (0.0, 3600.0), True),
+    "yaw_bias_deg": (0.0, "constant AHRS heading bias, deg (not in the covariance)", (-10.0, 10.0), True),
+    "gyro_bias_offset_deg_s": (0.0, "constant gyro bias on each axis, deg/s (added to the random bias)",
+                               (-1.0, 1.0), True),
+    "dvl_scale_factor": (0.0, "DVL scale-factor error k: v_dvl = (1 + k) v", (-0.1, 0.1), True),
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg", (-89.0, 89.0), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg", (-180.0, 180.0), True),
     "water_density": (1000.0, "density for depth -> pressure, kg/m^3 (as the plant)", (500.0, 2000.0), True),
@@ -86,7 +90,8 @@ def sensor_params_from(v: dict) -> S.SensorParams:
         dvl_max_altitude_m=v["dvl_max_altitude_m"], gps_rate_hz=v["gps_rate_hz"],
         gps_sigma_m=v["gps_sigma_m"], gps_vertical_sigma_m=v["gps_vertical_sigma_m"],
         gps_antenna_max_depth_m=v["gps_antenna_max_depth_m"], gps_fix_delay_s=v["gps_fix_delay_s"],
-        nav_mode=v["nav_mode"])
+        nav_mode=v["nav_mode"], yaw_bias_rad=v["yaw_bias_deg"] * _D,
+        gyro_bias_offset_rad_s=v["gyro_bias_offset_deg_s"] * _D, dvl_scale_factor=v["dvl_scale_factor"])
 
 
 class SensorsNode(Node):

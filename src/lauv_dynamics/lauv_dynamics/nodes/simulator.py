@@ -81,10 +81,11 @@ PARAMS = {
     "current_tau_s": (0.0, "Gauss-Markov time constant of the current, s (0 = constant)", (0.0, 1.0e6), True),
     "current_speed_sigma_mps": (0.0, "stationary std of the current speed, m/s", (0.0, 5.0), True),
     "current_direction_sigma_deg": (0.0, "stationary std of the current direction, deg", (0.0, 180.0), True),
-    "disturbance_kind": ("none", "additive body-frame disturbance: none|constant|sinusoidal|random", None, True),
+    "disturbance_kind": ("none", "additive body-frame disturbance: none|constant|sinusoidal|random|step", None, True),
     "disturbance_amplitude": ([0.0] * 6, "disturbance amplitude [X, Y, Z, K, M, N], N and N m (FRD)", None, True),
     "disturbance_period_s": (20.0, "sinusoidal disturbance period, s", (0.01, 1.0e6), True),
     "disturbance_tau_s": (30.0, "random disturbance correlation time, s", (0.01, 1.0e6), True),
+    "disturbance_start_s": (0.0, "step disturbance switch-on time (simulated), s", (0.0, 1.0e6), True),
     "start_at_surface": (True, "start at rest floating at the surface (initial_depth_m ignored)", None, True),
     "initial_north_m": (0.0, "initial north position, m", (-_BIG, _BIG), True),
     "initial_east_m": (0.0, "initial east position, m", (-_BIG, _BIG), True),
@@ -139,7 +140,8 @@ class SimulatorNode(Node):
         amp = list(v["disturbance_amplitude"])
         try:
             self.dist_params = unc.DisturbanceParams(kind=v["disturbance_kind"], amplitude=tuple(amp),
-                                                     period_s=v["disturbance_period_s"], tau_s=v["disturbance_tau_s"])
+                                                     period_s=v["disturbance_period_s"], tau_s=v["disturbance_tau_s"],
+                                                     start_s=v["disturbance_start_s"])
         except ParameterError as e:
             raise ParameterError("disturbance_" + e.key, e.value, e.reason) from None
         self.tau_d = unc.initial_disturbance(self.dist_params, self.rng)
