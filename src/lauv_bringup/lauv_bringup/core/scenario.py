@@ -15,13 +15,25 @@ A scenario file (``config/scenarios/<name>.yaml`` or any user path) is a mapping
       current_speed_m_s: 0.0      # constant, irrotational ocean current speed
       current_direction_deg: 90.0 # compass direction the current flows TOWARDS
       sensor_noise: false         # sensor noise on/off
-      disturbance_n_m: 0.0        # amplitude of the slowly varying yaw/pitch disturbance moment
-      disturbance_period_s: 60.0  # its period
+      disturbance_n_m: 0.0        # amplitude of the yaw/pitch disturbance moment (N m)
+      disturbance_period_s: 60.0  # its period (sinusoidal)
+      disturbance_kind: sinusoidal  # sinusoidal | constant | step (step: 0 before disturbance_start_s)
+      disturbance_start_s: 0.0    # step: simulated switch-on time, s
+      disturbance_axes: both      # both | yaw | pitch: which moments (FRD N, M) get the amplitude
+      ahrs_yaw_bias_deg: 0.0      # constant AHRS heading bias, deg (realistic-sensor condition)
+      gyro_bias_deg_s: 0.0        # constant gyro bias on each axis, deg/s (added to the random one)
+      dvl_scale_factor: 0.0       # DVL velocity scale-factor error (0.005 = +0.5 %)
     schedule:                     # setpoints, published when simulated time reaches t_s
       - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
       - {t_s: 5.0, heading_deg: 90.0}
+      - {t_s: 35.0, heading_sine: {offset: 90.0, amplitude: 30.0, period_s: 30.0, end_s: 95.0}}
     overrides:                    # raw parameters per node, applied last
       lauv_observer: {use_gyro: true}
+
+A ``<axis>_sine`` entry (``heading_sine``, ``pitch_sine``, ``depth_sine``; values in the axis'
+unit, deg or m) is a sine reference r(t) = offset + amplitude sin(2 pi (t - t_s) / period_s),
+published as setpoints every 1/rate_hz (default: the control rate) from t_s while t < end_s
+(default duration_s); no other setpoint of that axis may fall inside [t_s, end_s).
 
 Every error is a :class:`ScenarioError` (a ParameterError, so a ValueError) whose ``key`` is
 the dotted path of the offending key, e.g. ``schedule[2].heading_deg``.
@@ -51,7 +63,14 @@ _TOP_KEYS = ("description", "extends", "duration_s", "nav", "law", "seed", "cont
              "initial", "conditions", "schedule", "overrides")
 _INITIAL_KEYS = ("depth_m", "heading_deg", "surge_m_s", "north_m", "east_m")
 _CONDITION_KEYS = ("uncertainty", "current_speed_m_s", "current_direction_deg", "sensor_noise",
-                   "disturbance_n_m", "disturbance_period_s")
+                   "disturbance_n_m", "disturbance_period_s", "disturbance_kind",
+                   "disturbance_start_s", "disturbance_axes", "ahrs_yaw_bias_deg",
+                   "gyro_bias_deg_s", "dvl_scale_factor")
+DISTURBANCE_KINDS = ("sinusoidal", "constant", "step")
+DISTURBANCE_AXES = ("both", "yaw", "pitch")
+#: sine schedule key -> the setpoint key whose unit and checks it uses
+SINE_KEYS = {"heading_sine": "heading_deg", "pitch_sine": "pitch_deg", "depth_sine": "depth_m"}
+_SINE_FIELDS = ("offset", "amplitude", "period_s", "end_s", "rate_hz")
 
 
 class ScenarioError(ParameterError):
@@ -87,6 +106,12 @@ class Conditions:
     sensor_noise: bool = False          # sensor noise on/off
     disturbance_n_m: float = 0.0        # N m, amplitude of the slowly varying moment
     disturbance_period_s: float = 60.0  # s
+    disturbance_kind: str = "sinusoidal"  # sinusoidal | constant | step
+    disturbance_start_s: float = 0.0    # s, step switch-on (simulated time)
+    disturbance_axes: str = "both"      # both | yaw | pitch
+    ahrs_yaw_bias_deg: float = 0.0      # deg, constant AHRS heading bias
+    gyro_bias_deg_s: float = 0.0        # deg/s, constant gyro bias on each axis
+    dvl_scale_factor: float = 0.0       # 1, DVL velocity scale-factor error
 
     def __post_init__(self):
         if not 0.0 <= self.uncertainty <= 0.9:
@@ -99,6 +124,23 @@ class Conditions:
         if self.disturbance_period_s <= 0.0:
             raise ParameterError("conditions.disturbance_period_s", self.disturbance_period_s,
                                  "must be > 0")
+        if self.disturbance_kind not in DISTURBANCE_KINDS:
+            raise ParameterError("conditions.disturbance_kind", self.disturbance_kind,
+                                 f"expected one of {', '.join(DISTURBANCE_KINDS)}")
+        if self.disturbance_axes not in DISTURBANCE_AXES:
+            raise ParameterError("conditions.disturbance_axes", self.disturbance_axes,
+                                 f"expected one of {', '.join(DISTURBANCE_AXES)}")
+        if self.disturbance_start_s < 0.0:
+            raise ParameterError("conditions.disturbance_start_s", self.disturbance_start_s, "must be >= 0")
+        if abs(self.ahrs_yaw_bias_deg) > 10.0:
+            raise ParameterError("conditions.ahrs_yaw_bias_deg", self.ahrs_yaw_bias_deg,
+                                 "must be within +/-10 deg")
+        if abs(self.gyro_bias_deg_s) > 1.0:
+            raise ParameterError("conditions.gyro_bias_deg_s", self.gyro_bias_deg_s,
+                                 "must be within +/-1 deg/s")
+        if abs(self.dvl_scale_factor) > 0.1:
+            raise ParameterError("conditions.dvl_scale_factor", self.dvl_scale_factor,
+                                 "must be within +/-0.1")
 
 
 @dataclass(frozen=True)
@@ -316,6 +358,10 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
             if not isinstance(v, bool):
                 raise ScenarioError(src, "conditions.sensor_noise", v, "must be true or false")
             cargs[k] = v
+        elif k in ("disturbance_kind", "disturbance_axes"):
+            if not isinstance(v, str):
+                raise ScenarioError(src, f"conditions.{k}", v, "must be a string")
+            cargs[k] = v
         else:
             cargs[k] = _num(src, f"conditions.{k}", v)
     try:
@@ -328,9 +374,11 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
         raise ScenarioError(src, "schedule", sched, "must be a non-empty list of setpoints")
     events: list[SetpointEvent] = []
     t_last = -math.inf
+    sines: list[tuple[str, float, float]] = []   # (topic, start, end) of the sine references
+    sine_ids: set[int] = set()                   # id() of the events a sine generated
     for i, entry in enumerate(sched):
         key = f"schedule[{i}]"
-        _check_keys(src, key, entry, ("t_s", *SETPOINT_KEYS))
+        _check_keys(src, key, entry, ("t_s", *SETPOINT_KEYS, *SINE_KEYS))
         if "t_s" not in entry:
             raise ScenarioError(src, f"{key}.t_s", None, "missing (simulated time of the setpoint)")
         t = _num(src, f"{key}.t_s", entry["t_s"], lo=0.0)
@@ -344,14 +392,20 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
         for k in SETPOINT_KEYS:
             if k in entry:
                 topic, scale = SETPOINT_KEYS[k]
-                v = _num(src, f"{key}.{k}", entry[k])
-                if k == "depth_m" and v < 0.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "depth must be >= 0 (down)")
-                if k == "speed_m_s" and not 0.0 <= v <= 3.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be in [0, 3] m/s")
-                if k == "pitch_deg" and abs(v) > 30.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be within +/-30 deg")
+                v = _setpoint_value(src, f"{key}.{k}", k, entry[k])
                 events.append(SetpointEvent(t, topic, v * scale))
+        for k, sp_key in SINE_KEYS.items():
+            if k in entry:
+                sine = _sine_events(src, f"{key}.{k}", sp_key, entry[k], t, duration, rate)
+                sines.append((SETPOINT_KEYS[sp_key][0], t, sine[-1].t_s + 1e-9))
+                sine_ids.update(id(e) for e in sine)
+                events.extend(sine)
+    for topic, a, b in sines:
+        clash = [e for e in events if e.topic == topic and a - 1e-9 <= e.t_s < b and id(e) not in sine_ids]
+        if clash:
+            raise ScenarioError(src, "schedule", clash[0].t_s,
+                                f"a setpoint of {topic} inside its sine reference [{a:g}, {b:g}) s")
+    events.sort(key=lambda e: e.t_s)   # stable: same-time events keep their order
 
     ov = _check_keys(src, "overrides", raw.get("overrides", {}) or {}, NODES)
     overrides: dict[str, dict[str, Any]] = {}
@@ -369,6 +423,51 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
     return Scenario(name=name, description=desc.strip(), duration_s=duration, nav=nav, law=law,
                     seed=seed, control_rate_hz=rate, initial=initial, conditions=conditions,
                     schedule=tuple(events), overrides=overrides, source=src)
+
+
+def _setpoint_value(src: str, key: str, k: str, raw) -> float:
+    """A validated setpoint value in the schedule's unit (deg, m, m/s)."""
+    v = _num(src, key, raw)
+    if k == "depth_m" and v < 0.0:
+        raise ScenarioError(src, key, raw, "depth must be >= 0 (down)")
+    if k == "speed_m_s" and not 0.0 <= v <= 3.0:
+        raise ScenarioError(src, key, raw, "must be in [0, 3] m/s")
+    if k == "pitch_deg" and abs(v) > 30.0:
+        raise ScenarioError(src, key, raw, "must be within +/-30 deg")
+    return v
+
+
+def sine_values(t0: float, offset: float, amplitude: float, period_s: float, end_s: float,
+                rate_hz: float) -> list[tuple[float, float]]:
+    """(t, r) samples of r(t) = offset + amplitude sin(2 pi (t - t0) / period_s) every 1/rate_hz
+    from t0 while t < end_s (units of offset/amplitude)."""
+    n = max(1, int(math.ceil((end_s - t0) * rate_hz - 1e-9)))
+    out = []
+    for j in range(n):
+        t = t0 + j / rate_hz
+        out.append((t, offset + amplitude * math.sin(2.0 * math.pi * (t - t0) / period_s)))
+    return out
+
+
+def _sine_events(src: str, key: str, sp_key: str, raw, t0: float, duration: float,
+                 control_rate: float) -> list[SetpointEvent]:
+    _check_keys(src, key, raw, _SINE_FIELDS)
+    for req in ("amplitude", "period_s"):
+        if req not in raw:
+            raise ScenarioError(src, f"{key}.{req}", None, "missing")
+    offset = _num(src, f"{key}.offset", raw.get("offset", 0.0))
+    amp = _num(src, f"{key}.amplitude", raw["amplitude"], lo=0.0)
+    period = _num(src, f"{key}.period_s", raw["period_s"], lo=0.0, lo_open=True)
+    end = _num(src, f"{key}.end_s", raw.get("end_s", duration), hi=duration)
+    if end <= t0:
+        raise ScenarioError(src, f"{key}.end_s", end, f"must be > t_s = {t0:g}")
+    rate_hz = _num(src, f"{key}.rate_hz", raw.get("rate_hz", control_rate), lo=0.0, lo_open=True,
+                   hi=control_rate)
+    for v in (offset - amp, offset + amp):
+        _setpoint_value(src, key, sp_key, v)
+    topic, scale = SETPOINT_KEYS[sp_key]
+    return [SetpointEvent(t, topic, v * scale)
+            for t, v in sine_values(t0, offset, amp, period, end, rate_hz)]
 
 
 def check_overrides_against(params: Mapping[str, Mapping[str, Any]],
@@ -394,15 +493,18 @@ def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
     current flows TOWARD; the disturbance is a sinusoidal pitch and yaw moment (FRD M and N)."""
     c, ini = sc.conditions, sc.initial
     amp = float(c.disturbance_n_m)
+    m_amp = amp if c.disturbance_axes in ("both", "pitch") else 0.0
+    n_amp = amp if c.disturbance_axes in ("both", "yaw") else 0.0
     sim = {
         "control_rate_hz": float(sc.control_rate_hz),
         "seed": int(sc.seed),
         "uncertainty": float(c.uncertainty),
         "current_speed_mps": float(c.current_speed_m_s),
         "current_direction_deg": float(c.current_direction_deg),
-        "disturbance_kind": "sinusoidal" if amp > 0.0 else "none",
-        "disturbance_amplitude": [0.0, 0.0, 0.0, 0.0, amp, amp],
+        "disturbance_kind": c.disturbance_kind if amp > 0.0 else "none",
+        "disturbance_amplitude": [0.0, 0.0, 0.0, 0.0, m_amp, n_amp],
         "disturbance_period_s": float(c.disturbance_period_s),
+        "disturbance_start_s": float(c.disturbance_start_s),
         "start_at_surface": ini.depth_m == 0.0,
         "initial_depth_m": float(ini.depth_m),
         "initial_heading_deg": float(ini.heading_deg),
@@ -410,7 +512,10 @@ def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
         "initial_north_m": float(ini.north_m),
         "initial_east_m": float(ini.east_m),
     }
-    sensors = {"seed": int(sc.seed) + 1000, "noise": bool(c.sensor_noise), "nav_mode": sc.nav}
+    sensors = {"seed": int(sc.seed) + 1000, "noise": bool(c.sensor_noise), "nav_mode": sc.nav,
+               "yaw_bias_deg": float(c.ahrs_yaw_bias_deg),
+               "gyro_bias_offset_deg_s": float(c.gyro_bias_deg_s),
+               "dvl_scale_factor": float(c.dvl_scale_factor)}
     observer = {"nav_mode": sc.nav}
     ctrl = {"law": sc.law}
     return {"lauv_simulator": sim, "lauv_sensors": sensors, "lauv_observer": observer,
