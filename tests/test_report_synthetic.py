@@ -58,7 +58,10 @@ def test_heading_block_matches_hand_computation(synthetic, report):
     path, spec = synthetic
     rep = report
     want = hand_heading(spec)
-    assert set(rep["heading"]) == set(want)
+    assert set(want) <= set(rep["heading"])
+    # the synthetic recording has no controller internals and no step disturbance
+    assert rep["heading"]["tracking_rms_error_deg"] is None
+    assert rep["heading"]["disturbance_peak_deg"] is None
     for k, v in want.items():
         close(rep["heading"][k], v)
     assert rep["heading"]["settling_time_s"] == pytest.approx(501 / 64, rel=REL)

@@ -11,7 +11,16 @@ the axis' first setpoint on. Pitch is exercised from a pitch setpoint until the 
 setpoint, depth from a depth setpoint until the next pitch setpoint (the first such window is
 evaluated). Errors are setpoint minus TRUE state; the observer block is nav minus truth
 (position error = 3-D Euclidean norm). ``settling_time_s`` of a step that never settles is
-reported as null (JSON has no infinity). Timing: ``real_time_factor`` (simulated / wall time
+reported as null (JSON has no infinity). Controller internals (``control/<axis>/state``, layout ``lauv_control.core.internals``) give the
+reference trajectory x_d the laws track: ``tracking_*`` metrics are y (TRUE) against x_d, both
+at the internals' estimate stamps (truth interpolated there), within the axis window; depth
+has no reference filter, its x_d is the depth setpoint. Without internals they are null.
+Step disturbance (the simulator's ``disturbance_kind`` ``step`` in the ``lauv_parameters``
+record): ``disturbance_*`` of each exercised axis from the tracking error (x_d - y, or the
+setpoint error without internals), recovery band ``DISTURBANCE_TOL``. Observer NEES: the
+fraction of samples inside the two-sided 95 % chi-square bounds (3 dof) for attitude
+(roll, pitch, yaw errors) and position, against the nav/odometry pose covariance. See
+docs/metrics.md. Timing: ``real_time_factor`` (simulated / wall time
 between the first and last message) and ``messages_dropped`` come from the recorder's
 ``lauv_recorder`` record (null if absent); ``control_period_jitter_ms_p99`` is the 99th
 percentile of |interval - median interval| of the actuator log times, ms.
@@ -31,6 +40,11 @@ from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import topics
 
 DEFAULT_FIN_LIMIT_RAD = math.radians(25.0)
+#: recovery band of the disturbance response, per axis (rad, rad, m): |deviation| <= tol
+DISTURBANCE_TOL = {"heading": math.radians(0.25), "pitch": math.radians(0.25), "depth": 0.05}
+#: an axis whose reference changes more often than this is a continuous reference (a sine):
+#: its step metrics (overshoot, settling time) are null
+MAX_STEPS = 50
 
 
 class ReportError(bagmod.BagError):
@@ -63,6 +77,9 @@ class RunData:
     truth_nu: Series = field(default_factory=lambda: _empty(6))
     nav_eta: Series = field(default_factory=lambda: _empty(6))
     nav_nu: Series = field(default_factory=lambda: _empty(6))
+    nav_pose_cov: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 6)))  # NED, per nav sample
+    internals: dict = field(default_factory=dict)   # axis -> {field: array} (control/<axis>/state)
+    simulator: dict = field(default_factory=dict)   # lauv_simulator parameters of the run (if recorded)
     setpoints: dict = field(default_factory=dict)   # name -> Series (heading, depth, pitch, speed)
     actuators: dict = field(default_factory=dict)   # name -> Series (rudder, elevator, propeller)
     t0: float = 0.0                                  # s, the time origin of the plots
@@ -84,27 +101,72 @@ def _float_series(reader: bagmod.BagReader, rel: str) -> Series:
     return Series(a[:, 0], a[:, 1])
 
 
-def _odometry(reader: bagmod.BagReader, rel: str) -> tuple[Series, Series]:
+def _odometry(reader: bagmod.BagReader, rel: str, with_cov: bool = False):
+    """(eta Series, nu Series) in NED/FRD by header stamp; ``with_cov`` adds the (N, 6, 6) NED
+    pose covariances."""
     from lauv_msgs_py.converters import eta_nu_from_odometry, stamp_to_ns
 
     topic = reader.find_topic(rel)
+    none = (_empty(6), _empty(6)) + ((np.zeros((0, 6, 6)),) if with_cov else ())
     if topic is None:
-        return _empty(6), _empty(6)
-    ts, etas, nus = [], [], []
+        return none
+    ts, etas, nus, covs = [], [], [], []
     for _, msg in reader.decoded(topic):
         try:
-            eta, nu, _, _ = eta_nu_from_odometry(msg)
+            eta, nu, pcov, _ = eta_nu_from_odometry(msg)
         except ValueError:
             continue  # a non-finite message is skipped (it never reached a consumer either)
         ts.append(stamp_to_ns(msg.header.stamp) / 1e9)
         etas.append(eta)
         nus.append(nu)
+        covs.append(pcov)
     if not ts:
-        return _empty(6), _empty(6)
+        return none
     t = np.asarray(ts)
     order = np.argsort(t, kind="stable")
     t = t[order]
-    return Series(t, np.asarray(etas)[order]), Series(t, np.asarray(nus)[order])
+    out = (Series(t, np.asarray(etas)[order]), Series(t, np.asarray(nus)[order]))
+    return out + ((np.asarray(covs)[order],) if with_cov else ())
+
+
+def _internals(reader: bagmod.BagReader, rel: str) -> dict:
+    """{field: array} of a control/<axis>/state topic, sorted by ``stamp_s`` ({} if absent)."""
+    from lauv_control.core.internals import unpack
+    from lauv_msgs_py.core.errors import LauvValueError
+
+    topic = reader.find_topic(rel)
+    if topic is None:
+        return {}
+    rows = []
+    for _, msg in reader.decoded(topic):
+        if not msg.layout.dim:
+            continue
+        try:
+            rows.append(unpack(msg.layout.dim[0].label, list(msg.data)))
+        except LauvValueError:
+            continue
+    rows = [r for r in rows if math.isfinite(r.get("stamp_s", math.nan))]
+    if not rows:
+        return {}
+    names = list(rows[0])
+    cols = {n: np.asarray([r.get(n, math.nan) for r in rows], dtype=float) for n in names}
+    order = np.argsort(cols["stamp_s"], kind="stable")
+    return {n: v[order] for n, v in cols.items()}
+
+
+def _simulator_parameters(reader: bagmod.BagReader) -> dict:
+    """The lauv_simulator parameters of the run's ``lauv_parameters`` record ({} if absent)."""
+    rec = reader.metadata.get(bagmod.PARAMETERS_RECORD, {})
+    raw = rec.get("lauv_simulator")
+    if raw is None:
+        return {}
+    if isinstance(raw, dict):
+        return raw
+    try:
+        val = json.loads(raw)
+    except (TypeError, ValueError):
+        return {}
+    return val if isinstance(val, dict) else {}
 
 
 def _fin_limit(reader: bagmod.BagReader) -> float:
@@ -142,7 +204,11 @@ def load_run(path: str | Path, partial: bool = False) -> RunData:
     data = RunData(info=reader.run_info(), recorder=reader.recorder_info(),
                    messages_recorded=reader.count(), complete=reader.complete)
     data.truth_eta, data.truth_nu = _odometry(reader, topics.TRUTH_ODOMETRY)
-    data.nav_eta, data.nav_nu = _odometry(reader, topics.NAV_ODOMETRY)
+    data.nav_eta, data.nav_nu, data.nav_pose_cov = _odometry(reader, topics.NAV_ODOMETRY, with_cov=True)
+    for name, rel in (("heading", topics.CONTROL_HEADING_STATE), ("pitch", topics.CONTROL_PITCH_STATE),
+                      ("speed", topics.CONTROL_SPEED_STATE)):
+        data.internals[name] = _internals(reader, rel)
+    data.simulator = _simulator_parameters(reader)
     for name, rel in (("heading", topics.SETPOINT_HEADING), ("depth", topics.SETPOINT_DEPTH),
                       ("pitch", topics.SETPOINT_PITCH), ("speed", topics.SETPOINT_SPEED)):
         data.setpoints[name] = _float_series(reader, rel)
@@ -184,6 +250,37 @@ def _none_if_inf(x):
     return x if math.isfinite(x) else None
 
 
+def _reference_trajectory(data: RunData, name: str):
+    """(stamps, x_d) of an axis from the controller internals, or None: heading x_d; pitch x_d
+    in direct pitch mode; depth the depth setpoint in depth mode (no reference filter)."""
+    from lauv_control.core.internals import PITCH_MODES
+
+    src = data.internals.get("heading" if name == "heading" else "pitch") or {}
+    if "stamp_s" not in src or "x_d" not in src:
+        return None
+    t = src["stamp_s"]
+    if name == "heading":
+        sel = src.get("mode", np.ones_like(t)) > 0
+        v = src["x_d"]
+    elif name == "pitch":
+        sel = src.get("mode", np.zeros_like(t)) == PITCH_MODES["pitch"]
+        v = src["x_d"]
+    else:
+        sel = src.get("mode", np.zeros_like(t)) == PITCH_MODES["depth"]
+        v = src.get("depth_setpoint", np.full(t.shape, np.nan))
+    sel &= np.isfinite(v)
+    if np.count_nonzero(sel) < 2:
+        return None
+    return t[sel], v[sel]
+
+
+def _truth_at(data: RunData, col: int, t: np.ndarray, angle: bool) -> np.ndarray:
+    v = data.truth_eta.v[:, col]
+    if angle:
+        v = np.unwrap(v)
+    return np.interp(t, data.truth_eta.t, v)
+
+
 def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: float,
           fin: str | None) -> dict | None:
     from lauv_control.core import metrics as M
@@ -202,15 +299,41 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
     t, y, r = t[ok], y[ok], r[ok]
     if t.size < 2:
         return None
-    os_abs = M.overshoot(t, r, y, angle)
+    steps_ok = len(M.find_steps(r, angle)) <= MAX_STEPS
+    os_abs = M.overshoot(t, r, y, angle) if steps_ok else None
+    sss = M.steady_state_stats(t, r, y, angle, from_first_step=True)
     out = {
         "rms_error": M.rms_error(t, r, y, angle) * scale,
         "max_abs_error": M.max_abs_error(t, r, y, angle) * scale,
-        "overshoot_pct": M.overshoot_pct(t, r, y, angle),
+        "overshoot_pct": M.overshoot_pct(t, r, y, angle) if steps_ok else None,
         "overshoot": None if os_abs is None else os_abs * scale,
-        "settling_time_s": _none_if_inf(M.settling_time_s(t, r, y, angle)),
+        "settling_time_s": _none_if_inf(M.settling_time_s(t, r, y, angle)) if steps_ok else None,
         "steady_state_error": M.steady_state_error(t, r, y, angle) * scale,
+        "sse_worst": None if sss is None else sss["worst"] * scale,
+        "sse_mean": None if sss is None else sss["mean"] * scale,
+        "tracking_rms": None, "tracking_max": None,
+        "dist_peak": None, "dist_peak_time": None, "dist_recovery": None,
     }
+    # tracking against the reference trajectory x_d of the controller internals
+    err_t, err = t, M.error(r, y, angle)
+    traj = _reference_trajectory(data, name)
+    if traj is not None:
+        ti, xd = traj
+        m = (ti >= t[0]) & (ti <= t[-1])
+        if np.count_nonzero(m) >= 2:
+            ti, xd = ti[m], xd[m]
+            yi = _truth_at(data, y_col, ti, angle)
+            out["tracking_rms"] = M.rms_error(ti, xd, yi, angle) * scale
+            out["tracking_max"] = M.max_abs_error(ti, xd, yi, angle) * scale
+            err_t, err = ti, M.error(xd, yi, angle)
+    # step disturbance
+    if str(data.simulator.get("disturbance_kind", "none")) == "step":
+        t_on = float(data.simulator.get("disturbance_start_s", 0.0))
+        resp = M.disturbance_response(err_t, err, t_on, DISTURBANCE_TOL[name], angle=angle)
+        if resp is not None:
+            out["dist_peak"] = resp["peak"] * scale
+            out["dist_peak_time"] = resp["peak_time_s"]
+            out["dist_recovery"] = _none_if_inf(resp["recovery_time_s"])
     if fin is not None:
         a = data.actuators.get(fin, _empty())
         m = (a.t >= t[0]) & (a.t <= t[-1]) if not a.empty else np.zeros(0, bool)
@@ -219,6 +342,39 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
         else:
             out["tv"] = M.total_variation_rate(a.t[m], a.v[m])
             out["sat"] = M.saturation_pct(a.v[m], data.fin_limit_rad)
+    return out
+
+
+def _extra(block: dict, unit: str) -> dict:
+    """The issue-17 keys of an axis block (docs/metrics.md)."""
+    return {f"tracking_rms_error_{unit}": block["tracking_rms"],
+            f"tracking_max_abs_error_{unit}": block["tracking_max"],
+            f"steady_state_error_after_first_step_worst_{unit}": block["sse_worst"],
+            f"steady_state_error_after_first_step_mean_{unit}": block["sse_mean"],
+            f"disturbance_peak_{unit}": block["dist_peak"],
+            "disturbance_peak_time_s": block["dist_peak_time"],
+            "disturbance_recovery_time_s": block["dist_recovery"]}
+
+
+def _nees(data: RunData, t: np.ndarray, m: np.ndarray) -> dict:
+    """Attitude and position NEES fractions of the nav samples ``m`` (truth interpolated at t)."""
+    from lauv_control.core import metrics as M
+
+    out = {"nees_attitude_fraction_in_95": None, "nees_attitude_mean": None,
+           "nees_position_fraction_in_95": None, "nees_position_mean": None}
+    cov = data.nav_pose_cov
+    if cov.shape[0] != data.nav_eta.t.size:
+        return out
+    cov = cov[m]
+    nav = data.nav_eta.v[m]
+    att_t = np.column_stack([_truth_at(data, c, t, angle=True) for c in (3, 4, 5)])
+    att_e = (nav[:, 3:6] - att_t + np.pi) % (2.0 * np.pi) - np.pi
+    pos_e = nav[:, 0:3] - np.column_stack([_truth_at(data, c, t, angle=False) for c in range(3)])
+    for key, e, P in (("attitude", att_e, cov[:, 3:6, 3:6]), ("position", pos_e, cov[:, 0:3, 0:3])):
+        res = M.nees_fraction(e, P)
+        if res is not None:
+            out[f"nees_{key}_fraction_in_95"] = res["fraction_in_bounds"]
+            out[f"nees_{key}_mean"] = res["mean_nees"]
     return out
 
 
@@ -261,6 +417,7 @@ def _observer(data: RunData) -> dict | None:
         "position_rms_error_m": math.sqrt(pos_rms2),
         "final_position_error_m": final,
         "pitch_rms_error_deg": math.degrees(M.rms_error(t, nav_e[:, 4], th_t)),
+        **_nees(data, t, m),
     }
 
 
@@ -310,16 +467,16 @@ def compute_report(data: RunData) -> dict:
             "rms_error_deg": h["rms_error"], "max_abs_error_deg": h["max_abs_error"],
             "overshoot_pct": h["overshoot_pct"], "settling_time_s": h["settling_time_s"],
             "steady_state_error_deg": h["steady_state_error"],
-            "rudder_tv_rad_s": h["tv"], "rudder_saturation_pct": h["sat"]},
+            "rudder_tv_rad_s": h["tv"], "rudder_saturation_pct": h["sat"], **_extra(h, "deg")},
         "pitch": None if p is None else {
             "rms_error_deg": p["rms_error"], "max_abs_error_deg": p["max_abs_error"],
             "overshoot_pct": p["overshoot_pct"], "settling_time_s": p["settling_time_s"],
             "steady_state_error_deg": p["steady_state_error"],
-            "elevator_tv_rad_s": p["tv"], "elevator_saturation_pct": p["sat"]},
+            "elevator_tv_rad_s": p["tv"], "elevator_saturation_pct": p["sat"], **_extra(p, "deg")},
         "depth": None if d is None else {
             "rms_error_m": d["rms_error"], "max_abs_error_m": d["max_abs_error"],
             "overshoot_m": d["overshoot"], "settling_time_s": d["settling_time_s"],
-            "steady_state_error_m": d["steady_state_error"]},
+            "steady_state_error_m": d["steady_state_error"], **_extra(d, "m")},
         "observer": _observer(data),
         "timing": {
             "real_time_factor": opt_float(rec.get("real_time_factor")),
