@@ -18,7 +18,8 @@ DURATION_S = 30.0
 NOMINAL_HZ = {"truth/odometry": 50, "nav/odometry": 50, "sensors/imu": 50, "sensors/depth": 50,
               "sensors/dvl": 5, "sensors/gps": 1, "actuators/rudder": 50, "actuators/elevator": 50,
               "actuators/propeller": 50, "/clock": 50, "setpoint/heading": 0.2,
-              "setpoint/depth": 0.2, "setpoint/pitch": 0.1, "setpoint/speed": 0.1}
+              "setpoint/depth": 0.2, "setpoint/pitch": 0.1, "setpoint/speed": 0.1,
+              "control/heading/state": 50, "control/pitch/state": 50, "control/speed/state": 50}
 
 
 def test_five_times_nominal_rates_zero_loss(rclpy_context, processes, tmp_path):

@@ -83,8 +83,9 @@ def test_pitch_block_second_order(synthetic, report):
     outside = np.flatnonzero(np.abs(e[after]) > 0.02 * spec.theta1)
     close(rep["settling_time_s"], (outside[-1] + 1) * spec.dt)
     close(rep["elevator_tv_rad_s"], 2 * (spec.fin_limit - spec.fin_base) / spec.duration_s)
-    assert set(rep) == {"rms_error_deg", "max_abs_error_deg", "overshoot_pct", "settling_time_s",
-                        "steady_state_error_deg", "elevator_tv_rad_s", "elevator_saturation_pct"}
+    assert {"rms_error_deg", "max_abs_error_deg", "overshoot_pct", "settling_time_s",
+            "steady_state_error_deg", "elevator_tv_rad_s", "elevator_saturation_pct"} <= set(rep)
+    assert rep["tracking_rms_error_deg"] is None    # no controller internals in the file
 
 
 def test_depth_not_exercised_is_null_and_top_level(synthetic, report):
@@ -107,8 +108,8 @@ def test_depth_block_second_order(tmp_path):
     rep = R.compute_report(data)
     assert rep["pitch"] is None
     d = rep["depth"]
-    assert set(d) == {"rms_error_m", "max_abs_error_m", "overshoot_m", "settling_time_s",
-                      "steady_state_error_m"}
+    assert {"rms_error_m", "max_abs_error_m", "overshoot_m", "settling_time_s",
+            "steady_state_error_m"} <= set(d)
     z = spec.zeta
     close(d["overshoot_m"], spec.depth1 * math.exp(-z * math.pi / math.sqrt(1 - z * z)))
     close(d["max_abs_error_m"], spec.depth1)
