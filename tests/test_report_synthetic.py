@@ -58,7 +58,10 @@ def test_heading_block_matches_hand_computation(synthetic, report):
     path, spec = synthetic
     rep = report
     want = hand_heading(spec)
-    assert set(rep["heading"]) == set(want)
+    assert set(want) <= set(rep["heading"])
+    # the synthetic recording has no controller internals and no step disturbance
+    assert rep["heading"]["tracking_rms_error_deg"] is None
+    assert rep["heading"]["disturbance_peak_deg"] is None
     for k, v in want.items():
         close(rep["heading"][k], v)
     assert rep["heading"]["settling_time_s"] == pytest.approx(501 / 64, rel=REL)
@@ -80,8 +83,9 @@ def test_pitch_block_second_order(synthetic, report):
     outside = np.flatnonzero(np.abs(e[after]) > 0.02 * spec.theta1)
     close(rep["settling_time_s"], (outside[-1] + 1) * spec.dt)
     close(rep["elevator_tv_rad_s"], 2 * (spec.fin_limit - spec.fin_base) / spec.duration_s)
-    assert set(rep) == {"rms_error_deg", "max_abs_error_deg", "overshoot_pct", "settling_time_s",
-                        "steady_state_error_deg", "elevator_tv_rad_s", "elevator_saturation_pct"}
+    assert {"rms_error_deg", "max_abs_error_deg", "overshoot_pct", "settling_time_s",
+            "steady_state_error_deg", "elevator_tv_rad_s", "elevator_saturation_pct"} <= set(rep)
+    assert rep["tracking_rms_error_deg"] is None    # no controller internals in the file
 
 
 def test_depth_not_exercised_is_null_and_top_level(synthetic, report):
@@ -104,8 +108,8 @@ def test_depth_block_second_order(tmp_path):
     rep = R.compute_report(data)
     assert rep["pitch"] is None
     d = rep["depth"]
-    assert set(d) == {"rms_error_m", "max_abs_error_m", "overshoot_m", "settling_time_s",
-                      "steady_state_error_m"}
+    assert {"rms_error_m", "max_abs_error_m", "overshoot_m", "settling_time_s",
+            "steady_state_error_m"} <= set(d)
     z = spec.zeta
     close(d["overshoot_m"], spec.depth1 * math.exp(-z * math.pi / math.sqrt(1 - z * z)))
     close(d["max_abs_error_m"], spec.depth1)

@@ -39,6 +39,9 @@ class RunData:
     truth_nu: Series = field(default_factory=lambda: _empty(6))
     nav_eta: Series = field(default_factory=lambda: _empty(6))
     nav_nu: Series = field(default_factory=lambda: _empty(6))
+    nav_pose_cov: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 6)))  # NED, per nav sample
+    internals: dict = field(default_factory=dict)   # axis -> {field: array} (control/<axis>/state)
+    simulator: dict = field(default_factory=dict)   # lauv_simulator parameters of the run (if recorded)
     setpoints: dict = field(default_factory=dict)   # name -> Series (heading, depth, pitch, speed)
     actuators: dict = field(default_factory=dict)   # name -> Series (rudder, elevator, propeller)
     t0: float = 0.0                                  # s, the time origin of the plots
