@@ -18,7 +18,7 @@ as inside the cores (heading: compass, rad in [-pi, pi); pitch: nose up; depth: 
 - ``y``, ``y_rate``: the estimated angle and rate the law used (rad, rad/s);
 - ``s``: SMC sliding variable (rad/s); ``s1``, ``s2``: MSS/DSC surfaces (rad, rad/s);
 - ``d_hat``: the adapted disturbance estimate of SMC/MSS/DSC (rad/s^2), NaN for PID;
-- ``law``: index of the law in ``lauv_control.core.common.LAWS`` (0 smc, 1 mss, 2 dsc, 3 pid);
+- ``law``: index of the law in the registry's ``lauv_control.core.laws.law_names()`` (0 smc, 1 mss, 2 dsc, 3 pid);
 - ``mode``: heading 0 = no setpoint yet (holding the first measured heading), 1 = tracking;
   pitch 0 = no setpoint yet (elevator neutral), 1 = depth mode, 2 = direct pitch mode;
 - ``command``: the fin command published this period (rad).
@@ -36,7 +36,8 @@ import math
 
 from lauv_msgs_py.core.errors import LauvValueError
 
-from .common import HEADING, LAWS
+from .common import HEADING
+from .laws import law_names
 
 NAN = math.nan
 
@@ -71,7 +72,7 @@ def law_values(law) -> dict:
             "s1": _opt(law, "S1") if sliding else NAN,
             "s2": _opt(law, "S2") if sliding else NAN,
             "d_hat": _opt(law, "d_hat") if (smc or sliding) else NAN,
-            "law": float(LAWS.index(name)) if name in LAWS else NAN}
+            "law": float(law_names().index(name)) if name in law_names() else NAN}
 
 
 def attitude_values(ctrl, stamp_s: float, setpoint: float, x, command: float, mode: float) -> dict:
