@@ -94,6 +94,7 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
     TH = np.zeros(K)
     S = np.zeros(K)
     h = dt_control / substeps
+    env_const = None if callable(env) else (env or Environment.calm())
     for k in range(K):
         t = k * dt_control
         x = state.x
@@ -112,13 +113,13 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
             D[k] = ds
         ru = hc.update(x, hs, dt_control)
         rpm = sc.update(x, schedule_value(speed, t), dt_control)
-        cmd = np.array([ru, el, rpm])
+        cmd = [ru, el, rpm]
         rpm_prev = rpm
         T[k], X[k], C[k], H[k], TH[k] = t, x, cmd, hs, pc.theta_ref
         S[k] = getattr(hc.law, "s", math.nan)
         if k == n:
             break
         for i in range(substeps):
-            e = env(t + i * h) if callable(env) else (env or Environment.calm())
+            e = env(t + i * h) if env_const is None else env_const
             state = plant.step(state, cmd, h, plant_params, e)
     return Result(T, X, C, H, P, D, TH, S, laws={"heading": hc.law, "pitch": pc.pitch.law})

@@ -127,10 +127,11 @@ class AxisModel:
         return float(x[11] if self.axis == HEADING else x[10])
 
     def _accel(self, x):
+        """(f_0, f_1, g_0, g_1) of the reduced model at x (``reduced.*_accel_floats``)."""
         u = self.speed(x)
         if self.axis == HEADING:
-            return reduced.steering_accel(self.vel, float(x[11]), u, self.p)
-        return reduced.diving_accel(self.heave(x, u), float(x[10]), float(x[4]), u, self.p)
+            return reduced.steering_accel_floats(self.vel, float(x[11]), u, self.p)
+        return reduced.diving_accel_floats(self.heave(x, u), float(x[10]), float(x[4]), u, self.p)
 
     @staticmethod
     def heave(x, u_w: float) -> float:
@@ -143,8 +144,8 @@ class AxisModel:
 
     def accel(self, x):
         """(f, b) of rate_dot = f + b * fin at the estimate x (rad/s^2, rad/s^2 per rad)."""
-        f, g = self._accel(x)
-        return float(f[1]), float(g[1])
+        _, f1, _, g1 = self._accel(x)
+        return float(f1), float(g1)
 
     def advance(self, x, fin: float, dt: float) -> None:
         """Observer step over dt with the applied rudder (heading only)."""
@@ -153,7 +154,7 @@ class AxisModel:
         r = float(x[11])
         if self.rate_hat is None:
             self.rate_hat = r
-        f, g = self._accel(x)
+        f0, f1, g0, g1 = self._accel(x)
         innov = r - self.rate_hat
-        self.vel = float(np.clip(self.vel + dt * (f[0] + g[0] * fin + self.L[0] * innov), -1.0, 1.0))
-        self.rate_hat = self.rate_hat + dt * (f[1] + g[1] * fin + self.L[1] * innov)
+        self.vel = float(min(max(self.vel + dt * (f0 + g0 * fin + self.L[0] * innov), -1.0), 1.0))
+        self.rate_hat = self.rate_hat + dt * (f1 + g1 * fin + self.L[1] * innov)

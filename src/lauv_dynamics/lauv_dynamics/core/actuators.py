@@ -40,15 +40,22 @@ def actuator_step(actual, command, dt: float, p: VehicleParams) -> np.ndarray:
 
 def actuator_step_scalar(actual, command, dt: float, p: VehicleParams) -> np.ndarray:
     """:func:`actuator_step` for one vehicle, on floats (same arithmetic, less overhead)."""
-    ar, ae, an = (float(v) for v in actual)
-    cr, ce, cn = (float(v) for v in command)
+    return np.array(actuator_step_floats(actual, command, dt, p))
+
+
+def _clip(v, lo, hi):
+    return lo if v < lo else (hi if v > hi else v)
+
+
+def actuator_step_floats(actual, command, dt: float, p: VehicleParams) -> list:
+    """:func:`actuator_step` for one vehicle as a list of 3 floats (same arithmetic)."""
+    ar, ae, an = actual
+    cr, ce, cn = command
+    ar, ae, an, cr, ce, cn = float(ar), float(ae), float(an), float(cr), float(ce), float(cn)
     fm, lim = p.fin_max_rad, p.fin_rate_max_rad_s * dt
     kf = 1.0 - math.exp(-dt / p.fin_time_constant_s)
     kp = 1.0 - math.exp(-dt / p.prop_time_constant_s)
-
-    def clip(v, lo, hi):
-        return lo if v < lo else (hi if v > hi else v)
-
-    out = [clip(a + clip(kf * (clip(c, -fm, fm) - a), -lim, lim), -fm, fm) for a, c in ((ar, cr), (ae, ce))]
-    out.append(clip(an + kp * (clip(cn, 0.0, p.rpm_max) - an), 0.0, p.rpm_max))
-    return np.array(out)
+    clip = _clip
+    return [clip(ar + clip(kf * (clip(cr, -fm, fm) - ar), -lim, lim), -fm, fm),
+            clip(ae + clip(kf * (clip(ce, -fm, fm) - ae), -lim, lim), -fm, fm),
+            clip(an + kp * (clip(cn, 0.0, p.rpm_max) - an), 0.0, p.rpm_max)]

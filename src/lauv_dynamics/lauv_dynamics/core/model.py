@@ -89,8 +89,16 @@ class Environment:
 
     @classmethod
     def calm(cls) -> "Environment":
-        """No current, no disturbance."""
-        return cls()
+        """No current, no disturbance (one shared instance: it is frozen and read-only)."""
+        if cls is not Environment:
+            return cls()
+        global _CALM
+        if _CALM is None:
+            _CALM = cls()
+        return _CALM
+
+
+_CALM = None
 
 
 @dataclass(frozen=True)
@@ -332,11 +340,17 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
 
 
 def _env_parts(env: Environment | None):
+    """(current as a list or None if zero, disturbance as a list or None if zero); cached on the
+    (frozen, read-only) environment."""
     if env is None:
         return None, None
-    vc = env.current_ned
-    td = env.tau_disturbance
-    return (vc.tolist() if vc.any() else None), (td.tolist() if td.any() else None)
+    parts = env.__dict__.get("_lauv_parts")
+    if parts is None:
+        vc = env.current_ned
+        td = env.tau_disturbance
+        parts = (vc.tolist() if vc.any() else None), (td.tolist() if td.any() else None)
+        object.__setattr__(env, "_lauv_parts", parts)
+    return parts
 
 
 def state_derivative(x, actuators, p: VehicleParams, env: Environment | None = None,

@@ -8,13 +8,14 @@ good state). Pitch at +/-90 deg raises model.GimbalLockError (the LAUV never get
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from lauv_msgs_py.core.errors import LauvValueError
 
-from .actuators import actuator_step, actuator_step_scalar
+from .actuators import actuator_step, actuator_step_floats
 from .integrator import rk4_step
 from .model import (ALL_TERMS, Environment, Terms, _derivative, _env_parts, _ScalarLib, consts,
                     floating_depth, state_derivative_batch)
@@ -42,6 +43,18 @@ class PlantState:
         object.__setattr__(self, "x", _frozen(self.x, (12,)))
         object.__setattr__(self, "actuators", _frozen(self.actuators, (3,)))
 
+    @classmethod
+    def _of_lists(cls, x: list, actuators: list) -> "PlantState":
+        """The state of x (12 floats) and actuators (3 floats), as ``__init__`` makes it."""
+        obj = object.__new__(cls)
+        xa = np.array(x)
+        xa.setflags(write=False)
+        aa = np.array(actuators)
+        aa.setflags(write=False)
+        object.__setattr__(obj, "x", xa)
+        object.__setattr__(obj, "actuators", aa)
+        return obj
+
     @property
     def eta(self) -> np.ndarray:
         return self.x[:6]
@@ -67,10 +80,14 @@ def rigid_body_step(x, actuators, dt: float, p: VehicleParams, env: Environment 
     Classical RK4, the same arithmetic as ``integrator.rk4_step(model.state_derivative, ...)``
     (a test checks they agree to 1e-12) but on Python floats, without per-stage array overhead.
     """
+    return np.array(_rigid_body_step_floats(np.asarray(x, dtype=float).tolist(),
+                                            np.asarray(actuators, dtype=float).tolist(), dt, p, env, terms))
+
+
+def _rigid_body_step_floats(x0: list, a: list, dt: float, p: VehicleParams, env, terms) -> list:
+    """``rigid_body_step`` on lists of floats (x (12,), actuators (3,)) -> list (12,)."""
     K = consts(p)
     vc, td = _env_parts(env)
-    a = np.asarray(actuators, dtype=float).tolist()
-    x0 = np.asarray(x, dtype=float).tolist()
     h = float(dt)
     h2 = 0.5 * h
     f = _derivative
@@ -79,18 +96,17 @@ def rigid_body_step(x, actuators, dt: float, p: VehicleParams, env: Environment 
     k3 = f(K, _ScalarLib, [xi + h2 * ki for xi, ki in zip(x0, k2)], a, vc, td, terms)
     k4 = f(K, _ScalarLib, [xi + h * ki for xi, ki in zip(x0, k3)], a, vc, td, terms)
     h6 = h / 6.0
-    return np.array([xi + h6 * (b1 + 2.0 * (b2 + b3) + b4)
-                     for xi, b1, b2, b3, b4 in zip(x0, k1, k2, k3, k4)])
+    return [xi + h6 * (b1 + 2.0 * (b2 + b3) + b4) for xi, b1, b2, b3, b4 in zip(x0, k1, k2, k3, k4)]
 
 
 def step(state: PlantState, command, dt: float, p: VehicleParams, env: Environment | None = None,
          terms: Terms = ALL_TERMS) -> PlantState:
     """One physics step: servo toward ``command`` (3,), then RK4 of the rigid body over dt (s)."""
-    act = actuator_step_scalar(state.actuators, command, dt, p)
-    x = rigid_body_step(state.x, act, dt, p, env, terms)
-    if not np.all(np.isfinite(x)):
+    act = actuator_step_floats(state.actuators.tolist(), command, dt, p)
+    x = _rigid_body_step_floats(state.x.tolist(), act, dt, p, env, terms)
+    if not all(map(math.isfinite, x)):
         raise NonFiniteStateError(f"non-finite state after step from x={state.x.tolist()}")
-    return PlantState(x=x, actuators=act)
+    return PlantState._of_lists(x, act)
 
 
 def simulate(state: PlantState, command, duration_s: float, dt: float, p: VehicleParams,

@@ -81,8 +81,11 @@ def _minv(p, which: str) -> np.ndarray:
 
 
 def _minv_floats(p, which: str):
-    _minv(p, which)
-    return _MINV_CACHE[(id(p), which)][2]
+    hit = _MINV_CACHE.get((id(p), which))
+    if hit is None or hit[0] is not p:
+        _minv(p, which)
+        hit = _MINV_CACHE[(id(p), which)]
+    return hit[2]
 
 
 def _c_a(added_mass_coriolis) -> float:
@@ -107,6 +110,12 @@ def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
 
     v sway (m/s), r yaw rate (rad/s), u surge (m/s). Returns (f (2,), g (2,)).
     """
+    f0, f1, g0, g1 = steering_accel_floats(v, r, u, p, added_mass_coriolis)
+    return np.array([f0, f1]), np.array([g0, g1])
+
+
+def steering_accel_floats(v: float, r: float, u: float, p, added_mass_coriolis=None) -> tuple:
+    """``steering_accel`` as the four floats (f_v, f_r, g_v, g_r), for the small-system fast paths."""
     c = _c_a(added_mass_coriolis)
     Y = ((p.Y_v + p.Y_uv * u) * v + p.Y_vv * abs(v) * v
          + (p.Y_r + p.Y_ur * u) * r + p.Y_rr * abs(r) * r
@@ -116,9 +125,8 @@ def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
          + c * (p.Y_vdot - p.X_udot) * u * v - p.m * p.x_g * u * r)
     a, b, c_, d = _minv_floats(p, "s")
     uu = u * abs(u)
-    f = np.array([a * Y + b * N, c_ * Y + d * N])
-    g = np.array([(a * p.Y_uudr + b * p.N_uudr) * uu, (c_ * p.Y_uudr + d * p.N_uudr) * uu])
-    return f, g
+    return (a * Y + b * N, c_ * Y + d * N,
+            (a * p.Y_uudr + b * p.N_uudr) * uu, (c_ * p.Y_uudr + d * p.N_uudr) * uu)
 
 
 def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None):
@@ -126,20 +134,29 @@ def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_corio
 
     w heave (m/s), q pitch rate (rad/s), theta pitch (rad), u surge (m/s).
     """
+    f0, f1, g0, g1 = diving_accel_floats(w, q, theta, u, p, added_mass_coriolis)
+    return np.array([f0, f1]), np.array([g0, g1])
+
+
+def diving_accel_floats(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None,
+                        cos_theta=None, sin_theta=None) -> tuple:
+    """``diving_accel`` as the four floats (f_w, f_q, g_w, g_q); ``cos_theta`` / ``sin_theta``:
+    cos / sin of theta when the caller has them (the same values, not computed twice)."""
+    cth = math.cos(theta) if cos_theta is None else cos_theta
+    sth = math.sin(theta) if sin_theta is None else sin_theta
     c = _c_a(added_mass_coriolis)
     Z = ((p.Z_w + p.Z_uw * u) * w + p.Z_ww * abs(w) * w
          + (p.Z_q + p.Z_uq * u) * q + p.Z_qq * abs(q) * q
          + (p.m - c * p.X_udot) * u * q + p.m * p.z_g * q * q
-         + (p.W - p.B) * math.cos(theta))
+         + (p.W - p.B) * cth)
     M = ((p.M_w + p.M_uw * u) * w + p.M_ww * abs(w) * w
          + (p.M_q + p.M_uq * u) * q + p.M_qq * abs(q) * q
          + c * (p.X_udot - p.Z_wdot) * u * w - p.m * p.z_g * q * w - p.m * p.x_g * u * q
-         - p.z_g * p.W * math.sin(theta) - p.x_g * p.W * math.cos(theta))
+         - p.z_g * p.W * sth - p.x_g * p.W * cth)
     a, b, c_, d = _minv_floats(p, "d")
     uu = u * abs(u)
-    f = np.array([a * Z + b * M, c_ * Z + d * M])
-    g = np.array([(a * p.Z_uuds + b * p.M_uuds) * uu, (c_ * p.Z_uuds + d * p.M_uuds) * uu])
-    return f, g
+    return (a * Z + b * M, c_ * Z + d * M,
+            (a * p.Z_uuds + b * p.M_uuds) * uu, (c_ * p.Z_uuds + d * p.M_uuds) * uu)
 
 
 def steering_rhs(x, rudder: float, u: float, p, added_mass_coriolis=None) -> np.ndarray:

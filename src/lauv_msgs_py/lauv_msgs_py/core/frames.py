@@ -49,6 +49,9 @@ def _vec3(v, name: str) -> np.ndarray:
 
 def wrap_angle(angle):
     """Smallest signed angle: map any real angle (rad) to [-pi, pi) (Fossen's ``ssa``)."""
+    if type(angle) is float or type(angle) is np.float64:
+        # a scalar: Python's float % is the same IEEE operation as numpy's remainder
+        return float((angle + math.pi) % (2.0 * math.pi) - math.pi)
     a = np.asarray(angle, dtype=float)
     out = (a + np.pi) % (2.0 * np.pi) - np.pi
     return float(out) if out.ndim == 0 else out
