@@ -138,7 +138,7 @@ def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_corio
     return np.array([f0, f1]), np.array([g0, g1])
 
 
-def diving_accel_floats(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None,
+def diving_accel_floats(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None, *,
                         cos_theta=None, sin_theta=None) -> tuple:
     """``diving_accel`` as the four floats (f_w, f_q, g_w, g_q); ``cos_theta`` / ``sin_theta``:
     cos / sin of theta when the caller has them (the same values, not computed twice)."""

@@ -29,7 +29,7 @@ import numpy as np
 
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core import thruster
-from lauv_dynamics.core.integrator import rk4_step
+from lauv_dynamics.core.integrator import rk4_step, rk4_step_floats
 from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
 
 from . import navigation as navmod
@@ -139,35 +139,66 @@ class Estimator:
         return np.array([x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1]
                                 - p.z_g * p.W * math.sin(x[0])) / m])
 
-    def _step_model(self, s: EstimatorState, dt: float) -> EstimatorState:
-        """Open-loop model prediction over dt (s) with the latest commands."""
+    def _roll_f_floats(self, x) -> list:
+        """``_roll_f`` on floats (the same operations): x = [phi, p] -> [phi_dot, p_dot]."""
         p = self.p
-        fins = act.actuator_step(s.fins, s.cmd, dt, p)
-        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[0], s.steer[1], s.dive[0], s.dive[1])
-        phi, theta = s.roll[0], s.dive[2]
+        return [x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1] - p.z_g * p.W * math.sin(x[0]))
+                / (p.Ixx - p.K_pdot)]
+
+    def _step_model(self, s: EstimatorState, dt: float) -> EstimatorState:
+        """Open-loop model prediction over dt (s) with the latest commands.
+
+        The small models are integrated on Python floats (``rk4_step_floats`` of
+        ``smo.steering_f_floats`` / ``diving_f_floats``: the same operations as ``rk4_step`` of
+        ``steering_f`` / ``diving_f`` on arrays, so the same values); with adaptation the
+        steering model and its sensitivity stay on arrays.
+        """
+        p = self.p
+        fins_l = act.actuator_step_floats(s.fins.tolist(), s.cmd.tolist(), dt, p)
+        fins = np.array(fins_l)
+        st0, dv0, rl0 = s.steer.tolist(), s.dive.tolist(), s.roll.tolist()
+        u0 = s.u
+        u = u0 + dt * self._surge_dot(u0, fins_l[2], st0[0], st0[1], dv0[0], dv0[1])
+        phi, theta = rl0[0], dv0[2]
+        sphi, cphi = math.sin(phi), math.cos(phi)
         gs = self.cfg.steering
-        if gs.adapt:
-            th = np.zeros(2) if s.adapt is None else s.adapt
-            sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
-            A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
-            sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
-            s = replace(s, adapt=th, sens=sens)
-        else:
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
+        if not gs.adapt:
+            steer = rk4_step_floats(smo.steering_f_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi,
+                                    max(math.cos(theta), 0.1), p)
+            steer[2] = wrap_angle(steer[2])
+            steer = np.array(steer)
+            dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
+                                            sphi, cphi, p))
+            roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
+            return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0)
+        # adaptation: the steering model with the adapted parameters, and its sensitivity
+        phi, theta = s.roll[0], s.dive[2]
+        th = np.zeros(2) if s.adapt is None else s.adapt
+        sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
+        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
+        A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
+        sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
+        s = replace(s, adapt=th, sens=sens)
         dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
         roll = rk4_step(self._roll_f, s.roll, dt)
         steer[2] = wrap_angle(steer[2])
+        return self._step_rest(s, dt, fins, u, steer, dive, roll, float(phi), float(theta), st0, dv0)
+
+    def _step_rest(self, s: EstimatorState, dt: float, fins, u, steer, dive, roll, phi, theta,
+                   st0, dv0) -> EstimatorState:
+        """Navigation and covariance prediction of ``_step_model`` (st0, dv0: the old steer and
+        dive states as lists)."""
+        p = self.p
         # horizontal velocity for navigation
-        R = euler_to_rotation(phi, theta, s.steer[2])
+        R = euler_to_rotation(phi, theta, st0[2])
         dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
         if dvl_ok:
             nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
         else:
-            v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+            v_w = R @ np.array([s.u, st0[0], dv0[0]])
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
         Ps, Pd = self._covs(s)
-        Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p,
+        Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
         Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
                                       smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))

@@ -93,6 +93,43 @@ C_STEERING = np.array([[0.0, 0.0, 1.0]])
 C_DIVING = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
+_VALUE_KEYS = (str, float, int, bool)
+
+
+def _identity_lru(maxsize: int):
+    """``functools.lru_cache(maxsize)`` with a front table keyed by the IDENTITY of the
+    arguments other than str / float / int / bool (keyed by value): the frozen parameter records (VehicleParams, SmoGains) hash every field on each
+    call, which costs more than the cached work. A hit in the front table returns what the lru
+    cache returned for the same objects; ``cache_clear`` clears both, ``__wrapped__`` is the
+    uncached function."""
+    def deco(fn):
+        cached = lru_cache(maxsize=maxsize)(fn)
+        front: dict = {}
+
+        def get(*args):
+            key = tuple(a if type(a) in _VALUE_KEYS else id(a) for a in args)
+            hit = front.get(key)
+            if hit is not None and all(a is b or type(a) in _VALUE_KEYS for a, b in zip(hit[0], args)):
+                return hit[1]
+            res = cached(*args)
+            if len(front) >= 4 * maxsize:
+                front.clear()
+            front[key] = (args, res)
+            return res
+
+        def cache_clear():
+            front.clear()
+            cached.cache_clear()
+
+        get.cache_clear = cache_clear
+        get.cache_info = cached.cache_info
+        get.__wrapped__ = fn
+        get.__doc__ = fn.__doc__
+        get.__name__ = fn.__name__
+        return get
+    return deco
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
@@ -182,7 +219,7 @@ def injection(e, d: SmoDesign) -> np.ndarray:
 _U_QUANTUM = 0.05   # m/s: gains are re-designed when the speed estimate moves by this much
 
 
-@lru_cache(maxsize=256)
+@_identity_lru(maxsize=256)
 def _design_cached(kind: str, u_q: float, p, gains: SmoGains) -> SmoDesign:
     A, C = _linear_cached(kind, u_q, p, len(gains.poles))
     return design(A, C, gains, u_q)
@@ -253,7 +290,7 @@ def _leading_levels(max_level: float):
         yield lev
 
 
-@lru_cache(maxsize=256)
+@_identity_lru(maxsize=256)
 def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
     return GainFamily(kind, u_q, p, gains)
 
@@ -315,25 +352,25 @@ def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: f
     N = (rel * (abs((p.N_v + p.N_uv * u) * v) + abs(p.N_vv * v * v) + abs((p.Y_vdot - p.X_udot) * u * v))
          + rd * (abs((p.N_r + p.N_ur * u) * r) + abs(p.N_rr * r * r)) + rf * abs(p.N_uudr * uu * rudder))
     m00, m01, m10, m11 = _minv_abs(p, "steering")
-    f, g = reduced.steering_accel(v, r, u, p)
-    r_dot = f[1] + g[1] * rudder
+    _, f1, _, g1 = reduced.steering_accel_floats(v, r, u, p)
+    r_dot = f1 + g1 * rudder
     frac = abs(p.N_rdot) / (p.Izz - p.N_rdot)
     F_v = m00 * Y + m01 * N
     F_r = m10 * Y + m11 * N + rel * frac * abs(r_dot)
     return float(F_v), float(F_r)
 
 
-@lru_cache(maxsize=16)
+@_identity_lru(maxsize=16)
 def _steering_minv(p) -> np.ndarray:
     return np.linalg.inv(reduced.steering_mass(p))
 
 
-@lru_cache(maxsize=16)
+@_identity_lru(maxsize=16)
 def _diving_minv(p) -> np.ndarray:
     return np.linalg.inv(reduced.diving_mass(p))
 
 
-@lru_cache(maxsize=32)
+@_identity_lru(maxsize=32)
 def _minv_abs(p, kind: str) -> tuple:
     """|M^-1| of the steering or diving mass matrix, row-major, as floats (cached)."""
     minv = _steering_minv(p) if kind == "steering" else _diving_minv(p)
@@ -360,8 +397,8 @@ def diving_error_bound(w: float, q: float, theta: float, u: float, elevator: flo
     M = (abs((p.M_w + p.M_uw * u) * w) + abs(p.M_ww * w * w) + abs((p.M_q + p.M_uq * u) * q)
          + abs(p.M_qq * q * q) + abs((p.X_udot - p.Z_wdot) * u * w) + abs(p.M_uuds * uu * elevator))
     _, _, m10, m11 = _minv_abs(p, "diving")
-    f, g = reduced.diving_accel(w, q, theta, u, p)
-    q_dot = f[1] + g[1] * elevator
+    _, f1, _, g1 = reduced.diving_accel_floats(w, q, theta, u, p)
+    q_dot = f1 + g1 * elevator
     frac = abs(p.M_qdot) / (p.Iyy - p.M_qdot)
     return float(rel * (m10 * Z + m11 * M + frac * abs(q_dot)))
 
@@ -412,6 +449,32 @@ def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p
     if len(x) == 4:
         return np.array([a0, a1 + x[3], psi_dot, 0.0])
     return np.array([a0, a1, psi_dot])
+
+
+def steering_f_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: float, cth: float,
+                      p) -> list:
+    """``steering_f`` (without adaptation) on floats: x a sequence of 3 or 4 floats, the sines and
+    cosines of the held roll and pitch given (sin phi, cos phi, max(cos theta, 0.1)); returns a
+    list. The same IEEE operations in the same order, so the same values."""
+    r = x[1]
+    f0, f1, g0, g1 = reduced.steering_accel_floats(x[0], r, u, p)
+    psi_dot = (q * sphi + r * cphi) / cth
+    if len(x) == 4:
+        return [f0 + g0 * rudder, f1 + g1 * rudder + x[3], psi_dot, 0.0]
+    return [f0 + g0 * rudder, f1 + g1 * rudder, psi_dot]
+
+
+def diving_f_floats(x, elevator: float, u: float, v: float, r: float, sphi: float, cphi: float,
+                    p) -> list:
+    """``diving_f`` on floats (x a sequence of 4 or 5 floats; sin / cos of the held roll given);
+    returns a list, the same values as ``diving_f``."""
+    w, q, theta = x[0], x[1], x[2]
+    ct, st = math.cos(theta), math.sin(theta)
+    f0, f1, g0, g1 = reduced.diving_accel_floats(w, q, theta, u, p, cos_theta=ct, sin_theta=st)
+    z_dot = -u * st + v * ct * sphi + w * ct * cphi
+    if len(x) == 5:
+        return [f0 + g0 * elevator, f1 + g1 * elevator + x[4], q * cphi - r * sphi, z_dot, 0.0]
+    return [f0 + g0 * elevator, f1 + g1 * elevator, q * cphi - r * sphi, z_dot]
 
 
 def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) -> np.ndarray:
@@ -496,6 +559,14 @@ def adapt_step(theta, P_th, sens, e, G, C, R, bound: float, q_walk: float, dt: f
 
 def correct(x, e, d: SmoDesign, dt: float) -> np.ndarray:
     """Injection step x + dt (L e + K sat(e/Phi)) (new array)."""
+    if d.L.shape[1] == 1:
+        # one output: L e and K sat are one product per row, the same on floats
+        e0 = float(e[0])
+        s0 = e0 / float(d.phi[0])
+        s0 = -1.0 if s0 < -1.0 else (1.0 if s0 > 1.0 else s0)
+        return np.array([xi + dt * (li * e0 + ki * s0)
+                         for xi, li, ki in zip(np.asarray(x, dtype=float).tolist(), d.L[:, 0].tolist(),
+                                               d.K[:, 0].tolist())])
     return np.asarray(x, dtype=float) + dt * injection(e, d)
 
 
@@ -545,7 +616,7 @@ def _transition(A, dt: float) -> np.ndarray:
     return F
 
 
-@lru_cache(maxsize=256)
+@_identity_lru(maxsize=256)
 def _linear_cached(kind: str, u_q: float, p, n: int):
     """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
     n is one more than the model's states (shared by the gain designs and the covariance)."""
@@ -596,10 +667,12 @@ def propagate_covariance(P, A, kind: str, dt: float, model_q=None) -> np.ndarray
     """
     P = np.asarray(P, dtype=float)
     F = _transition(A, dt)
-    q = _process_q(kind, P.shape[0])
+    n = P.shape[0]
+    q = _process_q(kind, n)
     if model_q is not None:
         q = q + np.asarray(model_q, dtype=float)
-    return F @ P @ F.T + np.diag(q * dt)
+    # I * (q dt) is diag(q dt), zeros (+0.0) included, without np.diag's Python layer
+    return F @ P @ F.T + _eye(n) * (q * dt)
 
 
 def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarray:
@@ -614,10 +687,47 @@ def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarra
     P = np.asarray(P, dtype=float)
     C = np.atleast_2d(C)
     R = np.atleast_2d(np.asarray(R, dtype=float))
-    S = np.diag(C @ P @ C.T + R).tolist()
+    sel = _selection(C)
+    if sel is None:
+        S = np.diag(C @ P @ C.T + R).tolist()
+    else:
+        # C selects state sel[j] for output j: (C P C^T)_jj is P[sel_j, sel_j] exactly
+        S = [P[k, k] + R[j, j] for j, k in enumerate(sel)]
     N = np.array([math.erf(ph / math.sqrt(2.0 * max(sj, 1e-30))) / ph for ph, sj in zip(d.phi.tolist(), S)])
     G = d.L + d.K * N[None, :]
     if used is not None:
         G = G * np.asarray(used, dtype=float)[None, :]
-    M = _eye(P.shape[0]) - dt * G @ C
+    if sel is None:
+        M = _eye(P.shape[0]) - dt * G @ C
+    else:
+        # (dt G) C puts column j of dt G into column sel_j, exactly; the other columns of I stay
+        M = _eye(P.shape[0]).copy()
+        dG = dt * G
+        for j, k in enumerate(sel):
+            M[:, k] -= dG[:, j]
     return M @ P @ M.T + dt * dt * G @ R @ G.T
+
+
+_SEL_CACHE: dict = {}
+
+
+def _selection(C) -> tuple | None:
+    """(k_0, k_1, ...) when row j of C is the unit vector e_(k_j) (distinct k_j), else None;
+    cached for read-only C (the shared ``C_*_AUG``)."""
+    hit = _SEL_CACHE.get(id(C))
+    if hit is not None and hit[0] is C:
+        return hit[1]
+    sel = []
+    for row in np.asarray(C, dtype=float):
+        nz = np.flatnonzero(row)
+        if len(nz) != 1 or row[nz[0]] != 1.0 or not np.all(np.isfinite(row)):
+            sel = None
+            break
+        sel.append(int(nz[0]))
+    if sel is not None:
+        sel = tuple(sel) if len(set(sel)) == len(sel) else None
+    if not C.flags.writeable:
+        if len(_SEL_CACHE) > 64:
+            _SEL_CACHE.clear()
+        _SEL_CACHE[id(C)] = (C, sel)
+    return sel
