@@ -75,6 +75,16 @@ class EstimatorState:
     e_last: float | None = None             # rad, previous heading innovation
 
 
+def _all_finite(a: np.ndarray) -> bool:
+    """np.all(np.isfinite(a)) for a small float array, on its floats."""
+    return all(map(math.isfinite, a.ravel().tolist()))
+
+
+def _any_above(a: np.ndarray, lim: float) -> bool:
+    """np.any(np.abs(a) > lim) for a small float array, on its floats."""
+    return any(abs(v) > lim for v in a.ravel().tolist())
+
+
 def _pin(P, i: int, var: float) -> np.ndarray:
     """P with state i measured directly (variance var, uncorrelated): a new array."""
     P = np.array(P, dtype=float)
@@ -93,7 +103,12 @@ class Estimator:
         m_roll = p.Ixx - p.K_pdot
         A = np.array([[0.0, 1.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll]])
         self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0]]), self.cfg.roll_poles)[:, 0]
+        self._roll_L_floats = tuple(self._roll_L.tolist())
         self._design_cache: dict = {}
+        c = self.cfg
+        # measurement-noise covariances of the corrections (constant: the config is frozen)
+        self._R_heading = np.array([[c.heading_noise_rad ** 2]])
+        self._R_dive = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
 
     # ---------------------------------------------------------------- construction
     def initial(self, t: float = 0.0, eta=None, u: float = 0.0) -> EstimatorState:
@@ -264,10 +279,10 @@ class Estimator:
         e = np.asarray(euler, dtype=float)
         w = None if rates is None else np.asarray(rates, dtype=float)
         fl = self.cfg.faults
-        if e.shape != (3,) or not np.all(np.isfinite(e)) or abs(e[1]) > math.pi / 2:
+        if e.shape != (3,) or not _all_finite(e) or abs(e[1]) > math.pi / 2:
             return self._drop(self.predict(s, t), "imu")
-        if w is not None and (w.shape != (3,) or not np.all(np.isfinite(w))
-                              or np.any(np.abs(w) > fl.max_abs_rate_rad_s)):
+        if w is not None and (w.shape != (3,) or not _all_finite(w)
+                              or _any_above(w, fl.max_abs_rate_rad_s)):
             if self.cfg.use_gyro:
                 return self._drop(self.predict(s, t), "imu")
             w = None
@@ -306,13 +321,14 @@ class Estimator:
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[2] = wrap_angle(steer[2])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
-        ev = wrap_angle(e[0] - s.roll[0])
-        roll = s.roll + dt_meas * self._roll_L * ev
+        r0, r1 = s.roll.tolist()
+        ev = wrap_angle(float(e[0]) - r0)
+        l0, l1 = self._roll_L_floats
+        roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev])
         c = self.cfg
         Ps, Pd = self._covs(s)
-        Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), [[c.heading_noise_rad ** 2]], dt_meas)
-        Rd = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
-        Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), Rd, dt_meas,
+        Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)
+        Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), self._R_dive, dt_meas,
                                     used=(True, z_meas is not None))
         if self.cfg.use_gyro and w is not None:
             roll[1], dive[1], steer[1] = w
@@ -331,8 +347,7 @@ class Estimator:
         if not self._fresh(s, s.t_imu, fl.imu_timeout_s) and dt_meas > 0.0:
             _, dv = self._designs(s)
             dive = smo.correct(s.dive, smo.diving_innovation(s.dive, None, z), dv, dt_meas)
-            Pd = smo.correct_covariance(self._covs(s)[1], dv, smo.C_DIVING_AUG(len(dive)),
-                                        np.diag([self.cfg.pitch_noise_rad ** 2, self.cfg.depth_noise_m ** 2]),
+            Pd = smo.correct_covariance(self._covs(s)[1], dv, smo.C_DIVING_AUG(len(dive)), self._R_dive,
                                         dt_meas, used=(False, True))
             new = replace(new, dive=dive, P_dive=Pd)
         return self._guard(s, new)
@@ -417,23 +432,25 @@ class Estimator:
         """
         c = self.cfg
         fl = c.faults
-        phi, theta, psi = s.roll[0], s.dive[2], s.steer[2]
-        eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[3], phi, theta, psi])
+        st, dv, rl, ns = s.steer.tolist(), s.dive.tolist(), s.roll.tolist(), s.nav.s.tolist()
+        phi, theta, psi = rl[0], dv[2], st[2]
+        eta = np.array([ns[0], ns[1], dv[3], phi, theta, psi])
         R = euler_to_rotation(phi, theta, psi)
-        nu = np.array([s.u, s.steer[0], s.dive[0], s.roll[1], s.dive[1], s.steer[1]])
-        nu[:3] = nu[:3] + s.nav.current_body(R)
+        cb = s.nav.current_body(R).tolist()
+        nu = np.array([s.u + cb[0], st[0] + cb[1], dv[0] + cb[2], rl[1], dv[1], st[1]])
         t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
         Ps, Pd = self._covs(s)
+        NP = s.nav.P
         pose = np.zeros((6, 6))
-        pose[:2, :2] = s.nav.P[:2, :2]
+        pose[:2, :2] = NP[:2, :2]
         pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3]
         att_var = fl.coast_angle_growth ** 2 * t_imu
         pose[3, 3] = c.pitch_sigma_rad ** 2 + c.pitch_noise_rad ** 2 + att_var
         pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2]
         pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
         twist = np.zeros((6, 6))
-        cur_var = float(np.trace(s.nav.P[2:, 2:])) / 2.0
-        twist[:3, :3] = np.eye(3) * (c.velocity_sigma_mps ** 2 + cur_var)
+        cur_var = (float(NP[2, 2]) + float(NP[3, 3])) / 2.0     # the trace of the current block
+        twist[0, 0] = twist[1, 1] = twist[2, 2] = c.velocity_sigma_mps ** 2 + cur_var
         twist[3, 3] = c.rate_sigma_rad_s ** 2 + fl.coast_rate_growth ** 2 * t_imu
         twist[4, 4] = c.rate_sigma_rad_s ** 2 + Pd[1, 1]
         twist[5, 5] = c.rate_sigma_rad_s ** 2 + Ps[1, 1]

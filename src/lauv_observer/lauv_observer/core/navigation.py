@@ -24,6 +24,8 @@ from .params import NavigationParams
 from .records import replace
 
 _I2 = np.eye(2)
+_I4 = np.eye(4)
+_I4.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -85,11 +87,12 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     """
     if dt <= 0.0:
         return state
-    v = np.asarray(v_ned, dtype=float)
+    v0, v1 = np.asarray(v_ned, dtype=float).tolist()[:2]
     F = _transition(dt, over_ground)
     s = F @ state.s
-    s[:2] = s[:2] + v * dt
-    speed = float(np.hypot(v[0], v[1]))
+    s[0] = float(s[0]) + v0 * dt
+    s[1] = float(s[1]) + v1 * dt
+    speed = float(np.hypot(v0, v1))
     if over_ground:
         q_vel = p.dvl_sigma_mps ** 2 * 0.2   # DVL white noise integrated at ~5 Hz
     else:
@@ -97,7 +100,7 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     q_att = (speed * p.attitude_sigma_rad) ** 2 * p.model_velocity_tau_s
     qp = (q_vel + q_att) * dt
     qc = p.current_random_walk ** 2 * dt
-    Q = np.diag([qp, qp, qc, qc])
+    Q = _I4 * np.array([qp, qp, qc, qc])     # = np.diag (the zeros are +0.0), without its Python layer
     P = F @ state.P @ F.T + Q
     return replace(state, s=s, P=0.5 * (P + P.T))
 

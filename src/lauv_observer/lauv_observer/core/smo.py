@@ -93,24 +93,29 @@ C_STEERING = np.array([[0.0, 0.0, 1.0]])
 C_DIVING = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
-_VALUE_KEYS = (str, float, int, bool)
-
-
-def _identity_lru(maxsize: int):
-    """``functools.lru_cache(maxsize)`` with a front table keyed by the IDENTITY of the
-    arguments other than str / float / int / bool (keyed by value): the frozen parameter records (VehicleParams, SmoGains) hash every field on each
-    call, which costs more than the cached work. A hit in the front table returns what the lru
-    cache returned for the same objects; ``cache_clear`` clears both, ``__wrapped__`` is the
-    uncached function."""
+def _identity_lru(maxsize: int, by_id: tuple):
+    """``functools.lru_cache(maxsize)`` with a front table in which the positional arguments
+    ``by_id`` (indices) are keyed by IDENTITY and the others by value: the frozen parameter
+    records (VehicleParams, SmoGains) hash every field on each call, which costs more than the
+    cached work. A hit in the front table returns what the lru cache returned for the same
+    objects; ``cache_clear`` clears both, ``__wrapped__`` is the uncached function."""
     def deco(fn):
         cached = lru_cache(maxsize=maxsize)(fn)
         front: dict = {}
+        ids = tuple(by_id)
+        lo, hi = ids[0], ids[-1] + 1
+        if ids != tuple(range(lo, hi)):
+            raise ValueError("by_id: contiguous argument indices")
 
         def get(*args):
-            key = tuple(a if type(a) in _VALUE_KEYS else id(a) for a in args)
+            key = args[:lo] + tuple(map(id, args[lo:hi])) + args[hi:]
             hit = front.get(key)
-            if hit is not None and all(a is b or type(a) in _VALUE_KEYS for a, b in zip(hit[0], args)):
-                return hit[1]
+            if hit is not None:
+                for i in ids:
+                    if hit[0][i] is not args[i]:
+                        break
+                else:
+                    return hit[1]
             res = cached(*args)
             if len(front) >= 4 * maxsize:
                 front.clear()
@@ -219,7 +224,7 @@ def injection(e, d: SmoDesign) -> np.ndarray:
 _U_QUANTUM = 0.05   # m/s: gains are re-designed when the speed estimate moves by this much
 
 
-@_identity_lru(maxsize=256)
+@_identity_lru(maxsize=256, by_id=(2, 3))
 def _design_cached(kind: str, u_q: float, p, gains: SmoGains) -> SmoDesign:
     A, C = _linear_cached(kind, u_q, p, len(gains.poles))
     return design(A, C, gains, u_q)
@@ -290,7 +295,7 @@ def _leading_levels(max_level: float):
         yield lev
 
 
-@_identity_lru(maxsize=256)
+@_identity_lru(maxsize=256, by_id=(2, 3))
 def _family_cached(kind: str, u_q: float, p, gains: SmoGains) -> GainFamily:
     return GainFamily(kind, u_q, p, gains)
 
@@ -360,17 +365,17 @@ def steering_error_bounds(v: float, r: float, u: float, rudder: float, p, rel: f
     return float(F_v), float(F_r)
 
 
-@_identity_lru(maxsize=16)
+@_identity_lru(maxsize=16, by_id=(0,))
 def _steering_minv(p) -> np.ndarray:
     return np.linalg.inv(reduced.steering_mass(p))
 
 
-@_identity_lru(maxsize=16)
+@_identity_lru(maxsize=16, by_id=(0,))
 def _diving_minv(p) -> np.ndarray:
     return np.linalg.inv(reduced.diving_mass(p))
 
 
-@_identity_lru(maxsize=32)
+@_identity_lru(maxsize=32, by_id=(0,))
 def _minv_abs(p, kind: str) -> tuple:
     """|M^-1| of the steering or diving mass matrix, row-major, as floats (cached)."""
     minv = _steering_minv(p) if kind == "steering" else _diving_minv(p)
@@ -616,7 +621,7 @@ def _transition(A, dt: float) -> np.ndarray:
     return F
 
 
-@_identity_lru(maxsize=256)
+@_identity_lru(maxsize=256, by_id=(2,))
 def _linear_cached(kind: str, u_q: float, p, n: int):
     """(A, C) of the subsystem's linearisation at u_q, augmented with a disturbance state when
     n is one more than the model's states (shared by the gain designs and the covariance)."""
@@ -685,8 +690,10 @@ def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarra
     linearisation; 1/Phi inside the layer). ``used`` (m,) bool masks unmeasured outputs.
     """
     P = np.asarray(P, dtype=float)
-    C = np.atleast_2d(C)
-    R = np.atleast_2d(np.asarray(R, dtype=float))
+    if type(C) is not np.ndarray or C.ndim != 2:
+        C = np.atleast_2d(C)
+    if type(R) is not np.ndarray or R.ndim != 2 or R.dtype != np.float64:
+        R = np.atleast_2d(np.asarray(R, dtype=float))
     sel = _selection(C)
     if sel is None:
         S = np.diag(C @ P @ C.T + R).tolist()
