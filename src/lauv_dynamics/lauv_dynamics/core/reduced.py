@@ -115,18 +115,46 @@ def steering_accel(v: float, r: float, u: float, p, added_mass_coriolis=None):
 
 
 def steering_accel_floats(v: float, r: float, u: float, p, added_mass_coriolis=None) -> tuple:
-    """``steering_accel`` as the four floats (f_v, f_r, g_v, g_r), for the small-system fast paths."""
-    c = _c_a(added_mass_coriolis)
-    Y = ((p.Y_v + p.Y_uv * u) * v + p.Y_vv * abs(v) * v
-         + (p.Y_r + p.Y_ur * u) * r + p.Y_rr * abs(r) * r
-         - (p.m - c * p.X_udot) * u * r)
-    N = ((p.N_v + p.N_uv * u) * v + p.N_vv * abs(v) * v
-         + (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
-         + c * (p.Y_vdot - p.X_udot) * u * v - p.m * p.x_g * u * r)
-    a, b, c_, d = _minv_floats(p, "s")
+    """``steering_accel`` as the four floats (f_v, f_r, g_v, g_r), for the small-system fast paths.
+
+    The speed-dependent coefficients, e.g. (Y_v + Y_uv u) and (m - c_A X_udot) u, are the same
+    products as in the module's equations, evaluated once per (params, u, c_A) (``_coefficients``)."""
+    k = _coefficients(p, u, _c_a(added_mass_coriolis), "s")
+    yv, yr, yc, nv, nr, nc, nx, Y_vv, Y_rr, N_vv, N_rr, a, b, c_, d, g0, g1 = k
+    av, ar = abs(v), abs(r)
+    Y = yv * v + Y_vv * av * v + yr * r + Y_rr * ar * r - yc * r
+    N = nv * v + N_vv * av * v + nr * r + N_rr * ar * r + nc * v - nx * r
+    return a * Y + b * N, c_ * Y + d * N, g0, g1
+
+
+_COEF_CACHE: dict = {}
+
+
+def _coefficients(p, u, c: float, which: str) -> tuple:
+    """Speed-dependent coefficients of ``steering_accel_floats`` ("s") / ``diving_accel_floats``
+    ("d") at (p, u, c_A), cached (params are frozen): each is the sub-expression of the
+    equations with the same operation order, so the accelerations keep their values."""
+    key = (id(p), u, c, which)
+    hit = _COEF_CACHE.get(key)
+    if hit is not None and hit[0] is p:
+        return hit[1]
     uu = u * abs(u)
-    return (a * Y + b * N, c_ * Y + d * N,
-            (a * p.Y_uudr + b * p.N_uudr) * uu, (c_ * p.Y_uudr + d * p.N_uudr) * uu)
+    if which == "s":
+        a, b, c_, d = _minv_floats(p, "s")
+        k = (p.Y_v + p.Y_uv * u, p.Y_r + p.Y_ur * u, (p.m - c * p.X_udot) * u,
+             p.N_v + p.N_uv * u, p.N_r + p.N_ur * u, c * (p.Y_vdot - p.X_udot) * u, p.m * p.x_g * u,
+             p.Y_vv, p.Y_rr, p.N_vv, p.N_rr, a, b, c_, d,
+             (a * p.Y_uudr + b * p.N_uudr) * uu, (c_ * p.Y_uudr + d * p.N_uudr) * uu)
+    else:
+        a, b, c_, d = _minv_floats(p, "d")
+        k = (p.Z_w + p.Z_uw * u, p.Z_q + p.Z_uq * u, (p.m - c * p.X_udot) * u, p.m * p.z_g, p.W - p.B,
+             p.M_w + p.M_uw * u, p.M_q + p.M_uq * u, c * (p.X_udot - p.Z_wdot) * u, p.m * p.x_g * u,
+             p.z_g * p.W, p.x_g * p.W, p.Z_ww, p.Z_qq, p.M_ww, p.M_qq, a, b, c_, d,
+             (a * p.Z_uuds + b * p.M_uuds) * uu, (c_ * p.Z_uuds + d * p.M_uuds) * uu)
+    if len(_COEF_CACHE) > 64:
+        _COEF_CACHE.clear()
+    _COEF_CACHE[key] = (p, k)
+    return k
 
 
 def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None):
@@ -141,22 +169,17 @@ def diving_accel(w: float, q: float, theta: float, u: float, p, added_mass_corio
 def diving_accel_floats(w: float, q: float, theta: float, u: float, p, added_mass_coriolis=None, *,
                         cos_theta=None, sin_theta=None) -> tuple:
     """``diving_accel`` as the four floats (f_w, f_q, g_w, g_q); ``cos_theta`` / ``sin_theta``:
-    cos / sin of theta when the caller has them (the same values, not computed twice)."""
+    cos / sin of theta when the caller has them (the same values, not computed twice).
+    Speed-dependent coefficients as in ``steering_accel_floats``."""
     cth = math.cos(theta) if cos_theta is None else cos_theta
     sth = math.sin(theta) if sin_theta is None else sin_theta
-    c = _c_a(added_mass_coriolis)
-    Z = ((p.Z_w + p.Z_uw * u) * w + p.Z_ww * abs(w) * w
-         + (p.Z_q + p.Z_uq * u) * q + p.Z_qq * abs(q) * q
-         + (p.m - c * p.X_udot) * u * q + p.m * p.z_g * q * q
-         + (p.W - p.B) * cth)
-    M = ((p.M_w + p.M_uw * u) * w + p.M_ww * abs(w) * w
-         + (p.M_q + p.M_uq * u) * q + p.M_qq * abs(q) * q
-         + c * (p.X_udot - p.Z_wdot) * u * w - p.m * p.z_g * q * w - p.m * p.x_g * u * q
-         - p.z_g * p.W * sth - p.x_g * p.W * cth)
-    a, b, c_, d = _minv_floats(p, "d")
-    uu = u * abs(u)
-    return (a * Z + b * M, c_ * Z + d * M,
-            (a * p.Z_uuds + b * p.M_uuds) * uu, (c_ * p.Z_uuds + d * p.M_uuds) * uu)
+    k = _coefficients(p, u, _c_a(added_mass_coriolis), "d")
+    zw, zq, zc, mzg, wb, mw, mq, mc, mx, zgW, xgW, Z_ww, Z_qq, M_ww, M_qq, a, b, c_, d, g0, g1 = k
+    aw, aq = abs(w), abs(q)
+    Z = zw * w + Z_ww * aw * w + zq * q + Z_qq * aq * q + zc * q + mzg * q * q + wb * cth
+    M = (mw * w + M_ww * aw * w + mq * q + M_qq * aq * q + mc * w - mzg * q * w - mx * q
+         - zgW * sth - xgW * cth)
+    return a * Z + b * M, c_ * Z + d * M, g0, g1
 
 
 def steering_rhs(x, rudder: float, u: float, p, added_mass_coriolis=None) -> np.ndarray:

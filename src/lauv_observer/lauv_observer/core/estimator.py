@@ -160,8 +160,9 @@ class Estimator:
         return [x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1] - p.z_g * p.W * math.sin(x[0]))
                 / (p.Ixx - p.K_pdot)]
 
-    def _step_model(self, s: EstimatorState, dt: float) -> EstimatorState:
-        """Open-loop model prediction over dt (s) with the latest commands.
+    def _step_model(self, s: EstimatorState, dt: float, t_end: float | None = None) -> EstimatorState:
+        """Open-loop model prediction over dt (s) with the latest commands; the new state's time
+        is ``t_end`` if given, else s.t + dt.
 
         The small models are integrated on Python floats (``rk4_step_floats`` of
         ``smo.steering_f_floats`` / ``diving_f_floats``: the same operations as ``rk4_step`` of
@@ -185,7 +186,7 @@ class Estimator:
             dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
                                             sphi, cphi, p))
             roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
-            return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0)
+            return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0, t_end)
         # adaptation: the steering model with the adapted parameters, and its sensitivity
         phi, theta = s.roll[0], s.dive[2]
         th = np.zeros(2) if s.adapt is None else s.adapt
@@ -197,10 +198,10 @@ class Estimator:
         dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
         roll = rk4_step(self._roll_f, s.roll, dt)
         steer[2] = wrap_angle(steer[2])
-        return self._step_rest(s, dt, fins, u, steer, dive, roll, float(phi), float(theta), st0, dv0)
+        return self._step_rest(s, dt, fins, u, steer, dive, roll, float(phi), float(theta), st0, dv0, t_end)
 
     def _step_rest(self, s: EstimatorState, dt: float, fins, u, steer, dive, roll, phi, theta,
-                   st0, dv0) -> EstimatorState:
+                   st0, dv0, t_end) -> EstimatorState:
         """Navigation and covariance prediction of ``_step_model`` (st0, dv0: the old steer and
         dive states as lists)."""
         p = self.p
@@ -215,11 +216,11 @@ class Estimator:
         Ps, Pd = self._covs(s)
         Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
-        Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
-                                      smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))
+        Ps = smo.propagate_covariance_bounds(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering",
+                                             dt, Fb, self.cfg.steering.model_noise_time_s)
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
-        return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav,
-                       P_steer=Ps, P_dive=Pd)
+        return replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
+                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd)
 
     def _adapted_rel(self, s: EstimatorState) -> tuple:
         """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
@@ -246,9 +247,9 @@ class Estimator:
             return s
         n = max(1, int(math.ceil(dt_total / 0.02 - 1e-9)))
         out = s
-        for _ in range(n):
-            out = self._step_model(out, dt_total / n)
-        out = replace(out, t=float(t))
+        for i in range(n):
+            # the last step ends at t itself
+            out = self._step_model(out, dt_total / n, float(t) if i == n - 1 else None)
         if s.t_imu > -math.inf and s.t - s.t_imu <= self.cfg.faults.imu_timeout_s < out.t - s.t_imu:
             out = replace(out, coast_events=out.coast_events + 1)
         return self._guard(s, out)
@@ -410,8 +411,9 @@ class Estimator:
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
         c, p = self.cfg, self.p
-        Fs = smo.steering_error_bound(s.steer[0], s.steer[1], s.u, s.fins[0], p, c.steering.model_error_rel)
-        Fd = smo.diving_error_bound(s.dive[0], s.dive[1], s.dive[2], s.u, s.fins[1], p, c.diving.model_error_rel)
+        st, dv, fins = s.steer.tolist(), s.dive.tolist(), s.fins.tolist()
+        Fs = smo.steering_error_bound(st[0], st[1], s.u, fins[0], p, c.steering.model_error_rel)
+        Fd = smo.diving_error_bound(dv[0], dv[1], dv[2], s.u, fins[1], p, c.diving.model_error_rel)
         lev = (max(0.0, abs(s.e_filt) - s.e_floor) / c.steering.innovation_layer[0]
                if c.steering.innovation_tau_s > 0.0 else None)
         return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),

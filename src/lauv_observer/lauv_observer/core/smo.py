@@ -680,6 +680,20 @@ def propagate_covariance(P, A, kind: str, dt: float, model_q=None) -> np.ndarray
     return F @ P @ F.T + _eye(n) * (q * dt)
 
 
+def propagate_covariance_bounds(P, A, kind: str, dt: float, bounds, noise_time_s: float) -> np.ndarray:
+    """``propagate_covariance(P, A, kind, dt, model_error_noise(bounds, n, noise_time_s))``, the
+    same values: the diagonal (Q + Q_model) dt is formed on floats."""
+    P = np.asarray(P, dtype=float)
+    F = _transition(A, dt)
+    n = P.shape[0]
+    T = float(noise_time_s)
+    q = _process_q(kind, n).tolist()
+    b0, b1 = float(bounds[0]), float(bounds[1])
+    # model_error_noise: T F^2 on the two velocity states, 0.0 (adds nothing) on the others
+    qdt = [(q[0] + T * (b0 * b0)) * dt, (q[1] + T * (b1 * b1)) * dt] + [(qi + 0.0) * dt for qi in q[2:]]
+    return F @ P @ F.T + _eye(n) * np.array(qdt)
+
+
 def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarray:
     """Injection step of the error covariance with the equivalent gain G = L + K N.
 
@@ -704,14 +718,7 @@ def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarra
     G = d.L + d.K * N[None, :]
     if used is not None:
         G = G * np.asarray(used, dtype=float)[None, :]
-    if sel is None:
-        M = _eye(P.shape[0]) - dt * G @ C
-    else:
-        # (dt G) C puts column j of dt G into column sel_j, exactly; the other columns of I stay
-        M = _eye(P.shape[0]).copy()
-        dG = dt * G
-        for j, k in enumerate(sel):
-            M[:, k] -= dG[:, j]
+    M = _eye(P.shape[0]) - dt * G @ C
     return M @ P @ M.T + dt * dt * G @ R @ G.T
 
 
