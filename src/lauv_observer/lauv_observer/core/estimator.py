@@ -105,10 +105,13 @@ class Estimator:
         self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0]]), self.cfg.roll_poles)[:, 0]
         self._roll_L_floats = tuple(self._roll_L.tolist())
         self._design_cache: dict = {}
+        self._guard_memo = None     # (arrays, their sums) of the last state ``_guard`` looked at
         c = self.cfg
         # measurement-noise covariances of the corrections (constant: the config is frozen)
         self._R_heading = np.array([[c.heading_noise_rad ** 2]])
         self._R_dive = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
+        self._R_heading.setflags(write=False)
+        self._R_dive.setflags(write=False)
 
     # ---------------------------------------------------------------- construction
     def initial(self, t: float = 0.0, eta=None, u: float = 0.0) -> EstimatorState:
@@ -255,9 +258,20 @@ class Estimator:
         return self._guard(s, out)
 
     def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
+        """``new`` if the sum of its arrays and u is finite, else ``old`` at new's time.
+
+        The sum of each array is remembered for the arrays of the last guarded state (state arrays
+        are never mutated), so an array carried over unchanged is not summed again; the total is
+        the same sum in the same order."""
         add = _SUM   # = ndarray.sum, without its Python wrapper
-        total = (add(new.steer, None) + add(new.dive, None) + add(new.roll, None) + add(new.fins, None)
-                 + add(new.nav.s, None) + add(new.nav.P, None) + new.u)
+        arrays = (new.steer, new.dive, new.roll, new.fins, new.nav.s, new.nav.P)
+        memo = self._guard_memo
+        if memo is None:
+            sums = [add(a, None) for a in arrays]
+        else:
+            sums = [m_s if a is m_a else add(a, None) for a, m_a, m_s in zip(arrays, memo[0], memo[1])]
+        self._guard_memo = (arrays, sums)
+        total = sums[0] + sums[1] + sums[2] + sums[3] + sums[4] + sums[5] + new.u
         if math.isfinite(total):
             return new
         return replace(old, t=new.t)

@@ -76,6 +76,7 @@ without the disturbance states (tests/test_observer_core.py).
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -330,7 +331,8 @@ def design_for_bound(kind: str, u: float, bound: float, p, gains: SmoGains,
     if need <= 0.0:
         return fam[0]
     last = len(fam) - 1
-    i_lev = last if level is None else next((i for i, lv in enumerate(fam.levels) if lv >= level), last)
+    # the first level >= level (levels ascend), else the last
+    i_lev = last if level is None or level != level else min(bisect_left(fam.levels, level), last)
     # the first level meeting the requirement, or the last; then at most i_lev (levels above
     # i_lev are never needed, nor designed)
     for i in range(1, i_lev + 1):
@@ -716,7 +718,7 @@ def correct_covariance(P, d: SmoDesign, C, R, dt: float, used=None) -> np.ndarra
         S = [P[k, k] + R[j, j] for j, k in enumerate(sel)]
     N = np.array([math.erf(ph / math.sqrt(2.0 * max(sj, 1e-30))) / ph for ph, sj in zip(d.phi.tolist(), S)])
     G = d.L + d.K * N[None, :]
-    if used is not None:
+    if used is not None and not all(used):     # (G * 1.0 is G: only a masked output changes G)
         G = G * np.asarray(used, dtype=float)[None, :]
     M = _eye(P.shape[0]) - dt * G @ C
     return M @ P @ M.T + dt * dt * G @ R @ G.T
