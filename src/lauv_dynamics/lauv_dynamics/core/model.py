@@ -216,10 +216,6 @@ class _ArrayLib:
         return K.p.B * tot / N_SECTIONS, xb
 
 
-def _cross(a0, a1, a2, b0, b1, b2):
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
 def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
     """Components of x_dot from components of x (floats or (N,) arrays); see module doc."""
     p = K.p
@@ -258,23 +254,32 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
         uc = vcb = wc = 0.0
         ur, vr, wr = u, v, w
     F0 = F1 = F2 = F3 = F4 = F5 = 0.0
+    # the cross products a x b = (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0) written out
     if terms.coriolis:
         # C_RB(nu) nu (eq. 2.28): a1 = m (v1 + v2 x r_g), a2 = m r_g x v1 + I_o v2
         m, xg, yg, zg = p.m, p.x_g, p.y_g, p.z_g
-        b0, b1, b2 = _cross(pp, q, r, xg, yg, zg)
+        b0, b1, b2 = (q * zg - r * yg, r * xg - pp * zg,
+                      pp * yg - q * xg)   # pp,q,r x xg,yg,zg
         a10, a11, a12 = m * (u + b0), m * (v + b1), m * (w + b2)
-        g0, g1, g2 = _cross(xg, yg, zg, u, v, w)
+        g0, g1, g2 = (yg * w - zg * v, zg * u - xg * w,
+                      xg * v - yg * u)   # xg,yg,zg x u,v,w
         a20, a21, a22 = m * g0 + p.Ixx * pp, m * g1 + p.Iyy * q, m * g2 + p.Izz * r
-        c0, c1, c2 = _cross(pp, q, r, a10, a11, a12)
-        d0, d1, d2 = _cross(u, v, w, a10, a11, a12)
-        e0, e1, e2 = _cross(pp, q, r, a20, a21, a22)
+        c0, c1, c2 = (q * a12 - r * a11, r * a10 - pp * a12,
+                      pp * a11 - q * a10)   # pp,q,r x a10,a11,a12
+        d0, d1, d2 = (v * a12 - w * a11, w * a10 - u * a12,
+                      u * a11 - v * a10)   # u,v,w x a10,a11,a12
+        e0, e1, e2 = (q * a22 - r * a21, r * a20 - pp * a22,
+                      pp * a21 - q * a20)   # pp,q,r x a20,a21,a22
         # C_A(nu_r) nu_r (eqs. 2.32-2.33), diagonal M_A
         A = K.A
         f10, f11, f12 = A[0] * ur, A[1] * vr, A[2] * wr
         f20, f21, f22 = A[3] * pp, A[4] * q, A[5] * r
-        h0, h1, h2 = _cross(pp, q, r, f10, f11, f12)
-        k0, k1, k2 = _cross(ur, vr, wr, f10, f11, f12)
-        l0, l1, l2 = _cross(pp, q, r, f20, f21, f22)
+        h0, h1, h2 = (q * f12 - r * f11, r * f10 - pp * f12,
+                      pp * f11 - q * f10)   # pp,q,r x f10,f11,f12
+        k0, k1, k2 = (vr * f12 - wr * f11, wr * f10 - ur * f12,
+                      ur * f11 - vr * f10)   # ur,vr,wr x f10,f11,f12
+        l0, l1, l2 = (q * f22 - r * f21, r * f20 - pp * f22,
+                      pp * f21 - q * f20)   # pp,q,r x f20,f21,f22
         F0 -= c0 + h0
         F1 -= c1 + h1
         F2 -= c2 + h2
@@ -283,7 +288,8 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
         F5 -= d2 + e2 + k2 + l2
         if terms.current and vc is not None:
             # + M_A nu_c_dot, nu_c_dot = -omega x (R^T v_c) for a constant NED current
-            n0, n1, n2 = _cross(pp, q, r, uc, vcb, wc)
+            n0, n1, n2 = (q * wc - r * vcb, r * uc - pp * wc,
+                          pp * vcb - q * uc)   # pp,q,r x uc,vcb,wc
             F0 -= A[0] * n0
             F1 -= A[1] * n1
             F2 -= A[2] * n2
