@@ -119,6 +119,14 @@ class Terms:
 ALL_TERMS = Terms()
 
 
+#: the VehicleParams fields ``_derivative`` reads, in the order of ``_Consts.p_values``
+_P_NAMES = ('B', 'Ixx', 'Iyy', 'Izz', 'K_p', 'K_pp', 'M_q', 'M_qq', 'M_uq', 'M_uuds', 'M_uw',
+            'M_w', 'M_ww', 'N_r', 'N_rr', 'N_ur', 'N_uudr', 'N_uv', 'N_v', 'N_vv', 'T_nVa', 'T_nn',
+            'W', 'X_u', 'X_uu', 'Y_r', 'Y_rr', 'Y_ur', 'Y_uudr', 'Y_uv', 'Y_v', 'Y_vv', 'Z_q',
+            'Z_qq', 'Z_uq', 'Z_uuds', 'Z_uw', 'Z_w', 'Z_ww', 'm', 'thrust_max_n', 'x_g', 'y_g',
+            'z_g')
+
+
 class _Consts:
     """Per-VehicleParams constants of the evaluation (cached on the params instance)."""
 
@@ -137,6 +145,7 @@ class _Consts:
         self.x_sections = tuple(float(v) for v in xs)
         self.x_sections_arr = xs
         self.one_minus_w = 1.0 - p.wake_fraction
+        self.p_values = tuple(getattr(p, n) for n in _P_NAMES)
 
 
 def consts(p: VehicleParams) -> _Consts:
@@ -218,7 +227,11 @@ class _ArrayLib:
 
 def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
     """Components of x_dot from components of x (floats or (N,) arrays); see module doc."""
-    p = K.p
+    # the parameters as locals (``_Consts.p_values``, in the order of ``_P_NAMES``)
+    (p_B, p_Ixx, p_Iyy, p_Izz, p_K_p, p_K_pp, p_M_q, p_M_qq, p_M_uq, p_M_uuds, p_M_uw, p_M_w,
+     p_M_ww, p_N_r, p_N_rr, p_N_ur, p_N_uudr, p_N_uv, p_N_v, p_N_vv, p_T_nVa, p_T_nn, p_W, p_X_u,
+     p_X_uu, p_Y_r, p_Y_rr, p_Y_ur, p_Y_uudr, p_Y_uv, p_Y_v, p_Y_vv, p_Z_q, p_Z_qq, p_Z_uq,
+     p_Z_uuds, p_Z_uw, p_Z_w, p_Z_ww, p_m, p_thrust_max_n, p_x_g, p_y_g, p_z_g) = K.p_values
     _, _, z, phi, theta, psi, u, v, w, pp, q, r = x
     dr, ds, rpm = act
     cphi, sphi = L.cos(phi), L.sin(phi)
@@ -257,13 +270,13 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
     # the cross products a x b = (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0) written out
     if terms.coriolis:
         # C_RB(nu) nu (eq. 2.28): a1 = m (v1 + v2 x r_g), a2 = m r_g x v1 + I_o v2
-        m, xg, yg, zg = p.m, p.x_g, p.y_g, p.z_g
+        m, xg, yg, zg = p_m, p_x_g, p_y_g, p_z_g
         b0, b1, b2 = (q * zg - r * yg, r * xg - pp * zg,
                       pp * yg - q * xg)   # pp,q,r x xg,yg,zg
         a10, a11, a12 = m * (u + b0), m * (v + b1), m * (w + b2)
         g0, g1, g2 = (yg * w - zg * v, zg * u - xg * w,
                       xg * v - yg * u)   # xg,yg,zg x u,v,w
-        a20, a21, a22 = m * g0 + p.Ixx * pp, m * g1 + p.Iyy * q, m * g2 + p.Izz * r
+        a20, a21, a22 = m * g0 + p_Ixx * pp, m * g1 + p_Iyy * q, m * g2 + p_Izz * r
         c0, c1, c2 = (q * a12 - r * a11, r * a10 - pp * a12,
                       pp * a11 - q * a10)   # pp,q,r x a10,a11,a12
         d0, d1, d2 = (v * a12 - w * a11, w * a10 - u * a12,
@@ -295,39 +308,39 @@ def _derivative(K: _Consts, L, x, act, vc, td, terms: Terms):
             F2 -= A[2] * n2
     if terms.damping:
         au, av, aw, ap, aq, ar = abs(ur), abs(vr), abs(wr), abs(pp), abs(q), abs(r)
-        F0 += (p.X_u + p.X_uu * au) * ur
-        F1 += (p.Y_v + p.Y_vv * av) * vr + (p.Y_r + p.Y_rr * ar) * r
-        F2 += (p.Z_w + p.Z_ww * aw) * wr + (p.Z_q + p.Z_qq * aq) * q
-        F3 += (p.K_p + p.K_pp * ap) * pp
-        F4 += (p.M_q + p.M_qq * aq) * q + (p.M_w + p.M_ww * aw) * wr
-        F5 += (p.N_r + p.N_rr * ar) * r + (p.N_v + p.N_vv * av) * vr
+        F0 += (p_X_u + p_X_uu * au) * ur
+        F1 += (p_Y_v + p_Y_vv * av) * vr + (p_Y_r + p_Y_rr * ar) * r
+        F2 += (p_Z_w + p_Z_ww * aw) * wr + (p_Z_q + p_Z_qq * aq) * q
+        F3 += (p_K_p + p_K_pp * ap) * pp
+        F4 += (p_M_q + p_M_qq * aq) * q + (p_M_w + p_M_ww * aw) * wr
+        F5 += (p_N_r + p_N_rr * ar) * r + (p_N_v + p_N_vv * av) * vr
     if terms.lift:
-        F1 += ur * (p.Y_uv * vr + p.Y_ur * r)
-        F2 += ur * (p.Z_uw * wr + p.Z_uq * q)
-        F4 += ur * (p.M_uw * wr + p.M_uq * q)
-        F5 += ur * (p.N_uv * vr + p.N_ur * r)
+        F1 += ur * (p_Y_uv * vr + p_Y_ur * r)
+        F2 += ur * (p_Z_uw * wr + p_Z_uq * q)
+        F4 += ur * (p_M_uw * wr + p_M_uq * q)
+        F5 += ur * (p_N_uv * vr + p_N_ur * r)
     if terms.fins:
         uu = ur * abs(ur)
-        F1 += p.Y_uudr * uu * dr
-        F5 += p.N_uudr * uu * dr
-        F2 += p.Z_uuds * uu * ds
-        F4 += p.M_uuds * uu * ds
+        F1 += p_Y_uudr * uu * dr
+        F5 += p_N_uudr * uu * dr
+        F2 += p_Z_uuds * uu * ds
+        F4 += p_M_uuds * uu * ds
     if terms.thrust:
         n = rpm / 60.0
-        T = abs(n) * (p.T_nn * n + p.T_nVa * K.one_minus_w * ur)
-        F0 += L.clip(T, 0.0, p.thrust_max_n)
+        T = abs(n) * (p_T_nn * n + p_T_nVa * K.one_minus_w * ur)
+        F0 += L.clip(T, 0.0, p_thrust_max_n)
     if terms.restoring:
         # eq. 2.40 with r_b = [x_b, 0, 0] and B_eff from the surface model
-        Be, xb = L.buoyancy(K, z, sth) if terms.surface else (p.B, 0.0)
-        WB = p.W - Be
-        W = p.W
-        xm = p.x_g * W - xb * Be
+        Be, xb = L.buoyancy(K, z, sth) if terms.surface else (p_B, 0.0)
+        WB = p_W - Be
+        W = p_W
+        xm = p_x_g * W - xb * Be
         F0 -= WB * sth
         F1 += WB * cth * sphi
         F2 += WB * cth * cphi
-        F3 -= -p.y_g * W * cth * cphi + p.z_g * W * cth * sphi
-        F4 -= p.z_g * W * sth + xm * cth * cphi
-        F5 -= -xm * cth * sphi - p.y_g * W * sth
+        F3 -= -p_y_g * W * cth * cphi + p_z_g * W * cth * sphi
+        F4 -= p_z_g * W * sth + xm * cth * cphi
+        F5 -= -xm * cth * sphi - p_y_g * W * sth
     if terms.disturbance and td is not None:
         F0 += td[0]
         F1 += td[1]
