@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-import numpy as np
 
 from lauv_dynamics.core import reduced
 from lauv_msgs_py.core.errors import ParameterError
