@@ -29,8 +29,8 @@ import numpy as np
 
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core import thruster
-from lauv_dynamics.core.integrator import rk4_step
-from lauv_msgs_py.core.gnc import (DIVE_Q, DIVE_THETA, DIVE_W, DIVE_Z, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R,
+from lauv_dynamics.core.integrator import rk4_step, rk4_step_floats
+from lauv_msgs_py.core.gnc import (DIVE_Q, DIVE_THETA, DIVE_W, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R,
                                    STEER_V, euler_to_rotation, wrap_angle)
 
 from . import navigation as navmod
@@ -76,6 +76,16 @@ class EstimatorState:
     e_last: float | None = None             # rad, previous heading innovation
 
 
+def _all_finite(a: np.ndarray) -> bool:
+    """np.all(np.isfinite(a)) for a small float array, on its floats."""
+    return all(map(math.isfinite, a.ravel().tolist()))
+
+
+def _any_above(a: np.ndarray, lim: float) -> bool:
+    """np.any(np.abs(a) > lim) for a small float array, on its floats."""
+    return any(abs(v) > lim for v in a.ravel().tolist())
+
+
 def _pin(P, i: int, var: float) -> np.ndarray:
     """P with state i measured directly (variance var, uncorrelated): a new array."""
     P = np.array(P, dtype=float)
@@ -94,7 +104,15 @@ class Estimator:
         m_roll = p.Ixx - p.K_pdot
         A = np.array([[0.0, 1.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll]])
         self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0]]), self.cfg.roll_poles)[:, 0]
+        self._roll_L_floats = tuple(self._roll_L.tolist())
         self._design_cache: dict = {}
+        self._guard_memo = None     # (arrays, their sums) of the last state ``_guard`` looked at
+        c = self.cfg
+        # measurement-noise covariances of the corrections (constant: the config is frozen)
+        self._R_heading = np.array([[c.heading_noise_rad ** 2]])
+        self._R_dive = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
+        self._R_heading.setflags(write=False)
+        self._R_dive.setflags(write=False)
 
     # ---------------------------------------------------------------- construction
     def initial(self, t: float = 0.0, eta=None, u: float = 0.0) -> EstimatorState:
@@ -140,41 +158,73 @@ class Estimator:
         return np.array([x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1]
                                 - p.z_g * p.W * math.sin(x[0])) / m])
 
-    def _step_model(self, s: EstimatorState, dt: float) -> EstimatorState:
-        """Open-loop model prediction over dt (s) with the latest commands."""
+    def _roll_f_floats(self, x) -> list:
+        """``_roll_f`` on floats (the same operations): x = [phi, p] -> [phi_dot, p_dot]."""
         p = self.p
-        fins = act.actuator_step(s.fins, s.cmd, dt, p)
-        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[STEER_V], s.steer[STEER_R], s.dive[DIVE_W], s.dive[DIVE_Q])
-        phi, theta = s.roll[ROLL_PHI], s.dive[DIVE_THETA]
+        return [x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1] - p.z_g * p.W * math.sin(x[0]))
+                / (p.Ixx - p.K_pdot)]
+
+    def _step_model(self, s: EstimatorState, dt: float, t_end: float | None = None) -> EstimatorState:
+        """Open-loop model prediction over dt (s) with the latest commands; the new state's time
+        is ``t_end`` if given, else s.t + dt.
+
+        The small models are integrated on Python floats (``rk4_step_floats`` of
+        ``smo.steering_f_floats`` / ``diving_f_floats``: the same operations as ``rk4_step`` of
+        ``steering_f`` / ``diving_f`` on arrays, so the same values); with adaptation the
+        steering model and its sensitivity stay on arrays.
+        """
+        p = self.p
+        fins_l = act.actuator_step_floats(s.fins.tolist(), s.cmd.tolist(), dt, p)
+        fins = np.array(fins_l)
+        st0, dv0, rl0 = s.steer.tolist(), s.dive.tolist(), s.roll.tolist()
+        u0 = s.u
+        u = u0 + dt * self._surge_dot(u0, fins_l[2], st0[0], st0[1], dv0[0], dv0[1])
+        phi, theta = rl0[0], dv0[2]
+        sphi, cphi = math.sin(phi), math.cos(phi)
         gs = self.cfg.steering
-        if gs.adapt:
-            th = np.zeros(2) if s.adapt is None else s.adapt
-            sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[DIVE_Q], phi, theta, p, th)
-            A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
-            sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
-            s = replace(s, adapt=th, sens=sens)
-        else:
-            steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[DIVE_Q], phi, theta, p)
-        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[STEER_V], s.steer[STEER_R], phi, p)
+        if not gs.adapt:
+            steer = rk4_step_floats(smo.steering_f_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi,
+                                    max(math.cos(theta), 0.1), p)
+            steer[2] = wrap_angle(steer[2])
+            steer = np.array(steer)
+            dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
+                                            sphi, cphi, p))
+            roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
+            return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0, t_end)
+        # adaptation: the steering model with the adapted parameters, and its sensitivity
+        phi, theta = s.roll[0], s.dive[2]
+        th = np.zeros(2) if s.adapt is None else s.adapt
+        sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
+        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
+        A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
+        sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
+        s = replace(s, adapt=th, sens=sens)
+        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
         roll = rk4_step(self._roll_f, s.roll, dt)
-        steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
+        steer[2] = wrap_angle(steer[2])
+        return self._step_rest(s, dt, fins, u, steer, dive, roll, float(phi), float(theta), st0, dv0, t_end)
+
+    def _step_rest(self, s: EstimatorState, dt: float, fins, u, steer, dive, roll, phi, theta,
+                   st0, dv0, t_end) -> EstimatorState:
+        """Navigation and covariance prediction of ``_step_model`` (st0, dv0: the old steer and
+        dive states as lists)."""
+        p = self.p
         # horizontal velocity for navigation
-        R = euler_to_rotation(phi, theta, s.steer[STEER_PSI])
+        R = euler_to_rotation(phi, theta, st0[2])
         dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
         if dvl_ok:
             nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
         else:
-            v_w = R @ np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W]])
+            v_w = R @ np.array([s.u, st0[0], dv0[0]])
             nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
         Ps, Pd = self._covs(s)
-        Fb = smo.steering_error_bounds(s.steer[STEER_V], s.steer[STEER_R], s.u, s.fins[0], p,
+        Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
-        Ps = smo.propagate_covariance(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt,
-                                      smo.model_error_noise(Fb, len(steer), self.cfg.steering.model_noise_time_s))
+        Ps = smo.propagate_covariance_bounds(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering",
+                                             dt, Fb, self.cfg.steering.model_noise_time_s)
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
-        return replace(s, t=s.t + dt, fins=fins, u=u, steer=steer, dive=dive, roll=roll, nav=nav,
-                       P_steer=Ps, P_dive=Pd)
+        return replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
+                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd)
 
     def _adapted_rel(self, s: EstimatorState) -> tuple:
         """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
@@ -201,17 +251,28 @@ class Estimator:
             return s
         n = max(1, int(math.ceil(dt_total / 0.02 - 1e-9)))
         out = s
-        for _ in range(n):
-            out = self._step_model(out, dt_total / n)
-        out = replace(out, t=float(t))
+        for i in range(n):
+            # the last step ends at t itself
+            out = self._step_model(out, dt_total / n, float(t) if i == n - 1 else None)
         if s.t_imu > -math.inf and s.t - s.t_imu <= self.cfg.faults.imu_timeout_s < out.t - s.t_imu:
             out = replace(out, coast_events=out.coast_events + 1)
         return self._guard(s, out)
 
     def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
+        """``new`` if the sum of its arrays and u is finite, else ``old`` at new's time.
+
+        The sum of each array is remembered for the arrays of the last guarded state (state arrays
+        are never mutated), so an array carried over unchanged is not summed again; the total is
+        the same sum in the same order."""
         add = _SUM   # = ndarray.sum, without its Python wrapper
-        total = (add(new.steer, None) + add(new.dive, None) + add(new.roll, None) + add(new.fins, None)
-                 + add(new.nav.s, None) + add(new.nav.P, None) + new.u)
+        arrays = (new.steer, new.dive, new.roll, new.fins, new.nav.s, new.nav.P)
+        memo = self._guard_memo
+        if memo is None:
+            sums = [add(a, None) for a in arrays]
+        else:
+            sums = [m_s if a is m_a else add(a, None) for a, m_a, m_s in zip(arrays, memo[0], memo[1])]
+        self._guard_memo = (arrays, sums)
+        total = sums[0] + sums[1] + sums[2] + sums[3] + sums[4] + sums[5] + new.u
         if math.isfinite(total):
             return new
         return replace(old, t=new.t)
@@ -234,10 +295,10 @@ class Estimator:
         e = np.asarray(euler, dtype=float)
         w = None if rates is None else np.asarray(rates, dtype=float)
         fl = self.cfg.faults
-        if e.shape != (3,) or not np.all(np.isfinite(e)) or abs(e[1]) > math.pi / 2:
+        if e.shape != (3,) or not _all_finite(e) or abs(e[1]) > math.pi / 2:
             return self._drop(self.predict(s, t), "imu")
-        if w is not None and (w.shape != (3,) or not np.all(np.isfinite(w))
-                              or np.any(np.abs(w) > fl.max_abs_rate_rad_s)):
+        if w is not None and (w.shape != (3,) or not _all_finite(w)
+                              or _any_above(w, fl.max_abs_rate_rad_s)):
             if self.cfg.use_gyro:
                 return self._drop(self.predict(s, t), "imu")
             w = None
@@ -276,13 +337,14 @@ class Estimator:
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
-        ev = wrap_angle(e[0] - s.roll[ROLL_PHI])
-        roll = s.roll + dt_meas * self._roll_L * ev
+        r0, r1 = s.roll.tolist()
+        ev = wrap_angle(float(e[0]) - r0)
+        l0, l1 = self._roll_L_floats
+        roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev])
         c = self.cfg
         Ps, Pd = self._covs(s)
-        Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), [[c.heading_noise_rad ** 2]], dt_meas)
-        Rd = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
-        Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), Rd, dt_meas,
+        Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)
+        Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), self._R_dive, dt_meas,
                                     used=(True, z_meas is not None))
         if self.cfg.use_gyro and w is not None:
             roll[ROLL_P], dive[DIVE_Q], steer[STEER_R] = w
@@ -301,8 +363,7 @@ class Estimator:
         if not self._fresh(s, s.t_imu, fl.imu_timeout_s) and dt_meas > 0.0:
             _, dv = self._designs(s)
             dive = smo.correct(s.dive, smo.diving_innovation(s.dive, None, z), dv, dt_meas)
-            Pd = smo.correct_covariance(self._covs(s)[1], dv, smo.C_DIVING_AUG(len(dive)),
-                                        np.diag([self.cfg.pitch_noise_rad ** 2, self.cfg.depth_noise_m ** 2]),
+            Pd = smo.correct_covariance(self._covs(s)[1], dv, smo.C_DIVING_AUG(len(dive)), self._R_dive,
                                         dt_meas, used=(False, True))
             new = replace(new, dive=dive, P_dive=Pd)
         return self._guard(s, new)
@@ -365,8 +426,9 @@ class Estimator:
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
         c, p = self.cfg, self.p
-        Fs = smo.steering_error_bound(s.steer[STEER_V], s.steer[STEER_R], s.u, s.fins[0], p, c.steering.model_error_rel)
-        Fd = smo.diving_error_bound(s.dive[DIVE_W], s.dive[DIVE_Q], s.dive[DIVE_THETA], s.u, s.fins[1], p, c.diving.model_error_rel)
+        st, dv, fins = s.steer.tolist(), s.dive.tolist(), s.fins.tolist()
+        Fs = smo.steering_error_bound(st[0], st[1], s.u, fins[0], p, c.steering.model_error_rel)
+        Fd = smo.diving_error_bound(dv[0], dv[1], dv[2], s.u, fins[1], p, c.diving.model_error_rel)
         lev = (max(0.0, abs(s.e_filt) - s.e_floor) / c.steering.innovation_layer[0]
                if c.steering.innovation_tau_s > 0.0 else None)
         return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),
@@ -387,23 +449,25 @@ class Estimator:
         """
         c = self.cfg
         fl = c.faults
-        phi, theta, psi = s.roll[ROLL_PHI], s.dive[DIVE_THETA], s.steer[STEER_PSI]
-        eta = np.array([s.nav.s[0], s.nav.s[1], s.dive[DIVE_Z], phi, theta, psi])
+        st, dv, rl, ns = s.steer.tolist(), s.dive.tolist(), s.roll.tolist(), s.nav.s.tolist()
+        phi, theta, psi = rl[0], dv[2], st[2]
+        eta = np.array([ns[0], ns[1], dv[3], phi, theta, psi])
         R = euler_to_rotation(phi, theta, psi)
-        nu = np.array([s.u, s.steer[STEER_V], s.dive[DIVE_W], s.roll[ROLL_P], s.dive[DIVE_Q], s.steer[STEER_R]])
-        nu[:3] = nu[:3] + s.nav.current_body(R)
+        cb = s.nav.current_body(R).tolist()
+        nu = np.array([s.u + cb[0], st[0] + cb[1], dv[0] + cb[2], rl[1], dv[1], st[1]])
         t_imu = max(0.0, s.t - s.t_imu - fl.imu_timeout_s) if s.t_imu > -math.inf else 1e3
         Ps, Pd = self._covs(s)
+        NP = s.nav.P
         pose = np.zeros((6, 6))
-        pose[:2, :2] = s.nav.P[:2, :2]
+        pose[:2, :2] = NP[:2, :2]
         pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3]
         att_var = fl.coast_angle_growth ** 2 * t_imu
         pose[3, 3] = c.pitch_sigma_rad ** 2 + c.pitch_noise_rad ** 2 + att_var
         pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2]
         pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
         twist = np.zeros((6, 6))
-        cur_var = float(np.trace(s.nav.P[2:, 2:])) / 2.0
-        twist[:3, :3] = np.eye(3) * (c.velocity_sigma_mps ** 2 + cur_var)
+        cur_var = (float(NP[2, 2]) + float(NP[3, 3])) / 2.0     # the trace of the current block
+        twist[0, 0] = twist[1, 1] = twist[2, 2] = c.velocity_sigma_mps ** 2 + cur_var
         twist[3, 3] = c.rate_sigma_rad_s ** 2 + fl.coast_rate_growth ** 2 * t_imu
         twist[4, 4] = c.rate_sigma_rad_s ** 2 + Pd[1, 1]
         twist[5, 5] = c.rate_sigma_rad_s ** 2 + Ps[1, 1]
