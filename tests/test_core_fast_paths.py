@@ -19,7 +19,7 @@ from lauv_dynamics.core import model as mdl
 from lauv_dynamics.core import plant, reduced, thruster
 from lauv_dynamics.core.integrator import rk4_step, rk4_step_floats
 from lauv_dynamics.core.params import VehicleParams
-from lauv_msgs_py.core.frames import euler_to_rotation, wrap_angle
+from lauv_msgs_py.core.gnc import euler_to_rotation, wrap_angle
 from lauv_observer.core import smo
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import ObserverParams
