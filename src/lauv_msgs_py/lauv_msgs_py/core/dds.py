@@ -1,26 +1,67 @@
 """DDS discovery kept on this machine unless the user chose otherwise (pure, no rclpy).
 
 ROS 2 Jazzy reads ``ROS_AUTOMATIC_DISCOVERY_RANGE`` when a context is initialised: SUBNET (its
-default) multicasts discovery on every interface, LOCALHOST keeps it on loopback. Every LAUV
-entry point calls :func:`ensure_local_discovery` before its first ``rclpy.init``, and every child
-process gets :func:`local_discovery_env`. An EMPTY value counts as unset (rmw treats it so), so
-it becomes LOCALHOST too; multi-machine use is an explicit ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``.
+default) multicasts discovery on every interface, LOCALHOST keeps discovery on loopback. Every
+LAUV entry point calls :func:`ensure_local_discovery` before its first ``rclpy.init``, and every
+child process gets :func:`local_discovery_env`. An EMPTY value counts as unset (rmw treats it so).
+
+With Fast DDS (``RMW_IMPLEMENTATION`` unset or ``rmw_fastrtps*``), LOCALHOST alone still binds
+the participant's sockets on 0.0.0.0 (rmw_fastrtps_cpp adds a UDPv4 transport without an
+interface whitelist), so when the user set NEITHER a range NOR a Fast DDS profiles file
+(``FASTRTPS_DEFAULT_PROFILES_FILE``, read by Fast DDS 2.x; ``FASTDDS_DEFAULT_PROFILES_FILE``,
+Fast DDS 3.x), both profile variables point to ``config/dds/fastdds_loopback.xml`` (UDPv4 on
+127.0.0.1 only, shared memory, unicast discovery to 127.0.0.1) and the range becomes
+SYSTEM_DEFAULT, which leaves the transports to that profile: every socket is bound to loopback.
+Otherwise (another rmw, a profile of the user's, no config directory) the range becomes
+LOCALHOST. Multi-machine use is an explicit ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``.
 """
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import MutableMapping
 
 VARIABLE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 LOCAL = "LOCALHOST"
+#: the range set with the loopback profile (rmw_fastrtps then applies the profile unchanged)
+PROFILE_RANGE = "SYSTEM_DEFAULT"
+#: Fast DDS 2.x and 3.x names of the profiles-file variable
+PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+PROFILE_NAME = "fastdds_loopback.xml"
+
+
+def _blank(env: MutableMapping[str, str], key: str) -> bool:
+    return not str(env.get(key, "")).strip()
+
+
+def loopback_profile() -> Path | None:
+    """``config/dds/fastdds_loopback.xml`` of :func:`lauv_msgs_py.core.paths.config_dir`, or None."""
+    from .paths import config_dir
+
+    try:
+        path = config_dir() / "dds" / PROFILE_NAME
+    except FileNotFoundError:
+        return None
+    return path if path.is_file() else None
 
 
 def ensure_local_discovery(env: MutableMapping[str, str] | None = None) -> str:
-    """Set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` in ``env`` (default ``os.environ``)
-    unless it holds a non-blank value; return the value in force."""
+    """Keep DDS on this machine in ``env`` (default ``os.environ``) unless the user chose a range
+    (a non-blank ``ROS_AUTOMATIC_DISCOVERY_RANGE``): the loopback profile with SYSTEM_DEFAULT
+    (Fast DDS, no profiles file of the user's), else LOCALHOST. Returns the range in force."""
     env = os.environ if env is None else env
-    if not str(env.get(VARIABLE, "")).strip():
+    if not _blank(env, VARIABLE):
+        return env[VARIABLE]
+    rmw = str(env.get("RMW_IMPLEMENTATION", "")).strip()
+    profile = None
+    if (not rmw or rmw.startswith("rmw_fastrtps")) and all(_blank(env, k) for k in PROFILE_VARIABLES):
+        profile = loopback_profile()
+    if profile is None:
         env[VARIABLE] = LOCAL
+    else:
+        for key in PROFILE_VARIABLES:
+            env[key] = str(profile)
+        env[VARIABLE] = PROFILE_RANGE
     return env[VARIABLE]
 
 
