@@ -443,7 +443,7 @@ def main(args=None) -> int:
     """Console script ``lauv_recorder``; SIGINT/SIGTERM (once or repeated) drain the queues and
     close the file cleanly."""
     from lauv_msgs_py.matched import MatchReporter
-    from lauv_msgs_py.node_main import init_ros
+    from lauv_msgs_py.node_main import check_parameter_names, init_ros
     from lauv_msgs_py.spin import LeanExecutor, exit_if_interrupted, interrupted
 
     init_ros(args)   # signals only recorded (the loop ends at its next wake-up), local DDS
@@ -451,6 +451,7 @@ def main(args=None) -> int:
     code = 0
     try:
         node = RecorderNode()
+        check_parameter_names(node)
         MatchReporter(node)
         executor = LeanExecutor(node)
         while not interrupted() and rclpy.ok():

@@ -1,5 +1,9 @@
 """The ``main()`` every LAUV node shares: rclpy.init, spin, clean exit on a signal or external
-shutdown; a bad parameter at start is reported on one line and gives exit code 2.
+shutdown; a bad parameter at start is reported on one line and gives exit code 2, and so do a
+params file that is missing or not YAML and any other argument rcl refuses (:func:`init_ros`).
+A parameter the node does not declare (a misspelled key) is a warning naming the closest
+declared name, an error (exit 2) with ``LAUV_STRICT_PARAMETERS=1`` or ``-p strict_parameters:=true``
+(:func:`check_parameter_names`).
 
 Signals (SIGINT, SIGTERM, once or repeated, to the process or its whole group) are only
 recorded (:func:`lauv_msgs_py.spin.install_signal_handlers`; rclpy's own handler is off, so the
@@ -8,11 +12,14 @@ then ``finish(node)`` runs, the node is destroyed, rclpy shut down, exit code 0.
 """
 from __future__ import annotations
 
+import re
 import sys
+from pathlib import Path
 from typing import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 
 from .core.errors import ParameterError
@@ -32,7 +39,57 @@ def init_ros(args=None) -> None:
 
     install_signal_handlers()
     ensure_local_discovery()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    import rclpy.logging as rlog
+
+    argv = sys.argv if args is None else args
+    # rcl logs its own "Failed to parse global arguments" before raising: quiet while it parses
+    # (unless the user set log levels, which rclpy.init applies)
+    quiet = not any(str(a).startswith("--log-level") for a in argv)
+    if quiet:
+        rlog.set_logger_level("rcl", rlog.LoggingSeverity.FATAL)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as exc:       # a params file that is missing or not YAML, a bad rule
+        print(f"[{Path(sys.argv[0]).name}] bad arguments: {rcl_error_line(exc)}", file=sys.stderr, flush=True)
+        raise SystemExit(2) from None
+    finally:
+        if quiet:
+            rlog.set_logger_level("rcl", rlog.LoggingSeverity.UNSET)
+
+
+def rcl_error_line(exc: Exception) -> str:
+    """One line of an rcl error: without the ``failed to initialize rcl:`` prefix and the
+    ``, at /path/file.c:N`` source locations."""
+    text = str(exc).replace("failed to initialize rcl: ", "")
+    text = re.sub(r",? at [^\s,]+\.c:\d+", "", text)
+    return " ".join(text.split())
+
+
+def check_parameter_names(node) -> list[str]:
+    """Warn about every parameter given to ``node`` (params file, ``-p``, overrides) that it did
+    not declare, naming the closest declared name (:mod:`lauv_msgs_py.core.paramkeys`); in
+    strict mode raise ParameterError for the first. Call it once the node has declared all its
+    parameters (a node whose construction takes long may call it early; later calls do nothing).
+    Returns the warnings."""
+    from .core import paramkeys
+
+    if getattr(node, "_lauv_names_checked", False):
+        return []
+    node._lauv_names_checked = True
+    given = getattr(node, "_parameter_overrides", {}) or {}
+    declared = set(node._parameters)
+    found = paramkeys.unknown_keys(given, declared)
+    over = given.get(paramkeys.STRICT_KEY)
+    strict = paramkeys.strict(override=None if over is None else over.value)
+    lines = [paramkeys.describe(k, s) for k, s in found]
+    if strict and found:
+        key, sug = found[0]
+        raise ParameterError(key, given[key].value, f"unknown parameter ({paramkeys.hint(sug)}; "
+                             f"an error since {paramkeys.STRICT_VARIABLE} or {paramkeys.STRICT_KEY} is set)")
+    for line in lines:
+        node.get_logger().warning(f"{line}: ignored (set {paramkeys.STRICT_VARIABLE}=1 or "
+                                  f"-p {paramkeys.STRICT_KEY}:=true to make this an error)")
+    return lines
 
 
 def _lean_spin(node) -> None:
@@ -51,6 +108,7 @@ def run_node(make_node: Callable[[], "rclpy.node.Node"], name: str, args=None, *
     code = 0
     try:
         node = make_node()
+        check_parameter_names(node)
         from .matched import MatchReporter
 
         MatchReporter(node)

@@ -181,8 +181,16 @@ def mass_matrix(p: VehicleParams) -> np.ndarray:
 def _yaml_mapping(path: Path) -> dict:
     import yaml
 
-    with open(path, encoding="utf-8") as fh:
-        doc = yaml.safe_load(fh)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = yaml.safe_load(fh)
+    except OSError as exc:
+        raise ParameterError("vehicle_file", str(path), f"cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        what = getattr(exc, "problem", None) or type(exc).__name__
+        raise ParameterError("vehicle_file", str(path), f"not YAML ({what}{where})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("vehicle"), dict):
         raise ParameterError("vehicle", None, f"{path}: expected a top-level 'vehicle:' mapping")
     return doc["vehicle"]

@@ -33,7 +33,7 @@ from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.qos import STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.node_main import check_parameter_names, init_ros
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
@@ -179,6 +179,7 @@ def main(args=None) -> int:
     try:
         try:
             node = SensorsNode()
+            check_parameter_names(node)
         except (ParameterError, LauvValueError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2

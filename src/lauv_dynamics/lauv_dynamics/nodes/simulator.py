@@ -48,7 +48,7 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS
 from lauv_msgs_py.matched import MatchReporter
-from lauv_msgs_py.node_main import init_ros
+from lauv_msgs_py.node_main import check_parameter_names, init_ros
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
@@ -362,6 +362,7 @@ def main(args=None) -> int:
     try:
         try:
             node = SimulatorNode()
+            check_parameter_names(node)
         except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2

@@ -60,7 +60,7 @@ from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Verdict
-from lauv_msgs_py.node_main import run_node
+from lauv_msgs_py.node_main import check_parameter_names, run_node
 from lauv_msgs_py.qos import qos_profile, sensor_qos
 
 from lauv_observer.core.estimator import Estimator
@@ -234,6 +234,7 @@ class ObserverNode(Node):
                 self.declare_parameter(name, default, d)
             except InvalidParameterValueException:      # outside the descriptor's range
                 raise ParameterError(name, self._override(name), f"must be in {_range_text(rng)}") from None
+        check_parameter_names(self)     # before the warm-up: a strict-mode error comes at once
         v = self._values()
         if v["nav_mode"] not in ("gps", "dead_reckoning"):
             raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
