@@ -15,6 +15,7 @@ lauv_heading_controller:
     vehicle_file: ''
     law: smc
     fin_max_deg: 25.0
+    heading_max_abs_deg: 720.0   # deg, larger |heading setpoints| are rejected (counted, logged)
     reference:
       omega: 0.6
       zeta: 1.0

@@ -283,8 +283,12 @@ def _check_keys(src: str, prefix: str, d, allowed) -> dict:
     return d
 
 
-def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scenario:
-    """Validate a scenario mapping (``extends`` already merged) into a :class:`Scenario`."""
+def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
+                   config: Path | None = None) -> Scenario:
+    """Validate a scenario mapping (``extends`` already merged) into a :class:`Scenario`.
+
+    Setpoints are checked against the limits of the nodes that will receive them
+    (:func:`setpoint_limits`, from ``config`` or :func:`lauv_msgs_py.core.paths.config_dir`)."""
     src = source or name
     raw = _check_keys(src, "", dict(raw), _TOP_KEYS)
     if "duration_s" not in raw:
@@ -323,6 +327,20 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
     except ParameterError as exc:
         raise ScenarioError(src, exc.key, exc.value, exc.reason) from None
 
+    ov = _check_keys(src, "overrides", raw.get("overrides", {}) or {}, NODES)
+    overrides: dict[str, dict[str, Any]] = {}
+    for node, params in ov.items():
+        if not isinstance(params, dict):
+            raise ScenarioError(src, f"overrides.{node}", params, "must be a mapping of parameters")
+        for pk, pv in params.items():
+            if not isinstance(pk, str) or not pk:
+                raise ScenarioError(src, f"overrides.{node}.{pk}", pv, "parameter name must be a string")
+            if not isinstance(pv, (bool, int, float, str, list)):
+                raise ScenarioError(src, f"overrides.{node}.{pk}", pv,
+                                    "must be a bool, number, string or list")
+        overrides[node] = dict(params)
+
+    limits = setpoint_limits(overrides, config)
     sched = raw.get("schedule")
     if not isinstance(sched, list) or not sched:
         raise ScenarioError(src, "schedule", sched, "must be a non-empty list of setpoints")
@@ -345,30 +363,52 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "") -> Scena
             if k in entry:
                 topic, scale = SETPOINT_KEYS[k]
                 v = _num(src, f"{key}.{k}", entry[k])
-                if k == "depth_m" and v < 0.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "depth must be >= 0 (down)")
-                if k == "speed_m_s" and not 0.0 <= v <= 3.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be in [0, 3] m/s")
-                if k == "pitch_deg" and abs(v) > 30.0:
-                    raise ScenarioError(src, f"{key}.{k}", entry[k], "must be within +/-30 deg")
+                _check_setpoint(src, f"{key}.{k}", entry[k], topic, v * scale, limits)
                 events.append(SetpointEvent(t, topic, v * scale))
-
-    ov = _check_keys(src, "overrides", raw.get("overrides", {}) or {}, NODES)
-    overrides: dict[str, dict[str, Any]] = {}
-    for node, params in ov.items():
-        if not isinstance(params, dict):
-            raise ScenarioError(src, f"overrides.{node}", params, "must be a mapping of parameters")
-        for pk, pv in params.items():
-            if not isinstance(pk, str) or not pk:
-                raise ScenarioError(src, f"overrides.{node}.{pk}", pv, "parameter name must be a string")
-            if not isinstance(pv, (bool, int, float, str, list)):
-                raise ScenarioError(src, f"overrides.{node}.{pk}", pv,
-                                    "must be a bool, number, string or list")
-        overrides[node] = dict(params)
 
     return Scenario(name=name, description=desc.strip(), duration_s=duration, nav=nav, law=law,
                     seed=seed, control_rate_hz=rate, initial=initial, conditions=conditions,
                     schedule=tuple(events), overrides=overrides, source=src)
+
+
+def setpoint_limits(overrides: Mapping[str, Mapping[str, Any]] | None = None,
+                    config: Path | None = None) -> dict[str, dict[str, Any]]:
+    """node -> the setpoint-limit parameters it will run with (``lauv_control.core.setpoints``):
+    its ``config/<node>.yaml`` values, then the scenario's ``overrides`` of them. A limit the
+    files do not give (no config directory) is left out: that node then checks it alone."""
+    from lauv_control.core.setpoints import LIMITS
+
+    from .bringup import read_params_file
+
+    if config is None:
+        from lauv_msgs_py.core.paths import config_dir
+
+        try:
+            config = config_dir()
+        except FileNotFoundError:
+            return {}
+    out: dict[str, dict[str, Any]] = {}
+    for node, pname in LIMITS.values():
+        vals = {**read_params_file(Path(config) / f"{node}.yaml", node), **(overrides or {}).get(node, {})}
+        if pname in vals:
+            out.setdefault(node, {})[pname] = vals[pname]
+    return out
+
+
+def _check_setpoint(src: str, key: str, given, topic: str, value: float, limits) -> None:
+    """ScenarioError naming ``key`` if the node of ``topic`` would reject ``value`` (SI)."""
+    from lauv_control.core.setpoints import LIMITS, check
+
+    node, pname = LIMITS[topic]
+    if pname not in limits.get(node, {}):
+        return
+    try:
+        bad = check(topic, value, limits[node])
+    except (TypeError, ValueError):     # a bad limit override: the node reports it at start
+        return
+    if bad is not None:
+        raise ScenarioError(src, key, given, f"{bad[1]} ({node}, config/{node}.yaml or overrides): "
+                            "the node would reject it")
 
 
 def check_overrides_against(params: Mapping[str, Mapping[str, Any]],

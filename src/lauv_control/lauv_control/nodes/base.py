@@ -17,10 +17,11 @@ in ``lauv_control.core``).
     same executor batch are applied first whatever the subscription order (the result of a
     lockstep run must not depend on process timing); no freshness gate or stale policy (the
     protocol delivers every estimate, in order, on simulated time);
-- setpoints are validated by the subclass; a rejected one is logged (throttled) and the last
-  valid one kept;
+- setpoints are validated by the subclass (``lauv_control.core.setpoints``); a rejected one is
+  counted per topic and reason (``lauv_msgs_py.core.rejections``), logged (at once for a new
+  reason, then throttled per reason) and the last valid one kept; rejected estimates likewise;
 - at exit (``run_node``) one summary line: commands published, stale events, rejected
-  estimates by reason.
+  estimates by reason, rejected setpoints by topic and reason.
 """
 from __future__ import annotations
 
@@ -40,8 +41,10 @@ from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.rejections import Rejections
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import setpoints
 from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
                           StalePolicy, FreshnessGate)
 
@@ -109,6 +112,7 @@ class ControllerNode(Node):
         self.gate = FreshnessGate(self.policy)
         self.monitor = StaleMonitor(self.policy)
         self.n_invalid = 0             # undecodable / non-finite estimates
+        self.rejections = Rejections(throttle_s=2.0)   # (topic, reason) -> count, log gate
         self.mismatch_warned = False
         self.t_left_normal_ns = None   # node time at which control last left NORMAL
         self.last_cmd = None
@@ -177,9 +181,21 @@ class ControllerNode(Node):
     def now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def reject(self, what: str, value, reason: str) -> None:
-        self.get_logger().warning(f"rejected {what} = {value!r}: {reason}; keeping the last valid one",
-                                  throttle_duration_sec=2.0)
+    def reject(self, what: str, value, reason: str, text: str | None = None) -> None:
+        """Count a rejected input of topic ``what`` under ``reason``; log it (a new reason at
+        once, a repeated one at most every 2 s per reason)."""
+        n, log = self.rejections.add(what, reason)
+        if log:
+            self.get_logger().warning(f"rejected {what} = {value!r}: {text or reason}; keeping the last "
+                                      f"valid one ({n} {reason} so far)")
+
+    def check_setpoint(self, topic: str, value) -> bool:
+        """Accept ``value`` on setpoint ``topic`` (:func:`lauv_control.core.setpoints.check`
+        with this node's parameters), or count and log its rejection."""
+        bad = setpoints.check(topic, value, self.values())
+        if bad is not None:
+            self.reject(topic, value, *bad)
+        return bad is None
 
     @staticmethod
     def finite(value) -> bool:
@@ -230,8 +246,8 @@ class ControllerNode(Node):
                 raise LauvValueError("non-finite state")
         except LauvValueError as e:
             self.n_invalid += 1
-            self.get_logger().warning(f"dropped nav/odometry: {e} ({self.n_invalid} so far)",
-                                      throttle_duration_sec=2.0)
+            if self.rejections.add(topics.NAV_ODOMETRY, "invalid")[1]:
+                self.get_logger().warning(f"dropped nav/odometry: {e} ({self.n_invalid} so far)")
             return None
         return x
 
@@ -275,9 +291,11 @@ class ControllerNode(Node):
     def _log_rejected(self, why: str) -> None:
         n = self.gate.rejected[why]
         log = self.get_logger()
+        if not self.rejections.add(topics.NAV_ODOMETRY, why)[1]:   # a new reason: logged at once
+            return
         if why == NO_CLOCK:       # normal at start-up under use_sim_time
             log.info(f"nav/odometry before this node's clock started (simulated time, no /clock "
-                     f"yet): not used; {n} so far", throttle_duration_sec=2.0)
+                     f"yet): not used; {n} so far")
             return
         if why == FUTURE:
             text = (f"nav/odometry stamped more than stamp_future_tol_s = {self.policy.future_tol_s:g} s "
@@ -288,7 +306,7 @@ class ControllerNode(Node):
         else:
             text = (f"nav/odometry {self.gate.offset_s:.3f} s old on arrival (> stale_hold_s = "
                     f"{self.policy.hold_s:g} s): not used for control")
-        log.warning(f"{text}; {n} so far", throttle_duration_sec=2.0)
+        log.warning(f"{text}; {n} so far")
 
     def _apply_policy(self, now_ns: int) -> Mode:
         """Step the stale policy at ``now_ns``; log and act on its transitions."""
@@ -327,6 +345,11 @@ class ControllerNode(Node):
         self.pub.publish(Float64(data=self.last_cmd))
         self.n_commands += 1
 
+    def setpoint_rejections(self) -> str:
+        """``setpoint/depth: 1 not finite, 2 out of range`` (``none``)."""
+        d = {t: r for t, r in self.rejections.by_topic().items() if t in topics.SETPOINT_TOPICS}
+        return "; ".join(f"{t}: " + ", ".join(f"{n} {k}" for k, n in r.items()) for t, r in d.items()) or "none"
+
     def summary(self) -> str:
         """The exit summary line."""
         r, g = self.gate.rejected, self.gate
@@ -334,7 +357,8 @@ class ControllerNode(Node):
                 f"{self.monitor.events} stale events, {self.monitor.holds} holds; rejected "
                 f"estimates: {r[REPEATED]} repeated or older stamp, {r[FUTURE]} future stamp, "
                 f"{r[LATE]} late, {r[NO_CLOCK]} before the clock started, {self.n_invalid} invalid; "
-                f"{g.by_arrival} judged by arrival time (clock mismatch), {g.clock_resets} clock resets")
+                f"{g.by_arrival} judged by arrival time (clock mismatch), {g.clock_resets} clock resets; "
+                f"rejected setpoints: {self.setpoint_rejections()}")
         if self.lockstep:
             line += f"; lockstep input waits {self.n_input_waits} ({self.n_input_waits_expired} expired)"
         return line

@@ -1,7 +1,8 @@
 """lauv_heading_controller: setpoint/heading + nav/odometry -> actuators/rudder.
 
-Heading setpoint: compass heading, rad, any finite real (wrapped); the error is the smallest
-signed angle. Law smc|mss|dsc|pid (parameter ``law``, switchable at run time). Before the
+Heading setpoint: compass heading, rad, finite and |heading| <= ``heading_max_abs_deg`` (default
+720 deg, two turns; larger values, e.g. 1e300, are rejected, counted and logged instead of
+wrapped to an arbitrary angle), wrapped; the error is the smallest signed angle. Law smc|mss|dsc|pid (parameter ``law``, switchable at run time). Before the
 first setpoint the node holds the heading it first measures. Rudder in rad, +/-fin_max_deg,
 positive turns to port.
 """
@@ -15,10 +16,12 @@ from lauv_msgs_py.qos import qos_profile
 
 from ..core.controller import AttitudeController
 from .attitude import AttitudeNode, attitude_params
-from .base import run_node
+from .base import frange, run_node
 
 NODE_NAME = "lauv_heading_controller"
 PARAMS = attitude_params("heading")
+PARAMS["heading_max_abs_deg"] = (720.0, "largest accepted |heading setpoint|, deg (accepted ones are "
+                                 "wrapped); see lauv_control.core.setpoints", frange(180.0, 1.0e6), False)
 
 
 class HeadingNode(AttitudeNode):
@@ -48,8 +51,7 @@ class HeadingNode(AttitudeNode):
         self.ctrl.reset()
 
     def _on_setpoint(self, msg: Float64) -> None:
-        if not self.finite(msg.data):
-            self.reject("setpoint/heading", msg.data, "not finite")
+        if not self.check_setpoint(topics.SETPOINT_HEADING, msg.data):
             return
         self.setpoint = wrap_angle(float(msg.data))
 

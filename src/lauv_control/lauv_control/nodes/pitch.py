@@ -7,7 +7,6 @@ setpoint. Before any setpoint the elevator is neutral. Elevator in rad, positive
 """
 from __future__ import annotations
 
-import math
 
 from std_msgs.msg import Float64
 
@@ -67,12 +66,7 @@ class PitchNode(AttitudeNode):
 
     def _on_depth(self, msg: Float64) -> None:
         d = msg.data
-        if not self.finite(d):
-            self.reject("setpoint/depth", d, "not finite")
-            return
-        max_d = float(self.get_parameter("max_depth_m").value)
-        if not 0.0 <= d <= max_d:
-            self.reject("setpoint/depth", d, f"outside [0, {max_d}] m")
+        if not self.check_setpoint(topics.SETPOINT_DEPTH, d):
             return
         if self.mode != "depth":
             self.ctrl.depth.reset()
@@ -80,12 +74,7 @@ class PitchNode(AttitudeNode):
 
     def _on_pitch(self, msg: Float64) -> None:
         th = msg.data
-        if not self.finite(th):
-            self.reject("setpoint/pitch", th, "not finite")
-            return
-        lim = math.radians(float(self.get_parameter("pitch_max_deg").value))
-        if abs(th) > lim:
-            self.reject("setpoint/pitch", th, f"|pitch| > {math.degrees(lim):.1f} deg")
+        if not self.check_setpoint(topics.SETPOINT_PITCH, th):
             return
         self.mode, self.setpoint = "pitch", float(th)
 

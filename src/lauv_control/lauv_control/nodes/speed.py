@@ -60,12 +60,7 @@ class SpeedNode(ControllerNode):
 
     def _on_setpoint(self, msg: Float64) -> None:
         u = msg.data
-        if not self.finite(u):
-            self.reject("setpoint/speed", u, "not finite")
-            return
-        lim = float(self.get_parameter("max_speed_mps").value)
-        if not 0.0 <= u <= lim:
-            self.reject("setpoint/speed", u, f"outside [0, {lim}] m/s")
+        if not self.check_setpoint(topics.SETPOINT_SPEED, u):
             return
         self.setpoint = float(u)
 
