@@ -91,6 +91,7 @@ lauv_observer:
     coast_angle_growth: 0.01        # rad/sqrt(s): attitude variance += growth^2 * t while coasting
     coast_rate_growth: 0.02         # rad/s/sqrt(s)
     coast_depth_growth: 0.05        # m/sqrt(s)
+    imu_quaternion_tolerance: 0.01  # |norm - 1| of an IMU quaternion beyond this: rejected (counted), not normalised
 
     # Stamp gates (lauv_msgs_py/core/stamps.py), one per sensor topic; message stamps are the
     # estimation time base, this node's clock only their reference. Rejections are counted.

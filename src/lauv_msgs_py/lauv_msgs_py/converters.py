@@ -411,15 +411,30 @@ def _decode_cov(values, T, name):
     return T @ c @ T.T
 
 
-def imu_to_arrays(msg: Imu) -> ImuData:
-    """``sensor_msgs/Imu`` ENU/FLU -> :class:`ImuData` (new arrays, NED/FRD)."""
+#: reason of the ConversionError raised for a quaternion beyond the norm tolerance
+NON_UNIT_QUATERNION = "non-unit quaternion"
+
+
+def imu_to_arrays(msg: Imu, quat_tol: float | None = None) -> ImuData:
+    """``sensor_msgs/Imu`` ENU/FLU -> :class:`ImuData` (new arrays, NED/FRD).
+
+    ``quat_tol``: if given, an orientation whose quaternion norm differs from 1 by more than it
+    raises ConversionError (reason :data:`NON_UNIT_QUATERNION`) instead of being normalised;
+    a non-unit quaternion is not a rotation, so its attitude is not trusted."""
     if not isinstance(msg, Imu):
         raise ConversionError(f"expected sensor_msgs/Imu, got {type(msg).__name__}")
     euler_cov = _decode_cov(msg.orientation_covariance, frames.T_EULER_NED_ENU, "orientation covariance")
     omega_cov = _decode_cov(msg.angular_velocity_covariance, frames.T_FRD_FLU, "angular velocity covariance")
     accel_cov = _decode_cov(msg.linear_acceleration_covariance, frames.T_FRD_FLU, "acceleration covariance")
     has_q = float(msg.orientation_covariance[0]) != -1.0
-    euler = frames.enu_quat_to_ned_euler(_quat_wxyz(msg.orientation, "imu orientation")) if has_q else None
+    euler = None
+    if has_q:
+        q = _quat_wxyz(msg.orientation, "imu orientation")
+        norm = float(np.linalg.norm(q))
+        if quat_tol is not None and abs(norm - 1.0) > quat_tol:
+            raise ConversionError(f"imu orientation: {NON_UNIT_QUATERNION} (norm {norm:.6g}, "
+                                  f"|norm - 1| > {quat_tol:g}), not normalised")
+        euler = frames.enu_quat_to_ned_euler(q)
     omega = (frames.flu_to_frd(_xyz(msg.angular_velocity, "imu angular velocity"))
              if float(msg.angular_velocity_covariance[0]) != -1.0 else None)
     has_a = float(msg.linear_acceleration_covariance[0]) != -1.0

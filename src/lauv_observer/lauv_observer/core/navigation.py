@@ -35,6 +35,8 @@ class NavState:
     fixes_accepted: int = 0
     fixes_rejected: int = 0
     rejected_streak: tuple = ()   # recent rejected fixes (each (2,) NED), for the reset rule
+    position_resets: int = 0      # resets by the gps_reset_count rule
+    last_reset_jump_m: float = 0.0  # m, horizontal jump of the position at the latest reset
 
     @property
     def position(self) -> np.ndarray:
@@ -128,7 +130,8 @@ def update_gps(state: NavState, fix_ne, p: NavigationParams) -> tuple[NavState, 
 
     Rejected when the fix is more than ``gps_gate_m`` away AND its d^2 exceeds ``gps_chi2_gate``.
     ``gps_reset_count`` consecutive rejected fixes within ``gps_gate_m`` of each other reset the
-    position to the latest of them (with GPS covariance): recovery from a wrong estimate.
+    position to the latest of them (with GPS covariance): recovery from a wrong estimate,
+    counted in ``position_resets`` with the jump |z - x_prior| in ``last_reset_jump_m``.
     """
     z = np.asarray(fix_ne, dtype=float)
     dist, d2 = gps_innovation(state, z, p)
@@ -144,7 +147,9 @@ def update_gps(state: NavState, fix_ne, p: NavigationParams) -> tuple[NavState, 
             P[:, :2] = 0.0
             P[:2, :2] = p.gps_sigma_m ** 2 * _I2
             return replace(state, s=s, P=P, rejected_streak=(),
-                           fixes_rejected=state.fixes_rejected + 1), True
+                           fixes_rejected=state.fixes_rejected + 1,
+                           position_resets=state.position_resets + 1,
+                           last_reset_jump_m=float(np.hypot(*(z - state.s[:2])))), True
         return replace(state, rejected_streak=streak, fixes_rejected=state.fixes_rejected + 1), False
     H = np.hstack([_I2, np.zeros((2, 2))])
     s, P = _kalman(state, H, z, p.gps_sigma_m ** 2 * _I2, p)

@@ -31,7 +31,14 @@ stamps more than ``stamp_clock_offset_warn_s`` from the node's clock are counted
   run the callbacks of one batch (it runs them in subscription order, not arrival order), so
   two lockstep runs give the same estimates. Subscriptions are reliable.
 GPS fixes are used only with ``nav_mode`` = gps and a NavSatFix status >= STATUS_FIX; the
-origin parameters must equal the sensors node's (same names, same defaults).
+origin parameters must equal the sensors node's (same names, same defaults). A position reset
+by the ``gps_reset_count`` rule (consecutive consistent out-of-gate fixes) is a WARN with the
+jump in metres and is counted (``gps position resets`` in the exit summary).
+Rejected inputs (undecodable messages, an IMU quaternion whose norm differs from 1 by more than
+``imu_quaternion_tolerance``: rejected, never normalised; stamps refused by the gates;
+measurements the estimator drops) are counted per topic and reason
+(``lauv_msgs_py.core.rejections``) and logged: a new reason at once, a repeated one at most
+every 5 s; the exit summary lists the counts.
 """
 from __future__ import annotations
 
@@ -57,6 +64,7 @@ from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.rejections import Rejections
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Verdict
@@ -196,10 +204,12 @@ PARAMS["stamp_confirm_count"] = (_STAMP.confirm_count, "consecutive self-consist
                                  "confirm a new time base (reset)", [IntegerRange(from_value=1, to_value=1000, step=1)], True)
 PARAMS["stamp_clock_offset_warn_s"] = (_STAMP.clock_offset_warn_s, "stamps further from this node's clock "
                                        "are counted and warned once, s", _fr(1e-3, 1e9), True)
+PARAMS["imu_quaternion_tolerance"] = (0.01, "IMU orientations whose quaternion norm differs from 1 by more "
+                                      "are rejected (counted, logged), not normalised", _fr(1e-9, 1.0), False)
 PARAMS["stamp_base_window_s"] = (1.0, "without lockstep: depth/DVL/GPS stamps further from the estimate's "
                                  "time are rejected, s", _fr(1e-3, 1e6), True)
 
-_NON_CORE = {"lockstep", "nav_mode", "origin_lat_deg",
+_NON_CORE = {"lockstep", "nav_mode", "origin_lat_deg", "imu_quaternion_tolerance",
              "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa",
              "stamp_future_tolerance_s", "stamp_out_of_order_tolerance_s", "stamp_max_jump_s",
              "stamp_confirm_count", "stamp_clock_offset_warn_s", "stamp_base_window_s"}
@@ -246,6 +256,8 @@ class ObserverNode(Node):
         except (OSError, LauvValueError) as e:
             raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
         self.lockstep = bool(v["lockstep"])
+        self.quat_tol = float(v["imu_quaternion_tolerance"])
+        self.rejections = Rejections(throttle_s=5.0)   # (topic, reason) -> count, log gate
         self.nav_mode = v["nav_mode"]
         self.est = Estimator(self.vehicle, self.cfg)
         if not self.lockstep:
@@ -260,7 +272,7 @@ class ObserverNode(Node):
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0,
-                       "stamp_resets": 0, "clock_offset": 0}
+                       "stamp_resets": 0, "clock_offset": 0, "gps_resets": 0}
         gate = StampGateParams(future_tolerance_s=v["stamp_future_tolerance_s"],
                                out_of_order_tolerance_s=v["stamp_out_of_order_tolerance_s"],
                                max_jump_s=v["stamp_max_jump_s"], confirm_count=v["stamp_confirm_count"],
@@ -335,6 +347,7 @@ class ObserverNode(Node):
             return SetParametersResult(successful=False, reason=str(e))
         self.cfg = cfg
         self.nav_mode = vals["nav_mode"]
+        self.quat_tol = float(vals["imu_quaternion_tolerance"])
         self.est = Estimator(self.vehicle, cfg)
         return SetParametersResult(successful=True)
 
@@ -387,13 +400,14 @@ class ObserverNode(Node):
 
     def _reject(self, name: str, reason: str, t: float, now) -> None:
         self.stamp_rejected[name][reason] += 1
+        if not self.rejections.add(name, f"stamp {reason}")[1]:
+            return
         ref = "unknown" if now is None else f"{now:.3f} s"
         last = self.gates[name].last
         base = f", estimate at {self.state.t:.3f} s" if self.state is not None else ""
         self.get_logger().warning(
             f"{name} stamp {t:.3f} s rejected ({reason}; node clock {ref}, last accepted "
-            f"{'none' if last is None else f'{last:.3f} s'}{base}); counts {self.stamp_rejected[name]}",
-            throttle_duration_sec=5.0)
+            f"{'none' if last is None else f'{last:.3f} s'}{base}); counts {self.stamp_rejected[name]}")
 
     @staticmethod
     def _stamp(msg) -> float:
@@ -430,18 +444,40 @@ class ObserverNode(Node):
             return None
         return t
 
-    def _bad(self, what: str, err) -> None:
+    def _bad(self, what: str, err, reason: str = "invalid") -> None:
+        """A message that cannot be used: counted (bad_msg, and per topic and reason), logged
+        (a new reason at once, a repeated one at most every 5 s)."""
         self.counts["bad_msg"] += 1
-        self.get_logger().warning(f"dropped {what}: {err}", throttle_duration_sec=5.0)
+        n, log = self.rejections.add(what, reason)
+        if log:
+            self.get_logger().warning(f"dropped {what}: {err} ({n} {reason} so far)")
 
-    def _apply(self, fn, *args) -> None:
+    def _apply(self, fn, *args, counted: bool = False) -> None:
+        """Apply an estimator update; measurements it drops are counted and logged (unless
+        ``counted``: the message was already rejected here, its NaN placeholder is not a second
+        rejection); a GPS position reset is a WARN with the jump, counted."""
         if self.state is None:
             return
-        dropped = sum(self.state.dropped.values())
+        before = self.state.dropped
+        resets, out_of_gate = self.state.nav.position_resets, self.state.nav.fixes_rejected
         self.state = fn(self.state, *args)
-        if sum(self.state.dropped.values()) > dropped:
-            self.get_logger().warning(f"measurement rejected (counts {self.state.dropped})",
-                                      throttle_duration_sec=5.0)
+        for key, n in self.state.dropped.items():
+            if n > before.get(key, 0) and not counted and self.rejections.add(key, "rejected by the estimator")[1]:
+                self.get_logger().warning(f"{key} measurement rejected by the estimator "
+                                          f"(counts {self.state.dropped})")
+        nav = self.state.nav
+        if nav.fixes_rejected > out_of_gate:
+            n, log = self.rejections.add("gps", "out of gate")
+            if log:
+                self.get_logger().warning(
+                    f"gps fix rejected: further than gps_gate_m = {self.cfg.navigation.gps_gate_m:g} m and "
+                    f"beyond the chi-square gate from the estimate ({n} out of gate so far)")
+        if nav.position_resets > resets:
+            self.counts["gps_resets"] += 1
+            self.get_logger().warning(
+                f"gps: position reset after {self.cfg.navigation.gps_reset_count} consecutive consistent "
+                f"out-of-gate fixes: the estimate jumped {nav.last_reset_jump_m:.1f} m "
+                f"(reset {self.counts['gps_resets']}; a GPS fault would look the same)")
 
     # ------------------------------------------------------------------ callbacks
     def _sensor(self, order: int, handler):
@@ -485,16 +521,17 @@ class ObserverNode(Node):
             if self.state is None:
                 return
             t = self.state.t
+        bad = False
         try:
             z = conv.depth_from_fluid_pressure(msg, self.pressure)
         except LauvValueError as e:
-            z = math.nan
+            z, bad = math.nan, True
             self._bad("depth", e)
         if self.state is None:
             if math.isfinite(z):
                 self.first_depth = z     # initial depth of the estimate (set at the first IMU)
             return
-        self._apply(self.est.depth, t, z)
+        self._apply(self.est.depth, t, z, counted=bad)
 
     def _on_dvl(self, msg: TwistWithCovarianceStamped) -> None:
         try:
@@ -503,7 +540,7 @@ class ObserverNode(Node):
         except LauvValueError as e:
             self._bad("dvl", e)
             if self.state is not None:
-                self._apply(self.est.dvl, self.state.t, np.full(3, np.nan))
+                self._apply(self.est.dvl, self.state.t, np.full(3, np.nan), counted=True)
             return
         if valid:
             self._apply(self.est.dvl, t, v)
@@ -517,7 +554,7 @@ class ObserverNode(Node):
         except LauvValueError as e:
             self._bad("gps", e)
             if self.state is not None:
-                self._apply(self.est.gps, self.state.t, np.full(2, np.nan))
+                self._apply(self.est.gps, self.state.t, np.full(2, np.nan), counted=True)
             return
         self._apply(self.est.gps, t, ned[:2])
 
@@ -529,20 +566,21 @@ class ObserverNode(Node):
             if self.state is None:
                 return
             t = self.state.t
+        bad = False
         try:
-            data = conv.imu_to_arrays(msg)
+            data = conv.imu_to_arrays(msg, quat_tol=self.quat_tol)
             euler = data.euler if data.euler is not None else np.full(3, np.nan)
             omega = data.omega
         except LauvValueError as e:
-            self._bad("imu", e)
-            euler, omega = np.full(3, np.nan), None
+            self._bad("imu", e, conv.NON_UNIT_QUATERNION if conv.NON_UNIT_QUATERNION in str(e) else "invalid")
+            euler, omega, bad = np.full(3, np.nan), None, True
         self.counts["imu"] += 1
         if self.state is None:
             if not np.all(np.isfinite(euler)):
                 return
             eta = np.array([0.0, 0.0, self.first_depth, *euler])
             self.state = self.est.initial(t=t, eta=eta)
-        self._apply(self.est.imu, t, euler, omega)
+        self._apply(self.est.imu, t, euler, omega, counted=bad)
         if self.lockstep and self.state is not None:
             self._publish(self.state, self.state.t)
 
@@ -670,7 +708,8 @@ class ObserverNode(Node):
                 f"lockstep command waits expired {self.counts['command_waits_expired']}, "
                 f"stamps rejected {self.stamp_rejections()}, time base resets {self.counts['stamp_resets']}, "
                 f"stamps > {self.gates['imu'].params.clock_offset_warn_s:g} s from the node clock "
-                f"{self.counts['clock_offset']}")
+                f"{self.counts['clock_offset']}, gps position resets {self.counts['gps_resets']}; "
+                f"rejected inputs: {self.rejections.summary()}")
 
 
 def main(args=None) -> int:
