@@ -101,3 +101,32 @@ def test_node_started_by_a_user_binds_loopback_only(ros_env, tmp_path, rclpy_con
     finally:
         peer.destroy_node()
         group.stop_all()
+
+
+def test_lauv_setpoint_binds_loopback_only(ros_env, tmp_path, rclpy_context):
+    """`lauv setpoint` (the CLI the issue caught multicasting on eth0), no settings of the user's."""
+    from rclpy.node import Node
+    from std_msgs.msg import Float64
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+
+    env = {k: v for k, v in ros_env.items() if k not in UNSET}
+    group = ProcessGroup(env, tmp_path)
+    peer = Node("isolation_peer", context=rclpy_context)
+    got = []
+    try:
+        peer.create_subscription(Float64, "/lauv/" + topics.SETPOINT_HEADING, got.append,
+                                 qos_profile(topics.QOS_SETPOINT))
+        p = group.start("lauv", "setpoint", "heading", "10", "--wait", "30", "--hold", "30")
+        from rclpy.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=rclpy_context)
+        ex.add_node(peer)
+        assert wait_until(lambda: bool(got), 30.0, lambda: ex.spin_once(timeout_sec=0.05)), group.log(0)
+        ex.shutdown()
+        assert got[0].data == pytest.approx(0.17453292519943295)     # 10 deg, delivered
+        bound = udp_bindings(p.pid)
+        assert bound and beyond_loopback(bound) == [], f"bound beyond loopback: {bound}\n{group.log(0)}"
+    finally:
+        peer.destroy_node()
+        group.stop_all()
