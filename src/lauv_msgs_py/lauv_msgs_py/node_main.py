@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 import rclpy
+import rclpy.logging as rlog
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
@@ -34,13 +35,12 @@ def init_ros(args=None) -> None:
     """What every LAUV node's main() does first: signals only recorded
     (:func:`lauv_msgs_py.spin.install_signal_handlers`), DDS discovery on this machine unless the
     user chose a range (:func:`lauv_msgs_py.core.dds.ensure_local_discovery`), then
-    ``rclpy.init`` without rclpy's own signal handler."""
+    ``rclpy.init`` without rclpy's own signal handler. Arguments rcl refuses (a params file that
+    is missing or not YAML, a malformed rule) end the process with one line on stderr, exit 2."""
     from .core.dds import ensure_local_discovery
 
     install_signal_handlers()
     ensure_local_discovery()
-    import rclpy.logging as rlog
-
     argv = sys.argv if args is None else args
     # rcl logs its own "Failed to parse global arguments" before raising: quiet while it parses
     # (unless the user set log levels, which rclpy.init applies)
