@@ -50,7 +50,7 @@ from lauv_msgs_py import converters
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS, qos_profile
-from lauv_msgs_py.node_main import init_ros, node_ready, teardown
+from lauv_msgs_py.node_main import check_parameter_names, init_ros, node_ready, teardown
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
@@ -376,6 +376,7 @@ def main(args=None) -> int:
     try:
         try:
             node = SimulatorNode()
+            check_parameter_names(node)
         except (ParameterError, LauvValueError, OSError, rclpy.exceptions.ParameterException) as e:
             rclpy.logging.get_logger(NAME).error(f"bad parameter: {e}")
             return 2
