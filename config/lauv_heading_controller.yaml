@@ -15,11 +15,11 @@ lauv_heading_controller:
     vehicle_file: ''
     law: smc
     fin_max_deg: 25.0
-    reference:
-      omega: 0.6
+    reference:               # from the turn authority at 1.2 m/s (core/gains.py): 0.75 x the 17.4 deg/s
+      omega: 1.5             # full-rudder turn, spin-up rudder <= 0.85 fin_max
       zeta: 1.0
-      rate_max_deg_s: 10.0
-      accel_max_deg_s2: 5.0
+      rate_max_deg_s: 13.0
+      accel_max_deg_s2: 6.0
     smc:
       lam: 1.0
       lam_i: 0.2
@@ -29,7 +29,7 @@ lauv_heading_controller:
       int_rate_gate: 0.02
       int_band: 0.1
       gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma s (0 = off)
-      d_max_deg_s2: 30.0     # deg/s^2, clamp of |d_hat|
+      d_margin: 1.5          # -, |d_hat| <= d_margin * steady-state fin authority (core/common.py)
     mss:
       k1: 0.8
       eta1: 0.02
@@ -44,7 +44,7 @@ lauv_heading_controller:
       rate_max_deg_s: 20.0
       tau: 0.1
       gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma S2 (0 = off)
-      d_max_deg_s2: 30.0
+      d_margin: 1.5
     dsc:
       k1: 0.8
       eta1: 0.02
@@ -59,7 +59,7 @@ lauv_heading_controller:
       rate_max_deg_s: 20.0
       tau: 0.1
       gamma: 10.0
-      d_max_deg_s2: 30.0
+      d_margin: 1.5
     pid:
       kp_angle: 0.8
       ki_angle: 0.0

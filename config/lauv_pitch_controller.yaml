@@ -26,7 +26,7 @@ lauv_pitch_controller:
       int_rate_gate: 0.02
       int_band: 0.1
       gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma s (0 = off)
-      d_max_deg_s2: 30.0     # deg/s^2, clamp of |d_hat|
+      d_margin: 1.5          # -, |d_hat| <= d_margin * steady-state fin authority (core/common.py)
     mss:
       k1: 0.8
       eta1: 0.02
@@ -41,7 +41,7 @@ lauv_pitch_controller:
       rate_max_deg_s: 20.0
       tau: 0.1
       gamma: 10.0            # 1/s, disturbance adaptation d_hat_dot = gamma S2 (0 = off)
-      d_max_deg_s2: 30.0
+      d_margin: 1.5
     dsc:
       k1: 0.8
       eta1: 0.02
@@ -56,7 +56,7 @@ lauv_pitch_controller:
       rate_max_deg_s: 20.0
       tau: 0.1
       gamma: 10.0
-      d_max_deg_s2: 30.0
+      d_margin: 1.5
     pid:
       kp_angle: 1.2
       ki_angle: 0.1

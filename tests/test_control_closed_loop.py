@@ -248,7 +248,9 @@ def test_sliding_condition_outside_boundary_layer(cond):
     sm = 0.5 * (s[1:] + s[:-1])
     # skip the first 0.3 s: the fin servo (T = 0.1 s) has not yet reached the command
     outside = (np.abs(sm) > g.phi) & (res.t[1:] > 0.3) & (np.abs(res.cmd[1:, 0]) < FIN)
-    assert outside.sum() >= 10
+    # >= 5 samples (0.1 s) checked: the disturbance estimate also adapts outside the layer (at
+    # gamma phi, smc.py), which shortens the reaching phase after the servo delay to ~0.15 s
+    assert outside.sum() >= 5
     eta = 0.1
     assert np.all(sm[outside] * sdot[outside] <= -eta * np.abs(sm[outside]))
     # reaches the layer within |s0| / eta (+ servo delay) and stays in it

@@ -90,8 +90,11 @@ def test_pitch_sign(law):
 
 @pytest.mark.parametrize("law", LAWS)
 def test_fin_limit_and_anti_windup(law):
-    """A hopeless error for 60 s saturates the fin; the integral stays bounded, so the
-    command leaves saturation as soon as the error reverses."""
+    """A hopeless error for 60 s saturates the fin; the integral and the disturbance estimate
+    stay bounded, so the command leaves saturation as soon as the error reverses (SMC: and
+    reverses its sign within 2 s). (SMC: an error that the unsaturated fin does not reduce is, to the law,
+    a disturbance; d_hat grows, at most gamma phi, until the fin saturates and then freezes, so
+    the first command after the reversal is inside the limit but still of the old sign.)"""
     gains = default_heading_gains()
     ctrl = make_law(law, "heading", gains, P)
     x = state(psi=1.0)
@@ -103,8 +106,16 @@ def test_fin_limit_and_anti_windup(law):
              "dsc": lambda c: gains.dsc.lam_i * abs(c.sigma) <= gains.dsc.sigma_max + 1e-12,
              "pid": lambda c: gains.pid.ki_rate * abs(c.integral) <= gains.pid.i_max + 1e-12}[law]
     assert integ(ctrl)
+    if law != "pid":
+        g = getattr(gains, law)
+        assert abs(ctrl.d_hat) <= g.d_margin * ctrl.model.authority(x, g.fin_max) + 1e-12
     cmd = ctrl.update(state(psi=-0.05), RefSample(0.0), 0.02)
-    assert cmd < 0.0                                  # back out of saturation at once
+    if law != "smc":
+        assert cmd < 0.0                              # back out of saturation at once
+        return
+    assert abs(cmd) < math.radians(25.0) - 1e-3      # SMC: out of saturation at once ...
+    cmds = [ctrl.update(state(psi=-0.05), RefSample(0.0), 0.02) for _ in range(100)]
+    assert cmds[-1] < 0.0                             # ... and reversed within 2 s
 
 
 def test_law_inputs_not_mutated():
@@ -178,7 +189,7 @@ def test_switching_gain_bound():
 def test_param_mapping_round_trip():
     for axis in ("heading", "pitch"):
         d = C.axis_param_defaults(axis)
-        assert d["reference.rate_max_deg_s"] == pytest.approx(10.0)
+        assert d["reference.rate_max_deg_s"] == pytest.approx(13.0 if axis == "heading" else 10.0)
         assert "smc.fin_max" not in d
         g = C.axis_gains_from(axis, d, math.radians(20.0))
         ref = default_heading_gains() if axis == "heading" else default_pitch_gains()

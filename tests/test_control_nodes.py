@@ -202,8 +202,10 @@ def test_pitch_setpoints_validated_and_stale_estimate(rclpy_context):
         rig.spin_for(0.1, x)
         assert rig.node.mode == "depth"
         rig.publish(topics.SETPOINT_PITCH, math.radians(5.0))
-        rig.spin_for(3.0, x)                 # the pitch reference filter swings over to +5 deg
-        # (from the depth mode's nose-down reference it crosses 0 only near 2 s: 3 s has margin)
+        rig.spin_for(5.0, x)                 # the pitch reference filter swings over to +5 deg
+        # (from the depth mode's nose-down reference it crosses 0 only near 2 s; the state here
+        # is static, so the SMC's disturbance estimate, which adapts outside the boundary layer
+        # too, has wound up during the depth phase and unwinds for ~1 s more: 5 s has margin)
         assert rig.node.mode == "pitch" and rig.node.setpoint == pytest.approx(math.radians(5.0))
         assert rig.cmds[-1] < 0.0                                    # nose up: -elevator
         # stale: no odometry for > stale_timeout_s = 1 s -> neutral, then recovery

@@ -61,6 +61,13 @@ def check_finite(obj) -> None:
             raise ParameterError(f.name, v, "must be finite")
 
 
+def check_margin(d_margin: float) -> None:
+    """Raise ParameterError unless the disturbance-bound margin ``d_margin`` is >= 1 (a bound
+    below the fin authority would hold the estimate short of a disturbance the fin can hold)."""
+    if not d_margin >= 1.0:
+        raise ParameterError("d_margin", d_margin, "must be >= 1")
+
+
 def angle_error(axis: str, value: float, ref: float) -> float:
     """Tracking error value - ref (rad); the smallest signed angle for heading."""
     d = value - ref
@@ -95,6 +102,15 @@ class AxisModel:
     contains the current's component R^T v_c, which pitch modulates (a positive feedback through
     the Munk moment if used as is).
     Explicit state: ``vel`` = v_hat (m/s), ``rate_hat`` (rad/s), heading only.
+
+    Fin authority (``authority(x, fin_max)``, rad/s^2): the constant disturbance d on the rate
+    equation that the full fin balances in steady state at zero rate, on the nominal model
+    linearised at the model speed u (``reduced.steering_linear`` / ``diving_linear``, states
+    [v, r] or [w, q]; velocity row 0, rate row 1):
+        0 = A00 vel + B0 fin,   0 = A10 vel + B1 fin + d   =>   |d| = |B1 - A10 B0 / A00| fin_max
+    (the sway/heave the fin itself induces, ``vel``, adds its moment to the fin's own). A larger
+    |d| cannot be held at any angle; the disturbance estimate of the sliding-mode laws is
+    projected onto a multiple of it (``adapt_disturbance``).
     """
 
     def __init__(self, axis: str, params, observer_omega: float | None = None):
@@ -104,6 +120,7 @@ class AxisModel:
         self.rate_hat = None
         self.water_speed = None     # m/s, surge through the water if known
         self.L = (0.0, 0.0)
+        self._authority: dict = {}  # model speed (m/s, 0.01 steps) -> authority per rad of fin
         if self.axis == HEADING and observer_omega:
             A = reduced.steering_linear(params, 1.2).A
             a11, a12, a21, a22 = A[0, 0], A[0, 1], A[1, 0], A[1, 1]
@@ -115,6 +132,17 @@ class AxisModel:
     def reset(self) -> None:
         self.vel = 0.0
         self.rate_hat = None
+
+    def authority(self, x, fin_max: float) -> float:
+        """Steady-state fin authority (rad/s^2) at the model speed of x (see class doc)."""
+        u = round(self.speed(x), 2)
+        per_rad = self._authority.get(u)
+        if per_rad is None:
+            lin = (reduced.steering_linear if self.axis == HEADING else reduced.diving_linear)(self.p, u)
+            A, B = lin.A, lin.B
+            per_rad = abs(float(B[1] - A[1, 0] * B[0] / A[0, 0]))
+            self._authority[u] = per_rad
+        return per_rad * fin_max
 
     def speed(self, x) -> float:
         u = float(x[6]) if self.water_speed is None else self.water_speed
@@ -157,3 +185,24 @@ class AxisModel:
         innov = r - self.rate_hat
         self.vel = float(np.clip(self.vel + dt * (f[0] + g[0] * fin + self.L[0] * innov), -1.0, 1.0))
         self.rate_hat = self.rate_hat + dt * (f[1] + g[1] * fin + self.L[1] * innov)
+
+
+def adapt_disturbance(d_hat: float, s: float, phi: float, gamma: float, d_bound: float, dt: float,
+                      saturated: bool) -> float:
+    """One step of d_hat_dot = Proj(gamma phi sat(s / phi)), |d_hat| <= d_bound (rad/s^2).
+
+    Surface dynamics s_dot = -k sat(s/phi) + (d - d_hat) (+ -c s for MSS/DSC, c >= 0) for a
+    constant d. With the Lyapunov function (Slotine & Li 1991 ch. 8, boundary-layer form)
+        V = P(s) + (d - d_hat)^2 / (2 gamma),   P(s) = int_0^s phi sat(x/phi) dx
+          (= s^2/2 inside the layer, phi |s| - phi^2/2 outside)
+        V_dot = phi sat(s/phi) s_dot - (d - d_hat) d_hat_dot / gamma = -k phi sat(s/phi)^2 <= 0,
+    so sat(s/phi) -> 0 (Barbalat): no equilibrium outside the layer. Inside the layer this is the
+    gradient law d_hat_dot = gamma s; outside, the rate is bounded by gamma phi, which bounds the
+    estimate's excursion during a reaching phase (|d - d_hat|^2 <= 2 gamma V(0)). Projection onto
+    |d_hat| <= d_bound (a box: clip after the step, Ioannou & Sun 1996 sec. 8.5) never increases V
+    while |d| <= d_bound. Frozen while the fin saturates (the applied fin is not the designed one
+    and the V_dot argument does not hold).
+    """
+    if gamma <= 0.0 or saturated:
+        return d_hat
+    return clip(d_hat + gamma * phi * sat(s / phi) * dt, d_bound)

@@ -25,7 +25,6 @@ _DEG = {
     "rate_i_max": ("rate_i_max_deg_s", math.pi / 180.0),
     "theta_i_max": ("theta_i_max_deg", math.pi / 180.0),
     "theta_max": ("theta_max_deg", math.pi / 180.0),
-    "d_max": ("d_max_deg_s2", math.pi / 180.0),
 }
 _SKIP = ("fin_max",)
 AXIS_GROUPS = ("reference", "smc", "mss", "dsc", "pid")

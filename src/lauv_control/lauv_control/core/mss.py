@@ -13,16 +13,18 @@ ch. 7). MSS differentiates the virtual control analytically:
 while the fin or the virtual rate saturates, the reference still moves (|angle_d_dot| >=
 int_rate_gate) or the error is large (|e| >= int_band); |lambda_i sigma| <= sigma_max.
 Disturbance adaptation at the rate level (``gamma`` > 0), as in smc.py: delta gets - d_hat / b_hat
-and d_hat_dot = gamma S2 (|d_hat| <= d_max; only inside the layer |S2| < phi2 and while the
-fin is not saturated), from
-V = S2^2 / 2 + (d - d_hat)^2 / (2 gamma) (Slotine & Li 1991, ch. 8). DSC shares it.
+and d_hat_dot = gamma phi2 sat(S2 / phi2), projected onto |d_hat| <= d_margin * fin authority and
+frozen while the fin saturates (``common.adapt_disturbance``), from
+V = P(S2) + (d - d_hat)^2 / (2 gamma), V_dot = -phi2 sat(S2/phi2) (k2 S2 + eta2 sat(S2/phi2)) <= 0
+(Slotine & Li 1991, ch. 8). DSC shares it.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from .common import AxisModel, RefSample, angle_error, check_finite, check_positive, clip, sat
+from .common import (AxisModel, RefSample, adapt_disturbance, angle_error, check_finite, check_margin,
+                     check_positive, clip, sat)
 
 
 @dataclass(frozen=True)
@@ -43,13 +45,14 @@ class MssGains:
     fin_max: float = math.radians(25.0)   # rad, fin command limit
     tau: float = 0.1            # s, DSC filter time constant (unused by MSS)
     gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma S2 (0 = off)
-    d_max: float = math.radians(30.0)  # rad/s^2, clamp of |d_hat|
+    d_margin: float = 1.5       # -, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)
 
     def __post_init__(self):
         check_finite(self)
         check_positive(self, "k1", "phi1", "sigma_max", "k2", "phi2", "rate_max", "fin_max", "tau",
-                       "int_rate_gate", "int_band", "d_max")
+                       "int_rate_gate", "int_band", "d_margin")
         check_positive(self, "eta1", "eta2", "lam_i", "gamma", allow_zero=True)
+        check_margin(self.d_margin)
 
 
 class MssLaw:
@@ -99,8 +102,8 @@ class MssLaw:
         cmd = clip(delta, g.fin_max)
         if g.lam_i > 0.0 and cmd == delta and not clipped:
             self.sigma = clip(self.sigma + e * dt, g.sigma_max / g.lam_i)
-        if g.gamma > 0.0 and cmd == delta and abs(S2) < g.phi2:
-            self.d_hat = clip(self.d_hat + g.gamma * S2 * dt, g.d_max)
+        self.d_hat = adapt_disturbance(self.d_hat, S2, g.phi2, g.gamma, g.d_margin * m.authority(x, g.fin_max), dt,
+                                       saturated=cmd != delta)
         self.S2 = S2
         m.advance(x, cmd, dt)
         return cmd

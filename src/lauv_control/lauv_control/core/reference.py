@@ -6,8 +6,8 @@
 
 Without the limits this is x_d_ddot + 2 zeta omega x_d_dot + omega^2 (x_d - setpoint) = 0.
 It shapes setpoint steps into a smooth (x_d, x_d_dot, x_d_ddot) that the laws track; the
-heading rate is limited to at most 30 deg/s (PARAMETERS.md; our default is lower, what the
-rudder can turn at 1.2 m/s). Explicit state (x_d, x_d_dot); ``update`` returns a RefSample.
+heading rate is limited to at most 30 deg/s (PARAMETERS.md; the default limits are derived
+from what the rudder can turn at 1.2 m/s, gains.py). Explicit state (x_d, x_d_dot); ``update`` returns a RefSample.
 """
 from __future__ import annotations
 

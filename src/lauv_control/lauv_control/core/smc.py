@@ -22,23 +22,27 @@ clamped to |lambda_i sigma| <= sigma_max.
 
 Disturbance adaptation (``gamma`` > 0): the slowly varying part of the model error and of an
 external moment, d (rad/s^2 on the rate equation), is estimated and cancelled,
-    delta = [ ... - d_hat ... ] / b_hat,    d_hat_dot = gamma s    (|d_hat| <= d_max),
-the Lyapunov design V = s^2 / 2 + (d - d_hat)^2 / (2 gamma), V_dot = -k s sat(s/phi) <= 0 for
-constant d (Slotine & Li 1991, ch. 8: adaptation driven by the sliding variable s). The
-integral of e only removes an offset of the angle; a disturbance that changes (the 0.3 N m,
-60 s pitch and yaw moment of the ``*_all`` scenarios) left a steady pitch error of 0.69-0.83
-deg and 6.6-8.4 % overshoot in the pitch steps (smc, mss, dsc), against 0.04-0.06 deg and none
-with gamma = 10; heading 0.61-0.74 deg against 0.04-0.05 (true-state closed loop,
-tests/test_control_closed_loop.py). Adapted only inside the boundary layer
-(|s| < phi) and while the fin is not saturated: outside, s is the reaching phase (an initial
-error, a step), not the disturbance, and integrating it would wind d_hat up.
+    delta = [ ... - d_hat ... ] / b_hat,    d_hat_dot = gamma phi sat(s / phi),   |d_hat| <= d_bound
+(``common.adapt_disturbance``: V = P(s) + (d - d_hat)^2 / (2 gamma), P(s) = int_0^s phi sat(x/phi) dx,
+V_dot = -k phi sat(s/phi)^2 <= 0 for constant d, Slotine & Li 1991 ch. 8). The estimate adapts
+inside the layer (the gradient law gamma s) AND outside it at the bounded rate gamma phi: a
+disturbance larger than k drives s out of the layer, and an estimate that adapted only inside
+the layer would then stop, leaving an equilibrium outside it (a standing error of the order
+(|d| - k) / lambda_i) with the fin far from its limit. The projection bound is derived from
+the fin authority, d_bound = d_margin * |B1 - A10 B0 / A00| fin_max (``AxisModel.authority``:
+the rate-equation disturbance that the full fin balances in steady state on the nominal
+model), d_margin >= 1: |d_hat| = d_bound then means the equivalent control saturates the fin,
+so the projection can never hold the estimate below a disturbance the fin could hold; the
+margin covers the plant's fin effectiveness and the terms the steady-state count neglects
+(k, lambda_i e, quadratic damping). Frozen while the fin is saturated.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from .common import AxisModel, RefSample, angle_error, check_finite, check_positive, clip, sat
+from .common import (AxisModel, RefSample, adapt_disturbance, angle_error, check_finite, check_margin,
+                     check_positive, clip, sat)
 
 
 def switching_gain(F: float, eta: float, beta: float = 1.0, u_eq_max: float = 0.0) -> float:
@@ -61,12 +65,13 @@ class SmcGains:
     int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
     fin_max: float = math.radians(25.0)   # rad, fin command limit
     gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma s (0 = off)
-    d_max: float = math.radians(30.0)  # rad/s^2, clamp of |d_hat|
+    d_margin: float = 1.5       # -, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)
 
     def __post_init__(self):
         check_finite(self)
-        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate", "int_band", "d_max")
+        check_positive(self, "lam", "k", "phi", "sigma_max", "fin_max", "int_rate_gate", "int_band", "d_margin")
         check_positive(self, "lam_i", "gamma", allow_zero=True)
+        check_margin(self.d_margin)
 
 
 class SmcLaw:
@@ -104,8 +109,8 @@ class SmcLaw:
         cmd = clip(delta, g.fin_max)
         if g.lam_i > 0.0 and cmd == delta and abs(ref.rate) < g.int_rate_gate and abs(e) < g.int_band:
             self.sigma = clip(self.sigma + e * dt, g.sigma_max / g.lam_i)
-        if g.gamma > 0.0 and cmd == delta and abs(s) < g.phi:
-            self.d_hat = clip(self.d_hat + g.gamma * s * dt, g.d_max)
+        self.d_hat = adapt_disturbance(self.d_hat, s, g.phi, g.gamma, g.d_margin * m.authority(x, g.fin_max), dt,
+                                       saturated=cmd != delta)
         self.s = s
         m.advance(x, cmd, dt)
         return cmd
