@@ -75,7 +75,11 @@ lauv_observer:
     model_velocity_tau_s: 20.0      # s, its correlation time
     current_random_walk: 0.002      # m/s/sqrt(s)
     current_max_mps: 3.0            # m/s
-    initial_position_sigma_m: 10.0  # m
+    initial_position_sigma_m: 0.1   # m, 1-sigma of the INITIAL position, which is the NED origin (origin_lat/lon_deg):
+                                    # the launch point, where the simulator starts the vehicle (initial_north/east_m
+                                    # 0). It is how well that point is known, not an unknown start: a prior much wider
+                                    # than the real error gives the first fix after a dive a gain ~1 (the estimate jumps
+                                    # to that fix's GPS noise). A start away from the origin needs a wider value here.
     initial_current_sigma_mps: 0.5  # m/s
     attitude_sigma_rad: 0.005       # rad, heading error that inflates the dead-reckoning noise
 

@@ -248,3 +248,54 @@ def test_dead_reckoning_without_dvl_uses_model_and_current_estimate(scenario):
     assert growth <= 0.02 * d
     assert sig[-1] > sig[i0] + 1.0           # model dead reckoning is less certain, and says so
     assert np.all(err[lost] <= 3.0 * sig[lost] + 0.5)
+
+
+def test_initial_covariance_matches_the_initialisation_at_surfacing():
+    """Issue 17: the state starts at the launch point (NED origin) and the prior says so
+    (initial_position_sigma_m, config/lauv_observer.yaml). A dive with DVL, then surfacing:
+    the position sigma before the first fix is of the order of the true error (not the 10 m of
+    an unknown start), so the first GPS fixes get a small gain and move the estimate by a
+    fraction of the GPS noise. The same samples through a 10 m prior: the first fix gets a gain
+    ~1 and the error jumps to that fix's GPS error."""
+    from dataclasses import replace
+    wide = replace(CFG, navigation=replace(CFG.navigation, initial_position_sigma_m=10.0))
+    assert CFG.navigation.initial_position_sigma_m <= 0.2
+    x0 = _x0(5.0)
+    recs = {"est": Recorder(Estimator(P, CFG)), "wide": Recorder(Estimator(P, wide))}
+    ests = {k: (r, r.est.initial(eta=x0[:6], u=1.2)) for k, r in recs.items()}
+    sched = cl.Schedule(heading=((0.0, 0.0), (20.0, D2R(90)), (40.0, D2R(180))),
+                        depth=((0.0, 5.0), (60.0, -0.2)), surface_speed=0.3)
+    rng = np.random.default_rng(1)
+    suite = cl.SensorSuite(sensors.SensorParams(), rng)
+    fixes = []
+
+    def hooks(k, t, samples):
+        if "gps" in samples:
+            fixes.append(t)
+        return samples
+
+    run = cl.simulate(P, sched, 120.0, ests, suite, rng, x0=x0, substeps=SUBSTEPS, hooks=hooks)
+    assert len(fixes) >= 10
+    k_fix = [int(np.searchsorted(run.t, f)) for f in fixes[:10]]
+    out = {}
+    for name, rec in recs.items():
+        err = _pos_err(run, name)
+        sig = np.array(rec.sig_pos)
+        pre, sig_pre = float(err[k_fix[0] - 1]), float(sig[k_fix[0] - 1])
+        gain = sig_pre ** 2 / (sig_pre ** 2 + CFG.navigation.gps_sigma_m ** 2)
+        after = [float(err[k]) for k in k_fix]
+        out[name] = (pre, sig_pre, gain, after)
+        print(f"\n{name}: error before the first fix {pre:.3f} m (sigma {sig_pre:.3f} m, first gain "
+              f"{gain:.3f}); after fixes 1-10: {' '.join(f'{a:.2f}' for a in after)} m "
+              f"(max {max(after) / pre:.2f} x)")
+    pre, sig_pre, gain, after = out["est"]
+    assert sig_pre <= 0.5 and err_ok(pre, sig_pre)
+    assert gain <= 0.1
+    assert max(after[:5]) <= pre + 0.25          # the first fixes move it by a fraction of the GPS noise
+    w_pre, _, w_gain, w_after = out["wide"]
+    assert w_gain >= 0.95 and max(w_after[:5]) >= 2.0 * max(after[:5])   # what the 10 m prior did
+
+
+def err_ok(err: float, sigma: float) -> bool:
+    """The error is inside 3 sigma (the covariance is not over-confident)."""
+    return err <= 3.0 * sigma

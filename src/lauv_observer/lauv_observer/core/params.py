@@ -114,7 +114,7 @@ class NavigationParams:
     model_velocity_tau_s: float = 20.0       # s, correlation time of that error (process noise = sigma^2 tau)
     current_random_walk: float = 0.002       # m/s/sqrt(s), random walk of the water current
     current_max_mps: float = 3.0             # m/s, current estimates beyond this are clipped
-    initial_position_sigma_m: float = 10.0   # m, 1-sigma of the first position (before any fix)
+    initial_position_sigma_m: float = 0.1    # m, 1-sigma of the initial position = the launch point (NED origin)
     initial_current_sigma_mps: float = 0.5   # m/s, 1-sigma of the initial (zero) current
     attitude_sigma_rad: float = 0.005        # rad, heading error used to inflate dead-reckoning noise
 
