@@ -82,6 +82,9 @@ def test_sigint_to_the_runner_stops_everything_with_130(short, tmp_path, ros_dom
     tag = uuid.uuid4().hex
     monkeypatch.setenv("LAUV_TEST_TAG", tag)
     sc = short.with_changes(duration_s=600.0)
+    # `lauv run` is a process of its own with Python's default SIGINT handler (KeyboardInterrupt);
+    # this test runs it inside pytest, whose earlier tests may have left another handler
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(8.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -89,5 +92,6 @@ def test_sigint_to_the_runner_stops_everything_with_130(short, tmp_path, ros_dom
             run(_opts(sc, tmp_path, ros_domain))
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, old)
     assert exc.value.exit_code == 130
     assert tagged_processes(tag) == []

@@ -428,7 +428,10 @@ class RecorderNode(Node):
                 "output": self.config.output}
 
     def drain(self, executor, quiet_s: float = 0.3, max_s: float = 3.0) -> None:
-        """Take what is still queued: spin until no message arrived for ``quiet_s`` (wall)."""
+        """Take what is still queued: spin until no message arrived for ``quiet_s`` (wall); also
+        after a signal (``executor.take_after_signal``, where the executor has it)."""
+        if hasattr(executor, "take_after_signal"):
+            executor.take_after_signal = True
         t_end = time.monotonic() + max_s
         last_n, last_change = -1, time.monotonic()
         while time.monotonic() < t_end and rclpy.ok():

@@ -107,6 +107,8 @@ class LeanExecutor:
         self.service_period_s = float(service_period_s)
         self.max_batch = int(max_batch)
         self._next_service = 0.0
+        #: after a signal, still take messages (a recorder's drain); otherwise a round takes none
+        self.take_after_signal = False
         self._key = None
         self._ws = None
         try:
@@ -179,7 +181,7 @@ class LeanExecutor:
             t.callback()
         batch = self.max_batch
         for ptr in ws.get_ready_entities("subscription"):
-            if _SIGNALS:   # stopping: leave the rest of the round (a backlog can be long)
+            if _SIGNALS and not self.take_after_signal:   # stopping: leave the rest of the round
                 return
             sub = self._sub_by_ptr.get(ptr)
             if sub is None:
