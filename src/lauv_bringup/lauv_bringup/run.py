@@ -575,7 +575,7 @@ class RunOptions:
     domain_id: int | None = None     # None: keep the environment's ROS_DOMAIN_ID
     progress: bool = False           # \r progress line on stderr
     connect_timeout_s: float = 90.0  # wall s for the graph to connect (paced: the observer designs its
-    #                                  gains before it subscribes, 5 s idle, ~30 s seen under load)
+    #                                  gains before it subscribes; docs/realtime.md, known limits)
     stall_timeout_s: float = 20.0    # wall s without a truth message = failure
     measure_latency: bool = False    # subscribe to imu/nav for the latency figures
     rt_priority: int = 0             # SCHED_FIFO priority of the chain nodes (bringup.RT_NODES), 0 = off

@@ -8,8 +8,8 @@ period. :class:`LeanExecutor` waits on the guard conditions, timers and subscrip
 (and handles them in rclpy's order: guards, timers, subscriptions) and calls the callbacks
 directly (with the message info where the callback takes it, as rclpy does). Everything else -
 services, clients, QoS events - is left to an ordinary ``SingleThreadedExecutor`` that it polls
-without blocking at least every ``service_period_s`` of wall time (0.25 s: each poll rebuilds the
-full wait set, 0.2-0.8 ms of CPU, see docs/performance.md), so ``ros2 param`` and event callbacks
+without blocking at least every ``service_period_s`` of wall time (default 0.25 s: each poll
+rebuilds the full wait set; its cost is in docs/performance.md), so ``ros2 param`` and event callbacks
 keep working, only served up to that period late.
 
 Fairness: one wake-up (a *round*) takes at most ``max_batch`` messages from each ready
