@@ -231,18 +231,24 @@ def _parse(opcode: int, body: bytes):
     return None if reader is None else reader(stream)
 
 
+def _record_at(data, pos: int, end: int) -> tuple[int, int]:
+    """(opcode, end of the body) of the record at ``pos`` (opcode byte, uint64 length, body);
+    raises :class:`_Cut` if its header or body runs past ``end``."""
+    if pos + 9 > end:
+        raise _Cut(pos)
+    (length,) = struct.unpack_from("<Q", data, pos + 1)
+    body_end = pos + 9 + length
+    if body_end > end:
+        raise _Cut(pos)
+    return data[pos], body_end
+
+
 def _split_chunk(data: bytes, out: list) -> None:
     """Append the schema, channel and message records of uncompressed chunk ``data`` to
     ``out`` (other opcodes are skipped); raises :class:`_Cut` if the last record is cut."""
     pos, end = 0, len(data)
     while pos < end:
-        if pos + 9 > end:
-            raise _Cut(pos)
-        opcode = data[pos]
-        (length,) = struct.unpack_from("<Q", data, pos + 1)
-        body_end = pos + 9 + length
-        if body_end > end:
-            raise _Cut(pos)
+        opcode, body_end = _record_at(data, pos, end)
         if opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
             out.append(_parse(opcode, bytes(data[pos + 9:body_end])))
         pos = body_end
@@ -293,29 +299,23 @@ def scan_records(raw: bytes) -> RecordScan:
     try:
         while pos < end:
             try:
-                if pos + 9 > end:
-                    raise _Cut(pos)
-                opcode = raw[pos]
-                (length,) = struct.unpack_from("<Q", raw, pos + 1)
-                body_end = pos + 9 + length
-                if body_end > end:
-                    raise _Cut(pos)
+                opcode, body_end = _record_at(raw, pos, end)
                 rec = _parse(opcode, bytes(view[pos + 9:body_end]))
             except _Cut:
                 if raw[pos] == Opcode.CHUNK and pos + 9 + 40 <= end:
                     out.salvaged = _salvage_chunk(bytes(view[pos + 9:end]), out.records)
                 out.error = f"the file ends inside a record at byte {pos} of {end}"
                 return out
-            pos = body_end
+            start, pos = pos, body_end
             if isinstance(rec, Chunk):
                 data = _decompress(rec, partial=False)
                 if rec.uncompressed_crc and zlib.crc32(data) != rec.uncompressed_crc:
-                    out.error = f"chunk at byte {pos - 9 - length} fails its CRC"
+                    out.error = f"chunk at byte {start} fails its CRC"
                     return out
                 try:
                     _split_chunk(data, out.records)
                 except _Cut:
-                    out.error = f"a record of the chunk at byte {pos - 9 - length} is cut"
+                    out.error = f"a record of the chunk at byte {start} is cut"
                     return out
             elif rec is not None:
                 out.records.append(rec)
