@@ -38,7 +38,7 @@ def expected_edges(scenario=None, lockstep: bool = True) -> list[Edge]:
     e += [Edge(topics.NAV_ODOMETRY, OBS, n) for n in (HDG, PIT, SPD, REC)]
     for t, ctrl in zip(topics.ACTUATOR_TOPICS, (HDG, PIT, SPD)):
         e += [Edge(t, ctrl, n) for n in (SIM, OBS, REC, RUNNER)]
-    # controller internals (issue 17): recorded from the first period on
+    # controller internals (control/<axis>/state): recorded from the first period on
     e += [Edge(t, ctrl, REC) for t, ctrl in zip(topics.CONTROL_STATE_TOPICS, (HDG, PIT, SPD))]
     # the heading and pitch laws follow the propeller command (water-speed model)
     e += [Edge(topics.ACTUATOR_PROPELLER, SPD, HDG), Edge(topics.ACTUATOR_PROPELLER, SPD, PIT)]
