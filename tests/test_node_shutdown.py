@@ -119,7 +119,7 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
                     exit_s.append(dt if dt is not None else float("inf"))
                     text = (tmp_path / f"{node}-{i}.log").read_text(errors="replace")
                     bad = [b for b in BAD if b in text]
-                    if "middleware teardown did not finish" in text:
+                    if "middleware teardown did not finish" in text or "Timeout (" in text:
                         watchdog.append((i, node, sig.name, way))
                         print(f"--- try {i} {node} {sig.name} {way}: teardown watchdog\n{text[-4000:]}")
                     if p.returncode != 0 or dt is None or dt > EXIT_WITHIN_S or bad:

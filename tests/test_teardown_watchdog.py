@@ -14,12 +14,14 @@ import pytest
 pytestmark = [pytest.mark.faults]
 
 SCRIPT = textwrap.dedent("""
-    import signal, sys, time
+    import ctypes, signal, sys, time
     from lauv_msgs_py import spin
     from lauv_msgs_py.node_main import teardown
 
     class HangingNode:
         def destroy_node(self):
+            if len(sys.argv) > 4:   # a C call that keeps the interpreter lock, as rcl_node_fini does
+                ctypes.PyDLL(None).sleep(int(float(sys.argv[2])))
             time.sleep(float(sys.argv[2]))    # a teardown that does not come back in time
 
     spin.install_signal_handlers()
@@ -32,9 +34,10 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
-def _run(mode: str, hang_s: float, code: int):
+def _run(mode: str, hang_s: float, code: int, *, hold_gil: bool = False):
     t0 = time.monotonic()
-    p = subprocess.run([sys.executable, "-c", SCRIPT, mode, str(hang_s), str(code)],
+    p = subprocess.run([sys.executable, "-c", SCRIPT, mode, str(hang_s), str(code)]
+                       + (["gil"] if hold_gil else []),
                        capture_output=True, text=True, timeout=30)
     return p, time.monotonic() - t0
 
@@ -55,6 +58,19 @@ def test_hung_teardown_after_a_signal_ends_within_the_grace():
 def test_watchdog_exits_with_the_nodes_code():
     p, _ = _run("signal", 20.0, 3)
     assert p.returncode == 3
+
+
+@pytest.mark.parametrize("code", [0, 3])
+def test_a_hang_that_holds_the_interpreter_lock_still_ends_with_the_nodes_code(code):
+    """The Python watchdog cannot run while a C call holds the lock; faulthandler dumps the
+    stacks and the native timer exits with the node's code (not faulthandler's 1)."""
+    from lauv_msgs_py.node_main import TEARDOWN_GRACE_S
+
+    p, took = _run("signal", 20.0, code, hold_gil=True)
+    assert p.returncode == code, p.stderr
+    assert "Timeout (" in p.stderr and "destroy_node" in p.stderr
+    assert "returned normally" not in p.stdout
+    assert TEARDOWN_GRACE_S < took < 15.0
 
 
 def test_quick_teardown_is_not_cut_and_no_watchdog_without_a_signal():

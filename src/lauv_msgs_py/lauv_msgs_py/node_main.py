@@ -171,21 +171,70 @@ def _expire(name: str, code: int) -> None:
     os._exit(code)
 
 
+def _native_exit_timer(after_s: float, code: int) -> bool:
+    """Arm a POSIX timer (``timer_create`` with ``SIGEV_THREAD``, CLOCK_MONOTONIC) whose
+    expiry runs ``_exit(code)`` on a thread libc creates: it needs no interpreter lock, so it
+    ends the process even while a C call holds the lock (a DDS teardown that never returns
+    does). ``union sigval`` carries ``code`` in its low 32 bits, where ``_exit`` reads its
+    argument (x86-64 and AArch64 calling conventions). Returns False where libc has no such
+    timer (the caller falls back to ``faulthandler``'s exit, code 1)."""
+    import ctypes
+
+    class Timespec(ctypes.Structure):
+        _fields_ = [("tv_sec", ctypes.c_long), ("tv_nsec", ctypes.c_long)]
+
+    class Itimerspec(ctypes.Structure):
+        _fields_ = [("it_interval", Timespec), ("it_value", Timespec)]
+
+    class Sigevent(ctypes.Structure):       # glibc's 64-byte struct sigevent, SIGEV_THREAD arm
+        _fields_ = [("sigev_value", ctypes.c_void_p), ("sigev_signo", ctypes.c_int),
+                    ("sigev_notify", ctypes.c_int), ("function", ctypes.c_void_p),
+                    ("attribute", ctypes.c_void_p), ("pad", ctypes.c_int * 8)]
+
+    if sys.platform != "linux" or ctypes.sizeof(Sigevent) != 64:
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        create, settime = libc.timer_create, libc.timer_settime
+        exit_fn = ctypes.cast(libc._exit, ctypes.c_void_p).value
+    except (OSError, AttributeError):
+        return False
+    sev = Sigevent(sigev_value=code, sigev_notify=2, function=exit_fn)   # 2: SIGEV_THREAD
+    timer = ctypes.c_void_p()
+    if create(1, ctypes.byref(sev), ctypes.byref(timer)) != 0:          # 1: CLOCK_MONOTONIC
+        return False
+    whole = int(after_s)
+    spec = Itimerspec(it_value=Timespec(whole, int((after_s - whole) * 1e9)))
+    return settime(timer, 0, ctypes.byref(spec), None) == 0
+
+
+#: after the grace, how long the GIL-free fallbacks wait: faulthandler dumps the stacks at
+#: +0.2 s, the native timer exits at +0.4 s (:func:`teardown`)
+_FALLBACK_DUMP_S, _FALLBACK_EXIT_S = 0.2, 0.4
+
+
 def teardown(node, name: str, code: int = 0) -> None:
     """Destroy ``node`` (if any) and shut rclpy down: the end of every LAUV node's main().
 
     After a signal the stop must stay bounded (a terminal's Ctrl-C, ``ros2 launch`` and
     ``lauv run`` wait for it): the node's own work is done by then (summary logged, files
-    closed), and what is left is DDS teardown, which has been seen to hang, rarely
-    (docs/realtime.md). So a watchdog thread ends the process with ``code``
-    if teardown and exit take more than :data:`TEARDOWN_GRACE_S`, logging one line and every
-    thread's stack; should the hang hold the interpreter lock, ``faulthandler`` dumps the
-    stacks and exits with 1 a second later."""
+    closed), and what is left is DDS teardown, which has been seen to hang, rarely, inside
+    ``rcl_node_fini`` with the interpreter lock held (docs/realtime.md). So:
+
+    - a watchdog thread ends the process with ``code`` if teardown and exit take more than
+      :data:`TEARDOWN_GRACE_S`, logging one line and every thread's stack;
+    - should the hang hold the interpreter lock, that thread cannot run: ``faulthandler``
+      (its own C thread) dumps the stacks ("Timeout ...!") 0.2 s later, and a native POSIX timer
+      (:func:`_native_exit_timer`) exits with ``code`` 0.4 s later. Where that timer is not
+      available, ``faulthandler`` exits with 1 instead."""
     if interrupted():
         import faulthandler
         import threading
 
-        faulthandler.dump_traceback_later(TEARDOWN_GRACE_S + 1.0, exit=True)
+        if _native_exit_timer(TEARDOWN_GRACE_S + _FALLBACK_EXIT_S, code):
+            faulthandler.dump_traceback_later(TEARDOWN_GRACE_S + _FALLBACK_DUMP_S, exit=False)
+        else:
+            faulthandler.dump_traceback_later(TEARDOWN_GRACE_S + _FALLBACK_EXIT_S, exit=True)
         watchdog = threading.Timer(TEARDOWN_GRACE_S, _expire, (name, code))
         watchdog.daemon = True
         watchdog.start()
