@@ -47,6 +47,17 @@ def config_dir() -> Path:
     raise FileNotFoundError("cannot find the LAUV config/ directory; set LAUV_CONFIG_DIR")
 
 
+def cache_dir() -> Path | None:
+    """Directory for caches that only save time (never change a result): ``$LAUV_CACHE_DIR``
+    (an empty value, or ``off``, disables them: None), else ``$XDG_CACHE_HOME/lauv``, else
+    ``~/.cache/lauv``. Not created here."""
+    env = os.environ.get("LAUV_CACHE_DIR")
+    if env is not None:
+        return None if env.strip() in ("", "off") else Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "lauv"
+
+
 def msg_definition_path(type_name: str) -> Path:
     """Path of the installed ``.msg`` file for ``pkg/msg/Type`` (or ``pkg/Type``)."""
     parts = type_name.split("/")

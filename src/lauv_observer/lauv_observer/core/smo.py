@@ -75,16 +75,23 @@ without the disturbance states (tests/test_observer_core.py).
 """
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import tempfile
+import zipfile
 from bisect import bisect_left
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
+import scipy
 from scipy.signal import place_poles
 
 from lauv_dynamics.core import reduced
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.paths import cache_dir
 from lauv_msgs_py.core.gnc import sat, wrap_angle
 
 from .params import SmoGains
@@ -188,8 +195,85 @@ def luenberger_gain(A, C, poles) -> np.ndarray:
     return _place(A, C, poles)
 
 
+def _placement_key(A: np.ndarray, C: np.ndarray, poles: np.ndarray) -> str:
+    """Content key of one pole placement: the exact float64 bytes and shapes of its inputs and
+    the scipy version (``place_poles`` is deterministic for the same inputs and version)."""
+    h = hashlib.sha256(scipy.__version__.encode())
+    for a in (A, C, poles):
+        a = np.ascontiguousarray(a, dtype=np.float64)
+        h.update(repr(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()[:32]
+
+
+#: pole placements already computed, by :func:`_placement_key`; filled by use and by
+#: :func:`load_placements`, written by :func:`save_placements`
+_PLACED: dict = {}
+_PLACED_NEW: set = set()
+_PLACED_USED: set = set()
+#: a stored table larger than this is rewritten with only this process's placements (campaigns
+#: over perturbed plants would otherwise grow it without bound)
+MAX_STORED_PLACEMENTS = 20000
+
+
+def placement_cache_path() -> Path | None:
+    """Where nodes keep the placements between runs (:func:`lauv_msgs_py.core.paths.cache_dir`),
+    or None when caching is off (``LAUV_CACHE_DIR=off``)."""
+    d = cache_dir()
+    return None if d is None else d / f"smo-placements-scipy{scipy.__version__}.npz"
+
+
 def _place(A: np.ndarray, C: np.ndarray, poles) -> np.ndarray:
-    return place_poles(A.T, C.T, np.asarray(poles, dtype=float)).gain_matrix.T
+    poles = np.asarray(poles, dtype=float)
+    key = _placement_key(A, C, poles)
+    L = _PLACED.get(key)
+    _PLACED_USED.add(key)
+    if L is None:
+        L = _readonly(np.array(place_poles(A.T, C.T, poles).gain_matrix.T))
+        _PLACED[key] = L
+        _PLACED_NEW.add(key)
+    return L
+
+
+def load_placements(path) -> int:
+    """Add the placements stored in ``path`` (an ``.npz`` written by :func:`save_placements`)
+    to the in-process table; returns how many were read. A missing or unreadable file is an
+    empty cache (0): it only saves time, the placements are recomputed."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            got = {k: _readonly(np.array(z[k], dtype=np.float64)) for k in z.files}
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return 0
+    for k, v in got.items():
+        _PLACED.setdefault(k, v)
+    return len(got)
+
+
+def save_placements(path) -> bool:
+    """Write every placement of the in-process table to ``path`` (atomically: a temporary file
+    in the same directory, then a rename, so concurrent writers and readers never see half a
+    file), when some were computed since the last load or save; returns True if written."""
+    if not _PLACED_NEW:
+        return False
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        load_placements(path)          # keep what others wrote meanwhile
+        table = _PLACED
+        if len(table) > MAX_STORED_PLACEMENTS:
+            table = {k: _PLACED[k] for k in _PLACED_USED}
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, **table)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+    except OSError:
+        return False
+    _PLACED_NEW.clear()
+    return True
 
 
 @dataclass(frozen=True)

@@ -71,6 +71,7 @@ from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Ver
 from lauv_msgs_py.node_main import check_parameter_names, run_node
 from lauv_msgs_py.qos import qos_profile, sensor_qos
 
+from lauv_observer.core import smo
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
 
@@ -259,6 +260,9 @@ class ObserverNode(Node):
         self.quat_tol = float(v["imu_quaternion_tolerance"])
         self.rejections = Rejections(throttle_s=5.0)   # (topic, reason) -> count, log gate
         self.nav_mode = v["nav_mode"]
+        # pole placements of earlier runs (smo.placement_cache_path; the same numbers, only faster)
+        self.placement_cache = smo.placement_cache_path()
+        cached = smo.load_placements(self.placement_cache) if self.placement_cache else 0
         self.est = Estimator(self.vehicle, self.cfg)
         if not self.lockstep:
             # real time: every gain design now, before any subscription exists (so no backlog of
@@ -266,8 +270,10 @@ class ObserverNode(Node):
             # estimate back for its pole placements
             t0 = time.monotonic()
             n = self.est.warm_up(WARM_UP_SPEED_MPS)
+            self.save_placements()
             self.get_logger().info(f"{n} gain designs for 0-{WARM_UP_SPEED_MPS} m/s ready in "
-                                   f"{time.monotonic() - t0:.1f} s")
+                                   f"{time.monotonic() - t0:.1f} s ({cached} placements from "
+                                   f"{self.placement_cache or 'no cache'})")
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
@@ -698,6 +704,11 @@ class ObserverNode(Node):
         return {n: {r: c for r, c in d.items() if c} for n, d in self.stamp_rejected.items()
                 if any(d.values())}
 
+    def save_placements(self) -> None:
+        """Store this run's new pole placements for the next run (smo.save_placements)."""
+        if self.placement_cache is not None:
+            smo.save_placements(self.placement_cache)
+
     def summary(self) -> str:
         d = dict(self.dropped_before)
         for k, n in (self.state.dropped.items() if self.state is not None else ()):
@@ -714,7 +725,7 @@ class ObserverNode(Node):
 
 def main(args=None) -> int:
     return run_node(ObserverNode, NODE_NAME, args,
-                    finish=lambda node: node.get_logger().info(node.summary()))
+                    finish=lambda node: (node.get_logger().info(node.summary()), node.save_placements()))
 
 
 if __name__ == "__main__":
