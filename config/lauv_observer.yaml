@@ -8,7 +8,7 @@ lauv_observer:
     nav_mode: "gps"                 # gps | dead_reckoning (dead_reckoning ignores every fix)
     origin_lat_deg: 41.185          # deg, NED origin; MUST equal the sensors node's (Porto)
     origin_lon_deg: -8.706         # deg
-    vehicle_file: ""                # observer model YAML ("" = the built-in LAUV defaults)
+    vehicle_file: ""                # observer model YAML ("" = config/lauv.yaml)
     water_density: 1000.0           # kg/m^3, pressure -> depth; MUST equal the sensors node's
     atmospheric_pressure_pa: 101325.0  # Pa, likewise
     use_gyro: false                 # true: rates from the gyro; false: rates ESTIMATED by the observer

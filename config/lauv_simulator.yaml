@@ -2,7 +2,7 @@
 # Defaults here EQUAL the node's declared defaults (tests/test_simulator_node.py checks).
 lauv_simulator:
   ros__parameters:
-    vehicle_file: ""                 # '' = built-in LAUV defaults (= config/lauv.yaml)
+    vehicle_file: ""                 # '' = config/lauv.yaml (the vehicle file of the config dir)
     control_rate_hz: 50.0            # Hz: /clock + truth/odometry once per period k, t_k = k / rate
     physics_rate_hz: 200.0           # Hz: RK4 substeps (integer multiple of control_rate_hz)
     lockstep: false                  # wait for the commands (and ack) of each period

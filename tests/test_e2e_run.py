@@ -27,9 +27,9 @@ LAUV = str(Path(sys.executable).parent / "lauv")
 _DOMAINS = iter(range(201 + (os.getpid() % 3) * 10, 232))
 
 
-def lauv_run(tmp: Path, *args, timeout=600):
+def lauv_run(tmp: Path, *args, timeout=600, env_extra=None):
     tag = uuid.uuid4().hex
-    env = dict(os.environ, LAUV_TEST_TAG=tag)
+    env = dict(os.environ, LAUV_TEST_TAG=tag, **(env_extra or {}))
     t0 = time.monotonic()
     p = subprocess.run([LAUV, "run", *args, "--json", "--domain-id", str(next(_DOMAINS))],
                        capture_output=True, text=True, env=env, timeout=timeout)
@@ -96,6 +96,35 @@ def test_same_seed_same_numbers(runs):
             else:
                 assert math.isclose(v, w, rel_tol=1e-9, abs_tol=1e-9), (block, k, v, w)
     assert a["duration_s"] == b["duration_s"]
+
+
+def test_editing_config_lauv_yaml_changes_the_run(runs, tmp_path):
+    """config/lauv.yaml is the vehicle of every node (vehicle_file '' ->
+    lauv_dynamics.core.params.vehicle_from_parameter), not only a copy in the metadata: the
+    same scenario, law and seed with the rudder lift coefficient N_uudr halved in a copy of the
+    config dir gives a different heading response, and the file's metadata holds the edit."""
+    import shutil
+
+    from lauv_msgs_py.bag import VEHICLE_RECORD, BagReader
+    from lauv_msgs_py.core.paths import config_dir
+
+    base, _, _ = runs("smc", "ci_heading_depth", "--law", "smc", "--seed", "3")
+    cfg = tmp_path / "config"
+    shutil.copytree(config_dir(), cfg)
+    text = (cfg / "lauv.yaml").read_text()
+    assert "  N_uudr: -3.84 " in text
+    (cfg / "lauv.yaml").write_text(text.replace("  N_uudr: -3.84 ", "  N_uudr: -1.92 "))
+    out = tmp_path / "out"
+    rep, timing = lauv_run(out, "ci_heading_depth", "--law", "smc", "--seed", "3", "--out", str(out),
+                           env_extra={"LAUV_CONFIG_DIR": str(cfg)})
+    assert timing["lockstep_timeouts"] == 0
+    a, b = base["heading"], rep["heading"]
+    diff = {k: (a[k], b[k]) for k in a if isinstance(a[k], float) and isinstance(b[k], float)
+            and not math.isclose(a[k], b[k], rel_tol=1e-6, abs_tol=1e-9)}
+    print("heading metrics that changed with N_uudr halved:", diff)
+    assert len(diff) >= 2, (a, b)
+    meta = BagReader(out / "run.mcap").metadata[VEHICLE_RECORD]
+    assert "N_uudr: -1.92" in meta["yaml"] and meta["path"] == str(cfg / "lauv.yaml")
 
 
 def test_report_json_is_lauv_report_of_the_file(runs):

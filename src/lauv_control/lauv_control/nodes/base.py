@@ -41,7 +41,7 @@ from rclpy.parameter import Parameter
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
-from lauv_dynamics.core.params import VehicleParams, load_vehicle
+from lauv_dynamics.core.params import vehicle_from_parameter
 from lauv_msgs_py import converters as conv
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
@@ -77,7 +77,7 @@ BASE_PARAMS = {
                            "the newest accepted estimate) are rejected, s", None, False),
     "publish_state": (True, "publish the controller internals on control/<axis>/state each period "
                       "(layout: lauv_control.core.internals)", None, True),
-    "vehicle_file": ("", "vehicle YAML of the controller's model ('' = built-in LAUV defaults)", None, True),
+    "vehicle_file": ("", "vehicle YAML of the controller's model ('' = config/lauv.yaml)", None, True),
 }
 
 
@@ -107,7 +107,7 @@ class ControllerNode(Node):
                 raise ParameterError(pname, "(override)", str(e).replace("\n", " ")) from None
         v = self.values()
         try:
-            self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
+            self.vehicle = vehicle_from_parameter(v["vehicle_file"])
         except (OSError, LauvValueError) as e:
             raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
         self.lockstep = bool(v["lockstep"])

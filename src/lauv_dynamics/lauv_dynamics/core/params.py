@@ -225,3 +225,18 @@ def default_vehicle_path() -> Path:
     from lauv_msgs_py.core.paths import config_dir
 
     return config_dir() / "lauv.yaml"
+
+
+def vehicle_from_parameter(value: str) -> VehicleParams:
+    """The vehicle of a node's ``vehicle_file`` parameter, the one rule every node follows: the
+    file named; with ``''`` the project's ``config/lauv.yaml`` (:func:`default_vehicle_path`), so
+    that editing that file changes the simulation and the models of the observer and the
+    controllers; the built-in :meth:`VehicleParams.default` (equal to the shipped file) only
+    where no config directory exists. A bad file raises ParameterError naming the key."""
+    if value:
+        return load_vehicle(value)
+    try:
+        path = default_vehicle_path()
+    except FileNotFoundError:
+        return VehicleParams.default()
+    return load_vehicle(path) if path.is_file() else VehicleParams.default()

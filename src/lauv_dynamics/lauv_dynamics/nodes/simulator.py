@@ -57,7 +57,7 @@ from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
 from ..core import current as cur
 from ..core import uncertainty as unc
 from ..core.model import Environment, floating_depth
-from ..core.params import VehicleParams, load_vehicle
+from ..core.params import vehicle_from_parameter
 from ..core.plant import PlantState, drifting_velocity, step
 
 NAME = lockstep.SIMULATOR
@@ -65,7 +65,7 @@ NAME = lockstep.SIMULATOR
 _BIG = 1.0e9
 # name: (default, description, (lo, hi) or None, read_only)
 PARAMS = {
-    "vehicle_file": ("", "vehicle YAML (config/lauv.yaml format); '' = built-in LAUV defaults", None, True),
+    "vehicle_file": ("", "vehicle YAML (config/lauv.yaml format); '' = config/lauv.yaml itself", None, True),
     "control_rate_hz": (50.0, "control/publish rate: /clock and truth/odometry per period, Hz", (1.0, 1000.0), True),
     "physics_rate_hz": (200.0, "RK4 rate, Hz; an integer multiple of control_rate_hz", (1.0, 10000.0), True),
     "lockstep": (False, "wait for the commands of each period (see module doc)", None, True),
@@ -122,7 +122,7 @@ class SimulatorNode(Node):
         super().__init__(NAME, **kwargs)
         v = declare_all(self, PARAMS)
         self.cfg = v
-        self.p_nominal = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
+        self.p_nominal = vehicle_from_parameter(v["vehicle_file"])
         ratio = v["physics_rate_hz"] / v["control_rate_hz"]
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ParameterError("physics_rate_hz", v["physics_rate_hz"],

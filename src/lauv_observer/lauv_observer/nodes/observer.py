@@ -60,7 +60,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from std_msgs.msg import Float64
 
-from lauv_dynamics.core.params import VehicleParams, load_vehicle
+from lauv_dynamics.core.params import vehicle_from_parameter
 from lauv_msgs_py import converters as conv
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
@@ -107,7 +107,7 @@ PARAMS = {
     "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", _fr(-89.9, 89.9), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", _fr(-180.0, 180.0), True),
-    "vehicle_file": ("", "vehicle YAML of the observer's model ('' = built-in LAUV defaults)", None, True),
+    "vehicle_file": ("", "vehicle YAML of the observer's model ('' = config/lauv.yaml)", None, True),
     "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", _fr(500.0, 2000.0), True),
     "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", _fr(0.0, 2.0e5), True),
     "use_gyro": (False, "rates from the gyro instead of the observer estimate", None, False),
@@ -253,7 +253,7 @@ class ObserverNode(Node):
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"])
         self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
         try:
-            self.vehicle = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
+            self.vehicle = vehicle_from_parameter(v["vehicle_file"])
         except (OSError, LauvValueError) as e:
             raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
         self.lockstep = bool(v["lockstep"])
