@@ -47,7 +47,7 @@ lauv_observer:
     diving_model_error_rel: 0.2                       # -, F of K_q >= F + eta (no innovation level:
     diving_switching_margin_rad_s2: 0.01              #    the diving K is the cap, at most max_level)
     diving_max_level: 1.0                             # -
-    roll_poles: [-3.0, -4.0]        # 1/s, linear roll observer [phi, p] from the AHRS roll
+    roll_poles: [-6.0, -7.0, -8.0]  # 1/s, linear roll observer [phi, p, d] (d: roll-moment disturbance) from the AHRS roll
     surge_gain: 0.0                 # 1/s, surge correction from DVL minus current (0 = rpm model only,
                                     # so the current stays observable along the body x axis)
     surge_coupling: true            # surge model with the turn's Coriolis speed loss (m - Y_vdot) v r - (m - Z_wdot) w q

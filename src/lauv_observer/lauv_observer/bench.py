@@ -61,12 +61,17 @@ def run_benchmarks(quick: bool = False) -> dict:
         s = nav.predict(s, np.array([1.2, 0.1]), 0.02, npar, over_ground=False)
         s, _ = nav.update_gps(s, np.array([0.024 * k, 0.002 * k]), npar)
     t_nav = (time.perf_counter() - t0) / m
-    t0 = time.perf_counter()
     k_design = 5 if quick else 40
-    for i in range(k_design):
-        smo._design_cached.__wrapped__("steering", 0.5 + 0.01 * i, p, cfg.steering)
-        smo._design_cached.__wrapped__("diving", 0.5 + 0.01 * i, p, cfg.diving)
-    t_design = (time.perf_counter() - t0) / k_design
+    saved = dict(smo._PLACED)       # time real placements, not hits of the placement table
+    smo._PLACED.clear()
+    try:
+        t0 = time.perf_counter()
+        for i in range(k_design):
+            smo._design_cached.__wrapped__("steering", 0.5 + 0.01 * i, p, cfg.steering)
+            smo._design_cached.__wrapped__("diving", 0.5 + 0.01 * i, p, cfg.diving)
+        t_design = (time.perf_counter() - t0) / k_design
+    finally:
+        smo._PLACED.update(saved)
     us = 1e6
     return {
         "python": platform.python_version(),

@@ -25,7 +25,7 @@ LIN = slice(0, 3)        # nu[LIN] = (u, v, w)
 # indices into the reduced states
 STEER_V, STEER_R, STEER_PSI = range(3)                   # steer = [v, r, psi]
 DIVE_W, DIVE_Q, DIVE_THETA, DIVE_Z = range(4)            # dive = [w, q, theta, z]
-ROLL_PHI, ROLL_P = range(2)                              # roll = [phi, p] (the observer's roll state)
+ROLL_PHI, ROLL_P, ROLL_D = range(3)                      # roll = [phi, p, d] (the observer's roll state)
 
 
 def wrap_angle(angle):

@@ -11,7 +11,7 @@ Frames: NED earth, FRD body, ZYX Euler (Fossen 2021 ch. 2). Times in seconds (an
 - ``output(s)``: eta (6,), nu (6,) (ground velocity), pose and twist covariances 6x6 (NED/FRD).
 
 Sub-observers (``smo``): steering [v, r, psi, d_r] from psi, diving [w, q, theta, z, d_q] from
-(theta, z) (d_*: disturbance accelerations), roll [phi, p] (linear, from phi), surge u from the
+(theta, z) (d_*: disturbance accelerations), roll [phi, p, d_p] (linear, from phi), surge u from the
 rpm model with the turn's Coriolis speed loss (``surge_coupling``; optionally corrected by DVL minus
 current, ``surge_gain``); the fins follow the
 nominal servo model driven by the commands. Velocities inside are water-relative (nu_r).
@@ -51,7 +51,7 @@ class EstimatorState:
     t: float                                # s, time of the estimate
     steer: np.ndarray                       # [v_r, r, psi, d_r] m/s, rad/s, rad, rad/s^2
     dive: np.ndarray                        # [w_r, q, theta, z, d_q] m/s, rad/s, rad, m, rad/s^2
-    roll: np.ndarray                        # [phi, p] rad, rad/s
+    roll: np.ndarray                        # [phi, p, d] rad, rad/s, rad/s^2 (d: roll-moment disturbance)
     u: float                                # m/s, water-relative surge
     fins: np.ndarray                        # [rudder, elevator, rpm] actual (servo model)
     cmd: np.ndarray                         # [rudder, elevator, rpm] latest command
@@ -101,9 +101,13 @@ class Estimator:
     def __init__(self, p, cfg: ObserverParams | None = None):
         self.p = p
         self.cfg = cfg or ObserverParams()
+        # roll [phi, p, d]: the linearised roll equation (Fossen 2021, eq. 4.21 with the
+        # metacentric restoring moment z_g W) and a constant roll-acceleration disturbance d,
+        # which absorbs the roll moments the model lacks (the turn's sway and yaw coupling, the
+        # fins); without it the estimate's steady state in a turn is not the measured roll
         m_roll = p.Ixx - p.K_pdot
-        A = np.array([[0.0, 1.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll]])
-        self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0]]), self.cfg.roll_poles)[:, 0]
+        A = np.array([[0.0, 1.0, 0.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll, 1.0], [0.0, 0.0, 0.0]])
+        self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0, 0.0]]), self.cfg.roll_poles)[:, 0]
         self._roll_L_floats = tuple(self._roll_L.tolist())
         self._design_cache: dict = {}
         self._guard_memo = None     # (arrays, their sums) of the last state ``_guard`` looked at
@@ -121,7 +125,7 @@ class Estimator:
         return EstimatorState(
             t=float(t), steer=np.array([0.0, 0.0, e[5]] + [0.0] * (len(self.cfg.steering.poles) - 3)),
             dive=np.array([0.0, 0.0, e[4], e[2]] + [0.0] * (len(self.cfg.diving.poles) - 4)),
-            roll=np.array([e[3], 0.0]), u=float(u), fins=np.zeros(3), cmd=np.zeros(3),
+            roll=np.array([e[3], 0.0, 0.0]), u=float(u), fins=np.zeros(3), cmd=np.zeros(3),
             nav=navmod.NavState.initial(e[:2], self.cfg.navigation))
 
     # ---------------------------------------------------------------- helpers
@@ -156,13 +160,13 @@ class Estimator:
         p = self.p
         m = p.Ixx - p.K_pdot
         return np.array([x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1]
-                                - p.z_g * p.W * math.sin(x[0])) / m])
+                                - p.z_g * p.W * math.sin(x[0])) / m + x[2], 0.0])
 
     def _roll_f_floats(self, x) -> list:
-        """``_roll_f`` on floats (the same operations): x = [phi, p] -> [phi_dot, p_dot]."""
+        """``_roll_f`` on floats (the same operations): x = [phi, p, d] -> [phi_dot, p_dot, 0]."""
         p = self.p
         return [x[1], (p.K_p * x[1] + p.K_pp * abs(x[1]) * x[1] - p.z_g * p.W * math.sin(x[0]))
-                / (p.Ixx - p.K_pdot)]
+                / (p.Ixx - p.K_pdot) + x[2], 0.0]
 
     def _step_model(self, s: EstimatorState, dt: float, t_end: float | None = None) -> EstimatorState:
         """Open-loop model prediction over dt (s) with the latest commands; the new state's time
@@ -337,10 +341,10 @@ class Estimator:
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
         dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
-        r0, r1 = s.roll.tolist()
+        r0, r1, r2 = s.roll.tolist()
         ev = wrap_angle(float(e[0]) - r0)
-        l0, l1 = self._roll_L_floats
-        roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev])
+        l0, l1, l2 = self._roll_L_floats
+        roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev, r2 + dt_meas * l2 * ev])
         c = self.cfg
         Ps, Pd = self._covs(s)
         Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)

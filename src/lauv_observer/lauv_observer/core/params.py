@@ -176,7 +176,7 @@ class ObserverParams:
     navigation: NavigationParams = field(default_factory=NavigationParams)
     faults: FaultParams = field(default_factory=FaultParams)
     use_gyro: bool = False               # -, True: rates from the gyro instead of the observer
-    roll_poles: tuple = (-3.0, -4.0)     # 1/s, linear roll observer (phi, p) from the AHRS roll
+    roll_poles: tuple = (-6.0, -7.0, -8.0)  # 1/s, linear roll observer (phi, p, d) from the AHRS roll
     surge_gain: float = 0.0              # 1/s, surge correction from DVL minus current (0: rpm model only,
                                          # which keeps the current observable along the body x axis)
     surge_coupling: bool = True          # -, surge model with the Coriolis speed loss (m - Y_vdot) v r
@@ -195,7 +195,7 @@ class ObserverParams:
         for key in ("use_gyro", "surge_coupling"):
             if not isinstance(getattr(self, key), bool):
                 raise ParameterError(key, getattr(self, key), "must be a bool")
-        object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 2))
+        object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 3))
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
                     "velocity_sigma_mps", "depth_sigma_m", "heading_noise_rad", "pitch_noise_rad",

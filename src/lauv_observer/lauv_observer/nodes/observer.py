@@ -120,7 +120,7 @@ PARAMS = {
     "diving_boundary_layer_pitch_deg": (math.degrees(_BASE.diving.boundary_layer[0]), "pitch boundary layer half-width, deg", _fr(1e-3, 45.0), False),
     "diving_boundary_layer_depth_m": (_BASE.diving.boundary_layer[1], "depth boundary layer half-width, m", _fr(1e-4, 100.0), False),
     "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", _fr(0.0, 100.0), False),
-    "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p], 1/s", None, False),
+    "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p, d], 1/s", None, False),
     "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", _fr(0.0, 100.0), False),
     "surge_coupling": (_BASE.surge_coupling, "surge model with the turn's Coriolis speed loss "
                        "(m - Y_vdot) v r - (m - Z_wdot) w q", None, False),
