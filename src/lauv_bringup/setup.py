@@ -27,7 +27,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-        ('lib/' + PACKAGE, ['launchers/lauv', 'launchers/lauv_recorder', 'launchers/lauv_replay']),
+        ('lib/' + PACKAGE, ['launchers/lauv', 'launchers/lauv_recorder', 'launchers/lauv_replay',
+                           'launchers/lauv_foxglove']),
         ('share/' + PACKAGE + '/launch', ['launch/lauv.launch.py']),
         # config/ lives at the workspace root (one YAML per node, the vehicle, the scenarios);
         # it is shipped as share/lauv_bringup/config so an installed `lauv` finds it.
@@ -43,7 +44,8 @@ setup(
         'console_scripts': [
             'lauv = lauv_bringup.cli:main',
             'lauv_recorder = lauv_bringup.recorder:main',
-            'lauv_replay = lauv_bringup.replay:main'
+            'lauv_replay = lauv_bringup.replay:main',
+            'lauv_foxglove = lauv_bringup.foxglove_bridge:main'
         ],
     },
 )

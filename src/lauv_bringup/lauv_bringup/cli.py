@@ -79,7 +79,8 @@ def _run_options(args, scenario_name: str | None = None):
     out = Path(args.out) if args.out else Path("runs") / sc.name
     return RunOptions(scenario=sc, out_dir=out, lockstep=(speed == 0.0), speed_factor=speed,
                       domain_id=args.domain_id, progress=(not args.json and sys.stderr.isatty()),
-                      measure_latency=(speed > 0.0), rt_priority=args.rt_priority)
+                      measure_latency=(speed > 0.0), rt_priority=args.rt_priority,
+                      foxglove_port=(args.foxglove_port if getattr(args, "foxglove", False) else None))
 
 
 def _cmd_run(args) -> int:
@@ -175,6 +176,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rt-priority", type=int, default=0, metavar="N",
                    help="paced runs: SCHED_FIFO priority 1-99 of the simulator, sensors, observer and "
                         "controllers (needs root, CAP_SYS_NICE or an rtprio limit); default 0: normal")
+    from lauv_bringup.up import add_foxglove_arguments
+
+    add_foxglove_arguments(r)
     r.set_defaults(func=_cmd_run)
 
     u = sub.add_parser("up", help="the graph in real time until Ctrl-C (the launch file's twin)")

@@ -27,10 +27,12 @@ class Edge:
     subscriber: str   # node name
 
 
-def expected_edges(scenario=None, lockstep: bool = True) -> list[Edge]:
+def expected_edges(scenario=None, lockstep: bool = True, foxglove: bool = False) -> list[Edge]:
     """The edges every run needs (a node may have more). Every input a node's first output
     depends on is listed: a link that matches late changes the first periods of a run, and
-    with them the report numbers, so repeatability depends on this list."""
+    with them the report numbers, so repeatability depends on this list. With ``foxglove``,
+    the live view reads every topic listed too: its readers are counted, so a writer's matched
+    count is not reached by the live view in place of a node that has not matched yet."""
     e = [Edge(topics.TRUTH_ODOMETRY, SIM, SENS), Edge(topics.TRUTH_ODOMETRY, SIM, REC),
          Edge(topics.TRUTH_ODOMETRY, SIM, RUNNER)]
     for t in topics.SENSOR_TOPICS:
@@ -45,6 +47,10 @@ def expected_edges(scenario=None, lockstep: bool = True) -> list[Edge]:
     e += [Edge(topics.SETPOINT_HEADING, RUNNER, HDG), Edge(topics.SETPOINT_DEPTH, RUNNER, PIT),
           Edge(topics.SETPOINT_PITCH, RUNNER, PIT), Edge(topics.SETPOINT_SPEED, RUNNER, SPD)]
     e += [Edge(t, RUNNER, REC) for t in topics.SETPOINT_TOPICS]
+    if foxglove:
+        from lauv_bringup.core.bringup import FOXGLOVE
+
+        e += list(dict.fromkeys(Edge(x.topic, x.publisher, FOXGLOVE) for x in e))
     if lockstep:
         e.append(Edge(L.ACK_TOPIC, RUNNER, SIM))
     return e

@@ -580,6 +580,7 @@ class RunOptions:
     measure_latency: bool = False    # subscribe to imu/nav for the latency figures
     rt_priority: int = 0             # SCHED_FIFO priority of the chain nodes (bringup.RT_NODES), 0 = off
     lockstep_timeout_s: float = 5.0  # simulator's wall timeout per period
+    foxglove_port: int | None = None # also start lauv_foxglove on 127.0.0.1:port (0 = any); None = off
     report: bool = True              # build the report from run.mcap (tests of fakes: False)
     #: node -> command prefix replacing the node's console script (tests use fake nodes)
     executables: dict[str, list[str]] | None = None
@@ -634,7 +635,9 @@ def node_specs(opts: RunOptions, config: Path) -> list[bringup.NodeSpec]:
         gopts = bringup.GraphOptions(namespace=NAMESPACE, law=sc.law, nav_mode=sc.nav, use_sim_time=True,
                                      speed_factor=float(opts.speed_factor), lockstep=bool(opts.lockstep),
                                      record=True, output=str((opts.out_dir / "run.mcap").resolve()),
-                                     rt_priority=int(opts.rt_priority), overrides=sc.overrides)
+                                     rt_priority=int(opts.rt_priority), overrides=sc.overrides,
+                                     foxglove=opts.foxglove_port is not None,
+                                     foxglove_port=int(opts.foxglove_port or 0))
         return bringup.graph_nodes(gopts, config, layers)
     except bringup.BringupError as exc:
         raise BadInput(str(exc)) from None
@@ -657,6 +660,11 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
     if opts.speed_factor < 0 or not math.isfinite(opts.speed_factor):
         raise BadInput(f"--speed-factor must be >= 0, got {opts.speed_factor}")
     specs = node_specs(opts, config)
+    if opts.foxglove_port is not None:
+        import importlib.util
+
+        if importlib.util.find_spec("foxglove") is None:
+            raise BadInput("--foxglove needs the foxglove-sdk package (pip install foxglove-sdk)")
     why = bringup.rt_priority_problem(opts.rt_priority)
     if why is not None:
         raise BadInput(f"--rt-priority {opts.rt_priority}: {why}")
@@ -756,9 +764,13 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         # truth 0 then waits until its own edges have matched too and the ack writer exists
         # (starting it with the others, before the matched check existed, lost the first
         # command to the runner in one run of about twenty)
-        for node in NODES:
+        for node in cmds:   # NODES, then the optional live view
             if node != L.SIMULATOR:
                 procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
+        if opts.foxglove_port is not None:
+            from lauv_bringup.core.liveview import HOST
+
+            say(f"Foxglove live view: ws://{HOST}:{opts.foxglove_port or '<port in lauv_foxglove.log>'}")
         import rclpy
         from rclpy.context import Context
         from rclpy.signals import SignalHandlerOptions
@@ -786,7 +798,8 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
                     raise RunError(f"graph not connected after {timeout:.0f} s: {what()}")
                 executor.spin_once(timeout_sec=0.05)
 
-        spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep)
+        spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep,
+                                        foxglove=opts.foxglove_port is not None)
         pre = [e for e in spec if L.SIMULATOR not in (e.publisher, e.subscriber)]
         # the ack edge matches last: the simulator holds truth 0 until the ack writer exists
         body = [e for e in spec if e.topic != L.ACK_TOPIC]

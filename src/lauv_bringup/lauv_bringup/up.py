@@ -32,6 +32,27 @@ def domain_id(text: str) -> int:
     return v
 
 
+def port(text: str) -> int:
+    """argparse type of ``--foxglove-port``: a TCP port 0..65535 (0 = any free port)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= v <= 65535:
+        raise argparse.ArgumentTypeError(f"{v} is out of range 0..65535")
+    return v
+
+
+def add_foxglove_arguments(p: argparse.ArgumentParser) -> None:
+    """``--foxglove`` and ``--foxglove-port`` of ``lauv up`` and ``lauv run`` (docs/liveview.md)."""
+    p.add_argument("--foxglove", action="store_true",
+                   help="also serve the topics over the Foxglove WebSocket protocol on 127.0.0.1 "
+                        "(lauv_foxglove; connect the Foxglove app to ws://127.0.0.1:PORT)")
+    p.add_argument("--foxglove-port", type=port, default=bringup.DEFAULT_FOXGLOVE_PORT, metavar="P",
+                   help=f"its TCP port on 127.0.0.1 (default {bringup.DEFAULT_FOXGLOVE_PORT}; 0 = any free port, "
+                        "logged by lauv_foxglove)")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """``lauv up``'s options: the launch file's arguments, plus where the logs go."""
     p.add_argument("--law", choices=law_names(), default="smc", help="heading and pitch law")
@@ -49,6 +70,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rt-priority", type=int, default=0, metavar="N",
                    help="SCHED_FIFO priority 1-99 of the simulator, sensors, observer and controllers "
                         "(needs root, CAP_SYS_NICE or an rtprio limit); default 0: normal scheduling")
+    add_foxglove_arguments(p)
 
 
 def options(args) -> bringup.GraphOptions:
@@ -59,7 +81,8 @@ def options(args) -> bringup.GraphOptions:
               "use_sim_time": "false" if args.no_sim_time else "auto",
               "record": "true" if args.record else "false",
               "output": str(Path(args.record).resolve()) if args.record else "run.mcap",
-              "params_file": args.params_file or "", "rt_priority": str(args.rt_priority)}
+              "params_file": args.params_file or "", "rt_priority": str(args.rt_priority),
+              "foxglove": "true" if args.foxglove else "false", "foxglove_port": str(args.foxglove_port)}
     return bringup.options_from_strings(values)
 
 
@@ -142,6 +165,12 @@ def up(args) -> int:
             sys.stderr.write(f"{prog}: {len(specs)} nodes up under /{opts.namespace} (law {opts.law}, "
                              f"nav {opts.nav_mode}, sim time {opts.use_sim_time}); logs in {out}/; "
                              "Ctrl-C to stop\n")
+            if opts.foxglove:
+                from lauv_bringup.core.liveview import HOST
+
+                where = (f"ws://{HOST}:{opts.foxglove_port}" if opts.foxglove_port
+                         else f"the port in {out / 'lauv_foxglove.log'}")
+                sys.stderr.write(f"{prog}: Foxglove live view: connect to {where} (docs/liveview.md)\n")
         while not stopping:
             procs.check()
             time.sleep(0.1)

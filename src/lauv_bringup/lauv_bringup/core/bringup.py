@@ -54,6 +54,9 @@ CONTROLLERS = (L.HEADING_CONTROLLER, L.PITCH_CONTROLLER, L.SPEED_CONTROLLER)
 #: recorder stays on normal scheduling, in the gaps)
 RT_NODES = (L.SIMULATOR, L.SENSORS, L.OBSERVER) + CONTROLLERS
 NAV_MODES = ("gps", "dead_reckoning")
+#: the optional live-view node (``foxglove:=true``): not one of NODES, the launch file's default list
+FOXGLOVE = "lauv_foxglove"
+DEFAULT_FOXGLOVE_PORT = 8765   # = lauv_bringup.core.liveview.DEFAULT_PORT (a test checks)
 DEFAULT_NAMESPACE = topics.DEFAULT_NAMESPACE.strip("/")
 
 #: launch argument -> (default as text, description); ``lauv up`` has the same options
@@ -69,6 +72,9 @@ LAUNCH_ARGUMENTS = {
     "params_file": ("", "a ROS 2 parameter file of overrides (keys: node name, /ns/node, /**/node or /**)"),
     "rt_priority": ("0", "SCHED_FIFO priority 1-99 of the simulator, sensors, observer and controllers "
                     "(`chrt -f`; needs CAP_SYS_NICE or an rtprio limit); 0 = normal scheduling"),
+    "foxglove": ("false", "also start lauv_foxglove: the topics over the Foxglove WebSocket protocol "
+                 "on 127.0.0.1 (docs/liveview.md)"),
+    "foxglove_port": (str(DEFAULT_FOXGLOVE_PORT), "lauv_foxglove's TCP port on 127.0.0.1 (with foxglove:=true)"),
 }
 
 
@@ -90,6 +96,8 @@ class GraphOptions:
     record: bool = False                 # start lauv_recorder
     output: str = "run.mcap"             # recorder output path
     rt_priority: int = 0                 # SCHED_FIFO priority of RT_NODES (0 = normal scheduling)
+    foxglove: bool = False               # also start lauv_foxglove (live view)
+    foxglove_port: int = DEFAULT_FOXGLOVE_PORT  # its port on 127.0.0.1 (0 = any free port)
     overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # node -> params, applied last
 
     def __post_init__(self):
@@ -108,6 +116,9 @@ class GraphOptions:
         if isinstance(self.rt_priority, bool) or not isinstance(self.rt_priority, int) \
                 or not 0 <= self.rt_priority <= 99:
             raise BringupError("rt_priority", self.rt_priority, "must be an integer 0-99 (0 = normal scheduling)")
+        if isinstance(self.foxglove_port, bool) or not isinstance(self.foxglove_port, int) \
+                or not 0 <= self.foxglove_port <= 65535:
+            raise BringupError("foxglove_port", self.foxglove_port, "must be an integer 0-65535 (0 = any free port)")
         if self.record and not str(self.output):
             raise BringupError("output", self.output, "must name a file when record is true")
         unknown = set(self.overrides) - set(NODES)
@@ -154,11 +165,15 @@ def options_from_strings(values: Mapping[str, str]) -> GraphOptions:
         rt = int(v["rt_priority"])
     except ValueError:
         raise BringupError("rt_priority", v["rt_priority"], "must be an integer 0-99") from None
+    try:
+        fport = int(v["foxglove_port"])
+    except ValueError:
+        raise BringupError("foxglove_port", v["foxglove_port"], "must be an integer 0-65535") from None
     overrides = read_overrides(Path(v["params_file"]), v["namespace"]) if v["params_file"] else {}
     return GraphOptions(namespace=v["namespace"], law=v["law"], nav_mode=v["nav_mode"],
                         simulator=simulator, use_sim_time=use_sim_time, speed_factor=speed,
                         record=_bool("record", v["record"]), output=v["output"], rt_priority=rt,
-                        overrides=overrides)
+                        overrides=overrides, foxglove=_bool("foxglove", v["foxglove"]), foxglove_port=fport)
 
 
 def _params_block(path: Path, data: Any, node: str, namespace: str) -> dict:
@@ -224,7 +239,17 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
         p.update(opts.overrides.get(node, {}))
         prefix = ("chrt", "-f", str(opts.rt_priority)) if opts.rt_priority and node in RT_NODES else ()
         specs.append(NodeSpec(name=node, package=pkg, executable=node, parameters=p, prefix=prefix))
+    if opts.foxglove:
+        specs.append(foxglove_node(opts, config))
     return specs
+
+
+def foxglove_node(opts: GraphOptions, config: Path) -> NodeSpec:
+    """The live-view node: its config file and the port; no ``use_sim_time`` or ``lockstep``
+    (it times everything by the messages' stamps, so it needs no /clock subscription)."""
+    p = read_params_file(Path(config) / f"{FOXGLOVE}.yaml", FOXGLOVE, opts.namespace)
+    p["port"] = int(opts.foxglove_port)
+    return NodeSpec(name=FOXGLOVE, package="lauv_bringup", executable=FOXGLOVE, parameters=p)
 
 
 def rt_priority_problem(priority: int) -> str | None:
