@@ -204,7 +204,8 @@ def test_launch_file_declares_every_argument_with_its_default(monkeypatch):
 
 @pytest.mark.parametrize("values", [{}, {"law": "mss", "record": "true", "output": "/tmp/o.mcap",
                                          "namespace": "auv2", "speed_factor": "0.5"},
-                                    {"simulator": "false"}, {"rt_priority": "20", "record": "true"}])
+                                    {"simulator": "false"}, {"rt_priority": "20", "record": "true"},
+                                    {"foxglove": "true", "foxglove_port": "9100"}])
 def test_launch_file_starts_exactly_the_graph_nodes(monkeypatch, values):
     _, nodes = _launch(monkeypatch, values)
     opts = bringup.options_from_strings(values)

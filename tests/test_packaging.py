@@ -30,7 +30,7 @@ EXPECTED = {
     "lauv_simulator": "lauv_dynamics", "lauv_sensors": "lauv_dynamics", "lauv_observer": "lauv_observer",
     "lauv_heading_controller": "lauv_control", "lauv_pitch_controller": "lauv_control",
     "lauv_speed_controller": "lauv_control", "lauv_recorder": "lauv_bringup", "lauv_replay": "lauv_bringup",
-    "lauv": "lauv_bringup",
+    "lauv_foxglove": "lauv_bringup", "lauv": "lauv_bringup",
 }
 NODES = sorted(e for e in EXPECTED if e != "lauv")   # node executables = node names
 
