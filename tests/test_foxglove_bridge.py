@@ -134,10 +134,9 @@ class Client(threading.Thread):
     """A Foxglove protocol client: reads every frame into a queue (JSON ops as dicts, binary
     message data as (subscription id, log time ns, payload))."""
 
-    def __init__(self, url: str):
+    def __init__(self, ws):
         super().__init__(daemon=True)
-        self.ws = websockets_sync.connect(url, subprotocols=[LV.SUBPROTOCOL, "foxglove.websocket.v1"],
-                                          open_timeout=30, compression=None)
+        self.ws = ws
         self.q: queue.Queue = queue.Queue()
 
     def run(self):
@@ -157,11 +156,9 @@ class Client(threading.Thread):
 
 def test_bridge_serves_odometry_that_decodes_to_what_was_published(bridge, rclpy_context):
     import rclpy
-    from mcap_ros2._dynamic import generate_dynamic
     from nav_msgs.msg import Odometry
     from std_msgs.msg import Float64
 
-    from lauv_msgs_py.converters import ns_to_stamp, odometry_from_eta_nu
     from lauv_msgs_py.qos import qos_profile
 
     url, proc, log = bridge
@@ -182,12 +179,27 @@ def test_bridge_serves_odometry_that_decodes_to_what_was_published(bridge, rclpy
     assert all(p.get_subscription_count() for p in pubs.values()), "the bridge did not subscribe"
     sp_heading.publish(Float64(data=math.radians(-90.0)))      # -> 270 deg compass
 
-    client = Client(url)
-    client.start()
+    # offered: the SDK's subprotocol and the protocol's older name (the server picks the first it knows)
+    with websockets_sync.connect(url, subprotocols=["foxglove.websocket.v1", LV.SUBPROTOCOL],
+                                 open_timeout=30, compression=None) as ws:
+        assert ws.subprotocol == LV.SUBPROTOCOL
+        client = Client(ws)
+        client.start()
+        _check_live_view(client, channels_wanted=set(LV.channel_topics("/lauv")), pubs=pubs, rudder=rudder, ex=ex)
+    node.destroy_node()
+    _check_stop(proc, log)
+
+
+def _check_live_view(client, channels_wanted, pubs, rudder, ex):
+    from mcap_ros2._dynamic import generate_dynamic
+    from std_msgs.msg import Float64
+
+    from lauv_msgs_py.converters import ns_to_stamp, odometry_from_eta_nu
+
     channels: dict[str, dict] = {}
     info = None
     deadline = time.monotonic() + 30.0
-    want = set(LV.channel_topics("/lauv"))
+    want = channels_wanted
     while time.monotonic() < deadline and not want <= set(channels):
         try:
             op = client.q.get(timeout=0.5)
@@ -238,8 +250,6 @@ def test_bridge_serves_odometry_that_decodes_to_what_was_published(bridge, rclpy
                 continue
             if isinstance(item, tuple) and item[0] in by_sub:
                 got[by_sub[item[0]]].append(item[1:])
-    client.ws.close()
-    node.destroy_node()
     assert min(len(v) for v in got.values()) >= 3, {n: len(v) for n, v in got.items()}
 
     checked = 0
@@ -285,8 +295,44 @@ def test_bridge_serves_odometry_that_decodes_to_what_was_published(bridge, rclpy
     assert track[2] == [b"odom"] and len(track[3]) >= 2, "a track of poses in odom"
     assert checked >= 18
 
+
+def _check_stop(proc, log):
     proc.send_signal(signal.SIGINT)
     assert proc.wait(15) == 0
     text = log.read_text(errors="replace")
     m = re.search(r"stopped: (\d+) messages forwarded, (\d+) rejected", text)
     assert m and int(m.group(1)) >= 2 * 3 and int(m.group(2)) == 0, text[-1500:]
+
+
+@pytest.mark.faults
+def test_bad_input_is_rejected_and_counted_and_a_busy_port_names_the_key(rclpy_context):
+    """In-process: a NaN odometry, a truncated and a non-finite Float64 reach no derived channel
+    (counted); the good odometry still does. A port already served stops the node naming ``port``."""
+    from rclpy.parameter import Parameter
+
+    from lauv_bringup.foxglove_bridge import FoxgloveBridge
+    from lauv_msgs_py.converters import ns_to_stamp, odometry_cdr_from_eta_nu
+    from lauv_msgs_py.core.errors import ParameterError
+
+    node = FoxgloveBridge(context=rclpy_context, namespace="/lauv",
+                          parameter_overrides=[Parameter("port", value=0)])
+    try:
+        port = node.server.port
+        assert node.url == f"ws://127.0.0.1:{port}" and _listening_addresses(port) == {"0100007F"}
+        good = odometry_cdr_from_eta_nu(np.array([1.0, 2.0, 3.0, 0.0, 0.1, 0.2]), np.zeros(6), ns_to_stamp(5_000_000_000))
+        bad = bytearray(good)
+        struct.pack_into("<d", bad, len(bad) - 85 * 8, math.nan)       # position x
+        node._on_message(topics.TRUTH_ODOMETRY, bytes(bad), 5_000_000_000)
+        node._on_message(topics.SETPOINT_DEPTH, b"\x00\x01\x00\x00\x00", None)
+        node._on_message(topics.SETPOINT_DEPTH, b"\x00\x01\x00\x00" + struct.pack("<d", math.inf), None)
+        assert node.counts["rejected"] == 3 and node.stamp_ns == 0 and node.setpoints == {}
+        assert len(node.tracks["truth"].poses) == 0
+        node._on_message(topics.TRUTH_ODOMETRY, good, 5_000_000_000)
+        node._on_message(topics.SETPOINT_DEPTH, b"\x00\x01\x00\x00" + struct.pack("<d", 4.0), None)
+        assert node.counts["rejected"] == 3 and node.stamp_ns == 5_000_000_000
+        assert node.setpoints == {topics.SETPOINT_DEPTH: 4.0} and len(node.tracks["truth"].poses) == 1
+        with pytest.raises(ParameterError, match="port"):
+            FoxgloveBridge(context=rclpy_context, namespace="/lauv", parameter_overrides=[Parameter("port", value=port)])
+    finally:
+        node.close()
+        node.destroy_node()
