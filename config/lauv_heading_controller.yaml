@@ -70,3 +70,9 @@ lauv_heading_controller:
       kd_rate: 0.0
       i_max_deg: 10.0
       rate_max_deg_s: 20.0
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
+      saturation_warn_fraction: 0.5  # -, commands at the actuator limit / commands above this: WARN
+      saturation_error_fraction: 1.0 # -, at or above this: ERROR (every command of the period)

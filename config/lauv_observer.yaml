@@ -108,3 +108,10 @@ lauv_observer:
                                          # (sensors on sim time: start with -p use_sim_time:=true)
     stamp_base_window_s: 1.0             # s, real time: depth/DVL/GPS stamps further from the estimate's
                                          # time (the IMU time base) are rejected (off_base)
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
+      expected_rate_hz: 50.0         # Hz, the graph's control rate (streams that run once per period)
+      innovation_warn_ratio: 3.0     # -, RMS heading innovation / heading_noise_deg above this: WARN
+      innovation_error_ratio: 10.0   # -, above this: ERROR

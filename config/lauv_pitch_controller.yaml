@@ -75,3 +75,9 @@ lauv_pitch_controller:
       theta_i_max_deg: 5.0
       theta_max_deg: 15.0
       aoa_feedforward: 0.0
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
+      saturation_warn_fraction: 0.5  # -, commands at the actuator limit / commands above this: WARN
+      saturation_error_fraction: 1.0 # -, at or above this: ERROR (every command of the period)

@@ -12,3 +12,8 @@ lauv_recorder:
     metadata_file: ""           # JSON/YAML {record: {key: value}} stored as MCAP metadata at start
     metadata_json: ""           # the same as a JSON string
     lockstep: false             # lockstep run: sensors/* reliable; false: best effort (records best-effort drivers too)
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
+      expected_rate_hz: 50.0         # Hz, the graph's control rate (streams that run once per period)

@@ -32,3 +32,8 @@ lauv_sensors:
     origin_lon_deg: -8.706
     water_density: 1000.0             # kg/m^3 for depth -> pressure (as the plant's rho)
     atmospheric_pressure_pa: 101325.0 # Pa
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
+      expected_rate_hz: 50.0         # Hz, the graph's control rate (streams that run once per period)

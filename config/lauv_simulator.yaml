@@ -31,3 +31,7 @@ lauv_simulator:
     initial_pitch_deg: 0.0           # deg, nose up positive
     initial_heading_deg: 0.0         # deg, compass (0 = north)
     initial_surge_mps: 0.0           # m/s through the water; the vehicle starts drifting with the current
+    diagnostics:                     # /diagnostics (lauv_msgs_py.core.diagnostics, docs/diagnostics.md)
+      period_s: 1.0                  # s of the node's clock (simulated time in lauv run) between two statuses
+      rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
+      rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)

@@ -18,7 +18,10 @@ BIN = Path(sys.executable).parent
 
 def _yaml_params() -> dict:
     doc = yaml.safe_load(CONFIG.read_text())
-    return doc["lauv_observer"]["ros__parameters"]
+    params = dict(doc["lauv_observer"]["ros__parameters"])
+    # the diagnostics block, flattened as ROS does (checked in tests/test_diagnostics_params.py too)
+    params.update({f"diagnostics.{k}": v for k, v in params.pop("diagnostics", {}).items()})
+    return params
 
 
 def test_declared_defaults_equal_config_file(rclpy_context):

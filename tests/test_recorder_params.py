@@ -21,6 +21,7 @@ def test_defaults_equal_yaml(rclpy_context, tmp_path, monkeypatch):
     from lauv_msgs_py.bag import BagReader
 
     want = yaml.safe_load((CONFIG / "lauv_recorder.yaml").read_text())["lauv_recorder"]["ros__parameters"]
+    want.pop("diagnostics")   # declared by lauv_msgs_py.diagnostics: tests/test_diagnostics_params.py
     assert want == RC.DEFAULTS
     monkeypatch.chdir(tmp_path)   # the default output is ./run.mcap
     node = RC.RecorderNode(context=rclpy_context)

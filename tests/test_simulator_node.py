@@ -17,7 +17,9 @@ NS = ["--ros-args", "-r", "__ns:=/lauv"]
 
 
 def _yaml_params(name):
-    return yaml.safe_load((CONFIG / f"{name}.yaml").read_text())[name]["ros__parameters"]
+    params = dict(yaml.safe_load((CONFIG / f"{name}.yaml").read_text())[name]["ros__parameters"])
+    params.pop("diagnostics", None)   # declared by lauv_msgs_py.diagnostics: tests/test_diagnostics_params.py
+    return params
 
 
 @pytest.mark.parametrize("module,cls,name", [

@@ -33,9 +33,11 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from lauv_bringup.core.sequence import SequenceStreams
 from lauv_msgs_py import bag as bagmod
+from lauv_msgs_py import diagnostics
+from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, msgdef
 from lauv_msgs_py.core.errors import ParameterError
-from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, QosSpec
+from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, TRUTH_ODOMETRY, QosSpec
 from lauv_msgs_py.qos import sensor_qos_spec
 
 NODE_NAME = lockstep.RECORDER
@@ -156,6 +158,7 @@ class RecorderNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         self.config = self._read_parameters()
         self._stats: dict[str, TopicStats] = {}
+        self.diagnostics = diagnostics.attach(self, "recording", self._diagnostics)
         self._subs = {}
         self._first = None  # (ros_ns, wall_ns) of the first message on a running clock
         self._last = None
@@ -382,6 +385,17 @@ class RecorderNode(Node):
             if self._first is None:
                 self._first = (now, wall)
             self._last = (now, wall)
+
+    def _diagnostics(self, w) -> None:
+        """/diagnostics (docs/diagnostics.md): truth/odometry and total receive rates, messages
+        lost (publication sequence gaps: WARN) and write errors (ERROR)."""
+        truth = self._stats.get(self.resolve_topic_name(TRUTH_ODOMETRY))
+        w.rate(TRUTH_ODOMETRY, truth.received if truth else 0, w.params.expected_rate_hz)
+        stats = list(self._stats.values())
+        w.rate("all topics", sum(s.received for s in stats))
+        w.value("messages written", sum(s.written for s in stats))
+        w.events("messages lost (sequence gaps)", sum(s.gaps for s in stats))
+        w.events("write errors", sum(s.write_errors for s in stats), diag.ERROR)
 
     def _add_channel(self, topic: str, st: TopicStats) -> None:
         """The topic's channel, with its publishers' offered QoS (the subscription's if none)."""

@@ -20,7 +20,8 @@ record): ``disturbance_*`` of each exercised axis from the tracking error (x_d -
 setpoint error without internals), recovery band ``DISTURBANCE_TOL``. Observer NEES: the
 fraction of samples inside the two-sided 95 % chi-square bounds (3 dof) for attitude
 (roll, pitch, yaw errors) and position, against the nav/odometry pose covariance. See
-docs/metrics.md. Timing: ``real_time_factor`` (simulated / wall time
+docs/metrics.md. ``diagnostics``: each node's worst recorded ``/diagnostics`` level,
+``diagnostics_worst``: the first status at that level (docs/diagnostics.md). Timing: ``real_time_factor`` (simulated / wall time
 between the first and last message) and ``messages_dropped`` come from the recorder's
 ``lauv_recorder`` record (null if absent); ``control_period_jitter_ms_p99`` is the 99th
 percentile of |interval - median interval| of the actuator log times, ms. ``seed`` and
@@ -119,6 +120,20 @@ def _internals(reader: bagmod.BagReader, rel: str) -> dict:
     return {n: v[order] for n, v in cols.items()}
 
 
+def _diagnostics(reader: bagmod.BagReader) -> list:
+    """(header stamp s, status name, level, message) of every recorded /diagnostics status."""
+    topic = reader.find_topic(topics.DIAGNOSTICS)
+    if topic is None:
+        return []
+    out = []
+    for _, msg in reader.decoded(topic):
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        for st in msg.status:
+            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            out.append((t, st.name, int(level), st.message))
+    return out
+
+
 def _simulator_parameters(reader: bagmod.BagReader) -> dict:
     """The lauv_simulator parameters of the run's ``lauv_parameters`` record ({} if absent)."""
     rec = reader.metadata.get(bagmod.PARAMETERS_RECORD, {})
@@ -180,6 +195,7 @@ def load_run(path: str | Path, partial: bool = False) -> RunData:
     for name, rel in (("rudder", topics.ACTUATOR_RUDDER), ("elevator", topics.ACTUATOR_ELEVATOR),
                       ("propeller", topics.ACTUATOR_PROPELLER)):
         data.actuators[name] = _float_series(reader, rel)
+    data.diagnostics = _diagnostics(reader)
     data.t0 = float(data.truth_eta.t[0]) if not data.truth_eta.empty else 0.0
     data.fin_limit_rad = _fin_limit(reader)
     return data
@@ -391,6 +407,18 @@ def control_jitter_ms_p99(actuators: dict) -> float | None:
     return float(np.percentile(np.concatenate(devs), 99.0) / 1e6)
 
 
+def _diagnostics_summary(data: RunData) -> dict:
+    """``diagnostics``: node -> its worst /diagnostics level of the run (null without any status
+    recorded); ``diagnostics_worst``: node -> the first status at that level (docs/diagnostics.md)."""
+    from lauv_msgs_py.core import diagnostics as D
+
+    nodes = D.summarise(data.diagnostics)
+    if not nodes:
+        return {"diagnostics": None, "diagnostics_worst": None}
+    return {"diagnostics": {n: D.level_name(s.level) for n, s in nodes.items()},
+            "diagnostics_worst": {n: s.as_dict() for n, s in nodes.items()}}
+
+
 def compute_report(data: RunData) -> dict:
     """The docs/design.md report dict of a loaded run."""
     t_end = float(data.truth_eta.t[-1])
@@ -436,6 +464,7 @@ def compute_report(data: RunData) -> dict:
             "overshoot_m": d["overshoot"], "settling_time_s": d["settling_time_s"],
             "steady_state_error_m": d["steady_state_error"], **_extra(d, "m")},
         "observer": _observer(data),
+        **_diagnostics_summary(data),
         "timing": {
             "real_time_factor": opt_float(rec.get("real_time_factor")),
             "control_period_jitter_ms_p99": control_jitter_ms_p99(data.actuators),
@@ -466,7 +495,7 @@ def format_table(report: dict) -> str:
     """The report as a plain-text table (one block per axis; '-' = not available)."""
     lines = [f"scenario {report.get('scenario')}   law {report.get('law')}   "
              f"nav {report.get('nav')}   duration {_fmt(report.get('duration_s'))} s"]
-    for block in ("heading", "pitch", "depth", "observer", "timing"):
+    for block in ("heading", "pitch", "depth", "observer", "diagnostics", "timing"):
         val = report.get(block)
         lines.append(f"{block}:")
         if val is None:

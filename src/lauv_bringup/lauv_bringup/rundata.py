@@ -46,6 +46,8 @@ class RunData:
     actuators: dict = field(default_factory=dict)   # name -> Series (rudder, elevator, propeller)
     t0: float = 0.0                                  # s, the time origin of the plots
     fin_limit_rad: float = DEFAULT_FIN_LIMIT_RAD
+    #: /diagnostics statuses: (header stamp s, status name, level, message), in log-time order
+    diagnostics: list = field(default_factory=list)
     messages_recorded: int = 0
     complete: bool = True
 

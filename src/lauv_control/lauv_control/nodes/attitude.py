@@ -35,6 +35,7 @@ class AttitudeNode(ControllerNode):
         return axis_gains_from(self.AXIS, values, math.radians(float(values["fin_max_deg"])))
 
     def configure(self, values: dict) -> None:
+        self.fin_max_deg = values["fin_max_deg"]      # the command limit (saturated())
         self.gains = self.build_gains(values)
         self.surge = SurgeModel(self.vehicle)
         self.rpm = None
@@ -48,8 +49,12 @@ class AttitudeNode(ControllerNode):
     def validate(self, values: dict) -> None:
         self.build_gains(values)
 
+    def saturated(self, value: float) -> bool:
+        return abs(value) >= math.radians(float(self.fin_max_deg)) * (1.0 - 1e-9)
+
     def apply(self, values: dict) -> None:
         gains = self.build_gains(values)
+        self.fin_max_deg = values["fin_max_deg"]
         if gains != self.gains:
             self.gains = gains
             self.make_controller(values)

@@ -43,6 +43,8 @@ from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
+from lauv_msgs_py import diagnostics
+from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.rejections import Rejections
@@ -126,6 +128,8 @@ class ControllerNode(Node):
         self.t_left_normal_ns = None   # node time at which control last left NORMAL
         self.last_cmd = None
         self.n_commands = 0
+        self.n_saturated = 0           # commands at the actuator limit (saturated())
+        self.diagnostics = diagnostics.attach(self, "control", self._diagnostics)
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
         self.state_pub = None
@@ -187,6 +191,10 @@ class ControllerNode(Node):
     def state_values(self, stamp_s: float, x, cmd: float) -> dict:
         """Field -> value of the internals after ``compute`` (lauv_control.core.internals)."""
         return {}
+
+    def saturated(self, value: float) -> bool:
+        """The command is at the actuator limit (counted for /diagnostics)."""
+        return False
 
     def lockstep_ready(self) -> bool:
         """Lockstep: every input the next queued nav/odometry's period needs is in (the
@@ -370,6 +378,8 @@ class ControllerNode(Node):
         self.last_cmd = float(value)
         self.pub.publish(Float64(data=self.last_cmd))
         self.n_commands += 1
+        if self.saturated(self.last_cmd):
+            self.n_saturated += 1
 
     def _publish_state(self, stamp_s: float, x) -> None:
         if self.state_pub is None:
@@ -378,6 +388,22 @@ class ControllerNode(Node):
         msg.layout.dim = self.state_dim
         msg.data = internals.pack(self.STATE_AXIS, self.state_values(stamp_s, x, self.last_cmd))
         self.state_pub.publish(msg)
+
+    def _diagnostics(self, w) -> None:
+        """/diagnostics (docs/diagnostics.md): command rate against control_rate_hz, fraction of
+        commands at the limit, stale events (ERROR) and holds, rejected estimates and setpoints
+        per reason (nav/odometry before the clock started: OK), lockstep input waits."""
+        p = w.params
+        w.rate(self.OUTPUT_TOPIC, self.n_commands, 1.0 / self.period)
+        w.fraction("commands at the limit (fraction)", self.n_saturated, self.n_commands,
+                   p.saturation_warn_fraction, p.saturation_error_fraction)
+        if not self.lockstep:
+            w.value("stale mode", self.monitor.mode.value)
+        w.events("stale events (neutral)", self.monitor.events, diag.ERROR)
+        w.events("stale holds", self.monitor.holds)
+        w.rejections(self.rejections.counts, ok_reasons=(NO_CLOCK,))
+        if self.lockstep:
+            w.events("lockstep input waits expired", self.n_input_waits_expired)
 
     def setpoint_rejections(self) -> str:
         """``setpoint/depth: 1 not finite, 2 out of range`` (``none``)."""

@@ -55,6 +55,9 @@ class SpeedNode(ControllerNode):
             self.ctrl = SpeedController(g, self.vehicle)
         self.safe_rpm = check_stale_rpm(values["stale_rpm"], self.vehicle.rpm_max)
 
+    def saturated(self, value: float) -> bool:
+        return value >= self.vehicle.rpm_max * (1.0 - 1e-9)
+
     def neutral(self) -> float:
         return self.safe_rpm
 

@@ -26,7 +26,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
-from lauv_msgs_py import converters
+from lauv_msgs_py import converters, diagnostics
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
@@ -116,6 +116,7 @@ class SensorsNode(Node):
         self.pub_imu = self.create_publisher(Imu, topics.SENSOR_IMU, STREAM_QOS)
         self.create_subscription(Odometry, topics.TRUTH_ODOMETRY, self._on_truth, STREAM_QOS, raw=True)
         self.add_on_set_parameters_callback(lambda params: SetParametersResult(successful=True))
+        self.diagnostics = diagnostics.attach(self, "sensors", self._diagnostics)
         self.get_logger().info(f"sensors ready: nav_mode={self.sp.nav_mode}, noise_scale={self.sp.noise_scale}, "
                                f"dvl {self.sp.dvl_rate_hz} Hz, gps {self.sp.gps_rate_hz} Hz, seed={v['seed']}")
 
@@ -170,6 +171,17 @@ class SensorsNode(Node):
         self.pub_imu.publish(converters.imu_cdr_from_euler_rates(euler, omega, stamp, accel=accel, euler_cov=ce,
                                                                  omega_cov=co, accel_cov=ca))   # serialised
         self.counts["imu"] += 1
+
+    def _diagnostics(self, w) -> None:
+        """/diagnostics (docs/diagnostics.md): input and output rates (GPS reported only: it
+        publishes at the surface), rejected truth messages."""
+        c, f0 = self.counts, w.params.expected_rate_hz
+        w.rate(topics.TRUTH_ODOMETRY, c["truth"], f0)
+        w.rate(topics.SENSOR_IMU, c["imu"], f0)
+        w.rate(topics.SENSOR_DEPTH, c["depth"], f0)
+        w.rate(topics.SENSOR_DVL, c["dvl"], self.sp.dvl_rate_hz)
+        w.rate(topics.SENSOR_GPS, c["gps"])
+        w.events("rejected truth/odometry", c["rejected"])
 
     def summary(self) -> str:
         c = self.counts

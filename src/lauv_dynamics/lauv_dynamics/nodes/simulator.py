@@ -46,7 +46,8 @@ from rosgraph_msgs.msg import Clock
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, UInt64
 
-from lauv_msgs_py import converters
+from lauv_msgs_py import converters, diagnostics
+from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS, qos_profile
@@ -163,6 +164,7 @@ class SimulatorNode(Node):
         self.sub_ack = self.create_subscription(UInt64, lockstep.ACK_TOPIC, self._on_ack,
                                                qos_profile(lockstep.QOS_ACK))
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.diagnostics = diagnostics.attach(self, "plant", self._diagnostics)
         self.thread = threading.Thread(target=self._run, name="lauv_simulator_loop", daemon=True)
         self.get_logger().info(
             f"plant ready: {self.substeps} x {self.dt * 1e3:.2f} ms RK4 per {self.period_ns / 1e6:.1f} ms period, "
@@ -357,6 +359,20 @@ class SimulatorNode(Node):
         finally:
             if self.fatal:
                 self.get_logger().error(self.fatal)   # main() sees self.fatal, exits with code 3
+
+    def _diagnostics(self, w) -> None:
+        """/diagnostics (docs/diagnostics.md): truth rate against control_rate_hz (on simulated
+        time, or paced at real time), lockstep timeouts (ERROR), dropped and saturated commands."""
+        with self.lock:
+            c, k = dict(self.counts), self.k
+        v = self.cfg
+        paced_real_time = not v["lockstep"] and v["speed_factor"] == 1.0
+        w.rate(topics.TRUTH_ODOMETRY, k, v["control_rate_hz"]
+               if self.get_clock().ros_time_is_active or paced_real_time else None)
+        w.value("simulated time (s)", k * self.period_ns * 1e-9)
+        w.events("lockstep timeouts", c["lockstep_timeouts"], diag.ERROR)
+        w.events("dropped commands (not finite)", c["dropped_commands"], diag.WARN)
+        w.events("saturated commands (out of range)", c["saturated_commands"], diag.WARN)
 
     def summary(self) -> str:
         c = self.counts

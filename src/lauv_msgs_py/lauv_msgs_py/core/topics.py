@@ -30,6 +30,7 @@ SENSOR_DVL = "sensors/dvl"                  # geometry_msgs/TwistWithCovarianceS
 SENSOR_GPS = "sensors/gps"                  # sensor_msgs/NavSatFix
 NAV_ODOMETRY = "nav/odometry"               # nav_msgs/Odometry, the observer's estimate
 CLOCK = "/clock"                            # rosgraph_msgs/Clock, absolute name
+DIAGNOSTICS = "/diagnostics"                # diagnostic_msgs/DiagnosticArray, absolute (docs/diagnostics.md)
 #: controller internals, std_msgs/Float64MultiArray, layout in lauv_control.core.internals
 CONTROL_HEADING_STATE = "control/heading/state"   # lauv_heading_controller
 CONTROL_PITCH_STATE = "control/pitch/state"       # lauv_pitch_controller (pitch and depth loop)
@@ -64,6 +65,8 @@ QOS_ACTUATOR = QosSpec(reliable=True, transient_local=False, depth=10)
 QOS_STREAM = QosSpec(reliable=True, transient_local=False, depth=50)
 #: /clock as rclpy's time source subscribes to it
 QOS_CLOCK = QosSpec(reliable=False, transient_local=False, depth=1)
+#: /diagnostics: reliable, volatile, depth 10 (every node writes it, one status per second)
+QOS_DIAGNOSTICS = QosSpec(reliable=True, transient_local=False, depth=10)
 
 #: (topic, type name, QoS) of every topic of the design, used by the recorder and the runner
 TOPIC_TABLE = (
@@ -84,4 +87,5 @@ TOPIC_TABLE = (
     (CONTROL_PITCH_STATE, "std_msgs/msg/Float64MultiArray", QOS_STREAM),
     (CONTROL_SPEED_STATE, "std_msgs/msg/Float64MultiArray", QOS_STREAM),
     (CLOCK, "rosgraph_msgs/msg/Clock", QOS_CLOCK),
+    (DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", QOS_DIAGNOSTICS),
 )

@@ -62,6 +62,8 @@ from std_msgs.msg import Float64
 
 from lauv_dynamics.core.params import VehicleParams, load_vehicle
 from lauv_msgs_py import converters as conv
+from lauv_msgs_py import diagnostics
+from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.rejections import Rejections
@@ -244,6 +246,8 @@ class ObserverNode(Node):
                 self.declare_parameter(name, default, d)
             except InvalidParameterValueException:      # outside the descriptor's range
                 raise ParameterError(name, self._override(name), f"must be in {_range_text(rng)}") from None
+        self.innovation = diag.RunningRms()   # heading innovations (rad) since the last status
+        self.diagnostics = diagnostics.attach(self, "estimator", self._diagnostics)
         check_parameter_names(self)     # before the warm-up: a strict-mode error comes at once
         v = self._values()
         if v["nav_mode"] not in ("gps", "dead_reckoning"):
@@ -581,6 +585,8 @@ class ObserverNode(Node):
             eta = np.array([0.0, 0.0, self.first_depth, *euler])
             self.state = self.est.initial(t=t, eta=eta)
         self._apply(self.est.imu, t, euler, omega, counted=bad)
+        if self.state is not None and self.state.t_imu == t and self.state.e_last is not None:
+            self.innovation.add(self.state.e_last)
         if self.lockstep and self.state is not None:
             self._publish(self.state, self.state.t)
 
@@ -697,6 +703,29 @@ class ObserverNode(Node):
         """{sensor: {reason: count}} of the rejected stamps, non-zero entries only."""
         return {n: {r: c for r, c in d.items() if c} for n, d in self.stamp_rejected.items()
                 if any(d.values())}
+
+    def _diagnostics(self, w) -> None:
+        """/diagnostics (docs/diagnostics.md): IMU and nav rates, navigation mode, innovation
+        health (RMS heading innovation / configured AHRS heading noise), GPS fixes, resets,
+        rejections per topic and reason, lockstep waits and time-base events."""
+        p, c = w.params, self.counts
+        w.rate(topics.SENSOR_IMU, c["imu"], p.expected_rate_hz)
+        w.rate(topics.NAV_ODOMETRY, c["nav"], p.expected_rate_hz)
+        w.value("navigation mode", self.mode or "none")
+        if self.state is None:
+            w.level(diag.ERROR, "no estimate (no valid IMU sample yet)")
+        rms = self.innovation.take()
+        if rms is not None:
+            w.value("heading innovation RMS (deg)", math.degrees(rms))
+            w.ratio("heading innovation RMS / heading noise", rms / self.cfg.heading_noise_rad,
+                    p.innovation_warn_ratio, p.innovation_error_ratio)
+        nav = self.state.nav if self.state is not None else None
+        w.value("gps fixes accepted", nav.fixes_accepted if nav is not None else 0)
+        w.events("gps position resets", c["gps_resets"])
+        w.rejections(self.rejections.counts)
+        w.events("lockstep command waits expired", c["command_waits_expired"])
+        w.events("time base resets", c["stamp_resets"])
+        w.events("stamps off the node clock", c["clock_offset"])
 
     def summary(self) -> str:
         d = dict(self.dropped_before)
