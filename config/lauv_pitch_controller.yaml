@@ -80,4 +80,4 @@ lauv_pitch_controller:
       rate_warn_fraction: 0.1        # -, |rate - expected| / expected above this: WARN
       rate_error_fraction: 0.5       # -, above this: ERROR (no message at all: 1.0)
       saturation_warn_fraction: 0.5  # -, commands at the actuator limit / commands above this: WARN
-      saturation_error_fraction: 1.0 # -, at or above this: ERROR (every command of the period)
+      saturation_error_s: 5.0        # s, consecutive commands at the limit for longer: ERROR

@@ -21,7 +21,9 @@ def _scalar(kind: str, rng):
         return float(np.float32(rng.normal() * 100.0))
     if kind in _INT_RANGES:
         lo, hi = _INT_RANGES[kind]
-        return int(rng.integers(lo, hi, endpoint=True))
+        v = int(rng.integers(lo, hi, endpoint=True))
+        # rclpy takes an int for a byte field without complaint but serialises it wrongly
+        return bytes([v]) if kind in ("octet", "byte") else v
     if kind == "boolean":
         return bool(rng.integers(0, 2))
     if kind == "string":
@@ -76,6 +78,8 @@ def assert_same_fields(ros_msg, decoded, path: str = "") -> None:
             la = [x.item() if hasattr(x, "item") else x for x in list(a)]
             assert la == list(b), where
         else:
+            if isinstance(a, bytes) and len(a) == 1 and isinstance(b, int):   # byte: rclpy b'\x01', mcap 1
+                a = a[0]
             assert a == b, (where, a, b)
 
 

@@ -43,7 +43,8 @@ def test_extra_topics_and_record_all(rclpy_context, processes, tmp_path):
     node.destroy_node()
     ra, rb = BagReader(a), BagReader(b)
     # the extras that had messages; a channel (0 messages) for every other subscribed topic
-    assert {t for t, i in ra.topics.items() if i.message_count} == {"/lauv/extra/a", "/other/thing"}
+    # (and /diagnostics, a topic of the design: the two recorders' own statuses)
+    assert {t for t, i in ra.topics.items() if i.message_count} - {"/diagnostics"} == {"/lauv/extra/a", "/other/thing"}
     assert "/lauv/not_extra" not in ra.topics and ra.count("/lauv/truth/odometry") == 0
     assert ra.topics["/lauv/truth/odometry"].type_name == "nav_msgs/msg/Odometry"
     assert {"/lauv/extra/a", "/lauv/not_extra"} <= set(rb.topics) and "/other/thing" not in rb.topics

@@ -19,7 +19,8 @@ NOMINAL_HZ = {"truth/odometry": 50, "nav/odometry": 50, "sensors/imu": 50, "sens
               "sensors/dvl": 5, "sensors/gps": 1, "actuators/rudder": 50, "actuators/elevator": 50,
               "actuators/propeller": 50, "/clock": 50, "setpoint/heading": 0.2,
               "setpoint/depth": 0.2, "setpoint/pitch": 0.1, "setpoint/speed": 0.1,
-              "control/heading/state": 50, "control/pitch/state": 50, "control/speed/state": 50}
+              "control/heading/state": 50, "control/pitch/state": 50, "control/speed/state": 50,
+              "/diagnostics": 7}   # one status per node per second
 
 
 def test_five_times_nominal_rates_zero_loss(rclpy_context, processes, tmp_path):
@@ -30,7 +31,8 @@ def test_five_times_nominal_rates_zero_loss(rclpy_context, processes, tmp_path):
     from lauv_msgs_py.qos import qos_profile
 
     out = tmp_path / "load.mcap"
-    rec = processes.start("lauv_recorder", "--ros-args", "-r", "__ns:=/lauv", "-p", f"output:={out}")
+    rec = processes.start("lauv_recorder", "--ros-args", "-r", "__ns:=/lauv", "-p", f"output:={out}",
+                          "-p", "diagnostics.period_s:=3600.0")   # no status of its own: exact counts
     node = Node("load_publisher", namespace="/lauv", context=rclpy_context)
     pubs = topic_publishers(node, TOPIC_TABLE, qos_profile)
     assert wait_matched(pubs)

@@ -33,6 +33,8 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
     info.write_text('{"lauv_run": {"scenario": "rt", "law": "pid", "nav": "gps", "seed": 7}}')
     rec = processes.start("lauv_recorder", "--ros-args", "-r", "__ns:=/lauv",
                           "-p", f"output:={out}", "-p", f"metadata_file:={info}",
+                          # no status of its own on /diagnostics during the test (its count is exact)
+                          "-p", "diagnostics.period_s:=3600.0",
                           # a JSON string parameter must be YAML-quoted on the command line
                           "-p", """metadata_json:='{"lauv_extra": {"note": "quoted"}}'""")
     node = Node("rt_publisher", namespace="/lauv", context=rclpy_context)
@@ -99,7 +101,8 @@ def test_round_trip_every_topic(rclpy_context, processes, tmp_path):
     # offered_qos_profiles: rosbag2 YAML with integer enums, matching what was offered
     for ch in summary.channels.values():
         profiles = yaml.safe_load(ch.metadata["offered_qos_profiles"])
-        assert isinstance(profiles, list) and len(profiles) == 1, ch.topic
+        # /diagnostics: this test's publisher and the recorder's own
+        assert isinstance(profiles, list) and len(profiles) == (2 if ch.topic == "/diagnostics" else 1), ch.topic
         p = profiles[0]
         assert set(p) == {"history", "depth", "reliability", "durability", "deadline", "lifespan",
                           "liveliness", "liveliness_lease_duration", "avoid_ros_namespace_conventions"}

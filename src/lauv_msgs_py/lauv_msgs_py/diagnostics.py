@@ -40,7 +40,7 @@ _DESCRIPTIONS = {
     "innovation_warn_ratio": "RMS heading innovation / heading_noise_deg over a status period above this: WARN",
     "innovation_error_ratio": "RMS heading innovation / heading_noise_deg above this: ERROR",
     "saturation_warn_fraction": "fraction of the period's commands at the actuator limit above this: WARN",
-    "saturation_error_fraction": "fraction of the period's commands at the actuator limit at or above this: ERROR",
+    "saturation_error_s": "s, consecutive commands at the actuator limit for longer than this: ERROR",
 }
 
 

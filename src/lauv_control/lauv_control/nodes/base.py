@@ -129,6 +129,8 @@ class ControllerNode(Node):
         self.last_cmd = None
         self.n_commands = 0
         self.n_saturated = 0           # commands at the actuator limit (saturated())
+        self.saturated_run = 0         # consecutive ones now, and the longest since the last status
+        self.saturated_run_max = 0
         self.diagnostics = diagnostics.attach(self, "control", self._diagnostics)
 
         self.pub = self.create_publisher(Float64, self.OUTPUT_TOPIC, qos_profile(topics.QOS_ACTUATOR))
@@ -380,6 +382,10 @@ class ControllerNode(Node):
         self.n_commands += 1
         if self.saturated(self.last_cmd):
             self.n_saturated += 1
+            self.saturated_run += 1
+            self.saturated_run_max = max(self.saturated_run_max, self.saturated_run)
+        else:
+            self.saturated_run = 0
 
     def _publish_state(self, stamp_s: float, x) -> None:
         if self.state_pub is None:
@@ -391,12 +397,14 @@ class ControllerNode(Node):
 
     def _diagnostics(self, w) -> None:
         """/diagnostics (docs/diagnostics.md): command rate against control_rate_hz, fraction of
-        commands at the limit, stale events (ERROR) and holds, rejected estimates and setpoints
+        commands at the limit and their longest run (consecutive commands x the period), stale events (ERROR) and holds, rejected estimates and setpoints
         per reason (nav/odometry before the clock started: OK), lockstep input waits."""
         p = w.params
         w.rate(self.OUTPUT_TOPIC, self.n_commands, 1.0 / self.period)
         w.fraction("commands at the limit (fraction)", self.n_saturated, self.n_commands,
-                   p.saturation_warn_fraction, p.saturation_error_fraction)
+                   p.saturation_warn_fraction)
+        w.duration("longest run at the limit (s)", self.saturated_run_max * self.period, p.saturation_error_s)
+        self.saturated_run_max = self.saturated_run
         if not self.lockstep:
             w.value("stale mode", self.monitor.mode.value)
         w.events("stale events (neutral)", self.monitor.events, diag.ERROR)

@@ -8,15 +8,19 @@ difference of the totals), so the node keeps one counter per concept and the sta
 
 Level rules (each item of a status gives a level; the status has the worst, :func:`worst`):
 
-- rate of a stream, Hz = new messages / window length (node clock), against the expected rate
-  f0: deviation d = |f - f0| / f0; OK if d <= ``rate_warn_fraction``, WARN if d <=
-  ``rate_error_fraction``, ERROR beyond (so no message at all, d = 1, is ERROR);
+- rate of a stream: n new messages in a window of T s (node clock) against the expected rate
+  f0, i.e. n0 = f0 T messages; one message of slack for the window's edges (a message stamped
+  on the boundary falls in either window): d = max(0, |n - n0| - 1) / n0; OK if d <=
+  ``rate_warn_fraction``, WARN if d <= ``rate_error_fraction``, ERROR beyond; no message at all
+  (n = 0 < n0) is ERROR;
 - events (rejections, lockstep timeouts, stale events, GPS resets, ...): the item's level when
   at least one happened in the window, OK otherwise; the total since start is reported;
 - a ratio (observer: RMS heading innovation / configured AHRS heading noise) r: OK if r <= warn,
   WARN if r <= error, ERROR beyond;
 - a fraction of the window (controllers: commands at the actuator limit / commands) q: OK if
-  q <= warn, WARN if q < error, ERROR if q >= error.
+  q <= warn, WARN beyond;
+- a duration (controllers: the longest run of consecutive commands at the limit, s): ERROR if
+  longer than the limit (``saturation_error_s``), OK otherwise.
 
 The first status of a run has no window (no previous status): rates, ratios and fractions are
 reported only from the second one on, events from the first (their totals since start).
@@ -68,7 +72,7 @@ class DiagnosticsParams:
     innovation_warn_ratio: float = 3.0     # -, RMS heading innovation / heading noise above: WARN
     innovation_error_ratio: float = 10.0   # -, above: ERROR
     saturation_warn_fraction: float = 0.5  # -, commands at the limit / commands above: WARN
-    saturation_error_fraction: float = 1.0  # -, at or above: ERROR
+    saturation_error_s: float = 5.0        # s, consecutive commands at the limit longer: ERROR
 
     def __post_init__(self):
         for f in fields(self):
@@ -86,9 +90,7 @@ class DiagnosticsParams:
         _order("innovation_warn_ratio", self.innovation_warn_ratio,
                "innovation_error_ratio", self.innovation_error_ratio)
         _range("saturation_warn_fraction", self.saturation_warn_fraction, 0.0, 1.0)
-        _range("saturation_error_fraction", self.saturation_error_fraction, 0.0, 1.0)
-        _order("saturation_warn_fraction", self.saturation_warn_fraction,
-               "saturation_error_fraction", self.saturation_error_fraction)
+        _range("saturation_error_s", self.saturation_error_s, 0.0, 1.0e6)
 
 
 def _range(name: str, v: float, lo: float, hi: float) -> None:
@@ -108,9 +110,9 @@ NODE_FIELDS = {
     "lauv_simulator": (),
     "lauv_sensors": ("expected_rate_hz",),
     "lauv_observer": ("expected_rate_hz", "innovation_warn_ratio", "innovation_error_ratio"),
-    "lauv_heading_controller": ("saturation_warn_fraction", "saturation_error_fraction"),
-    "lauv_pitch_controller": ("saturation_warn_fraction", "saturation_error_fraction"),
-    "lauv_speed_controller": ("saturation_warn_fraction", "saturation_error_fraction"),
+    "lauv_heading_controller": ("saturation_warn_fraction", "saturation_error_s"),
+    "lauv_pitch_controller": ("saturation_warn_fraction", "saturation_error_s"),
+    "lauv_speed_controller": ("saturation_warn_fraction", "saturation_error_s"),
     "lauv_recorder": ("expected_rate_hz",),
 }
 
@@ -138,11 +140,14 @@ def params_from(values: dict) -> DiagnosticsParams:
 
 
 # --- rules ----------------------------------------------------------------------------------------
-def rate_level(rate_hz: float, expected_hz: float, p: DiagnosticsParams) -> int:
-    """Level of a measured rate against the expected one (module doc)."""
-    if not expected_hz > 0.0:
+def rate_level(n: float, dt_s: float, expected_hz: float, p: DiagnosticsParams) -> int:
+    """Level of ``n`` messages in ``dt_s`` seconds against ``expected_hz`` (module doc)."""
+    n0 = expected_hz * dt_s
+    if not n0 > 0.0:
         return OK
-    d = abs(rate_hz - expected_hz) / expected_hz
+    if not n > 0:
+        return ERROR
+    d = max(0.0, abs(n - n0) - 1.0) / n0
     if d <= p.rate_warn_fraction:
         return OK
     return WARN if d <= p.rate_error_fraction else ERROR
@@ -155,11 +160,14 @@ def ratio_level(value: float, warn: float, error: float) -> int:
     return WARN if value <= error else ERROR
 
 
-def fraction_level(q: float, warn: float, error: float) -> int:
-    """OK if q <= warn, WARN if q < error, ERROR if q >= error."""
-    if q >= error:
-        return ERROR
-    return WARN if q > warn else OK
+def fraction_level(q: float, warn: float) -> int:
+    """OK if q <= warn, WARN beyond."""
+    return OK if q <= warn else WARN
+
+
+def duration_level(duration_s: float, error_s: float) -> int:
+    """ERROR if duration_s > error_s, OK otherwise."""
+    return ERROR if duration_s > error_s else OK
 
 
 # --- a status ----------------------------------------------------------------------------------
@@ -241,7 +249,7 @@ class Window:
         self.value(f"{key} rate (Hz)", rate)
         if expected_hz is not None:
             self.value(f"{key} expected (Hz)", float(expected_hz))
-            self.level(rate_level(rate, expected_hz, self.params),
+            self.level(rate_level(n, self.dt, expected_hz, self.params),
                        f"{key} at {rate:.3g} Hz, expected {expected_hz:g}")
         return rate
 
@@ -268,7 +276,7 @@ class Window:
         self.value(key, value)
         self.level(ratio_level(value, warn, error), f"{key} {value:.3g} (warn > {warn:g}, error > {error:g})")
 
-    def fraction(self, key: str, num_total: int, den_total: int, warn: float, error: float) -> float | None:
+    def fraction(self, key: str, num_total: int, den_total: int, warn: float) -> float | None:
         """Windowed fraction new(num) / new(den) (None without a window or a denominator)."""
         num = self.new(f"num:{key}", num_total)
         den = self.new(f"den:{key}", den_total)
@@ -276,8 +284,12 @@ class Window:
             return None
         q = num / den
         self.value(key, q)
-        self.level(fraction_level(q, warn, error), f"{key} {q:.3g} (warn > {warn:g}, error >= {error:g})")
+        self.level(fraction_level(q, warn), f"{key} {q:.3g} (warn > {warn:g})")
         return q
+
+    def duration(self, key: str, duration_s: float, error_s: float) -> None:
+        self.value(key, duration_s)
+        self.level(duration_level(duration_s, error_s), f"{key} {duration_s:.3g} s (error > {error_s:g} s)")
 
     # ------------------------------------------------------------------ result
     def status(self, name: str, hardware_id: str = HARDWARE_ID) -> Status:
