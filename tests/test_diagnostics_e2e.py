@@ -35,7 +35,7 @@ def test_short_default_run_worst_level_per_node(tmp_path):
 
     tag = uuid.uuid4().hex
     env = dict(os.environ, LAUV_TEST_TAG=tag)
-    domain = 233 + os.getpid() % 5
+    domain = 232        # above the ros tier (1-200) and test_e2e_run.py (201-231)
     p = subprocess.run([LAUV, "run", "default", "--duration", str(DURATION_S), "--out", str(tmp_path),
                         "--json", "--domain-id", str(domain)], capture_output=True, text=True, env=env,
                        timeout=600)
