@@ -21,9 +21,10 @@ graph: an endpoint can be visible before it has matched). ``lauv run`` creates i
 only once every other edge of the graph has matched (``graph/matched``), so truth 0 waits for
 the whole graph.
 
-NaN/inf commands are dropped (throttled warning, counted; the previous command stays, and in
-lockstep the message still counts as the controller's answer); out-of-range ones are saturated
-to the actuator limits. A non-finite state (or pitch at +/-90 deg) logs the last good state and
+NaN/inf commands are dropped (the previous command stays, and in lockstep the message still
+counts as the controller's answer); out-of-range ones are saturated to the actuator limits. Both
+are counted per topic and reason (``not finite``, ``saturated``; lauv_msgs_py.core.rejections)
+and logged: a new (topic, reason) at once, a repeated one at most every 2 s with its count. A non-finite state (or pitch at +/-90 deg) logs the last good state and
 exits with code 3; NaN is never published. Bad parameters at start: error naming it, code 2.
 At exit the counts (steps, dropped commands, saturated commands, lockstep timeouts) are logged.
 The simulation runs in its own thread; the executor only moves messages.
@@ -49,6 +50,7 @@ from std_msgs.msg import Float64, UInt64
 from lauv_msgs_py import converters
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
+from lauv_msgs_py.core.rejections import Rejections
 from lauv_msgs_py.qos import ACTUATOR_QOS, CLOCK_QOS, STREAM_QOS, qos_profile
 from lauv_msgs_py.node_main import check_parameter_names, init_ros, node_ready, teardown
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
@@ -152,6 +154,7 @@ class SimulatorNode(Node):
         self.ack = -1
         self.k = 0
         self.counts = {"steps": 0, "dropped_commands": 0, "saturated_commands": 0, "lockstep_timeouts": 0}
+        self.rejections = Rejections(throttle_s=2.0)   # (actuator topic, reason) -> count, log gate
         self.fatal: str | None = None
         self._stop = threading.Event()
         self.pub_truth = self.create_publisher(Odometry, topics.TRUTH_ODOMETRY, STREAM_QOS)
@@ -212,22 +215,26 @@ class SimulatorNode(Node):
     # --- inputs --------------------------------------------------------------------------------
     def _on_command(self, i: int, msg: Float64) -> None:
         val = msg.data
+        topic = topics.ACTUATOR_TOPICS[i]
         if not isinstance(val, float) or not math.isfinite(val):
             with self.lock:
                 self.counts["dropped_commands"] += 1
                 self.rx[i] += 1          # lockstep: the controller answered, the old command stays
                 self.lock.notify_all()
-            self.get_logger().warning(
-                f"dropping non-finite command {val!r} on {topics.ACTUATOR_TOPICS[i]}", throttle_duration_sec=2.0)
+            n, log = self.rejections.add(topic, "not finite")
+            if log:
+                self.get_logger().warning(f"dropping non-finite command {val!r} on {topic}; the previous "
+                                          f"command stays ({n} not finite on {topic} so far)")
             return
         lim = (-self.p.fin_max_rad, self.p.fin_max_rad) if i < 2 else (0.0, self.p.rpm_max)
         if not lim[0] <= val <= lim[1]:
             val = min(max(val, lim[0]), lim[1])
             with self.lock:
                 self.counts["saturated_commands"] += 1
-            self.get_logger().warning(
-                f"saturating out-of-range command {msg.data!r} on {topics.ACTUATOR_TOPICS[i]} to {val}",
-                throttle_duration_sec=2.0)
+            n, log = self.rejections.add(topic, "saturated")
+            if log:
+                self.get_logger().warning(f"saturating out-of-range command {msg.data!r} on {topic} to {val} "
+                                          f"({n} saturated on {topic} so far)")
         with self.lock:
             self.command[i] = val
             self.rx[i] += 1
@@ -362,7 +369,8 @@ class SimulatorNode(Node):
         c = self.counts
         return (f"simulated {self.k * self.period_ns * 1e-9:.2f} s: {c['steps']} physics steps, "
                 f"{self.k} periods, {c['dropped_commands']} dropped bad commands, "
-                f"{c['saturated_commands']} saturated commands, {c['lockstep_timeouts']} lockstep timeouts")
+                f"{c['saturated_commands']} saturated commands, {c['lockstep_timeouts']} lockstep timeouts; "
+                f"commands by topic and reason: {self.rejections.summary()}")
 
 
 def main(args=None) -> int:
