@@ -728,6 +728,18 @@ def simulator_timeouts(log: Path) -> int | None:
     return int(hits[-1]) if hits else None
 
 
+def recorded_truth(log: Path) -> int | None:
+    """truth/odometry messages written to run.mcap, from the recorder's exit summary
+    ("<topic>: received N, written M")."""
+    import re
+
+    try:
+        hits = re.findall(r"truth/odometry: received \d+, written (\d+)", log.read_text(errors="replace"))
+    except OSError:
+        return None
+    return int(hits[-1]) if hits else None
+
+
 def _progress_line(driver: _Driver, t0: float, duration: float) -> str:
     wall = time.perf_counter() - t0
     rtf = driver.t_sim / wall if wall > 0 else 0.0
@@ -880,6 +892,14 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
     mcap = opts.out_dir / "run.mcap"
     if opts.report:
         report = build_report(mcap, opts, timing, warnings)
+        lost = (report.get("timing") or {}).get("messages_dropped")
+        if lost:   # e.g. the recorder was stopped (SIGSTOP) while the graph ran on
+            warnings.append(f"the recorder lost {lost} messages (per topic in {opts.out_dir / 'lauv_recorder.log'}): "
+                            "the report is computed from an incomplete recording")
+        have, want = recorded_truth(opts.out_dir / "lauv_recorder.log"), driver.end_step + 1
+        if opts.lockstep and have is not None and have < want:   # a tail no sequence gap reveals
+            warnings.append(f"run.mcap holds {have} of the run's {want} truth messages (the recorder "
+                            "missed the rest): the report is computed from an incomplete recording")
     else:
         report = {"scenario": opts.scenario.name, "timing": timing}
     import json
