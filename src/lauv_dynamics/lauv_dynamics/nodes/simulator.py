@@ -155,6 +155,7 @@ class SimulatorNode(Node):
         self.k = 0
         self.counts = {"steps": 0, "dropped_commands": 0, "saturated_commands": 0, "lockstep_timeouts": 0}
         self.rejections = Rejections(throttle_s=2.0)   # (actuator topic, reason) -> count, log gate
+        self.timeout_log = Rejections(throttle_s=2.0)  # lockstep timeouts by missing inputs: log gate
         self.fatal: str | None = None
         self._stop = threading.Event()
         self.pub_truth = self.create_publisher(Odometry, topics.TRUTH_ODOMETRY, STREAM_QOS)
@@ -292,9 +293,12 @@ class SimulatorNode(Node):
                     missing = [topics.ACTUATOR_TOPICS[i] for i in range(3) if self.rx[i] <= snapshot[i]]
                     if gate and self.ack < self.k:
                         missing.append(f"{lockstep.ACK_TOPIC} == {self.k}")
-                    self.get_logger().warning(
-                        f"lockstep timeout at k={self.k} waiting for {missing} "
-                        f"({self.counts['lockstep_timeouts']} so far)", throttle_duration_sec=2.0)
+                    # logged at once for a new set of missing inputs (which node held the period),
+                    # a repeated set at most every 2 s
+                    if self.timeout_log.add("lockstep", " ".join(m.split(" ")[0] for m in missing))[1]:
+                        self.get_logger().warning(
+                            f"lockstep timeout at k={self.k} waiting for {missing} "
+                            f"({self.counts['lockstep_timeouts']} so far)")
                     return
                 self.lock.wait(timeout=left)
 
