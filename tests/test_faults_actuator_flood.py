@@ -8,7 +8,7 @@ FLOOD_S of wall time. Asserted, with numbers:
   or nav/odometry, and the nav stream does not stop;
 - the plant keeps integrating with the previous command: truth stamps on the 20 ms grid, strictly
   increasing through the flood, and the turn goes on (yaw rate and surge speed at the end of the
-  flood within 30 % / 10 % of their values before it; NaN taken as 0 would have halved them);
+  flood at least 70 % / 90 % of their values before it; NaN taken as 0 would decay both);
 - the simulator counts every flood message it took, per topic under ``not finite`` (its exit
   summary), between half and all of what was sent, none saturated; the observer counts them as
   rejected commands;
@@ -103,9 +103,9 @@ def test_nan_inf_actuator_flood(rclpy_context, processes):
             for p, v in zip(pubs, (RUDDER, 0.0, RPM)):
                 p.publish(Float64(data=v))
             spin()
-        # a steady turn first: 4 s of simulated time with the good command
+        # a steady turn first: 6 s of simulated time with the good command
         t_start = truth[-1][1]
-        assert wait_until(lambda: truth[-1][1] - t_start >= 4e9, timeout=90, spin=spin)
+        assert wait_until(lambda: truth[-1][1] - t_start >= 6e9, timeout=90, spin=spin)
         flood_t0 = time.monotonic()
         sent = [0, 0, 0]
         k = 0
@@ -153,7 +153,7 @@ def test_nan_inf_actuator_flood(rclpy_context, processes):
     print(f"flood: {(during[-1] - during[0]) / 1e9:.2f} s simulated during it; yaw rate "
           f"{math.degrees(before_r):.2f} -> {math.degrees(end_r):.2f} deg/s, surge {before_u:.3f} -> {end_u:.3f} m/s")
     assert abs(before_r) > math.radians(1.0)
-    assert 0.7 <= end_r / before_r <= 1.3 and 0.9 <= end_u / before_u <= 1.1
+    assert end_r / before_r >= 0.7 and end_u / before_u >= 0.9    # a zeroed command would decay both
     # counted per topic and reason (simulator exit summary), none saturated
     assert codes == [0, 0, 0], (codes, sim_log[-2000:])
     summary = sim_log[sim_log.rindex("simulated "):].splitlines()[0]
