@@ -375,7 +375,7 @@ class SimulatorNode(Node):
         """/diagnostics (docs/diagnostics.md): truth rate against control_rate_hz (on simulated
         time, or paced at real time), lockstep timeouts (ERROR), dropped and saturated commands."""
         with self.lock:
-            c, k = dict(self.counts), self.k
+            c, k, rej = dict(self.counts), self.k, dict(self.rejections.counts)
         v = self.cfg
         paced_real_time = not v["lockstep"] and v["speed_factor"] == 1.0
         w.rate(topics.TRUTH_ODOMETRY, k, v["control_rate_hz"]
@@ -384,6 +384,7 @@ class SimulatorNode(Node):
         w.events("lockstep timeouts", c["lockstep_timeouts"], diag.ERROR)
         w.events("dropped commands (not finite)", c["dropped_commands"], diag.WARN)
         w.events("saturated commands (out of range)", c["saturated_commands"], diag.WARN)
+        w.rejections(rej)         # the same commands per actuator topic and reason
 
     def summary(self) -> str:
         c = self.counts
