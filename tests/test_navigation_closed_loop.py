@@ -291,7 +291,8 @@ def test_initial_covariance_matches_the_initialisation_at_surfacing():
     pre, sig_pre, gain, after = out["est"]
     assert sig_pre <= 0.5 and err_ok(pre, sig_pre)
     assert gain <= 0.1
-    assert max(after[:5]) <= pre + 0.25          # the first fixes move it by a fraction of the GPS noise
+    # the first fixes move it by a fraction of the GPS noise (0.2 sigma_gps)
+    assert max(after[:5]) <= pre + 0.2 * CFG.navigation.gps_sigma_m
     w_pre, _, w_gain, w_after = out["wide"]
     assert w_gain >= 0.95 and max(w_after[:5]) >= 2.0 * max(after[:5])   # what the 10 m prior did
 

@@ -9,6 +9,7 @@ from std_msgs.msg import Float64
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.qos import qos_profile
 
+from ..core import step
 from ..core.config import axis_gains_from, axis_param_defaults
 from ..core.laws import check_law, law_names
 from ..core.speed import SurgeModel
@@ -96,9 +97,7 @@ class AttitudeNode(ControllerNode):
     def water_speed(self, dt: float):
         """Surge speed through the water from the propeller command (None before any)."""
         rpm = self._rpm_of_previous_period() if self.lockstep else self.rpm
-        if rpm is None:
-            return None
-        return self.surge.update(rpm, dt)
+        return step.water_speed(self.surge, rpm, dt)
 
     # subclass: make_controller(values), controller_law(), set_law(name)
     def make_controller(self, values: dict) -> None:

@@ -50,6 +50,7 @@ from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals
 from ..core import setpoints
+from ..core.step import period_dt
 from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
                           StalePolicy, FreshnessGate)
 
@@ -275,10 +276,8 @@ class ControllerNode(Node):
     def _dt(self, stamp: float) -> float:
         """Stamp difference to the previous estimate used (s); one period if none or outside
         (0, 10 periods)."""
-        dt = self.period if self.t_prev_stamp is None else stamp - self.t_prev_stamp
+        dt = period_dt(self.t_prev_stamp, stamp, self.period)
         self.t_prev_stamp = stamp
-        if not 0.0 < dt < 10.0 * self.period:
-            dt = self.period
         return dt
 
     def _use_lockstep(self, msg: bytes) -> None:

@@ -11,10 +11,9 @@ from __future__ import annotations
 from std_msgs.msg import Float64
 
 from lauv_msgs_py.core import lockstep, topics
-from lauv_msgs_py.core.gnc import wrap_angle
 from lauv_msgs_py.qos import qos_profile
 
-from ..core import internals
+from ..core import internals, step
 from ..core.controller import AttitudeController
 from .attitude import AttitudeNode, attitude_params
 from .base import frange, run_node
@@ -57,14 +56,12 @@ class HeadingNode(AttitudeNode):
     def _on_setpoint(self, msg: Float64) -> None:
         if not self.check_setpoint(topics.SETPOINT_HEADING, msg.data):
             return
-        self.setpoint = wrap_angle(float(msg.data))
+        self.setpoint = step.heading_setpoint(msg.data)
         self.has_setpoint = True
 
     def compute(self, x, dt: float) -> float:
-        if self.setpoint is None:
-            self.setpoint = float(x[5])
-        self.ctrl.set_water_speed(self.water_speed(dt))
-        return self.ctrl.update(x, self.setpoint, dt)
+        cmd, self.setpoint = step.heading_command(self.ctrl, self.setpoint, x, dt, self.water_speed(dt))
+        return cmd
 
 
     def state_values(self, stamp_s: float, x, cmd: float) -> dict:

@@ -13,7 +13,7 @@ from std_msgs.msg import Float64
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.qos import qos_profile
 
-from ..core import internals
+from ..core import internals, step
 from ..core.config import depth_gains_from, depth_param_defaults
 from ..core.controller import PitchDepthController
 from .attitude import AttitudeNode, attitude_params
@@ -71,21 +71,16 @@ class PitchNode(AttitudeNode):
         d = msg.data
         if not self.check_setpoint(topics.SETPOINT_DEPTH, d):
             return
-        if self.mode != "depth":
-            self.ctrl.depth.reset()
-        self.mode, self.setpoint = "depth", float(d)
+        self.mode, self.setpoint = step.pitch_setpoint(self.ctrl, self.mode, "depth", d)
 
     def _on_pitch(self, msg: Float64) -> None:
         th = msg.data
         if not self.check_setpoint(topics.SETPOINT_PITCH, th):
             return
-        self.mode, self.setpoint = "pitch", float(th)
+        self.mode, self.setpoint = step.pitch_setpoint(self.ctrl, self.mode, "pitch", th)
 
     def compute(self, x, dt: float) -> float:
-        self.ctrl.set_water_speed(self.water_speed(dt))
-        if self.mode is None:
-            return 0.0
-        return self.ctrl.update(x, self.mode, self.setpoint, dt)
+        return step.pitch_command(self.ctrl, self.mode, self.setpoint, x, dt, self.water_speed(dt))
 
 
     def state_values(self, stamp_s: float, x, cmd: float) -> dict:

@@ -193,3 +193,89 @@ def gps_measure(x, params: SensorParams, rng):
     sig = k * np.array([params.gps_sigma_m, params.gps_sigma_m, params.gps_vertical_sigma_m])
     pos = np.asarray(x, dtype=float)[0:3] + sig * _n(rng, 3)
     return pos, np.diag(sig ** 2)
+
+
+_D = math.pi / 180.0
+
+
+def sensor_params_from(v: dict) -> SensorParams:
+    """SensorParams from the lauv_sensors node's parameter values (degrees -> radians)."""
+    return SensorParams(
+        noise_scale=v["noise_scale"] if v["noise"] else 0.0, attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
+        yaw_sigma_rad=v["yaw_sigma_deg"] * _D, gyro_sigma_rad_s=v["gyro_sigma_deg_s"] * _D,
+        gyro_bias_sigma0_rad_s=v["gyro_bias_sigma0_deg_s"] * _D,
+        gyro_bias_walk_rad_s_sqrt_s=v["gyro_bias_walk_deg_s_sqrt_s"] * _D,
+        accel_sigma_m_s2=v["accel_sigma_m_s2"], depth_sigma_m=v["depth_sigma_m"],
+        dvl_rate_hz=v["dvl_rate_hz"], dvl_sigma_m_s=v["dvl_sigma_m_s"],
+        dvl_bottom_depth_m=v["dvl_bottom_depth_m"], dvl_min_altitude_m=v["dvl_min_altitude_m"],
+        dvl_max_altitude_m=v["dvl_max_altitude_m"], gps_rate_hz=v["gps_rate_hz"],
+        gps_sigma_m=v["gps_sigma_m"], gps_vertical_sigma_m=v["gps_vertical_sigma_m"],
+        gps_antenna_max_depth_m=v["gps_antenna_max_depth_m"], gps_fix_delay_s=v["gps_fix_delay_s"],
+        nav_mode=v["nav_mode"], yaw_bias_rad=v["yaw_bias_deg"] * _D,
+        gyro_bias_offset_rad_s=v["gyro_bias_offset_deg_s"] * _D, dvl_scale_factor=v["dvl_scale_factor"])
+
+
+@dataclass
+class SensorSample:
+    """What the suite produces for one truth sample (NED/FRD, SI); None = not due / no fix.
+
+    ``gps``: (position (3,), cov (3, 3)); ``dvl``: (velocity (3,), cov (3, 3), valid);
+    ``depth``: (depth m, variance m^2); ``imu``: (euler, omega, accel, euler_cov, omega_cov,
+    accel_cov) as :func:`imu_measure`.
+    """
+
+    t_ns: int
+    gps: tuple | None
+    dvl: tuple | None
+    depth: tuple
+    imu: tuple
+
+
+class SensorSuite:
+    """The sensor suite of the lauv_sensors node, one call per truth sample (the node's only logic).
+
+    ``step(t_ns, x)`` with the TRUE state x = [eta, nu] stamped t_ns (integer ns, strictly
+    increasing: the caller rejects others): the gyro bias random walk over the stamp difference
+    (none at the first sample), the specific force from the finite difference of the body velocity
+    between consecutive samples (zero at the first), then in this order, drawing the noise from one
+    seeded generator: GPS (fix available and a new 1/gps_rate_hz period: the GPS timer advances
+    only when a fix is published), DVL (a new 1/dvl_rate_hz period), depth and IMU every sample.
+    """
+
+    def __init__(self, params: SensorParams, rng: np.random.Generator | None):
+        self.sp = params
+        self.rng = rng
+        self.bias = gyro_bias_initial(params, rng)
+        self.gps_state = GpsState()
+        self.last_gps = -1
+        self.last_dvl = -1
+        self.prev = None          # (t_ns, nu) of the previous sample
+        self.t0_ns = None
+
+    def step(self, t_ns: int, x) -> SensorSample:
+        sp, rng = self.sp, self.rng
+        x = np.asarray(x, dtype=float)
+        nu = x[6:12]
+        t = t_ns * 1e-9
+        if self.prev is None:
+            nu_dot_lin = np.zeros(3)
+        else:
+            dt = (t_ns - self.prev[0]) * 1e-9
+            nu_dot_lin = (nu[:3] - self.prev[1][:3]) / dt
+            self.bias = gyro_bias_step(self.bias, dt, sp, rng)
+        if self.t0_ns is None:
+            self.t0_ns = t_ns
+        self.prev = (t_ns, nu)
+        gps = dvl_out = None
+        self.gps_state, fix = gps_step(self.gps_state, x, t, sp)
+        due_gps, idx = due(self.last_gps, t_ns, sp.gps_rate_hz)
+        if fix and due_gps:
+            self.last_gps = idx
+            gps = gps_measure(x, sp, rng)
+        due_dvl, idx = due(self.last_dvl, t_ns, sp.dvl_rate_hz)
+        if due_dvl:
+            self.last_dvl = idx
+            dvl_out = dvl_measure(x, sp, rng)
+        depth = depth_measure(x, sp, rng)
+        imu = imu_measure(x, nu_dot_lin, self.bias, (t_ns - self.t0_ns) * 1e-9, sp, rng)
+        return SensorSample(int(t_ns), gps, dvl_out, depth, imu)

@@ -76,21 +76,7 @@ PARAMS = {
 }
 
 
-def sensor_params_from(v: dict) -> S.SensorParams:
-    """SensorParams from the node's parameter values (degrees converted to radians)."""
-    return S.SensorParams(
-        noise_scale=v["noise_scale"] if v["noise"] else 0.0, attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
-        yaw_sigma_rad=v["yaw_sigma_deg"] * _D, gyro_sigma_rad_s=v["gyro_sigma_deg_s"] * _D,
-        gyro_bias_sigma0_rad_s=v["gyro_bias_sigma0_deg_s"] * _D,
-        gyro_bias_walk_rad_s_sqrt_s=v["gyro_bias_walk_deg_s_sqrt_s"] * _D,
-        accel_sigma_m_s2=v["accel_sigma_m_s2"], depth_sigma_m=v["depth_sigma_m"],
-        dvl_rate_hz=v["dvl_rate_hz"], dvl_sigma_m_s=v["dvl_sigma_m_s"],
-        dvl_bottom_depth_m=v["dvl_bottom_depth_m"], dvl_min_altitude_m=v["dvl_min_altitude_m"],
-        dvl_max_altitude_m=v["dvl_max_altitude_m"], gps_rate_hz=v["gps_rate_hz"],
-        gps_sigma_m=v["gps_sigma_m"], gps_vertical_sigma_m=v["gps_vertical_sigma_m"],
-        gps_antenna_max_depth_m=v["gps_antenna_max_depth_m"], gps_fix_delay_s=v["gps_fix_delay_s"],
-        nav_mode=v["nav_mode"], yaw_bias_rad=v["yaw_bias_deg"] * _D,
-        gyro_bias_offset_rad_s=v["gyro_bias_offset_deg_s"] * _D, dvl_scale_factor=v["dvl_scale_factor"])
+sensor_params_from = S.sensor_params_from
 
 
 class SensorsNode(Node):
@@ -102,13 +88,8 @@ class SensorsNode(Node):
         self.sp = sensor_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"], alt_m=0.0)
         self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
-        self.rng = np.random.default_rng(int(v["seed"]))
-        self.bias = S.gyro_bias_initial(self.sp, self.rng)
-        self.gps_state = S.GpsState()
-        self.last_gps = -1
-        self.last_dvl = -1
-        self.prev = None          # (t_ns, nu) of the previous truth message
-        self.t0_ns = None
+        self.suite = S.SensorSuite(self.sp, np.random.default_rng(int(v["seed"])))
+        self.prev_ns = None       # stamp of the previous accepted truth message
         self.counts = {"truth": 0, "imu": 0, "depth": 0, "dvl": 0, "gps": 0, "rejected": 0}
         self.pub_gps = self.create_publisher(NavSatFix, topics.SENSOR_GPS, STREAM_QOS)
         self.pub_dvl = self.create_publisher(TwistWithCovarianceStamped, topics.SENSOR_DVL, STREAM_QOS)
@@ -127,46 +108,26 @@ class SensorsNode(Node):
             self.counts["rejected"] += 1
             self.get_logger().warning(f"rejecting truth message: {e}", throttle_duration_sec=2.0)
             return
-        if self.prev is not None and t_ns <= self.prev[0]:
+        if self.prev_ns is not None and t_ns <= self.prev_ns:
             self.counts["rejected"] += 1
             self.get_logger().warning("rejecting truth message with a non-increasing stamp", throttle_duration_sec=2.0)
             return
+        self.prev_ns = t_ns
         self.counts["truth"] += 1
         stamp = converters.ns_to_stamp(t_ns)
-        x = np.concatenate([eta, nu])
-        t = t_ns * 1e-9
-        if self.prev is None:
-            nu_dot_lin = np.zeros(3)
-            dt = 0.0
-        else:
-            dt = (t_ns - self.prev[0]) * 1e-9
-            nu_dot_lin = (nu[:3] - self.prev[1][:3]) / dt
-            self.bias = S.gyro_bias_step(self.bias, dt, self.sp, self.rng)
-        if self.t0_ns is None:
-            self.t0_ns = t_ns
-        self.prev = (t_ns, nu)
-        # gps
-        self.gps_state, fix = S.gps_step(self.gps_state, x, t, self.sp)
-        due_gps, idx = S.due(self.last_gps, t_ns, self.sp.gps_rate_hz)
-        if fix and due_gps:
-            self.last_gps = idx
-            pos, cov = S.gps_measure(x, self.sp, self.rng)
+        out = self.suite.step(t_ns, np.concatenate([eta, nu]))
+        if out.gps is not None:
+            pos, cov = out.gps
             self.pub_gps.publish(converters.navsatfix_from_ned(pos, stamp, self.origin, position_cov=cov))
             self.counts["gps"] += 1
-        # dvl
-        due_dvl, idx = S.due(self.last_dvl, t_ns, self.sp.dvl_rate_hz)
-        if due_dvl:
-            self.last_dvl = idx
-            vel, cov, valid = S.dvl_measure(x, self.sp, self.rng)
+        if out.dvl is not None:
+            vel, cov, valid = out.dvl
             self.pub_dvl.publish(converters.dvl_from_velocity(vel, stamp, cov=cov, valid=valid))
             self.counts["dvl"] += 1
-        # depth
-        depth, var = S.depth_measure(x, self.sp, self.rng)
+        depth, var = out.depth
         self.pub_depth.publish(converters.fluid_pressure_from_depth(depth, stamp, var, self.pressure))
         self.counts["depth"] += 1
-        # imu
-        euler, omega, accel, ce, co, ca = S.imu_measure(x, nu_dot_lin, self.bias, (t_ns - self.t0_ns) * 1e-9,
-                                                        self.sp, self.rng)
+        euler, omega, accel, ce, co, ca = out.imu
         self.pub_imu.publish(converters.imu_cdr_from_euler_rates(euler, omega, stamp, accel=accel, euler_cov=ce,
                                                                  omega_cov=co, accel_cov=ca))   # serialised
         self.counts["imu"] += 1

@@ -54,11 +54,8 @@ from lauv_msgs_py.node_main import check_parameter_names, init_ros, node_ready, 
 from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
-from ..core import current as cur
-from ..core import uncertainty as unc
-from ..core.model import Environment, floating_depth
 from ..core.params import VehicleParams, load_vehicle
-from ..core.plant import PlantState, drifting_velocity, step
+from ..core.simulator import SimulatorCore
 
 NAME = lockstep.SIMULATOR
 
@@ -123,29 +120,10 @@ class SimulatorNode(Node):
         v = declare_all(self, PARAMS)
         self.cfg = v
         self.p_nominal = load_vehicle(v["vehicle_file"]) if v["vehicle_file"] else VehicleParams.default()
-        ratio = v["physics_rate_hz"] / v["control_rate_hz"]
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ParameterError("physics_rate_hz", v["physics_rate_hz"],
-                                 f"must be an integer multiple of control_rate_hz = {v['control_rate_hz']}")
-        self.substeps = int(round(ratio))
-        self.period_ns = int(round(1e9 / v["control_rate_hz"]))
-        self.dt = self.period_ns * 1e-9 / self.substeps
-        self.rng = np.random.default_rng(int(v["seed"]))
-        self.p = unc.perturb(self.p_nominal, float(v["uncertainty"]), self.rng)
-        self.current_params = cur.CurrentParams(
-            speed_mps=v["current_speed_mps"], direction_rad=math.radians(v["current_direction_deg"]),
-            tau_s=v["current_tau_s"], speed_sigma_mps=v["current_speed_sigma_mps"],
-            direction_sigma_rad=math.radians(v["current_direction_sigma_deg"]))
-        self.current_state = cur.initial_current(self.current_params)
-        amp = list(v["disturbance_amplitude"])
-        try:
-            self.dist_params = unc.DisturbanceParams(kind=v["disturbance_kind"], amplitude=tuple(amp),
-                                                     period_s=v["disturbance_period_s"], tau_s=v["disturbance_tau_s"],
-                                                     start_s=v["disturbance_start_s"])
-        except ParameterError as e:
-            raise ParameterError("disturbance_" + e.key, e.value, e.reason) from None
-        self.tau_d = unc.initial_disturbance(self.dist_params, self.rng)
-        self.state = self._initial_state(v)
+        self.core = SimulatorCore(v, self.p_nominal)
+        self.substeps, self.period_ns, self.dt = self.core.substeps, self.core.period_ns, self.core.dt
+        self.p = self.core.p
+        self.state = self.core.state
         self.lock = threading.Condition()
         self.command = np.array([0.0, 0.0, 0.0])
         self.rx = [0, 0, 0]
@@ -167,20 +145,13 @@ class SimulatorNode(Node):
         self.get_logger().info(
             f"plant ready: {self.substeps} x {self.dt * 1e3:.2f} ms RK4 per {self.period_ns / 1e6:.1f} ms period, "
             f"lockstep={v['lockstep']} gate={v['lockstep_gate']} speed_factor={v['speed_factor']}, "
-            f"uncertainty={v['uncertainty']} seed={v['seed']}, current {self.current_params.speed_mps} m/s "
-            f"toward {v['current_direction_deg']} deg, disturbance {self.dist_params.kind}")
+            f"uncertainty={v['uncertainty']} seed={v['seed']}, current {self.core.current_params.speed_mps} m/s "
+            f"toward {v['current_direction_deg']} deg, disturbance {self.core.dist_params.kind}")
 
-    # --- setup ---------------------------------------------------------------------------------
-    def _initial_state(self, v) -> PlantState:
-        x = np.zeros(12)
-        x[0], x[1] = v["initial_north_m"], v["initial_east_m"]
-        x[2] = floating_depth(self.p) if v["start_at_surface"] else v["initial_depth_m"]
-        x[3] = math.radians(v["initial_roll_deg"])
-        x[4] = math.radians(v["initial_pitch_deg"])
-        x[5] = math.remainder(math.radians(v["initial_heading_deg"]), 2 * math.pi)
-        c = self.current_state
-        x[6:] = drifting_velocity(x[:6], v["initial_surge_mps"], cur.current_ned(c.speed_mps, c.direction_rad))
-        return PlantState(x=x, actuators=np.zeros(3))
+    # --- setup ----------------------------------------------------------------------------------
+    @property
+    def current_params(self):
+        return self.core.current_params
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         for prm in params:
@@ -201,12 +172,7 @@ class SimulatorNode(Node):
             elif prm.name in ("current_speed_mps", "current_direction_deg"):
                 with self.lock:
                     self.cfg[prm.name] = float(prm.value)
-                    self.current_params = cur.CurrentParams(
-                        speed_mps=self.cfg["current_speed_mps"],
-                        direction_rad=math.radians(self.cfg["current_direction_deg"]),
-                        tau_s=self.current_params.tau_s, speed_sigma_mps=self.current_params.speed_sigma_mps,
-                        direction_sigma_rad=self.current_params.direction_sigma_rad)
-                    self.current_state = cur.initial_current(self.current_params)
+                    self.core.set_current(self.cfg["current_speed_mps"], self.cfg["current_direction_deg"])
         return SetParametersResult(successful=True)
 
     # --- inputs --------------------------------------------------------------------------------
@@ -220,9 +186,8 @@ class SimulatorNode(Node):
             self.get_logger().warning(
                 f"dropping non-finite command {val!r} on {topics.ACTUATOR_TOPICS[i]}", throttle_duration_sec=2.0)
             return
-        lim = (-self.p.fin_max_rad, self.p.fin_max_rad) if i < 2 else (0.0, self.p.rpm_max)
-        if not lim[0] <= val <= lim[1]:
-            val = min(max(val, lim[0]), lim[1])
+        val, saturated = self.core.saturate(i, val)
+        if saturated:
             with self.lock:
                 self.counts["saturated_commands"] += 1
             self.get_logger().warning(
@@ -292,17 +257,8 @@ class SimulatorNode(Node):
                 self.lock.wait(timeout=left)
 
     def _integrate_period(self, command) -> None:
-        state = self.state
-        t0 = self.k * self.period_ns * 1e-9
-        for j in range(self.substeps):
-            with self.lock:
-                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
-                vc = cur.state_ned(self.current_state)
-            t_next = t0 + (j + 1) * self.dt
-            self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
-            env = Environment(current_ned=vc, tau_disturbance=self.tau_d)
-            state = step(state, command, self.dt, self.p, env)
-        self.state = state
+        with self.lock:            # the current may be changed by a parameter callback
+            self.state = self.core.step_period(self.k, command)
         self.counts["steps"] += self.substeps
 
     def _run(self) -> None:

@@ -77,36 +77,25 @@ def pd_on_truth(x, psi_ref, pitch_ref, p, kp_psi=1.2, kd_psi=1.5, kp_th=1.5, kd_
 
 
 class SensorSuite:
-    """The lauv_dynamics sensor models as the sensors node drives them (one call per truth
-    sample): gps, dvl decimated by stamp, depth and imu every sample; gyro bias random walk."""
+    """The sensors node's suite (``lauv_dynamics.core.sensors.SensorSuite``, one call per truth
+    sample, stamps rounded to integer ns) as the ``sense(t, x, rng)`` callable of :func:`simulate`:
+    returns the samples the observer uses ('gps' (2,) horizontal, 'dvl' (3,) when valid,
+    'depth', 'imu' (euler, omega)). The generator is the one given here (the ``rng`` argument of
+    the call is ignored: the suite draws from one stream, as the node)."""
 
     def __init__(self, params=None, rng: np.random.Generator | None = None):
-        self.sp = params or sensors.SensorParams()
-        self.rng = rng
-        self.bias = sensors.gyro_bias_initial(self.sp, rng)
-        self.gps_state = sensors.GpsState()
-        self.last = {"dvl": -1, "gps": -1}
-        self.t_last = 0.0
+        self.suite = sensors.SensorSuite(params or sensors.SensorParams(), rng)
+        self.sp = self.suite.sp
 
     def __call__(self, t: float, x, rng=None) -> dict:
-        rng = self.rng if rng is None else rng
-        sp = self.sp
-        self.bias = sensors.gyro_bias_step(self.bias, t - self.t_last, sp, rng)
-        self.t_last = t
+        s = self.suite.step(int(round(t * 1e9)), x)
         out = {}
-        t_ns = int(round(t * 1e9))
-        self.gps_state, fix = sensors.gps_step(self.gps_state, x, t, sp)
-        due, self.last["gps"] = sensors.due(self.last["gps"], t_ns, sp.gps_rate_hz)
-        if fix and due:
-            out["gps"] = sensors.gps_measure(x, sp, rng)[0][:2]
-        due, self.last["dvl"] = sensors.due(self.last["dvl"], t_ns, sp.dvl_rate_hz)
-        if due:
-            v, _, valid = sensors.dvl_measure(x, sp, rng)
-            if valid:
-                out["dvl"] = v
-        out["depth"] = sensors.depth_measure(x, sp, rng)[0]
-        euler, omega, *_ = sensors.imu_measure(x, np.zeros(3), self.bias, t, sp, rng)
-        out["imu"] = (euler, omega)
+        if s.gps is not None:
+            out["gps"] = s.gps[0][:2]
+        if s.dvl is not None and s.dvl[2]:
+            out["dvl"] = s.dvl[0]
+        out["depth"] = s.depth[0]
+        out["imu"] = (s.imu[0], s.imu[1])
         return out
 
 

@@ -284,3 +284,23 @@ class ObserverParams:
             depth_noise_m=pop("depth_noise_m", base.depth_noise_m),
             gyro_noise_rad_s=angle("gyro_noise_deg_s", base.gyro_noise_rad_s),
         )
+
+
+#: lauv_observer node parameters that are not ObserverParams fields
+NON_CORE_KEYS = frozenset({"lockstep", "nav_mode", "origin_lat_deg", "imu_quaternion_tolerance",
+                           "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa",
+                           "stamp_future_tolerance_s", "stamp_out_of_order_tolerance_s", "stamp_max_jump_s",
+                           "stamp_confirm_count", "stamp_clock_offset_warn_s", "stamp_base_window_s"})
+
+
+def observer_params_from(values: dict) -> ObserverParams:
+    """ObserverParams from the lauv_observer node's parameter values (raises ParameterError naming the key)."""
+    core = {k: v for k, v in values.items() if k not in NON_CORE_KEYS}
+    for k in ("steering_poles", "steering_sliding_poles", "diving_poles", "diving_sliding_poles", "roll_poles"):
+        if k in core:
+            core[k] = [float(x) for x in core[k]]
+    try:
+        return ObserverParams.from_mapping(core)
+    except ParameterError as e:
+        key = e.key if e.key in values else next((k for k in values if k.endswith(e.key)), e.key)
+        raise ParameterError(key, e.value, e.reason) from None

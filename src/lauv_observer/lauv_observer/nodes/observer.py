@@ -71,8 +71,10 @@ from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Ver
 from lauv_msgs_py.node_main import check_parameter_names, run_node
 from lauv_msgs_py.qos import qos_profile, sensor_qos
 
+from lauv_observer.core.batch import DEPTH, DVL, GPS, IMU, lockstep_batch
 from lauv_observer.core.estimator import Estimator
-from lauv_observer.core.params import FaultParams, NavigationParams, ObserverParams
+from lauv_observer.core.params import (FaultParams, NavigationParams, ObserverParams,
+                                       observer_params_from)
 
 NODE_NAME = lockstep.OBSERVER
 #: m/s, real time: the gain families are designed at start for the speed bins up to this (above
@@ -90,8 +92,6 @@ def _range_text(rng) -> str:
     return f"[{rng[0].from_value}, {rng[0].to_value}]"
 
 
-#: lockstep queue order of the sensor messages of one stamp (applied in this order)
-GPS, DVL, DEPTH, IMU = 0, 1, 2, 3
 #: sensor name of each order (keys of the stamp gates and their counters)
 SENSOR_NAMES = ("gps", "dvl", "depth", "imu")
 #: rejection reasons counted per sensor: the stamp gate's, and off_base (not on the IMU time base)
@@ -208,25 +208,6 @@ PARAMS["imu_quaternion_tolerance"] = (0.01, "IMU orientations whose quaternion n
                                       "are rejected (counted, logged), not normalised", _fr(1e-9, 1.0), False)
 PARAMS["stamp_base_window_s"] = (1.0, "without lockstep: depth/DVL/GPS stamps further from the estimate's "
                                  "time are rejected, s", _fr(1e-3, 1e6), True)
-
-_NON_CORE = {"lockstep", "nav_mode", "origin_lat_deg", "imu_quaternion_tolerance",
-             "origin_lon_deg", "vehicle_file", "water_density", "atmospheric_pressure_pa",
-             "stamp_future_tolerance_s", "stamp_out_of_order_tolerance_s", "stamp_max_jump_s",
-             "stamp_confirm_count", "stamp_clock_offset_warn_s", "stamp_base_window_s"}
-
-
-def observer_params_from(values: dict) -> ObserverParams:
-    """ObserverParams from node parameter values (raises ParameterError naming the key)."""
-    core = {k: v for k, v in values.items() if k not in _NON_CORE}
-    for k in ("steering_poles", "steering_sliding_poles", "diving_poles", "diving_sliding_poles", "roll_poles"):
-        if k in core:
-            core[k] = [float(x) for x in core[k]]
-    try:
-        return ObserverParams.from_mapping(core)
-    except ParameterError as e:
-        key = e.key if e.key in values else next((k for k in values if k.endswith(e.key)), e.key)
-        raise ParameterError(key, e.value, e.reason) from None
-
 
 class ObserverNode(Node):
     """Estimates the vehicle state from sensors/* and actuators/*; publishes nav/odometry."""
@@ -625,18 +606,8 @@ class ObserverNode(Node):
             self.get_logger().warning("lockstep: a controller's command or the period's depth did "
                                       "not arrive; estimating without it", throttle_duration_sec=5.0)
         self.deferred_since = None
-        # a GPS fix or DVL sample of this period (stamp >= the newest IMU's) waits for the next
-        # batch: the sensors node publishes it just before IMU k, but by another writer, so it can
-        # arrive before IMU k or after it. Applied always after IMU k (one period later than it
-        # could be), the estimate does not depend on that race (same seed, same numbers: seen to
-        # differ in the 9th digit on a loaded machine, tests/test_e2e_run.py)
-        t_imu = max((e[0] for e in self.queue if e[1] == IMU), default=None)
-
-        def later(e) -> bool:
-            return t_imu is not None and e[1] in (GPS, DVL) and e[0] >= t_imu
-
-        queued = sorted((e for e in self.queue if not later(e)), key=lambda e: e[:3])
-        self.queue = [e for e in self.queue if later(e)]
+        # this period's GPS fix / DVL sample waits for the next batch (core.batch: the race it avoids)
+        queued, self.queue = lockstep_batch(self.queue)
         for _, _, _, handler, msg in queued:
             handler(msg)
 
