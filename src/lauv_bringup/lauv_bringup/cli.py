@@ -92,6 +92,14 @@ def _cmd_run(args) -> int:
         return _fail(prog, exc, 2)
     if args.speed_factor is not None and args.speed_factor < 0:
         return _fail(prog, f"--speed-factor must be >= 0, got {args.speed_factor}", 2)
+    if args.engine == "twin":
+        from lauv_bringup.twinrun import run_twin_to
+
+        res = run_twin_to(opts.scenario, opts.out_dir)
+        print(json.dumps(res["report"], indent=2) if args.json else format_report(res["report"]))
+        if not args.json:
+            print(f"twin: {res['timing']['twin_real_time_factor']:.1f}x real time; wrote {opts.out_dir}/run.mcap")
+        return 0
     try:
         res = run(opts, on_event=(None if args.json else
                                   (lambda s: sys.stderr.write(f"lauv run: {s}\n"))))
@@ -146,6 +154,12 @@ def _cmd_recover(args) -> int:
 
 
 def _cmd_campaign(args) -> int:
+    if args.seeds is not None:          # Monte Carlo (lauv_bringup.montecarlo)
+        if args.seeds < 1 or args.workers < 1:
+            return _fail("lauv campaign", "--seeds and --workers must be >= 1", 2)
+        from lauv_bringup.montecarlo import main as mc_main
+
+        return mc_main(args)
     from lauv_bringup.campaign import campaign_main
 
     return campaign_main(args)
@@ -172,6 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--domain-id", type=domain_id, metavar="N",
                    help="ROS_DOMAIN_ID for the run (default: the environment's)")
     r.add_argument("--json", action="store_true", help="print the report as JSON")
+    r.add_argument("--engine", choices=("graph", "twin"), default="graph",
+                   help="graph: the node processes (default); twin: the in-process twin (docs/twin.md)")
     r.add_argument("--rt-priority", type=int, default=0, metavar="N",
                    help="paced runs: SCHED_FIFO priority 1-99 of the simulator, sensors, observer and "
                         "controllers (needs root, CAP_SYS_NICE or an rtprio limit); default 0: normal")
@@ -218,6 +234,15 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--domain-id", type=domain_id, metavar="N")
     c.add_argument("--resume", action="store_true",
                    help="reuse runs whose DIR/report.json already exists")
+    c.add_argument("--seeds", type=int, help="Monte Carlo: seeds per scenario x law (plant, noise, "
+                   "current direction drawn per seed; docs/twin.md); without it the table campaign above")
+    c.add_argument("--workers", type=int, default=1, help="Monte Carlo: parallel runs (process pool)")
+    c.add_argument("--engine", choices=("twin", "graph"), default="twin",
+                   help="Monte Carlo: in-process twin (default) or the node graph")
+    c.add_argument("--duration", type=float, help="Monte Carlo: override every scenario's duration, s")
+    dk = c.add_mutually_exclusive_group()
+    dk.add_argument("--dask-local", action="store_true", help="Monte Carlo on a local Dask cluster of --workers processes")
+    dk.add_argument("--dask", metavar="ADDRESS", help="Monte Carlo on an existing Dask scheduler (tcp://host:8786)")
     c.set_defaults(func=_cmd_campaign)
     return p
 

@@ -134,10 +134,18 @@ def _simulator_parameters(reader: bagmod.BagReader) -> dict:
     return val if isinstance(val, dict) else {}
 
 
+def fin_limit_from_config() -> float:
+    """Fin limit (rad) of config/lauv.yaml (the default if absent)."""
+    return _fin_limit_of("")
+
+
 def _fin_limit(reader: bagmod.BagReader) -> float:
+    return _fin_limit_of(reader.metadata.get(bagmod.VEHICLE_RECORD, {}).get("yaml", ""))
+
+
+def _fin_limit_of(text: str) -> float:
     import yaml
 
-    text = reader.metadata.get(bagmod.VEHICLE_RECORD, {}).get("yaml", "")
     if not text:
         try:
             from lauv_msgs_py.core.paths import config_dir

@@ -45,7 +45,7 @@ import yaml
 from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 from lauv_bringup.core import bringup
-from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError
+from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError, event_step
 from lauv_bringup import graph as graphspec
 from lauv_bringup.provenance import software_version
 
@@ -425,7 +425,7 @@ class _Driver:
         # setpoint events by the period index at which they apply (ceil(t/dt))
         self.events: dict[int, list] = {}
         for e in scenario.schedule:
-            n = max(0, math.ceil(e.t_s / self.period - 1e-6))
+            n = event_step(e.t_s, self.period)
             self.events.setdefault(n, []).append(e)
         self.next_event_step = 0
         self.k = -1            # index of the last truth message

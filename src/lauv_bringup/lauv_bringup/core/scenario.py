@@ -219,6 +219,11 @@ class Scenario:
 # ----------------------------------------------------------------------------- loading
 
 
+def event_step(t_s: float, period_s: float) -> int:
+    """Lockstep period index at which a setpoint event of time ``t_s`` applies: ceil(t_s / period)."""
+    return max(0, math.ceil(t_s / period_s - 1e-6))
+
+
 def scenario_dir(config: Path | None = None) -> Path:
     """``config/scenarios`` of the installed or source tree."""
     if config is None:
