@@ -65,6 +65,8 @@ def test_twin_report_equals_graph(name, tmp_path, ros_domain):
                       *((f"setpoint {k}", g.setpoints[k], d.setpoints[k]) for k in g.setpoints)):
         assert x.t.shape == y.t.shape, (lab, x.t.shape, y.t.shape)
         np.testing.assert_array_equal(x.t, y.t, err_msg=lab)
+        if x.t.size == 0:
+            continue
         bad = np.nonzero(np.any(np.abs(np.asarray(y.v) - np.asarray(x.v)).reshape(len(x.t), -1) >
                                 REL_TOL * np.abs(np.asarray(x.v)).reshape(len(x.t), -1) + 1e-12, axis=1))[0]
         assert bad.size == 0, f"{lab} differs first at t = {x.t[bad[0]]:.2f} s ({bad.size} samples)"
@@ -73,6 +75,7 @@ def test_twin_report_equals_graph(name, tmp_path, ros_domain):
     diffs = {k: rel_diff(a[k], b[k]) for k in a}
     worst = max(diffs, key=diffs.get)
     n_num = sum(isinstance(v, float) for v in a.values())
-    print(f"\n{name}: {n_num} numeric metrics, largest relative difference {diffs[worst]:.3g} ({worst})")
+    where = worst if diffs[worst] > 0 else "all equal"
+    print(f"\n{name}: {n_num} numeric metrics, largest relative difference {diffs[worst]:.3g} ({where})")
     assert diffs[worst] <= REL_TOL, {k: (a[k], b[k]) for k, d in diffs.items() if d > REL_TOL}
     assert isinstance(a[".heading.rms_error_deg"], float)   # the comparison covered real numbers

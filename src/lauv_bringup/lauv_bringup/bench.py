@@ -107,6 +107,23 @@ def run_benchmarks(quick: bool = False) -> dict:
     return res
 
 
+def twin_benchmarks(quick: bool = False, scenario: str = "heading_all") -> dict:
+    """The in-process twin (full loop, observer in it) on one core: simulated / CPU seconds of this
+    process, cold (a new process: the observer designs its gains on first use of each speed bin)
+    and warm (the same run again: the designs cached, as in a campaign worker after its first run)."""
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.twinrun import run_twin
+
+    sc = load_scenario(scenario).with_changes(duration_s=10.0 if quick else 60.0)
+    out = {"scenario": scenario, "sim_s": sc.duration_s}
+    for label in ("cold", "warm"):
+        t = run_twin(sc)["timing"]
+        out[f"rtf_cpu_{label}"] = t["twin_real_time_factor_cpu"]
+        out[f"cpu_s_{label}"] = t["cpu_s_twin"]
+    out["real_time_budget_per_period_ms_warm"] = 1e3 * out["cpu_s_warm"] / (sc.duration_s * sc.control_rate_hz)
+    return out
+
+
 def _flatten(d: dict, prefix: str = "") -> list[tuple[str, object]]:
     rows = []
     for k, v in d.items():
@@ -121,6 +138,7 @@ def _flatten(d: dict, prefix: str = "") -> list[tuple[str, object]]:
 def main(quick: bool = False, as_json: bool = False, realtime_s: float | None = None,
          domain_id: int | None = None) -> int:
     res = run_benchmarks(quick=quick)
+    res["twin"] = twin_benchmarks(quick=quick)
     res["graph"] = graph_benchmarks(quick=quick, realtime_s=realtime_s, domain_id=domain_id)
     if as_json:
         print(json.dumps(res, indent=2, default=float))
