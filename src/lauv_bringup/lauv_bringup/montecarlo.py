@@ -1,7 +1,7 @@
 """``lauv campaign --seeds N``: Monte Carlo over plants, sensor noise and current direction (docs/twin.md).
 
 Runs: every scenario x law x seed i = 1..N, on the in-process twin by default (``--engine graph``:
-``lauv run``'s graph, one run at a time). Per seed, the draw (documented distribution):
+``lauv run``'s graph, one run at a time: concurrent graphs would share one DDS domain). Per seed, the draw (documented distribution):
 - plant: the simulator's seed = i, so ``uncertainty.perturb`` draws each perturbed coefficient
   (added mass, damping, lift, fin gains) uniformly in +/- the scenario's ``conditions.uncertainty``
   (none if 0), and the random disturbance/current processes, if any, from that seed;
@@ -257,6 +257,10 @@ def main(args) -> int:
     laws = args.laws or list(law_names())
     out = Path(args.out)
     jobs = jobs_for(scenarios, laws, int(args.seeds), args.duration, args.engine)
+    if args.engine == "graph" and (args.workers > 1 or args.dask or args.dask_local):
+        # graph runs share the machine's DDS domain: one at a time
+        print("lauv campaign: --engine graph runs one graph at a time (--workers 1, no Dask)", file=sys.stderr)
+        args.workers, args.dask, args.dask_local = 1, None, False
     t0 = time.perf_counter()
     results = execute(jobs, out, workers=int(args.workers), dask=args.dask, dask_local=args.dask_local,
                       progress=sys.stderr.isatty() or bool(getattr(args, "progress", False)))
