@@ -13,6 +13,7 @@ Commands: non-finite ones are refused by the caller; others are saturated to +/-
 """
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -92,13 +93,17 @@ class SimulatorCore:
             return val, False
         return min(max(val, lo), hi), True
 
-    def step_period(self, k: int, command) -> PlantState:
-        """Integrate period k (from t_k) with ``command`` (3,); the new state (also kept)."""
+    def step_period(self, k: int, command, lock=None) -> PlantState:
+        """Integrate period k (from t_k) with ``command`` (3,); the new state (also kept).
+        ``lock``: held around each step of the current (a run-time change of it may come from
+        another thread), not around the integration."""
         state = self.state
         t0 = k * self.period_ns * 1e-9
+        guard = lock if lock is not None else contextlib.nullcontext()
         for j in range(self.substeps):
-            self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
-            vc = cur.state_ned(self.current_state)
+            with guard:
+                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
+                vc = cur.state_ned(self.current_state)
             t_next = t0 + (j + 1) * self.dt
             self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
             env = Environment(current_ned=vc, tau_disturbance=self.tau_d)

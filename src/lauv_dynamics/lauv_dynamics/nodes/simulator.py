@@ -257,8 +257,7 @@ class SimulatorNode(Node):
                 self.lock.wait(timeout=left)
 
     def _integrate_period(self, command) -> None:
-        with self.lock:            # the current may be changed by a parameter callback
-            self.state = self.core.step_period(self.k, command)
+        self.state = self.core.step_period(self.k, command, lock=self.lock)   # the current: parameter callbacks
         self.counts["steps"] += self.substeps
 
     def _run(self) -> None:
