@@ -1,6 +1,8 @@
 """The in-process twin (lauv_bringup.core.twin) equals the graph: for three shipped scenarios (GPS at
 the surface, dead reckoning, an ``*_all``), the twin's report equals `lauv run`'s report within 1e-9
-relative on every metric (the timing block is wall-clock, not compared), and its truth, estimate
+relative on every metric (the timing block is wall-clock, and ``diagnostics`` / ``diagnostics_worst``
+are the health of the graph's node processes, which the twin does not have (null in its report):
+not compared), and its truth, estimate
 and command series equal the recording's. The largest relative difference found is printed."""
 import json
 import math
@@ -26,8 +28,8 @@ REL_TOL = 1e-9
 def metrics(rep: dict, path: str = ""):
     """(path, value) of every metric of a report (all blocks but timing)."""
     for k, v in rep.items():
-        if k in ("timing", "software_version") and not path:   # wall clock; provenance
-            continue
+        if k in ("timing", "software_version", "diagnostics", "diagnostics_worst") and not path:
+            continue        # wall clock; provenance; node health (the twin has no nodes)
         p = f"{path}.{k}"
         if isinstance(v, dict):
             yield from metrics(v, p)
