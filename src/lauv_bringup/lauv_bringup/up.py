@@ -20,27 +20,26 @@ from lauv_bringup.core import bringup
 from lauv_control.core.laws import law_names
 
 
-def domain_id(text: str) -> int:
-    """argparse type of ``--domain-id``: 0..232, the range Fast DDS can map to ports (on Linux
-    0..101 and 215..232 stay clear of the ephemeral ports)."""
+def _int_in(text: str, lo: int, hi: int, what: str = "") -> int:
+    """``text`` as an integer in lo..hi, else argparse's one-line error."""
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= v <= 232:
-        raise argparse.ArgumentTypeError(f"{v} is out of range 0..232 (ROS_DOMAIN_ID)")
+    if not lo <= v <= hi:
+        raise argparse.ArgumentTypeError(f"{v} is out of range {lo}..{hi}{what}")
     return v
+
+
+def domain_id(text: str) -> int:
+    """argparse type of ``--domain-id``: 0..232, the range Fast DDS can map to ports (on Linux
+    0..101 and 215..232 stay clear of the ephemeral ports)."""
+    return _int_in(text, 0, 232, " (ROS_DOMAIN_ID)")
 
 
 def port(text: str) -> int:
     """argparse type of ``--foxglove-port``: a TCP port 0..65535 (0 = any free port)."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= v <= 65535:
-        raise argparse.ArgumentTypeError(f"{v} is out of range 0..65535")
-    return v
+    return _int_in(text, 0, 65535)
 
 
 def add_foxglove_arguments(p: argparse.ArgumentParser) -> None:
