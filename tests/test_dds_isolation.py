@@ -130,3 +130,59 @@ def test_lauv_setpoint_binds_loopback_only(ros_env, tmp_path, rclpy_context):
     finally:
         peer.destroy_node()
         group.stop_all()
+
+
+def _descendants(pid: int) -> list[int]:
+    """pid's children, grandchildren, ... (from /proc/<n>/stat's ppid field)."""
+    parent = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                stat = open(f"/proc/{d}/stat").read()
+            except OSError:
+                continue
+            parent[int(d)] = int(stat.rsplit(")", 1)[1].split()[1])
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == p]
+        out += kids
+        todo += kids
+    return out
+
+
+def test_lauv_run_and_its_nodes_bind_loopback_only(ros_env, tmp_path, rclpy_context):
+    """`lauv run` started with no discovery settings of the user's (the runner's own participant
+    is the one the issue caught on 0.0.0.0:18400 and 239.255.0.1): the runner and every node
+    process it started hold UDP sockets on loopback only, while the graph runs and a peer on
+    the domain receives its truth stream."""
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+
+    env = {k: v for k, v in ros_env.items() if k not in UNSET}
+    group = ProcessGroup(env, tmp_path)
+    peer = Node("isolation_peer", context=rclpy_context)
+    got = []
+    try:
+        peer.create_subscription(Odometry, "/lauv/" + topics.TRUTH_ODOMETRY, got.append,
+                                 qos_profile(topics.QOS_STREAM))
+        p = group.start("lauv", "run", "ci_heading_depth", "--realtime", "--duration", "60",
+                        "--out", str(tmp_path / "run"))
+        ex = SingleThreadedExecutor(context=rclpy_context)
+        ex.add_node(peer)
+        assert wait_until(lambda: len(got) >= 50 or p.poll() is not None, 120.0,
+                          lambda: ex.spin_once(timeout_sec=0.05)), group.log(0)
+        ex.shutdown()
+        assert p.poll() is None and len(got) >= 50, group.log(0)
+        pids = [p.pid, *_descendants(p.pid)]
+        bound = {q: udp_bindings(q) for q in pids}
+        with_sockets = [q for q, b in bound.items() if b]
+        assert len(with_sockets) >= 7, (bound, group.log(0))   # the runner and at least 6 nodes
+        bad = {q: beyond_loopback(b) for q, b in bound.items() if beyond_loopback(b)}
+        assert bad == {}, f"bound beyond loopback: {bad}\n{group.log(0)}"
+    finally:
+        peer.destroy_node()
+        group.stop_all(timeout=20.0)
