@@ -51,14 +51,16 @@ def _numbers(res):
 
 
 @pytest.mark.unit
-def test_resume_skips_finished_runs(serial):
+def test_resume_skips_finished_runs(serial, monkeypatch):
     jobs, res, out = serial
     assert len(res) == 4 and all(math.isfinite(r["metrics"]["heading.rms_error_deg"]) for r in res.values())
     assert len({r["metrics"]["heading.rms_error_deg"] for r in res.values()}) == 4   # seeds/laws differ
     stamp = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
-    t0 = time.perf_counter()
+    def no_run(job):
+        raise AssertionError(f"resumed campaign ran {job.key} again")
+
+    monkeypatch.setattr(mc, "run_job", no_run)       # every run is finished: none may execute
     again = mc.execute(jobs, out, workers=1, progress=False)
-    assert time.perf_counter() - t0 < 1.0
     assert _numbers(again) == _numbers(res)
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")} == stamp
     paths = mc.write_outputs(again, mc.summarise(again), out, "test")
