@@ -3,8 +3,8 @@ Foxglove WebSocket protocol, as plain numbers and dicts.
 
 Channels (``ns`` = the graph's namespace, default ``/lauv``), see :func:`channel_topics`:
 
-- every topic of :data:`lauv_msgs_py.core.topics.TOPIC_TABLE` but ``/clock``, and the
-  diagnostics topic, passed through unchanged: CDR bytes with the ``ros2msg`` schema, under the
+- every topic of :data:`lauv_msgs_py.core.topics.TOPIC_TABLE` but ``/clock`` and ``/diagnostics``, and the
+  configured diagnostics topic (``diagnostics_topic``), passed through unchanged: CDR bytes with the ``ros2msg`` schema, under the
   topic's ROS name (``/lauv/nav/odometry``, ``/diagnostics``);
 - ``{ns}/tf/truth`` and ``{ns}/tf/nav``: foxglove.FrameTransform ``odom`` -> ``base_link``
   (the simulator's true pose) and ``odom`` -> ``base_link_nav`` (the observer's estimate), ENU
@@ -52,7 +52,7 @@ DEFAULTS = {
 }
 
 #: topics passed through as they are (relative names, under the namespace), with their types
-PASSTHROUGH = tuple((t, ty) for t, ty, _ in topics.TOPIC_TABLE if t != topics.CLOCK)
+PASSTHROUGH = tuple((t, ty) for t, ty, _ in topics.TOPIC_TABLE if t not in (topics.CLOCK, topics.DIAGNOSTICS))
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 
 
