@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lauv_bringup.core.rundiff import format_diff, topic_diff
+from lauv_bringup.core.rundiff import format_diff, format_field_diffs, topic_diff
 
 pytestmark = pytest.mark.unit
 
@@ -29,11 +29,29 @@ def test_max_and_rms_over_paired_messages_and_fields():
     assert d["bit_identical"] is False
     assert d["max_abs"] == 2.0
     assert d["rms"] == pytest.approx(math.sqrt((0.25 + 4.0) / 4))
-    assert d["fields"]["u"] == pytest.approx({"max_abs": 0.5, "rms": math.sqrt(0.25 / 2)})
-    assert d["fields"]["v"] == pytest.approx({"max_abs": 2.0, "rms": math.sqrt(4.0 / 2)})
+    assert d["fields"]["u"] == pytest.approx({"max_abs": 0.5, "rms": math.sqrt(0.25 / 2),
+                                              "differing": 1, "first_differing_ns": 2})
+    assert d["fields"]["v"] == pytest.approx({"max_abs": 2.0, "rms": math.sqrt(4.0 / 2),
+                                              "differing": 1, "first_differing_ns": 2})
+    assert d["differing"] == 1 and d["first_differing_ns"] == 2
     # one ulp is a difference of bits, however small
     e = topic_diff({1: [1.0]}, {1: [np.nextafter(1.0, 2.0)]})
     assert e["bit_identical"] is False and 0.0 < e["max_abs"] < 1e-15
+
+
+def test_differing_counts_and_first_stamp_per_topic_and_field():
+    a = {k: [float(k), 1.0] for k in (10, 20, 30, 40)}
+    b = {10: [10.0, 1.0], 20: [20.0, 1.5], 30: [30.5, 1.0], 40: [40.0, 1.0]}
+    d = topic_diff(a, b, fields=["s", "t"])
+    assert d["differing"] == 2 and d["first_differing_ns"] == 20
+    assert (d["fields"]["s"]["differing"], d["fields"]["s"]["first_differing_ns"]) == (1, 30)
+    assert (d["fields"]["t"]["differing"], d["fields"]["t"]["first_differing_ns"]) == (1, 20)
+    same = topic_diff(a, dict(a))
+    assert same["differing"] == 0 and same["first_differing_ns"] is None
+    # an angle difference far below pi is not rounded away by the wrap
+    w = topic_diff({1: [3.0]}, {1: [3.0 + 4e-16]}, wrap=[0])
+    assert w["max_abs"] > 0.0 and w["fields"]["0"]["differing"] == 1
+    assert "field" in format_field_diffs({"nav": d}) and format_field_diffs({"nav": same}) == ""
 
 
 def test_angles_wrap_and_nan_pairs_count_as_equal():

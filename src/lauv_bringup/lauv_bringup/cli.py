@@ -1,9 +1,10 @@
-"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, recover, bench, campaign.
+"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, recover, rerun, bench, campaign.
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
 on one line before any process is started; 3 ``lauv run`` completed but the simulator counted
 lockstep timeouts, so the run is not deterministic (report printed, warning on stderr);
+4 ``lauv rerun``: the rerun's outputs differ from the recording's (docs/recording.md);
 130 interrupted (SIGINT/SIGTERM; every node stopped).
 
 DDS: every process started sets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the user set
@@ -154,6 +155,13 @@ def _cmd_recover(args) -> int:
     return 0
 
 
+def _cmd_rerun(args) -> int:
+    """``lauv rerun RUN.mcap --out DIR``: lauv_bringup.rerun (exit 0 identical, 4 different)."""
+    from lauv_bringup.rerun import rerun
+
+    return rerun(args)
+
+
 def _cmd_campaign(args) -> int:
     if args.seeds is not None:          # Monte Carlo (lauv_bringup.montecarlo)
         if args.seeds < 1 or args.workers < 1:
@@ -220,6 +228,13 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("output", help="the complete file written (not the input)")
     v.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd")
     v.set_defaults(func=_cmd_recover)
+
+    rr = sub.add_parser("rerun", help="feed a lockstep run's recorded inputs into a live observer and "
+                        "compare its outputs with the original (exit 0 identical, 4 different)")
+    from lauv_bringup.rerun import add_arguments as add_rerun_arguments
+
+    add_rerun_arguments(rr)
+    rr.set_defaults(func=_cmd_rerun)
 
     b = sub.add_parser("bench", help="performance benchmarks (cores and the node graph)")
     b.add_argument("--json", action="store_true")

@@ -1,0 +1,290 @@
+"""``lauv rerun RUN.mcap --out DIR``: a lockstep run's recorded inputs fed, one period at a time,
+into a live observer started with the run's own parameters; its outputs recorded and compared
+with the original (docs/recording.md "lauv rerun"; the period plan and exit codes are
+``lauv_bringup.core.rerun``, the comparison ``lauv_bringup.core.rundiff``).
+
+The node is started as ``lauv run`` starts it (``run.node_commands``: its parameter file under
+``DIR/params``, namespace and name), on the environment's ROS_DOMAIN_ID unless ``--domain-id``.
+Before the first period the feeder waits until the node reports (``graph/matched``) every input
+subscription and its nav/odometry publisher matched, and its own writers and reader matched:
+the named consumer, not any subscriber. No wall-clock pacing: each period waits for the node's
+answer (stamp t_k), so the result does not depend on the machine's load.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+from lauv_bringup.core import rerun as core
+from lauv_bringup.core import rundiff
+from lauv_msgs_py.core import lockstep as L
+from lauv_msgs_py.core import topics
+
+PROG = "lauv rerun"
+
+
+class RerunFailed(RuntimeError):
+    """The rerun could not complete (exit code 1)."""
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mcap", help="recording of a lockstep `lauv run` (its run.mcap)")
+    p.add_argument("--nodes", default="observer", help="node(s) to rerun: observer (default)")
+    p.add_argument("--out", required=True, help="output directory: rerun.mcap, rerun.json, logs")
+    p.add_argument("-p", dest="overrides", action="append", default=[], metavar="NODE:KEY:=VALUE",
+                   help="change one of the run's parameters, e.g. -p observer:steering_switching_scale:=0.0")
+    from lauv_bringup.up import domain_id
+
+    p.add_argument("--domain-id", type=domain_id, metavar="N",
+                   help="ROS_DOMAIN_ID of the rerun (default: the environment's)")
+    p.add_argument("--connect-timeout", type=float, default=60.0, metavar="S",
+                   help="wall seconds for the node to start and match (default 60)")
+    p.add_argument("--period-timeout", type=float, default=30.0, metavar="S",
+                   help="wall seconds to wait for the node's answer to one period (default 30)")
+    p.add_argument("--json", action="store_true", help="print rerun.json instead of the table")
+
+
+def _load(path: str, nodes: list[str], overrides: list[str]):
+    """(reader, namespace, node -> parameters with the overrides, periods); RerunInputError."""
+    from lauv_msgs_py.bag import PARAMETERS_RECORD, BagError, BagReader, header_stamp_ns
+
+    try:
+        bag = BagReader(path)
+    except BagError as exc:
+        raise core.RerunInputError(str(exc)) from None
+    info = bag.run_info()
+    if info.get("lockstep") is not True:
+        raise core.RerunInputError(f"{path} is not a lockstep run (lauv_run lockstep = {info.get('lockstep')!r})")
+    rec = bag.metadata.get(PARAMETERS_RECORD)
+    if not rec:
+        raise core.RerunInputError(f"{path} has no {PARAMETERS_RECORD} metadata record")
+    params = {n: json.loads(v) for n, v in rec.items()}
+    for n in nodes:
+        if n not in params:
+            raise core.RerunInputError(f"{path}: no recorded parameters of {n}")
+    params = core.apply_overrides(params, [core.parse_override(o) for o in overrides])
+    nav = bag.find_topic(topics.NAV_ODOMETRY)
+    if nav is None:
+        raise core.RerunInputError(f"{path} has no nav/odometry to compare with")
+    ns = nav[: -len(topics.NAV_ODOMETRY) - 1] or "/"
+    rel = {(f"{ns}/{t}" if not t.startswith("/") else t): t for t in core.OBSERVER_INPUTS}
+    msgs = []
+    for m in bag.iter_messages(list(rel)):
+        t = rel[m.topic]
+        stamp = header_stamp_ns(m.data) if t in core.OBSERVER_SENSORS else m.publish_time_ns
+        msgs.append((t, stamp, m.data))
+    return bag, ns, params, core.observer_periods(msgs)
+
+
+def _odometry_vectors(items) -> tuple[dict, dict]:
+    """{stamp ns: field vector (core.ODOMETRY_FIELDS)}, {stamp ns: CDR bytes} of nav/odometry."""
+    import numpy as np
+
+    from lauv_msgs_py import converters as conv
+
+    vec, raw = {}, {}
+    for data in items:
+        eta, nu, pose, _, stamp = conv.eta_nu_from_odometry_cdr(bytes(data), covariances=True)
+        vec[stamp] = np.concatenate([eta, nu, np.diag(pose)])
+        raw[stamp] = bytes(data)
+    return vec, raw
+
+
+def compare(original: list[bytes], rerun: list[bytes]) -> dict:
+    """rerun.json's ``topics``: nav/odometry paired by stamp, field differences (rundiff) and
+    whether every paired message's CDR bytes are equal."""
+    a, ra = _odometry_vectors(original)
+    b, rb = _odometry_vectors(rerun)
+    d = rundiff.topic_diff(a, b, fields=core.ODOMETRY_FIELDS, wrap=core.ODOMETRY_WRAP)
+    paired = sorted(set(ra) & set(rb))
+    d["bytes_identical"] = sum(ra[k] == rb[k] for k in paired)
+    return {topics.NAV_ODOMETRY: d}
+
+
+def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[bytes]:
+    """Start the observer, feed every period, return its nav/odometry CDR messages in order."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from lauv_bringup import run as R
+    from lauv_bringup.core import bringup
+    from lauv_msgs_py import matched
+    from lauv_msgs_py.bag import header_stamp_ns, message_class
+    from lauv_msgs_py.core.paths import config_dir
+    from lauv_msgs_py.qos import qos_for_topic
+    from std_msgs.msg import String
+
+    node_name = L.OBSERVER
+    spec = bringup.NodeSpec(name=node_name, package=bringup.NODE_PACKAGES[node_name],
+                            executable=node_name, parameters=params[node_name])
+    (out / "params").mkdir(exist_ok=True)
+    cmds = R.node_commands([spec], out / "params", namespace=ns)
+    try:
+        cfg = config_dir()
+    except FileNotFoundError:
+        cfg = None
+    env = R.child_env(args.domain_id, cfg)
+    procs = R.ProcessSet()
+    ctx = None
+    node = executor = None
+    got: list[bytes] = []
+    try:
+        procs.start(R.NodeProcess(node_name, cmds[node_name], out / f"{node_name}.log", env))
+        if "FASTDDS_DEFAULT_PROFILES_FILE" in env:
+            os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
+                   signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node("lauv_rerun", namespace=ns, context=ctx)
+        pubs = {}
+        for t in core.OBSERVER_INPUTS:
+            full = t if t.startswith("/") else f"{ns}/{t}"
+            type_name = bag.topics[full].type_name if full in bag.topics else dict(
+                (x, y) for x, y, _ in topics.TOPIC_TABLE)[t]
+            pubs[t] = node.create_publisher(message_class(type_name), t, qos_for_topic(t))
+        nav_full = f"{ns}/{topics.NAV_ODOMETRY}"
+        sub = node.create_subscription(message_class(bag.topics[nav_full].type_name), topics.NAV_ODOMETRY,
+                                       got.append, qos_for_topic(topics.NAV_ODOMETRY), raw=True)
+        reports: dict = {}
+
+        def on_matched(msg):
+            r = matched.parse(msg.data)
+            if r is not None:
+                reports[r[0]] = r[1]
+
+        node.create_subscription(String, matched.TOPIC, on_matched, matched.READER_QOS)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+
+        def wait(pred, timeout: float, what) -> None:
+            deadline = time.monotonic() + timeout
+            while not pred():
+                procs.check()
+                if time.monotonic() > deadline:
+                    raise RerunFailed(f"{what()} after {timeout:.0f} s")
+                executor.spin_once(timeout_sec=0.02)
+
+        # the named consumer: the node's own report of its matched endpoints, and ours
+        need_sub = [t if t.startswith("/") else f"{ns}/{t}" for t in core.OBSERVER_INPUTS if t != topics.CLOCK]
+
+        def missing() -> list[str]:
+            rep = reports.get(node_name) or {}
+            miss = [f"{node_name} subscription {t}" for t in need_sub if (rep.get("sub") or {}).get(t, 0) < 1]
+            if (rep.get("pub") or {}).get(nav_full, 0) < 1:
+                miss.append(f"{node_name} publisher {nav_full}")
+            miss += [f"our writer {t}" for t, p in pubs.items() if p.get_subscription_count() < 1]
+            if sub.get_publisher_count() < 1:
+                miss.append(f"our reader {nav_full}")
+            return miss
+
+        wait(lambda: not missing(), args.connect_timeout,
+             lambda: f"{node_name} not matched: " + ", ".join(missing()[:4]))
+        for k, per in enumerate(periods):
+            if per.clock is not None:
+                pubs[topics.CLOCK].publish(per.clock)
+            for t, data in per.sensors:
+                pubs[t].publish(data)
+            wait(lambda: bool(got) and header_stamp_ns(bytes(got[-1])) >= per.stamp_ns, args.period_timeout,
+                 lambda: f"{node_name} did not answer period {k} (t = {per.stamp_ns / 1e9:.3f} s)")
+            if header_stamp_ns(bytes(got[-1])) != per.stamp_ns:
+                raise RerunFailed(f"{node_name} answered period {k} with stamp "
+                                  f"{header_stamp_ns(bytes(got[-1])) / 1e9:.3f} s, not {per.stamp_ns / 1e9:.3f} s")
+            for t, data in per.commands:
+                pubs[t].publish(data)
+        procs.check()
+    except R.NodeDied as exc:
+        raise RerunFailed(str(exc)) from None
+    finally:
+        if ctx is not None:
+            try:
+                if executor is not None:
+                    executor.shutdown()
+                if node is not None:
+                    node.destroy_node()
+                rclpy.shutdown(context=ctx)
+            except Exception:  # pragma: no cover
+                pass
+        procs.stop_all(sigint_timeout=5.0)
+    return [bytes(g) for g in got]
+
+
+def _write_mcap(path: Path, bag, ns: str, nav: list[bytes], meta: dict, params: dict) -> None:
+    from lauv_msgs_py.bag import BagWriter, header_stamp_ns
+
+    full = f"{ns}/{topics.NAV_ODOMETRY}"
+    info = bag.topics[full]
+    with BagWriter(path) as w:
+        w.add_topic(full, info.type_name, info.qos_profiles)
+        for data in nav:
+            w.write(full, data, header_stamp_ns(data))
+        w.add_metadata("lauv_rerun", {k: json.dumps(v) for k, v in meta.items()})
+        w.add_metadata("lauv_parameters", {n: json.dumps(p, sort_keys=True) for n, p in params.items()})
+
+
+def rerun(args) -> int:
+    try:
+        nodes = core.parse_nodes(args.nodes)
+        out = Path(args.out)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise core.RerunInputError(f"--out {out}: cannot be written ({exc.strerror})") from None
+        bag, ns, params, periods = _load(args.mcap, nodes, args.overrides)
+    except core.RerunInputError as exc:
+        sys.stderr.write(f"{PROG}: error: {' '.join(str(exc).split())}\n")
+        return core.EXIT_BAD_INPUT
+    t0 = time.monotonic()
+    try:
+        nav = _feed(args, out, bag, ns, params, periods)
+    except RerunFailed as exc:
+        sys.stderr.write(f"{PROG}: error: {' '.join(str(exc).split())} (logs in {out}/)\n")
+        code = 2 if "exited with code 2" in str(exc) else core.EXIT_FAILED   # a bad -p value
+        return code
+    wall = time.monotonic() - t0
+    full = f"{ns}/{topics.NAV_ODOMETRY}"
+    original = [m.data for m in bag.iter_messages([full])]
+    diffs = compare(original, nav)
+    code = core.exit_code(diffs)
+    meta = {"source": str(Path(args.mcap).resolve()), "nodes": nodes, "overrides": args.overrides,
+            "periods": len(periods)}
+    _write_mcap(out / "rerun.mcap", bag, ns, nav, meta, {n: params[n] for n in nodes})
+    report = {**meta, "wall_s": round(wall, 3), "identical": code == core.EXIT_SAME, "exit_code": code,
+              "topics": diffs}
+    (out / "rerun.json").write_text(json.dumps(report, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(rundiff.format_diff(diffs))
+        fields = rundiff.format_field_diffs(diffs)
+        if fields:
+            print(fields)
+        d = diffs[topics.NAV_ODOMETRY]
+        print(f"{len(periods)} periods fed to {', '.join(nodes)} in {wall:.1f} s; nav/odometry CDR bytes identical "
+              f"in {d['bytes_identical']} of {d['paired']} paired messages; "
+              + ("IDENTICAL to the original" if code == core.EXIT_SAME else f"DIFFERENT from the original (exit {code})")
+              + f"; wrote {out}/rerun.mcap, {out}/rerun.json")
+    return code
+
+
+def main(argv=None) -> int:
+    from lauv_bringup.cli import _Parser
+
+    p = _Parser(prog=PROG, description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    args = p.parse_args(argv)
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _term)
+    try:
+        return rerun(args)
+    except KeyboardInterrupt:
+        return 130
