@@ -93,3 +93,22 @@ def test_bad_input_is_one_line_exit_2(recording, tmp_path):
     p = _lauv("rerun", str(notmcap), "--out", str(tmp_path / "b"))
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not an MCAP file" in p.stderr
     assert not (tmp_path / "a" / "lauv_observer.log").exists()
+
+
+def test_another_publisher_on_an_input_fails_the_rerun(recording, tmp_path, rclpy_context, ros_domain):
+    """A live graph on the rerun's domain would mix its messages with the recording's: refused."""
+    import rclpy
+    from sensor_msgs.msg import Imu
+
+    from conftest import wait_until
+    from lauv_msgs_py.qos import qos_for_topic
+
+    node = rclpy.create_node("intruder", namespace="/lauv", context=rclpy_context)
+    try:
+        node.create_publisher(Imu, "sensors/imu", qos_for_topic("sensors/imu"))
+        assert wait_until(lambda: node.count_publishers("/lauv/sensors/imu") == 1, 15.0)
+        p = _lauv("rerun", str(recording), "--out", str(tmp_path), "--domain-id", str(ros_domain))
+    finally:
+        node.destroy_node()
+    assert p.returncode == 1, p.stdout + p.stderr[-2000:]
+    assert "another node publishes on /lauv/sensors/imu" in p.stderr and not (tmp_path / "rerun.json").exists()

@@ -186,6 +186,13 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
 
         wait(lambda: not missing(), args.connect_timeout,
              lambda: f"{node_name} not matched: " + ", ".join(missing()[:4]))
+        rep = reports[node_name]
+        others = [t for t in need_sub if rep["sub"].get(t, 0) > 1 or node.count_publishers(t) > 1]
+        if sub.get_publisher_count() > 1 or node.count_publishers(nav_full) > 1:
+            others.append(nav_full)
+        if others:   # a live graph on this domain would mix its messages with the recording's
+            raise RerunFailed(f"another node publishes on {', '.join(others[:3])} in this ROS domain: "
+                              "rerun on a free one (--domain-id N)")
         for k, per in enumerate(periods):
             if per.clock is not None:
                 pubs[topics.CLOCK].publish(per.clock)
@@ -213,6 +220,17 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
                 pass
         procs.stop_all(sigint_timeout=5.0)
     return [bytes(g) for g in got]
+
+
+def command_waits_expired(log: Path) -> int | None:
+    """The observer's exit summary count "lockstep command waits expired N" (None if absent)."""
+    import re
+
+    try:
+        found = re.findall(r"lockstep command waits expired (\d+)", log.read_text(errors="replace"))
+    except OSError:
+        return None
+    return int(found[-1]) if found else None
 
 
 def _write_mcap(path: Path, bag, ns: str, nav: list[bytes], meta: dict, params: dict) -> None:
@@ -248,6 +266,10 @@ def rerun(args) -> int:
         code = 2 if "exited with code 2" in str(exc) else core.EXIT_FAILED   # a bad -p value
         return code
     wall = time.monotonic() - t0
+    waits = command_waits_expired(out / f"{L.OBSERVER}.log")
+    if waits:
+        sys.stderr.write(f"{PROG}: warning: the observer gave up waiting for a period's commands {waits} "
+                         "times (command_wait_s): those periods are not reproduced exactly\n")
     full = f"{ns}/{topics.NAV_ODOMETRY}"
     original = [m.data for m in bag.iter_messages([full])]
     diffs = compare(original, nav)
@@ -255,7 +277,7 @@ def rerun(args) -> int:
     meta = {"source": str(Path(args.mcap).resolve()), "nodes": nodes, "overrides": args.overrides,
             "periods": len(periods)}
     _write_mcap(out / "rerun.mcap", bag, ns, nav, meta, {n: params[n] for n in nodes})
-    report = {**meta, "wall_s": round(wall, 3), "identical": code == core.EXIT_SAME, "exit_code": code,
+    report = {**meta, "wall_s": round(wall, 3), "observer_command_waits_expired": waits, "identical": code == core.EXIT_SAME, "exit_code": code,
               "topics": diffs}
     (out / "rerun.json").write_text(json.dumps(report, indent=2) + "\n")
     if args.json:
