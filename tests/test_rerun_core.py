@@ -22,7 +22,9 @@ def _clock(ns: int) -> bytes:
 
 def test_nodes_and_overrides_parse():
     assert R.parse_nodes("observer") == [L.OBSERVER]
-    for bad, why in (("", "empty"), ("planner", "unknown"), ("observer,controllers", "not supported")):
+    assert R.parse_nodes("observer, controllers") == [L.OBSERVER, L.HEADING_CONTROLLER, L.PITCH_CONTROLLER,
+                                                      L.SPEED_CONTROLLER]
+    for bad, why in (("", "empty"), ("planner", "unknown"), ("controllers", "needs observer")):
         with pytest.raises(R.RerunInputError, match=why):
             R.parse_nodes(bad)
     assert R.parse_override("observer:steering_switching_scale:=0.0") == (L.OBSERVER, "steering_switching_scale", 0.0)
@@ -33,7 +35,9 @@ def test_nodes_and_overrides_parse():
 
 
 def test_overrides_change_a_copy_and_keep_types():
-    run = {L.OBSERVER: {"gain": 1.0, "poles": [-1.0, -2.0], "use_gyro": False, "diagnostics": {"period_s": 1.0}}}
+    run = {L.OBSERVER: {"gain": 1.0, "poles": [-1.0, -2.0], "use_gyro": False, "diagnostics": {"period_s": 1.0}},
+           L.HEADING_CONTROLLER: {"smc": {"k": 0.5}}}
+    assert R.apply_overrides(run, [("heading_controller", "smc.k", 1)])[L.HEADING_CONTROLLER]["smc"]["k"] == 1.0
     new = R.apply_overrides(run, [(L.OBSERVER, "gain", 0), (L.OBSERVER, "poles", [-3, -4.5]),
                                   (L.OBSERVER, "diagnostics.period_s", 2.0)])
     assert new[L.OBSERVER]["gain"] == 0.0 and isinstance(new[L.OBSERVER]["gain"], float)
@@ -70,7 +74,12 @@ def _recording(n: int, dvl_every: int = 5):
 
 
 def test_observer_periods_follow_the_lockstep_order():
-    per = R.observer_periods(_recording(6))
+    msgs = _recording(6)
+    # setpoints as the runner publishes them: period 0's at 0, period n's at t_{n-1}
+    msgs.insert(0, (T.SETPOINT_HEADING, 0, b"h0"))
+    msgs.append((T.SETPOINT_DEPTH, 2 * P, b"d3"))
+    per = R.observer_periods(msgs)
+    assert [p.setpoints for p in per] == [[(T.SETPOINT_HEADING, b"h0")], [], [], [(T.SETPOINT_DEPTH, b"d3")], [], []]
     assert [p.stamp_ns for p in per] == [k * P for k in range(6)]
     assert all(R.clock_ns(p.clock) == p.stamp_ns for p in per)
     assert [t for t, _ in per[0].sensors] == [T.SENSOR_DVL, T.SENSOR_DEPTH, T.SENSOR_IMU]
@@ -83,6 +92,8 @@ def test_observer_periods_follow_the_lockstep_order():
 def test_observer_periods_reject_what_is_not_a_lockstep_recording():
     with pytest.raises(R.RerunInputError, match="no sensors/imu"):
         R.observer_periods([(T.CLOCK, 0, _clock(0))])
+    with pytest.raises(R.RerunInputError, match="not at a period"):
+        R.observer_periods(_recording(3) + [(T.SETPOINT_SPEED, P // 2, b"s")])
     with pytest.raises(R.RerunInputError, match="one stamp"):
         R.observer_periods([(T.SENSOR_IMU, 0, b"a"), (T.SENSOR_IMU, 0, b"b")])
     with pytest.raises(R.RerunInputError, match="has no sensors/imu of that stamp"):

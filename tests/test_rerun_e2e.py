@@ -2,7 +2,8 @@
 observer (docs/recording.md "lauv rerun").
 
 - on an unchanged tree every nav/odometry message of the rerun has the original's CDR bytes
-  (hence every decoded field equal), exit 0;
+  (hence every decoded field equal), exit 0; with the controllers too, every command and
+  controller state message as well;
 - a changed observer gain (steering_switching_scale 0) gives a non-empty diff on nav/odometry,
   the first estimate still identical, exit 4;
 - bad input (an unknown -p key, a file that is not MCAP) is one line, exit 2, no process started.
@@ -68,6 +69,22 @@ def test_unchanged_tree_reruns_bit_identical(recording, tmp_path):
     assert d["bit_identical"] is True and d["bytes_identical"] == 401 and d["max_abs"] == 0.0
 
 
+def test_observer_and_controllers_rerun_bit_identical(recording, tmp_path):
+    """--nodes observer,controllers: the controllers answer the rerun's estimates, the observer
+    takes their commands; every output message has the original's bytes."""
+    p = _lauv("rerun", str(recording), "--nodes", "observer,controllers", "--out", str(tmp_path),
+              "--domain-id", str(_next_domain()))
+    assert p.returncode == 0, p.stdout + p.stderr[-2000:]
+    rep = json.loads((tmp_path / "rerun.json").read_text())
+    assert set(rep["topics"]) == {"nav/odometry", "actuators/rudder", "actuators/elevator", "actuators/propeller",
+                                  "control/heading/state", "control/pitch/state", "control/speed/state"}
+    for t, d in rep["topics"].items():
+        assert (d["paired"], d["bytes_identical"], d["differing"], d["bit_identical"]) == (401, 401, 0, True), t
+    orig, again = BagReader(recording), BagReader(tmp_path / "rerun.mcap")
+    for t in ("/lauv/actuators/rudder", "/lauv/control/pitch/state"):
+        assert [m.data for m in again.iter_messages([t])] == [m.data for m in orig.iter_messages([t])]
+
+
 def test_changed_gain_gives_a_diff_and_exit_4(recording, tmp_path):
     p = _rerun(recording, tmp_path, "-p", "observer:steering_switching_scale:=0.0")
     assert p.returncode == 4, p.stdout + p.stderr[-2000:]
@@ -92,6 +109,8 @@ def test_bad_input_is_one_line_exit_2(recording, tmp_path):
     notmcap.write_text("hello")
     p = _lauv("rerun", str(notmcap), "--out", str(tmp_path / "b"))
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not an MCAP file" in p.stderr
+    p = _rerun(recording, tmp_path / "c", "-p", "heading_controller:smc.k:=1.0")   # not rerun: no effect
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "is not rerun" in p.stderr
     assert not (tmp_path / "a" / "lauv_observer.log").exists()
 
 

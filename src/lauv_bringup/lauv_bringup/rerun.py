@@ -34,7 +34,8 @@ class RerunFailed(RuntimeError):
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mcap", help="recording of a lockstep `lauv run` (its run.mcap)")
-    p.add_argument("--nodes", default="observer", help="node(s) to rerun: observer (default)")
+    p.add_argument("--nodes", default="observer", help="node(s) to rerun: observer (default) or "
+                   "observer,controllers (the three controllers answer the rerun's estimates)")
     p.add_argument("--out", required=True, help="output directory: rerun.mcap, rerun.json, logs")
     p.add_argument("-p", dest="overrides", action="append", default=[], metavar="NODE:KEY:=VALUE",
                    help="change one of the run's parameters, e.g. -p observer:steering_switching_scale:=0.0")
@@ -68,11 +69,14 @@ def _load(path: str, nodes: list[str], overrides: list[str]):
         if n not in params:
             raise core.RerunInputError(f"{path}: no recorded parameters of {n}")
     params = core.apply_overrides(params, [core.parse_override(o) for o in overrides])
+    for n in (n for n in params if params[n] != json.loads(rec[n])):
+        if n not in nodes:
+            raise core.RerunInputError(f"-p: {n} is not rerun (--nodes {','.join(nodes)}); the change would have no effect")
     nav = bag.find_topic(topics.NAV_ODOMETRY)
     if nav is None:
         raise core.RerunInputError(f"{path} has no nav/odometry to compare with")
     ns = nav[: -len(topics.NAV_ODOMETRY) - 1] or "/"
-    rel = {(f"{ns}/{t}" if not t.startswith("/") else t): t for t in core.OBSERVER_INPUTS}
+    rel = {(f"{ns}/{t}" if not t.startswith("/") else t): t for t in (*core.OBSERVER_INPUTS, *topics.SETPOINT_TOPICS)}
     msgs = []
     for m in bag.iter_messages(list(rel)):
         t = rel[m.topic]
@@ -95,19 +99,46 @@ def _odometry_vectors(items) -> tuple[dict, dict]:
     return vec, raw
 
 
-def compare(original: list[bytes], rerun: list[bytes]) -> dict:
-    """rerun.json's ``topics``: nav/odometry paired by stamp, field differences (rundiff) and
-    whether every paired message's CDR bytes are equal."""
-    a, ra = _odometry_vectors(original)
-    b, rb = _odometry_vectors(rerun)
-    d = rundiff.topic_diff(a, b, fields=core.ODOMETRY_FIELDS, wrap=core.ODOMETRY_WRAP)
-    paired = sorted(set(ra) & set(rb))
-    d["bytes_identical"] = sum(ra[k] == rb[k] for k in paired)
-    return {topics.NAV_ODOMETRY: d}
+def _float64(data: bytes) -> list[float]:
+    import struct
+
+    return [struct.unpack_from("<d" if data[1] == 1 else ">d", data, 4)[0]]
 
 
-def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[bytes]:
-    """Start the observer, feed every period, return its nav/odometry CDR messages in order."""
+def compare(original: dict, rerun: dict, period_stamps: list[int]) -> dict:
+    """rerun.json's ``topics``: relative topic -> rundiff.topic_diff of the original's and the
+    rerun's messages (CDR bytes, in order) plus ``bytes_identical`` (paired messages with equal
+    bytes). nav/odometry is paired by stamp; a controller topic (one message per period) by
+    period: its i-th message at ``period_stamps[i]``."""
+    from lauv_control.core import internals
+    from lauv_msgs_py.bag import deserialize, message_class
+
+    out = {}
+    for t in original:
+        if t == topics.NAV_ODOMETRY:
+            a, ra = _odometry_vectors(original[t])
+            b, rb = _odometry_vectors(rerun.get(t, []))
+            d = rundiff.topic_diff(a, b, fields=core.ODOMETRY_FIELDS, wrap=core.ODOMETRY_WRAP)
+        else:
+            if t in topics.ACTUATOR_TOPICS:
+                vec, names = _float64, ["value"]
+            else:
+                cls = message_class("std_msgs/msg/Float64MultiArray")
+                vec = lambda data, cls=cls: list(deserialize(data, cls).data)   # noqa: E731
+                names = list(internals.FIELDS[t.split("/")[1]])
+            ra = dict(zip(period_stamps, original[t]))
+            rb = dict(zip(period_stamps, rerun.get(t, [])))
+            a = {k: vec(v) for k, v in ra.items()}
+            b = {k: vec(v) for k, v in rb.items()}
+            n = len(next(iter(a.values()), names))
+            d = rundiff.topic_diff(a, b, fields=names if len(names) == n else None)
+        d["bytes_identical"] = sum(ra[k] == rb[k] for k in sorted(set(ra) & set(rb)))
+        out[t] = d
+    return out
+
+
+def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: list[str]) -> dict:
+    """Start ``nodes``, feed every period, return {relative output topic: CDR messages in order}."""
     import rclpy
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
@@ -121,11 +152,11 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
     from lauv_msgs_py.qos import qos_for_topic
     from std_msgs.msg import String
 
-    node_name = L.OBSERVER
-    spec = bringup.NodeSpec(name=node_name, package=bringup.NODE_PACKAGES[node_name],
-                            executable=node_name, parameters=params[node_name])
+    controllers = len(nodes) > 1
+    specs = [bringup.NodeSpec(name=n, package=bringup.NODE_PACKAGES[n], executable=n, parameters=params[n])
+             for n in nodes]
     (out / "params").mkdir(exist_ok=True)
-    cmds = R.node_commands([spec], out / "params", namespace=ns)
+    cmds = R.node_commands(specs, out / "params", namespace=ns)
     try:
         cfg = config_dir()
     except FileNotFoundError:
@@ -134,24 +165,25 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
     procs = R.ProcessSet()
     ctx = None
     node = executor = None
-    got: list[bytes] = []
+    inputs = [t for t in core.OBSERVER_INPUTS if not (controllers and t in topics.ACTUATOR_TOPICS)]
+    if controllers:
+        inputs += list(topics.SETPOINT_TOPICS)
+    outputs = [topics.NAV_ODOMETRY, *(core.CONTROLLER_OUTPUTS if controllers else ())]
+    got: dict[str, list] = {t: [] for t in outputs}
+    types = {t: ty for t, ty, _ in topics.TOPIC_TABLE}
+    full = lambda t: t if t.startswith("/") else f"{ns}/{t}"   # noqa: E731
     try:
-        procs.start(R.NodeProcess(node_name, cmds[node_name], out / f"{node_name}.log", env))
+        for n in nodes:
+            procs.start(R.NodeProcess(n, cmds[n], out / f"{n}.log", env))
         if "FASTDDS_DEFAULT_PROFILES_FILE" in env:
             os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
         ctx = Context()
         rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
                    signal_handler_options=SignalHandlerOptions.NO)
         node = rclpy.create_node("lauv_rerun", namespace=ns, context=ctx)
-        pubs = {}
-        for t in core.OBSERVER_INPUTS:
-            full = t if t.startswith("/") else f"{ns}/{t}"
-            type_name = bag.topics[full].type_name if full in bag.topics else dict(
-                (x, y) for x, y, _ in topics.TOPIC_TABLE)[t]
-            pubs[t] = node.create_publisher(message_class(type_name), t, qos_for_topic(t))
-        nav_full = f"{ns}/{topics.NAV_ODOMETRY}"
-        sub = node.create_subscription(message_class(bag.topics[nav_full].type_name), topics.NAV_ODOMETRY,
-                                       got.append, qos_for_topic(topics.NAV_ODOMETRY), raw=True)
+        pubs = {t: node.create_publisher(message_class(types[t]), t, qos_for_topic(t)) for t in inputs}
+        subs = {t: node.create_subscription(message_class(types[t]), t, got[t].append, qos_for_topic(t), raw=True)
+                for t in outputs}
         reports: dict = {}
 
         def on_matched(msg):
@@ -171,40 +203,58 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
                     raise RerunFailed(f"{what()} after {timeout:.0f} s")
                 executor.spin_once(timeout_sec=0.02)
 
-        # the named consumer: the node's own report of its matched endpoints, and ours
-        need_sub = [t if t.startswith("/") else f"{ns}/{t}" for t in core.OBSERVER_INPUTS if t != topics.CLOCK]
+        # the named consumers: each node's own report of its matched endpoints, and ours
+        need = {L.OBSERVER: ([full(t) for t in core.OBSERVER_INPUTS if t != topics.CLOCK],
+                             [full(topics.NAV_ODOMETRY)])}
+        for n in nodes[1:]:
+            need[n] = ([full(topics.NAV_ODOMETRY)], [])
 
         def missing() -> list[str]:
-            rep = reports.get(node_name) or {}
-            miss = [f"{node_name} subscription {t}" for t in need_sub if (rep.get("sub") or {}).get(t, 0) < 1]
-            if (rep.get("pub") or {}).get(nav_full, 0) < 1:
-                miss.append(f"{node_name} publisher {nav_full}")
+            miss = []
+            for n in nodes:
+                rep = reports.get(n)
+                if rep is None:
+                    miss.append(f"{n} (no graph/matched report)")
+                    continue
+                want_sub, want_pub = need[n]
+                miss += [f"{n} subscription {t}" for t in set(want_sub) | set(rep["sub"])
+                         if rep["sub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
+                miss += [f"{n} publisher {t}" for t in set(want_pub) | set(rep["pub"])
+                         if rep["pub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
             miss += [f"our writer {t}" for t, p in pubs.items() if p.get_subscription_count() < 1]
-            if sub.get_publisher_count() < 1:
-                miss.append(f"our reader {nav_full}")
+            miss += [f"our reader {t}" for t, r in subs.items() if r.get_publisher_count() < 1]
             return miss
 
         wait(lambda: not missing(), args.connect_timeout,
-             lambda: f"{node_name} not matched: " + ", ".join(missing()[:4]))
-        rep = reports[node_name]
-        others = [t for t in need_sub if rep["sub"].get(t, 0) > 1 or node.count_publishers(t) > 1]
-        if sub.get_publisher_count() > 1 or node.count_publishers(nav_full) > 1:
-            others.append(nav_full)
+             lambda: "not matched: " + ", ".join(missing()[:4]))
+        mine = [full(t) for t in inputs if t != topics.CLOCK]
+        others = [t for t in mine if node.count_publishers(t) > 1
+                  or any(reports[n]["sub"].get(t, 0) > 1 for n in nodes)]
+        others += [full(t) for t, r in subs.items() if node.count_publishers(full(t)) > 1]
         if others:   # a live graph on this domain would mix its messages with the recording's
             raise RerunFailed(f"another node publishes on {', '.join(others[:3])} in this ROS domain: "
                               "rerun on a free one (--domain-id N)")
+        nav = got[topics.NAV_ODOMETRY]
         for k, per in enumerate(periods):
+            if controllers:
+                for t, data in per.setpoints:
+                    pubs[t].publish(data)
             if per.clock is not None:
                 pubs[topics.CLOCK].publish(per.clock)
             for t, data in per.sensors:
                 pubs[t].publish(data)
-            wait(lambda: bool(got) and header_stamp_ns(bytes(got[-1])) >= per.stamp_ns, args.period_timeout,
-                 lambda: f"{node_name} did not answer period {k} (t = {per.stamp_ns / 1e9:.3f} s)")
-            if header_stamp_ns(bytes(got[-1])) != per.stamp_ns:
-                raise RerunFailed(f"{node_name} answered period {k} with stamp "
-                                  f"{header_stamp_ns(bytes(got[-1])) / 1e9:.3f} s, not {per.stamp_ns / 1e9:.3f} s")
-            for t, data in per.commands:
-                pubs[t].publish(data)
+            wait(lambda: bool(nav) and header_stamp_ns(bytes(nav[-1])) >= per.stamp_ns, args.period_timeout,
+                 lambda: f"{L.OBSERVER} did not answer period {k} (t = {per.stamp_ns / 1e9:.3f} s)")
+            if header_stamp_ns(bytes(nav[-1])) != per.stamp_ns:
+                raise RerunFailed(f"{L.OBSERVER} answered period {k} with stamp "
+                                  f"{header_stamp_ns(bytes(nav[-1])) / 1e9:.3f} s, not {per.stamp_ns / 1e9:.3f} s")
+            if controllers:   # their commands go to the observer; the next period waits for all
+                wait(lambda: all(len(got[t]) > k for t in core.CONTROLLER_OUTPUTS), args.period_timeout,
+                     lambda: "the controllers did not answer period " + f"{k}: " + ", ".join(
+                         t for t in core.CONTROLLER_OUTPUTS if len(got[t]) <= k))
+            else:
+                for t, data in per.commands:
+                    pubs[t].publish(data)
         procs.check()
     except R.NodeDied as exc:
         raise RerunFailed(str(exc)) from None
@@ -219,7 +269,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list) -> list[by
             except Exception:  # pragma: no cover
                 pass
         procs.stop_all(sigint_timeout=5.0)
-    return [bytes(g) for g in got]
+    return {t: [bytes(m) for m in v] for t, v in got.items()}
 
 
 def command_waits_expired(log: Path) -> int | None:
@@ -233,15 +283,20 @@ def command_waits_expired(log: Path) -> int | None:
     return int(found[-1]) if found else None
 
 
-def _write_mcap(path: Path, bag, ns: str, nav: list[bytes], meta: dict, params: dict) -> None:
+def _write_mcap(path: Path, bag, ns: str, outputs: dict, stamps: list[int], meta: dict, params: dict) -> None:
+    """The rerun's outputs: nav/odometry logged at its stamp, a controller topic's i-th message
+    at period i (as the original's recorder logs them, to within the clock race)."""
     from lauv_msgs_py.bag import BagWriter, header_stamp_ns
 
-    full = f"{ns}/{topics.NAV_ODOMETRY}"
-    info = bag.topics[full]
     with BagWriter(path) as w:
-        w.add_topic(full, info.type_name, info.qos_profiles)
-        for data in nav:
-            w.write(full, data, header_stamp_ns(data))
+        for t, msgs in outputs.items():
+            full = f"{ns}/{t}"
+            info = bag.topics.get(full)
+            w.add_topic(full, info.type_name if info else dict((a, b) for a, b, _ in topics.TOPIC_TABLE)[t],
+                        info.qos_profiles if info else None)
+            for i, data in enumerate(msgs):
+                log = header_stamp_ns(data) if t == topics.NAV_ODOMETRY else stamps[min(i, len(stamps) - 1)]
+                w.write(full, data, log)
         w.add_metadata("lauv_rerun", {k: json.dumps(v) for k, v in meta.items()})
         w.add_metadata("lauv_parameters", {n: json.dumps(p, sort_keys=True) for n, p in params.items()})
 
@@ -260,7 +315,7 @@ def rerun(args) -> int:
         return core.EXIT_BAD_INPUT
     t0 = time.monotonic()
     try:
-        nav = _feed(args, out, bag, ns, params, periods)
+        got = _feed(args, out, bag, ns, params, periods, nodes)
     except RerunFailed as exc:
         sys.stderr.write(f"{PROG}: error: {' '.join(str(exc).split())} (logs in {out}/)\n")
         code = 2 if "exited with code 2" in str(exc) else core.EXIT_FAILED   # a bad -p value
@@ -270,13 +325,13 @@ def rerun(args) -> int:
     if waits:
         sys.stderr.write(f"{PROG}: warning: the observer gave up waiting for a period's commands {waits} "
                          "times (command_wait_s): those periods are not reproduced exactly\n")
-    full = f"{ns}/{topics.NAV_ODOMETRY}"
-    original = [m.data for m in bag.iter_messages([full])]
-    diffs = compare(original, nav)
+    original = {t: [m.data for m in bag.iter_messages([f"{ns}/{t}"])] for t in got}
+    stamps = [p.stamp_ns for p in periods]
+    diffs = compare(original, got, stamps)
     code = core.exit_code(diffs)
     meta = {"source": str(Path(args.mcap).resolve()), "nodes": nodes, "overrides": args.overrides,
             "periods": len(periods)}
-    _write_mcap(out / "rerun.mcap", bag, ns, nav, meta, {n: params[n] for n in nodes})
+    _write_mcap(out / "rerun.mcap", bag, ns, got, stamps, meta, {n: params[n] for n in nodes})
     report = {**meta, "wall_s": round(wall, 3), "observer_command_waits_expired": waits, "identical": code == core.EXIT_SAME, "exit_code": code,
               "topics": diffs}
     (out / "rerun.json").write_text(json.dumps(report, indent=2) + "\n")
@@ -287,9 +342,8 @@ def rerun(args) -> int:
         fields = rundiff.format_field_diffs(diffs)
         if fields:
             print(fields)
-        d = diffs[topics.NAV_ODOMETRY]
-        print(f"{len(periods)} periods fed to {', '.join(nodes)} in {wall:.1f} s; nav/odometry CDR bytes identical "
-              f"in {d['bytes_identical']} of {d['paired']} paired messages; "
+        same = ", ".join(f"{t} {d['bytes_identical']}/{d['paired']}" for t, d in diffs.items())
+        print(f"{len(periods)} periods fed to {', '.join(nodes)} in {wall:.1f} s; CDR bytes identical: {same}; "
               + ("IDENTICAL to the original" if code == core.EXIT_SAME else f"DIFFERENT from the original (exit {code})")
               + f"; wrote {out}/rerun.mcap, {out}/rerun.json")
     return code

@@ -35,6 +35,9 @@ EXIT_DIFFERENT = 4
 
 #: --nodes names -> node names
 NODE_ALIASES = {"observer": L.OBSERVER}
+CONTROLLERS = (L.HEADING_CONTROLLER, L.PITCH_CONTROLLER, L.SPEED_CONTROLLER)
+#: the controllers' outputs compared (one message per period each)
+CONTROLLER_OUTPUTS = (*topics.ACTUATOR_TOPICS, *topics.CONTROL_STATE_TOPICS)
 #: input topics of the observer (relative names) and the outputs compared
 OBSERVER_SENSORS = (topics.SENSOR_GPS, topics.SENSOR_DVL, topics.SENSOR_DEPTH, topics.SENSOR_IMU)
 OBSERVER_INPUTS = (topics.CLOCK, *OBSERVER_SENSORS, *topics.ACTUATOR_TOPICS)
@@ -51,18 +54,16 @@ class RerunInputError(ValueError):
 
 
 def parse_nodes(text: str) -> list[str]:
-    """``observer[,controllers]`` -> node names; RerunInputError for an unknown or unsupported name."""
+    """``observer`` or ``observer,controllers`` -> node names; RerunInputError otherwise."""
     names = [w.strip() for w in str(text).split(",") if w.strip()]
     if not names:
         raise RerunInputError("--nodes: empty")
-    out = []
     for n in names:
-        if n == "controllers":
-            raise RerunInputError("--nodes controllers: not supported yet (only observer)")
-        if n not in NODE_ALIASES:
-            raise RerunInputError(f"--nodes: unknown node '{n}' (known: {', '.join(NODE_ALIASES)})")
-        out.append(NODE_ALIASES[n])
-    return out
+        if n not in ("observer", "controllers"):
+            raise RerunInputError(f"--nodes: unknown node '{n}' (observer, controllers)")
+    if "observer" not in names:
+        raise RerunInputError("--nodes controllers: needs observer too (observer,controllers)")
+    return [L.OBSERVER, *(CONTROLLERS if "controllers" in names else ())]
 
 
 def parse_override(text: str) -> tuple[str, str, object]:
@@ -85,6 +86,8 @@ def apply_overrides(params: dict, overrides) -> dict:
     otherwise rerun the original silently) and a number stays a number (int -> float allowed)."""
     out = copy.deepcopy(params)
     for node, key, val in overrides:
+        node = {"heading_controller": L.HEADING_CONTROLLER, "pitch_controller": L.PITCH_CONTROLLER,
+                "speed_controller": L.SPEED_CONTROLLER}.get(node, node)
         if node not in out:
             raise RerunInputError(f"-p {node}:{key}: node {node} has no recorded parameters")
         d = out[node]
@@ -124,12 +127,14 @@ class Period:
     clock: bytes | None = None                      # /clock t_k
     sensors: list = field(default_factory=list)     # (relative topic, bytes): gps, dvl, depth, imu
     commands: list = field(default_factory=list)    # (relative topic, bytes): the answers to nav k
+    setpoints: list = field(default_factory=list)   # (relative topic, bytes): published before /clock t_k
 
 
 def observer_periods(messages) -> list[Period]:
     """Periods of the observer's inputs from recorded ``messages``: (relative topic, header stamp
     or publish time ns, CDR bytes) in the file's log-time order. Period k: IMU k (by stamp);
-    /clock, GPS, DVL, depth with the same stamp; the k-th message of each actuator topic.
+    /clock, GPS, DVL, depth with the same stamp; the k-th message of each actuator topic; the
+    setpoints logged at t_{k-1} (k >= 1) or at 0 (k = 0), the controllers' input.
     RerunInputError when the recording has no IMU, a sensor stamp without an IMU of that stamp,
     or fewer commands than periods minus one (the last period's answer may be missing)."""
     imu = [(s, d) for t, s, d in messages if t == topics.SENSOR_IMU]
@@ -142,7 +147,17 @@ def observer_periods(messages) -> list[Period]:
     order = {t: i for i, t in enumerate(OBSERVER_SENSORS)}
     sensors: dict[int, list] = {}
     cmds = {t: [] for t in topics.ACTUATOR_TOPICS}
+    period_ns = periods[1].stamp_ns - periods[0].stamp_ns if len(periods) > 1 else 0
+    index = {p.stamp_ns: k for k, p in enumerate(periods)}
     for t, s, d in messages:
+        if t in topics.SETPOINT_TOPICS:
+            # the runner publishes period n's setpoints after the commands n-1, before /clock n:
+            # logged at t_{n-1} (n >= 1), at 0 for n = 0 (lauv_bringup.core.twin)
+            k = index.get(s)
+            if k is None:
+                raise RerunInputError(f"{t} logged at {s / 1e9:.3f} s, not at a period: not a lockstep recording")
+            periods[min(len(periods) - 1, k + 1 if s > 0 and period_ns else 0)].setpoints.append((t, d))
+            continue
         if t == topics.CLOCK:
             p = by_stamp.get(clock_ns(d))
             if p is not None and p.clock is None:
