@@ -314,12 +314,18 @@ def rerun(args) -> int:
         sys.stderr.write(f"{PROG}: error: {' '.join(str(exc).split())}\n")
         return core.EXIT_BAD_INPUT
     t0 = time.monotonic()
+
+    def _term(signum, frame):    # SIGTERM as SIGINT: the started nodes are stopped (exit 130)
+        raise KeyboardInterrupt
+
+    old_term = signal.signal(signal.SIGTERM, _term)
     try:
         got = _feed(args, out, bag, ns, params, periods, nodes)
     except RerunFailed as exc:
         sys.stderr.write(f"{PROG}: error: {' '.join(str(exc).split())} (logs in {out}/)\n")
-        code = 2 if "exited with code 2" in str(exc) else core.EXIT_FAILED   # a bad -p value
-        return code
+        return 2 if "exited with code 2" in str(exc) else core.EXIT_FAILED   # a bad -p value
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
     wall = time.monotonic() - t0
     waits = command_waits_expired(out / f"{L.OBSERVER}.log")
     if waits:
@@ -347,20 +353,3 @@ def rerun(args) -> int:
               + ("IDENTICAL to the original" if code == core.EXIT_SAME else f"DIFFERENT from the original (exit {code})")
               + f"; wrote {out}/rerun.mcap, {out}/rerun.json")
     return code
-
-
-def main(argv=None) -> int:
-    from lauv_bringup.cli import _Parser
-
-    p = _Parser(prog=PROG, description=__doc__.split("\n\n")[0])
-    add_arguments(p)
-    args = p.parse_args(argv)
-
-    def _term(signum, frame):
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, _term)
-    try:
-        return rerun(args)
-    except KeyboardInterrupt:
-        return 130
