@@ -1,13 +1,14 @@
 """``lauv rerun RUN.mcap --out DIR``: a lockstep run's recorded inputs fed, one period at a time,
-into a live observer started with the run's own parameters; its outputs recorded and compared
+into a live observer (and with ``--nodes observer,controllers`` the three controllers) started
+with the run's own parameters; their outputs recorded and compared
 with the original (docs/recording.md "lauv rerun"; the period plan and exit codes are
 ``lauv_bringup.core.rerun``, the comparison ``lauv_bringup.core.rundiff``).
 
-The node is started as ``lauv run`` starts it (``run.node_commands``: its parameter file under
+Each node is started as ``lauv run`` starts it (``run.node_commands``: its parameter file under
 ``DIR/params``, namespace and name), on the environment's ROS_DOMAIN_ID unless ``--domain-id``.
-Before the first period the feeder waits until the node reports (``graph/matched``) every input
-subscription and its nav/odometry publisher matched, and its own writers and reader matched:
-the named consumer, not any subscriber. No wall-clock pacing: each period waits for the node's
+Before the first period the feeder waits until each node reports (``graph/matched``) its
+endpoints matched (the observer: every input and nav/odometry by name), and its own writers
+and readers matched: the named consumers, not any subscriber. No wall-clock pacing: each period waits for the node's
 answer (stamp t_k), so the result does not depend on the machine's load.
 """
 from __future__ import annotations

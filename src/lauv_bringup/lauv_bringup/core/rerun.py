@@ -1,13 +1,16 @@
 """``lauv rerun``: replay a lockstep run's recorded inputs into a live node, one period at a time
 (pure: no rclpy; the ROS side is ``lauv_bringup.rerun``, docs/recording.md "lauv rerun").
 
-Node selection: ``--nodes observer`` (the only one so far). Its inputs, from the recording, are
+Node selection: ``--nodes observer`` or ``observer,controllers`` (:func:`parse_nodes`). The
+observer's inputs, from the recording, are
 grouped into periods k = 0..N by :func:`observer_periods`, in the graph's lockstep order
 (``lauv_bringup.core.twin``): for period k the feeder publishes /clock t_k, the GPS and DVL
 messages stamped t_k (applied by the observer with the batch of period k + 1,
 ``lauv_observer.core.batch``), depth k and IMU k; waits for nav/odometry stamped t_k; then
 publishes the commands of period k (the k-th message on each actuator topic: in lockstep every
 controller answers nav k with one command, applied by the observer at the estimate's time t_k).
+With the controllers the commands come from them instead, and the setpoints of period k
+(``Period.setpoints``) are published before /clock t_k, as the runner does.
 
 Parameters: the run's own (the MCAP's ``lauv_parameters`` record), changed by ``-p NODE:KEY:=VALUE``
 (:func:`parse_override`, :func:`apply_overrides`; KEY may be dotted for a nested parameter,
