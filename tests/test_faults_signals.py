@@ -68,7 +68,12 @@ def test_sigkill_mid_run(node, tmp_path, ros_domain):
     assert code == 1, err[-2000:]
     m = re.fullmatch(rf"lauv run: error: node {node} exited with code -9 at t=([0-9.]+) s: .*", last)
     assert m is not None, last
-    assert T_KILL <= float(m.group(1)) <= T_KILL + 1.0
+    if node == "lauv_recorder":
+        # not in the lockstep loop: the run goes on at its own rate until the runner's process
+        # check sees the death, so the bound is on wall time, not on simulated time
+        assert T_KILL <= float(m.group(1)) and stop_s <= 5.0, (m.group(1), stop_s)
+    else:
+        assert T_KILL <= float(m.group(1)) <= T_KILL + 1.0   # the lockstep graph waits for it
     assert "Traceback" not in err
     assert run.left_behind() == []
     reader, stamps = _truth(tmp_path / "out" / "run.mcap")

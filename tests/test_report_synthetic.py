@@ -95,7 +95,8 @@ def test_depth_not_exercised_is_null_and_top_level(synthetic, report):
     assert (rep["scenario"], rep["law"], rep["nav"]) == ("synthetic", "smc", "gps")
     close(rep["duration_s"], spec.duration_s)
     assert list(rep) == ["scenario", "law", "nav", "seed", "software_version", "duration_s",
-                         "heading", "pitch", "depth", "observer", "timing"]
+                         "heading", "pitch", "depth", "observer", "diagnostics", "diagnostics_worst", "timing"]
+    assert rep["diagnostics"] is None and rep["diagnostics_worst"] is None   # no /diagnostics recorded
 
 
 def test_depth_block_second_order(tmp_path):
