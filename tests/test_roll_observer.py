@@ -1,8 +1,8 @@
 """The observer's roll channel [phi, p, d] (lauv_observer.core.estimator): a roll held by a moment
-the model does not have (a turn's sway/yaw coupling, the fins) is estimated as measured. The
-former [phi, p] observer had no such term; with the metacentric stiffness z_g W / (Ixx - K_pdot)
-= 44 1/s^2 above its poles' product (12), its estimate settled at 1 - 44/12 = -2.7 times the
-true roll."""
+the model does not have (a turn's sway/yaw coupling, the fins) is estimated as measured. Without
+the disturbance state d, a Luenberger roll observer whose poles' product is below the
+metacentric stiffness z_g W / (Ixx - K_pdot) settles at (1 - stiffness / product) times the true
+roll, the wrong sign here (docs/metrics.md, the NEES section)."""
 from __future__ import annotations
 
 import math
