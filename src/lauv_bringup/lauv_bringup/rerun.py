@@ -275,13 +275,9 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
 
 def command_waits_expired(log: Path) -> int | None:
     """The observer's exit summary count "lockstep command waits expired N" (None if absent)."""
-    import re
+    from lauv_bringup.run import last_count
 
-    try:
-        found = re.findall(r"lockstep command waits expired (\d+)", log.read_text(errors="replace"))
-    except OSError:
-        return None
-    return int(found[-1]) if found else None
+    return last_count(log, r"lockstep command waits expired (\d+)")
 
 
 def _write_mcap(path: Path, bag, ns: str, outputs: dict, stamps: list[int], meta: dict, params: dict) -> None:

@@ -725,27 +725,27 @@ def write_metadata(path: Path, opts: RunOptions, params: dict, cmds: dict, confi
     path.write_text(json.dumps(records, indent=1, default=str))
 
 
-def simulator_timeouts(log: Path) -> int | None:
-    """The lockstep timeout count of the simulator's exit summary ("N lockstep timeouts")."""
+def last_count(log: Path, pattern: str) -> int | None:
+    """The integer of ``pattern``'s one group in its LAST match in a node's log (its exit
+    summary), or None if the log is missing or has no match."""
     import re
 
     try:
-        hits = re.findall(r"(\d+) lockstep timeouts", log.read_text(errors="replace"))
+        hits = re.findall(pattern, log.read_text(errors="replace"))
     except OSError:
         return None
     return int(hits[-1]) if hits else None
+
+
+def simulator_timeouts(log: Path) -> int | None:
+    """The lockstep timeout count of the simulator's exit summary ("N lockstep timeouts")."""
+    return last_count(log, r"(\d+) lockstep timeouts")
 
 
 def recorded_truth(log: Path) -> int | None:
     """truth/odometry messages written to run.mcap, from the recorder's exit summary
     ("<topic>: received N, written M")."""
-    import re
-
-    try:
-        hits = re.findall(r"truth/odometry: received \d+, written (\d+)", log.read_text(errors="replace"))
-    except OSError:
-        return None
-    return int(hits[-1]) if hits else None
+    return last_count(log, r"truth/odometry: received \d+, written (\d+)")
 
 
 def _progress_line(driver: _Driver, t0: float, duration: float) -> str:
