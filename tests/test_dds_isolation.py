@@ -103,32 +103,49 @@ def test_node_started_by_a_user_binds_loopback_only(ros_env, tmp_path, rclpy_con
         group.stop_all()
 
 
-def test_lauv_setpoint_binds_loopback_only(ros_env, tmp_path, rclpy_context):
-    """`lauv setpoint` (the CLI the issue caught multicasting on eth0), no settings of the user's."""
+def _started_and_received(ros_env, tmp_path, rclpy_context, msg_type, topic: str, qos, enough,
+                          timeout: float, *command: str):
+    """Start ``command`` (an executable in the venv and its arguments) with no discovery settings
+    of the user's, and receive ``topic`` on a peer until ``enough(got, process)``; returns
+    (group, process, got). The caller stops the group (``group.stop_all``)."""
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
-    from std_msgs.msg import Float64
-    from lauv_msgs_py.core import topics
-    from lauv_msgs_py.qos import qos_profile
 
     env = {k: v for k, v in ros_env.items() if k not in UNSET}
     group = ProcessGroup(env, tmp_path)
     peer = Node("isolation_peer", context=rclpy_context)
     got = []
     try:
-        peer.create_subscription(Float64, "/lauv/" + topics.SETPOINT_HEADING, got.append,
-                                 qos_profile(topics.QOS_SETPOINT))
-        p = group.start("lauv", "setpoint", "heading", "10", "--wait", "30", "--hold", "30")
-        from rclpy.executors import SingleThreadedExecutor
-
+        peer.create_subscription(msg_type, topic, got.append, qos)
+        p = group.start(*command)
         ex = SingleThreadedExecutor(context=rclpy_context)
         ex.add_node(peer)
-        assert wait_until(lambda: bool(got), 30.0, lambda: ex.spin_once(timeout_sec=0.05)), group.log(0)
+        ok = wait_until(lambda: enough(got, p), timeout, lambda: ex.spin_once(timeout_sec=0.05))
         ex.shutdown()
+    except BaseException:
+        group.stop_all()
+        raise
+    finally:
+        peer.destroy_node()
+    assert ok, group.log(0)
+    return group, p, got
+
+
+def test_lauv_setpoint_binds_loopback_only(ros_env, tmp_path, rclpy_context):
+    """`lauv setpoint` (the CLI the issue caught multicasting on eth0), no settings of the user's."""
+    from std_msgs.msg import Float64
+    from lauv_msgs_py.core import topics
+    from lauv_msgs_py.qos import qos_profile
+
+    group, p, got = _started_and_received(
+        ros_env, tmp_path, rclpy_context, Float64, "/lauv/" + topics.SETPOINT_HEADING,
+        qos_profile(topics.QOS_SETPOINT), lambda got, p: bool(got), 30.0,
+        "lauv", "setpoint", "heading", "10", "--wait", "30", "--hold", "30")
+    try:
         assert got[0].data == pytest.approx(0.17453292519943295)     # 10 deg, delivered
         bound = udp_bindings(p.pid)
         assert bound and beyond_loopback(bound) == [], f"bound beyond loopback: {bound}\n{group.log(0)}"
     finally:
-        peer.destroy_node()
         group.stop_all()
 
 
@@ -157,25 +174,14 @@ def test_lauv_run_and_its_nodes_bind_loopback_only(ros_env, tmp_path, rclpy_cont
     process it started hold UDP sockets on loopback only, while the graph runs and a peer on
     the domain receives its truth stream."""
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
     from lauv_msgs_py.core import topics
     from lauv_msgs_py.qos import qos_profile
 
-    env = {k: v for k, v in ros_env.items() if k not in UNSET}
-    group = ProcessGroup(env, tmp_path)
-    peer = Node("isolation_peer", context=rclpy_context)
-    got = []
+    group, p, got = _started_and_received(
+        ros_env, tmp_path, rclpy_context, Odometry, "/lauv/" + topics.TRUTH_ODOMETRY,
+        qos_profile(topics.QOS_STREAM), lambda got, p: len(got) >= 50 or p.poll() is not None, 120.0,
+        "lauv", "run", "ci_heading_depth", "--realtime", "--duration", "60", "--out", str(tmp_path / "run"))
     try:
-        peer.create_subscription(Odometry, "/lauv/" + topics.TRUTH_ODOMETRY, got.append,
-                                 qos_profile(topics.QOS_STREAM))
-        p = group.start("lauv", "run", "ci_heading_depth", "--realtime", "--duration", "60",
-                        "--out", str(tmp_path / "run"))
-        ex = SingleThreadedExecutor(context=rclpy_context)
-        ex.add_node(peer)
-        assert wait_until(lambda: len(got) >= 50 or p.poll() is not None, 120.0,
-                          lambda: ex.spin_once(timeout_sec=0.05)), group.log(0)
-        ex.shutdown()
         assert p.poll() is None and len(got) >= 50, group.log(0)
         pids = [p.pid, *_descendants(p.pid)]
         bound = {q: udp_bindings(q) for q in pids}
@@ -184,5 +190,4 @@ def test_lauv_run_and_its_nodes_bind_loopback_only(ros_env, tmp_path, rclpy_cont
         bad = {q: beyond_loopback(b) for q, b in bound.items() if beyond_loopback(b)}
         assert bad == {}, f"bound beyond loopback: {bad}\n{group.log(0)}"
     finally:
-        peer.destroy_node()
         group.stop_all(timeout=20.0)
