@@ -20,6 +20,12 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 os.environ.setdefault("LAUV_CONFIG_DIR", str(CONFIG))
 
+# the tests' own participants (and the children they start from os.environ) get the Fast DDS
+# profile of every LAUV entry point: user data over UDP loopback (lauv_msgs_py.core.dds)
+from lauv_msgs_py.core.dds import ensure_local_discovery  # noqa: E402
+
+ensure_local_discovery()
+
 # Domain ids 1..200 (Fast DDS port arithmetic allows up to 232); offset by pid so two suites
 # on one machine rarely collide.
 _domains = itertools.count()

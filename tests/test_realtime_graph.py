@@ -213,6 +213,7 @@ def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ro
     nav = np.array([(w, s, y, z) for w, s, y, z in data["nav"]], dtype=float)
     fig = stream_figures(nav[:, 0], data["imu"])             # as this test's subscriber saw it
     src = stream_figures(data["nav_src"])                    # as the observer published it
+    imu = stream_figures(data["imu"])                        # the sensors' stream the estimates answer
     rows = [(s, y, z, *data["truth"][int(s)]) for _, s, y, z in nav if int(s) in data["truth"]]
     est = np.array(rows, dtype=float)
     t = (est[:, 0] - t0_ns) * 1e-9
@@ -223,8 +224,9 @@ def test_realtime_graph_keeps_rate_estimate_and_control(start, load, ros_env, ro
     heading_end = math.degrees(abs(math.remainder(float(np.mean(est[end, 3])) - math.pi / 2, 2 * math.pi)))
     depth_end = float(np.max(np.abs(est[end, 4] - 2.0)))
     summary = (f"{start}/{load}: nav {fig['rate_hz']:.2f} Hz, ratio {fig['ratio']:.3f}, largest gap "
-               f"{fig['largest_gap_ms']:.1f} ms at this subscriber, {src['largest_gap_ms']:.1f} ms as "
-               f"published, yaw RMS {yaw_rms:.3f} deg, depth err {depth_err:.3f} m, "
+               f"{fig['largest_gap_ms']:.1f} ms at this subscriber ({fig['largest_gap_at_s']:.2f} s after the "
+               f"first), {src['largest_gap_ms']:.1f} ms as published ({src['largest_gap_at_s']:.2f} s), imu "
+               f"{imu['largest_gap_ms']:.1f} ms ({imu['largest_gap_at_s']:.2f} s after the first imu), yaw RMS {yaw_rms:.3f} deg, depth err {depth_err:.3f} m, "
                f"heading at end {heading_end:.2f} deg off, depth at end {depth_end:.3f} m off")
     print(summary)
     (tmp_path / "figures.txt").write_text(summary + "\n")

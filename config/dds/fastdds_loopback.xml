@@ -8,7 +8,9 @@
   transports to this profile:
   - UDPv4 restricted to 127.0.0.1 (every socket, input and output, bound to loopback),
     maxInitialPeersRange 32 as the rmw's LOCALHOST transport (participants per host and domain);
-  - shared memory for data between processes of this machine (as the built-in transports);
+  - no shared-memory transport: through it, a participant could stop receiving from every writer
+    for a few hundred milliseconds (docs/realtime.md, "Start-up stall"); data between the
+    processes of this machine goes over UDP loopback;
   - discovery by unicast to 127.0.0.1 (the initial peer), no multicast locator.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -19,15 +21,10 @@
       <maxInitialPeersRange>32</maxInitialPeersRange>
       <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
     </transport_descriptor>
-    <transport_descriptor>
-      <transport_id>lauv_shm</transport_id>
-      <type>SHM</type>
-    </transport_descriptor>
   </transport_descriptors>
   <participant profile_name="lauv_loopback" is_default_profile="true">
     <rtps>
       <userTransports>
-        <transport_id>lauv_shm</transport_id>
         <transport_id>lauv_udp_loopback</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import signal
 import sys
 import time
@@ -149,7 +148,6 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
     from lauv_bringup.core import bringup
     from lauv_msgs_py import matched
     from lauv_msgs_py.bag import header_stamp_ns, message_class
-    from lauv_msgs_py.core.paths import config_dir
     from lauv_msgs_py.qos import qos_for_topic
     from std_msgs.msg import String
 
@@ -158,11 +156,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
              for n in nodes]
     (out / "params").mkdir(exist_ok=True)
     cmds = R.node_commands(specs, out / "params", namespace=ns)
-    try:
-        cfg = config_dir()
-    except FileNotFoundError:
-        cfg = None
-    env = R.child_env(args.domain_id, cfg)
+    env = R.child_env(args.domain_id)
     procs = R.ProcessSet()
     ctx = None
     node = executor = None
@@ -176,8 +170,6 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
     try:
         for n in nodes:
             procs.start(R.NodeProcess(n, cmds[n], out / f"{n}.log", env))
-        if "FASTDDS_DEFAULT_PROFILES_FILE" in env:
-            os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
         ctx = Context()
         rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
                    signal_handler_options=SignalHandlerOptions.NO)

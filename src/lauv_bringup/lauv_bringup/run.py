@@ -597,19 +597,14 @@ class RunResult:
     samples: Timing | None = None   # the runner's raw wall-clock observations
 
 
-def child_env(domain_id: int | None, config: Path | None = None) -> dict:
-    """Environment of every child: DDS on localhost unless the user chose otherwise; with
-    Fast DDS, the quicker-discovery profile ``config/dds/fastdds_discovery.xml`` unless the
-    user set a profiles file."""
+def child_env(domain_id: int | None) -> dict:
+    """Environment of every child: DDS on localhost unless the user chose otherwise, with the
+    Fast DDS profile of :func:`lauv_msgs_py.core.dds.ensure_local_discovery`."""
     from lauv_msgs_py.core.dds import local_discovery_env
 
     env = local_discovery_env()
     if not env.get("RMW_IMPLEMENTATION", "").strip():
         env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
-    profile = None if config is None else config / "dds" / "fastdds_discovery.xml"
-    if (profile is not None and profile.is_file() and env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
-            and not env.get("FASTDDS_DEFAULT_PROFILES_FILE") and not env.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
-        env["FASTDDS_DEFAULT_PROFILES_FILE"] = str(profile)
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env["PYTHONUNBUFFERED"] = "1"
@@ -683,7 +678,7 @@ def prepare(opts: RunOptions) -> tuple[dict[str, list[str]], dict]:
          "nav": opts.scenario.nav, "seed": opts.scenario.seed, "lockstep": opts.lockstep,
          "speed_factor": opts.speed_factor, "commands": cmds, "parameters": params},
         sort_keys=False))
-    return cmds, child_env(opts.domain_id, config)
+    return cmds, child_env(opts.domain_id)
 
 
 def node_commands(specs: list[bringup.NodeSpec], params_dir: Path,
@@ -787,8 +782,6 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         from rclpy.context import Context
         from rclpy.signals import SignalHandlerOptions
 
-        if "FASTDDS_DEFAULT_PROFILES_FILE" in env:   # the runner's own participant too
-            os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE", env["FASTDDS_DEFAULT_PROFILES_FILE"])
         ctx = Context()
         dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
         from lauv_msgs_py.core.dds import ensure_local_discovery

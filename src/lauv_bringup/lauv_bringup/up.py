@@ -145,7 +145,7 @@ def up(args) -> int:
     except (bringup.BringupError, RunError, FileNotFoundError) as exc:
         sys.stderr.write(f"{prog}: error: {exc}\n")
         return getattr(exc, "exit_code", 2)
-    env = child_env(args.domain_id, config)
+    env = child_env(args.domain_id)
     stopping: list[int] = []
 
     def _stop(signum, frame):

@@ -15,14 +15,18 @@ def stream_figures(arrivals_s, reference_arrivals_s=None) -> dict:
 
     Returns ``count``, ``rate_hz`` (messages - 1 over the span from the first to the last),
     ``largest_gap_ms`` (largest interval between consecutive arrivals, from the first message
-    on) and, with a reference stream (e.g. the IMU the estimates answer), ``ratio``: messages
+    on), ``largest_gap_at_s`` (where it starts, s after the first message) and, with a reference stream (e.g. the IMU the estimates answer), ``ratio``: messages
     per reference message arriving in the same span."""
     a = np.sort(np.asarray(arrivals_s, dtype=float))
-    out = {"count": int(a.size), "rate_hz": None, "largest_gap_ms": None, "ratio": None}
+    out = {"count": int(a.size), "rate_hz": None, "largest_gap_ms": None, "largest_gap_at_s": None,
+           "ratio": None}
     if a.size >= 2:
         span = float(a[-1] - a[0])
         out["rate_hz"] = (a.size - 1) / span if span > 0 else None
-        out["largest_gap_ms"] = float(np.max(np.diff(a)) * 1e3)
+        d = np.diff(a)
+        i = int(np.argmax(d))
+        out["largest_gap_ms"] = float(d[i] * 1e3)
+        out["largest_gap_at_s"] = float(a[i] - a[0])
         if reference_arrivals_s is not None:
             r = np.asarray(reference_arrivals_s, dtype=float)
             n_ref = int(np.count_nonzero((r >= a[0]) & (r <= a[-1])))

@@ -5,15 +5,23 @@ default) multicasts discovery on every interface, LOCALHOST keeps discovery on l
 LAUV entry point calls :func:`ensure_local_discovery` before its first ``rclpy.init``, and every
 child process gets :func:`local_discovery_env`. An EMPTY value counts as unset (rmw treats it so).
 
-With Fast DDS (``RMW_IMPLEMENTATION`` unset or ``rmw_fastrtps*``), LOCALHOST alone still binds
-the participant's sockets on 0.0.0.0 (rmw_fastrtps_cpp adds a UDPv4 transport without an
-interface whitelist), so when the user set NEITHER a range NOR a Fast DDS profiles file
-(``FASTRTPS_DEFAULT_PROFILES_FILE``, read by Fast DDS 2.x; ``FASTDDS_DEFAULT_PROFILES_FILE``,
-Fast DDS 3.x), both profile variables point to ``config/dds/fastdds_loopback.xml`` (UDPv4 on
-127.0.0.1 only, shared memory, unicast discovery to 127.0.0.1) and the range becomes
-SYSTEM_DEFAULT, which leaves the transports to that profile: every socket is bound to loopback.
-Otherwise (another rmw, a profile of the user's, no config directory) the range becomes
-LOCALHOST. Multi-machine use is an explicit ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``.
+With Fast DDS (``RMW_IMPLEMENTATION`` unset or ``rmw_fastrtps*``) and no profiles file of the
+user's (``FASTRTPS_DEFAULT_PROFILES_FILE``, read by Fast DDS 2.x; ``FASTDDS_DEFAULT_PROFILES_FILE``,
+Fast DDS 3.x), both profile variables point to a profile of ``config/dds/``:
+
+- range unset: ``fastdds_loopback.xml`` (UDPv4 on 127.0.0.1 only, unicast discovery to
+  127.0.0.1, no shared memory) and the range becomes SYSTEM_DEFAULT, which leaves the transports
+  to that profile. LOCALHOST alone still binds the participant's sockets on 0.0.0.0
+  (rmw_fastrtps_cpp adds a UDPv4 transport without an interface whitelist), so with the
+  profile every socket is bound to loopback.
+- range LOCALHOST: ``fastdds_localhost.xml`` (the rmw's LOCALHOST transports and discovery, and
+  the participant's user data announced on UDPv4 127.0.0.1 only).
+
+Both keep user data off Fast DDS's shared-memory transport, through which a participant could
+stop receiving from every writer for a few hundred milliseconds (docs/realtime.md, "Start-up
+stall").
+Otherwise (another rmw, a profile of the user's, no config directory) the range becomes (or
+stays) LOCALHOST. Multi-machine use is an explicit ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``.
 """
 from __future__ import annotations
 
@@ -28,34 +36,42 @@ PROFILE_RANGE = "SYSTEM_DEFAULT"
 #: Fast DDS 2.x and 3.x names of the profiles-file variable
 PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
 PROFILE_NAME = "fastdds_loopback.xml"
+#: the profile with the range LOCALHOST (user data over UDP loopback)
+LOCALHOST_PROFILE_NAME = "fastdds_localhost.xml"
 
 
 def _blank(env: MutableMapping[str, str], key: str) -> bool:
     return not str(env.get(key, "")).strip()
 
 
-def loopback_profile() -> Path | None:
-    """``config/dds/fastdds_loopback.xml`` of :func:`lauv_msgs_py.core.paths.config_dir`, or None."""
+def loopback_profile(name: str = PROFILE_NAME) -> Path | None:
+    """``config/dds/<name>`` (default ``fastdds_loopback.xml``) of
+    :func:`lauv_msgs_py.core.paths.config_dir`, or None."""
     from .paths import config_dir
 
     try:
-        path = config_dir() / "dds" / PROFILE_NAME
+        path = config_dir() / "dds" / name
     except FileNotFoundError:
         return None
     return path if path.is_file() else None
 
 
 def ensure_local_discovery(env: MutableMapping[str, str] | None = None) -> str:
-    """Keep DDS on this machine in ``env`` (default ``os.environ``) unless the user chose a range
-    (a non-blank ``ROS_AUTOMATIC_DISCOVERY_RANGE``): the loopback profile with SYSTEM_DEFAULT
-    (Fast DDS, no profiles file of the user's), else LOCALHOST. Returns the range in force."""
+    """Keep DDS on this machine in ``env`` (default ``os.environ``): a blank range becomes the
+    loopback profile with SYSTEM_DEFAULT (Fast DDS, no profiles file of the user's), else
+    LOCALHOST; a range LOCALHOST gets the localhost profile (same conditions); any other range
+    the user chose is kept as it is (module doc). Returns the range in force."""
     env = os.environ if env is None else env
-    if not _blank(env, VARIABLE):
-        return env[VARIABLE]
     rmw = str(env.get("RMW_IMPLEMENTATION", "")).strip()
-    profile = None
-    if (not rmw or rmw.startswith("rmw_fastrtps")) and all(_blank(env, k) for k in PROFILE_VARIABLES):
-        profile = loopback_profile()
+    ours = (not rmw or rmw.startswith("rmw_fastrtps")) and all(_blank(env, k) for k in PROFILE_VARIABLES)
+    if not _blank(env, VARIABLE):
+        if ours and env[VARIABLE].strip() == LOCAL:
+            profile = loopback_profile(LOCALHOST_PROFILE_NAME)
+            if profile is not None:
+                for key in PROFILE_VARIABLES:
+                    env[key] = str(profile)
+        return env[VARIABLE]
+    profile = loopback_profile() if ours else None
     if profile is None:
         env[VARIABLE] = LOCAL
     else:
