@@ -18,7 +18,6 @@ from __future__ import annotations
 import sys
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from lauv_bringup.core import liveview as LV
@@ -26,6 +25,7 @@ from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import msgdef, topics
 from lauv_msgs_py.core.errors import ConversionError, ParameterError
 from lauv_msgs_py.core.topics import QosSpec
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import qos_profile
 
 NODE_NAME = "lauv_foxglove"
@@ -97,8 +97,7 @@ class FoxgloveBridge(Node):
                 "truth_frame": "child frame of odom for the simulator's true pose",
                 "nav_frame": "child frame of odom for the observer's estimate",
                 "diagnostics_topic": "diagnostic_msgs/DiagnosticArray topic passed through ('' = none)"}
-        values = {k: self.declare_parameter(k, v, ParameterDescriptor(description=desc[k], read_only=True)).value
-                  for k, v in LV.DEFAULTS.items()}
+        values = declare_table(self, {k: (v, desc[k], None, True) for k, v in LV.DEFAULTS.items()})
         return LV.BridgeConfig(**values)
 
     # ------------------------------------------------------------------ subscriptions

@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import rclpy
-from rcl_interfaces.msg import IntegerRange, FloatingPointRange, ParameterDescriptor
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.clock import Clock, ClockType
@@ -38,6 +37,7 @@ from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, msgdef
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, TRUTH_ODOMETRY, QosSpec
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import sensor_qos_spec
 
 NODE_NAME = lockstep.RECORDER
@@ -56,6 +56,23 @@ DEFAULTS = {
     "metadata_json": "",
     "lockstep": False,
 }
+
+#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
+_DESCRIPTIONS = {
+    "output": ("MCAP file written", None),
+    "extra_topics": ("more topics to record: names or globs separated by spaces or commas", None),
+    "record_all": ("also record every topic under the node namespace", None),
+    "compression": ("chunk compression: zstd, lz4 or none", None),
+    "chunk_size": ("uncompressed bytes per chunk", (1024, 64 * 2**20)),
+    "max_chunk_age_s": ("s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss", (0.01, 60.0)),
+    "queue_depth": ("subscription history depth, messages", (1, 100000)),
+    "discovery_period_s": ("s, graph poll period for extra topics", (0.05, 60.0)),
+    "lockstep": ("lockstep run: sensors/* subscribed reliable like every topic; false: best effort, so a "
+                 "best-effort (sensor-data QoS) driver is recorded too", None),
+    "metadata_file": ("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start", None),
+    "metadata_json": ("JSON string {record: {key: value}} stored as MCAP metadata at start", None),
+}
+PARAMS = {k: (DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _DESCRIPTIONS.items()}
 
 
 @dataclass(frozen=True)
@@ -196,41 +213,8 @@ class RecorderNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _read_parameters(self) -> RecorderConfig:
-        def d(desc, **kw):
-            return ParameterDescriptor(description=desc, read_only=True, **kw)
-        p = {}
-        p["output"] = self.declare_parameter("output", DEFAULTS["output"], d("MCAP file written")).value
-        p["extra_topics"] = self.declare_parameter(
-            "extra_topics", DEFAULTS["extra_topics"],
-            d("more topics to record: names or globs separated by spaces or commas")).value
-        p["record_all"] = self.declare_parameter(
-            "record_all", DEFAULTS["record_all"], d("also record every topic under the node namespace")).value
-        p["compression"] = self.declare_parameter(
-            "compression", DEFAULTS["compression"], d("chunk compression: zstd, lz4 or none")).value
-        p["chunk_size"] = self.declare_parameter(
-            "chunk_size", DEFAULTS["chunk_size"],
-            d("uncompressed bytes per chunk", integer_range=[IntegerRange(from_value=1024, to_value=64 * 2**20, step=1)])).value
-        p["max_chunk_age_s"] = self.declare_parameter(
-            "max_chunk_age_s", DEFAULTS["max_chunk_age_s"],
-            d("s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss",
-              floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0, step=0.0)])).value
-        p["queue_depth"] = self.declare_parameter(
-            "queue_depth", DEFAULTS["queue_depth"],
-            d("subscription history depth, messages", integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)])).value
-        p["discovery_period_s"] = self.declare_parameter(
-            "discovery_period_s", DEFAULTS["discovery_period_s"],
-            d("s, graph poll period for extra topics",
-              floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0, step=0.0)])).value
-        p["lockstep"] = self.declare_parameter(
-            "lockstep", DEFAULTS["lockstep"],
-            d("lockstep run: sensors/* subscribed reliable like every topic; false: best effort, so a "
-              "best-effort (sensor-data QoS) driver is recorded too")).value
-        mfile = self.declare_parameter(
-            "metadata_file", DEFAULTS["metadata_file"],
-            d("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start")).value
-        mjson = self.declare_parameter(
-            "metadata_json", DEFAULTS["metadata_json"],
-            d("JSON string {record: {key: value}} stored as MCAP metadata at start")).value
+        p = declare_table(self, PARAMS)
+        mfile, mjson = p["metadata_file"], p["metadata_json"]
         extras = tuple(t for t in str(p["extra_topics"]).replace(",", " ").split() if t)
         return RecorderConfig(output=p["output"], extra_topics=extras, record_all=p["record_all"],
                               compression=p["compression"], chunk_size=p["chunk_size"],

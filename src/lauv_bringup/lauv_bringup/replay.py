@@ -28,13 +28,13 @@ import time
 from dataclasses import dataclass, field
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.node_main import run_node
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
 
@@ -54,6 +54,21 @@ DEFAULTS = {
     "consumers": "",
     "partial": False,
 }
+#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
+_DESCRIPTIONS = {
+    "input": ("MCAP file to replay", None),
+    "rate": ("playback speed factor", (0.001, 1000.0)),
+    "loop": ("start again at the end", None),
+    "start_offset_s": ("s of the recording skipped", None),
+    "clock": ("publish /clock from the recording's log times", None),
+    "topics": ("only these topics: names or globs, space/comma separated", None),
+    "remap": ("from:=to pairs, space/comma separated", None),
+    "wait_for_subscribers_s": ("s (wall) to wait for a subscriber on every replayed topic before starting", None),
+    "consumers": ("node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
+                  "waits for, instead of any subscriber", None),
+    "partial": ("accept a truncated recording", None),
+}
+PARAMS = {k: (DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _DESCRIPTIONS.items()}
 
 
 class ReplayError(bagmod.BagError):
@@ -247,31 +262,7 @@ class ReplayNode(Node):
             + (" with /clock" if self.config.clock else "") + (" in a loop" if self.config.loop else ""))
 
     def _read_parameters(self) -> ReplayConfig:
-        def d(desc, **kw):
-            return ParameterDescriptor(description=desc, read_only=True, **kw)
-        v = {}
-        v["input"] = self.declare_parameter("input", DEFAULTS["input"], d("MCAP file to replay")).value
-        v["rate"] = self.declare_parameter(
-            "rate", DEFAULTS["rate"], d("playback speed factor",
-                                        floating_point_range=[FloatingPointRange(from_value=0.001, to_value=1000.0, step=0.0)])).value
-        v["loop"] = self.declare_parameter("loop", DEFAULTS["loop"], d("start again at the end")).value
-        v["start_offset_s"] = self.declare_parameter(
-            "start_offset_s", DEFAULTS["start_offset_s"], d("s of the recording skipped")).value
-        v["clock"] = self.declare_parameter(
-            "clock", DEFAULTS["clock"], d("publish /clock from the recording's log times")).value
-        v["topics"] = self.declare_parameter(
-            "topics", DEFAULTS["topics"], d("only these topics: names or globs, space/comma separated")).value
-        v["remap"] = self.declare_parameter(
-            "remap", DEFAULTS["remap"], d("from:=to pairs, space/comma separated")).value
-        v["wait_for_subscribers_s"] = self.declare_parameter(
-            "wait_for_subscribers_s", DEFAULTS["wait_for_subscribers_s"],
-            d("s (wall) to wait for a subscriber on every replayed topic before starting")).value
-        v["consumers"] = self.declare_parameter(
-            "consumers", DEFAULTS["consumers"],
-            d("node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
-              "waits for, instead of any subscriber")).value
-        v["partial"] = self.declare_parameter(
-            "partial", DEFAULTS["partial"], d("accept a truncated recording")).value
+        v = declare_table(self, PARAMS)
         split = lambda s: tuple(x for x in str(s).replace(",", " ").split() if x)  # noqa: E731
         try:
             remaps = tuple(parse_remaps(split(v["remap"])))

@@ -24,12 +24,10 @@ from __future__ import annotations
 from typing import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
 from .core import diagnostics as D
-from .core.errors import ParameterError
 from .core.topics import QOS_DIAGNOSTICS
+from .parameters import declare_table
 from .qos import qos_profile
 
 _DESCRIPTIONS = {
@@ -47,14 +45,9 @@ _DESCRIPTIONS = {
 def declare_params(node, node_name: str | None = None) -> D.DiagnosticsParams:
     """Declare ``diagnostics.<field>`` of ``node`` (read-only) and return them validated."""
     name = node_name or node.get_name()
-    values = {}
-    for key, default in D.param_defaults(name).items():
-        desc = ParameterDescriptor(description=_DESCRIPTIONS[key.split(".", 1)[1]], read_only=True)
-        try:
-            values[key] = node.declare_parameter(key, default, desc).value
-        except (InvalidParameterTypeException, InvalidParameterValueException) as e:
-            raise ParameterError(key, "(override)", str(e).replace("\n", " ")) from None
-    return D.params_from(values)
+    table = {key: (default, _DESCRIPTIONS[key.split(".", 1)[1]], None, True)
+             for key, default in D.param_defaults(name).items()}
+    return D.params_from(declare_table(node, table))
 
 
 def to_message(status: D.Status, stamp) -> DiagnosticArray:

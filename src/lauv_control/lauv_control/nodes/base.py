@@ -33,9 +33,8 @@ import math
 import time
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from nav_msgs.msg import Odometry
@@ -48,6 +47,7 @@ from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.rejections import Rejections
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals
@@ -61,16 +61,13 @@ from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode,
 LOCKSTEP_INPUT_WAIT_S = 2.0
 
 
-def frange(lo: float, hi: float):
-    return [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
-
-
-#: parameters every controller node has: name -> (default, description, range, read_only)
+#: parameters every controller node has: name -> (default, description, (lo, hi) or None,
+#: read_only), declared by lauv_msgs_py.parameters.declare_table
 BASE_PARAMS = {
     "lockstep": (False, "one command per nav/odometry message (issue 7 lockstep protocol)", None, True),
     "control_rate_hz": (50.0, "without lockstep: stale-policy watchdog rate, Hz (ROS time); the "
                         "nominal period is also the dt of a first or out-of-range stamp step",
-                        frange(0.1, 1000.0), True),
+                        (0.1, 1000.0), True),
     "stale_hold_s": (0.5, "newest fresh estimate older than this (s, by its stamp): hold the last "
                      "command (see lauv_control.core.stale)", None, False),
     "stale_timeout_s": (2.0, "newest fresh estimate older than this (s): fins neutral, propeller "
@@ -100,14 +97,7 @@ class ControllerNode(Node):
     def __init__(self, name: str, params: dict, **kwargs):
         super().__init__(name, **kwargs)
         self.param_table = {**BASE_PARAMS, **params}
-        for pname, (default, desc, rng, ro) in self.param_table.items():
-            d = ParameterDescriptor(description=desc, read_only=ro)
-            if rng is not None:
-                d.floating_point_range = rng
-            try:
-                self.declare_parameter(pname, default, d)
-            except (InvalidParameterValueException, InvalidParameterTypeException) as e:
-                raise ParameterError(pname, "(override)", str(e).replace("\n", " ")) from None
+        declare_table(self, self.param_table)
         v = self.values()
         try:
             self.vehicle = vehicle_from_parameter(v["vehicle_file"])

@@ -16,12 +16,12 @@ from lauv_msgs_py.qos import qos_profile
 from ..core import internals, step
 from ..core.controller import AttitudeController
 from .attitude import AttitudeNode, attitude_params
-from .base import frange, run_node
+from .base import run_node
 
 NODE_NAME = lockstep.HEADING_CONTROLLER
 PARAMS = attitude_params("heading")
 PARAMS["heading_max_abs_deg"] = (720.0, "largest accepted |heading setpoint|, deg (accepted ones are "
-                                 "wrapped); see lauv_control.core.setpoints", frange(180.0, 1.0e6), False)
+                                 "wrapped); see lauv_control.core.setpoints", (180.0, 1.0e6), False)
 
 
 class HeadingNode(AttitudeNode):

@@ -16,10 +16,10 @@ from ..core import internals
 from ..core.config import speed_gains_from, speed_param_defaults
 from ..core.speed import SpeedController
 from ..core.stale import check_stale_rpm
-from .base import ControllerNode, frange, run_node
+from .base import ControllerNode, run_node
 
 NODE_NAME = lockstep.SPEED_CONTROLLER
-PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", frange(0.1, 5.0), False),
+PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", (0.1, 5.0), False),
           "stale_rpm": (0.0, "propeller command while the estimate is stale (NEUTRAL), rpm in "
                         "[0, rpm_max]; 0 lets the positively buoyant vehicle float up", None, False)}
 for _k, _v in speed_param_defaults().items():

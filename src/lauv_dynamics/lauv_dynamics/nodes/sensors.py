@@ -27,6 +27,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from lauv_msgs_py import converters, diagnostics
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
@@ -37,11 +38,10 @@ from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
 from ..core import sensors as S
-from .simulator import declare_all
 
 NAME = lockstep.SENSORS
 _D = math.pi / 180.0
-# name: (default, description, (lo, hi) or None, read_only)
+# name: (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
 PARAMS = {
     "lockstep": (False, "lockstep protocol flag (no effect: output is always driven by truth)", None, True),
     "seed": (0, "seed of the sensor noise generator", (0, 2**31 - 1), True),
@@ -84,7 +84,7 @@ class SensorsNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        v = declare_all(self, PARAMS)
+        v = declare_table(self, PARAMS)
         self.sp = sensor_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"], alt_m=0.0)
         self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])

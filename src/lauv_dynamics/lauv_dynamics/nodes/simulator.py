@@ -39,8 +39,7 @@ import numpy as np
 import rclpy
 import rclpy.exceptions
 import rclpy.logging
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -48,6 +47,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, UInt64
 
 from lauv_msgs_py import converters, diagnostics
+from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
@@ -63,7 +63,7 @@ from ..core.simulator import SimulatorCore
 NAME = lockstep.SIMULATOR
 
 _BIG = 1.0e9
-# name: (default, description, (lo, hi) or None, read_only)
+# name: (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
 PARAMS = {
     "vehicle_file": ("", "vehicle YAML (config/lauv.yaml format); '' = config/lauv.yaml itself", None, True),
     "control_rate_hz": (50.0, "control/publish rate: /clock and truth/odometry per period, Hz", (1.0, 1000.0), True),
@@ -97,30 +97,12 @@ PARAMS = {
 }
 
 
-def _descriptor(name, default, desc, rng, ro) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=desc, read_only=ro)
-    if rng is not None and isinstance(default, float):
-        d.floating_point_range = [FloatingPointRange(from_value=float(rng[0]), to_value=float(rng[1]))]
-    elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
-        d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]))]
-    return d
-
-
-def declare_all(node: Node, table: dict) -> dict:
-    """Declare every parameter of ``table`` with its descriptor; return name -> value."""
-    out = {}
-    for name, (default, desc, rng, ro) in table.items():
-        node.declare_parameter(name, default, _descriptor(name, default, desc, rng, ro))
-        out[name] = node.get_parameter(name).value
-    return out
-
-
 class SimulatorNode(Node):
     """Holds the plant state; a simulation thread steps it and publishes truth and /clock."""
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        v = declare_all(self, PARAMS)
+        v = declare_table(self, PARAMS)
         self.cfg = v
         self.p_nominal = vehicle_from_parameter(v["vehicle_file"])
         self.core = SimulatorCore(v, self.p_nominal)
