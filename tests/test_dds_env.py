@@ -61,7 +61,7 @@ def test_profiles_keep_user_data_off_shared_memory():
 
 
 def test_child_env_of_lauv_run_is_local_when_the_variable_is_empty(monkeypatch):
-    from lauv_bringup.run import child_env
+    from lauv_bringup.processes import child_env
 
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
     monkeypatch.setenv("RMW_IMPLEMENTATION", "")

@@ -61,7 +61,7 @@ def test_every_node_exits_0_on_signals(rclpy_context, ros_env, tmp_path):
     from rclpy.node import Node
     from std_msgs.msg import String
 
-    from lauv_bringup.run import simulator_timeouts
+    from lauv_bringup.processes import simulator_timeouts
     from lauv_bringup.synthetic import write_synthetic_run
     from lauv_msgs_py import matched
     from lauv_msgs_py.bag import BagReader

@@ -11,7 +11,8 @@ import pytest
 from conftest import tagged_processes
 
 from lauv_bringup.core.scenario import NODES, load_scenario
-from lauv_bringup.run import NodeDied, RunOptions, run
+from lauv_bringup.processes import NodeDied
+from lauv_bringup.run import RunOptions, run
 
 pytestmark = pytest.mark.ros
 
@@ -77,7 +78,7 @@ def test_sigint_to_the_runner_stops_everything_with_130(short, tmp_path, ros_dom
     import signal
     import threading
 
-    from lauv_bringup.run import Interrupted
+    from lauv_bringup.processes import Interrupted
 
     tag = uuid.uuid4().hex
     monkeypatch.setenv("LAUV_TEST_TAG", tag)

@@ -5,7 +5,7 @@ import struct
 import numpy as np
 import pytest
 
-from lauv_bringup.run import Timing, _stamp, latency_stats, lockstep_breakdown
+from lauv_bringup.core.rtstats import Timing, header_stamp, latency_stats, lockstep_breakdown
 
 pytestmark = pytest.mark.unit
 
@@ -66,4 +66,4 @@ def test_lockstep_breakdown_known_answer():
 
 def test_header_stamp_from_cdr():
     raw = b"\x00\x01\x00\x00" + struct.pack("<iI", 12, 340_000_000) + b"\x00" * 8
-    assert _stamp(raw) == pytest.approx(12.34)
+    assert header_stamp(raw) == pytest.approx(12.34)

@@ -19,7 +19,7 @@ Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_br
   - sensor-to-actuator latency p50/p90/p99/max, from DDS source timestamps: from the simulator
     publishing the true state of t_k to the heading controller publishing the rudder command
     computed from the estimate of t_k (through the sensors' IMU sample and the observer's
-    estimate, both stamped t_k), and the three hops (``lauv_bringup.run.source_latency``);
+    estimate, both stamped t_k), and the three hops (``lauv_bringup.core.rtstats.source_latency``);
   - control period jitter p99 (|interval - 20 ms| of the rudder commands' arrival times);
   - ``cpu_share``: each node's CPU seconds over the graph's wall seconds (1.0 = one core).
 - ``realtime_idle_fifo`` and ``realtime_busy_loop_fifo``: the same with the sensor-to-actuator

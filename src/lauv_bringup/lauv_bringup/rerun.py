@@ -144,6 +144,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
+    from lauv_bringup import processes as P
     from lauv_bringup import run as R
     from lauv_bringup.core import bringup
     from lauv_msgs_py import matched
@@ -156,8 +157,8 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
              for n in nodes]
     (out / "params").mkdir(exist_ok=True)
     cmds = R.node_commands(specs, out / "params", namespace=ns)
-    env = R.child_env(args.domain_id)
-    procs = R.ProcessSet()
+    env = P.child_env(args.domain_id)
+    procs = P.ProcessSet()
     ctx = None
     node = executor = None
     inputs = [t for t in core.OBSERVER_INPUTS if not (controllers and t in topics.ACTUATOR_TOPICS)]
@@ -169,7 +170,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
     full = lambda t: t if t.startswith("/") else f"{ns}/{t}"   # noqa: E731
     try:
         for n in nodes:
-            procs.start(R.NodeProcess(n, cmds[n], out / f"{n}.log", env))
+            procs.start(P.NodeProcess(n, cmds[n], out / f"{n}.log", env))
         ctx = Context()
         rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
                    signal_handler_options=SignalHandlerOptions.NO)
@@ -249,7 +250,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
                 for t, data in per.commands:
                     pubs[t].publish(data)
         procs.check()
-    except R.NodeDied as exc:
+    except P.NodeDied as exc:
         raise RerunFailed(str(exc)) from None
     finally:
         if ctx is not None:
@@ -267,7 +268,7 @@ def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: lis
 
 def command_waits_expired(log: Path) -> int | None:
     """The observer's exit summary count "lockstep command waits expired N" (None if absent)."""
-    from lauv_bringup.run import last_count
+    from lauv_bringup.processes import last_count
 
     return last_count(log, r"lockstep command waits expired (\d+)")
 

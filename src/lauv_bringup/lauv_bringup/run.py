@@ -28,15 +28,11 @@ command computed from that estimate. The same three hops are reported separately
 from __future__ import annotations
 
 import math
-import os
-import shutil
 import signal
-import struct
-import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -45,180 +41,15 @@ import yaml
 from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import topics
 from lauv_bringup.core import bringup
+from lauv_bringup.core.rtstats import Timing, header_stamp, latency_stats, lockstep_breakdown
+from lauv_bringup.processes import (BadInput, Interrupted, NodeProcess, ProcessSet, RunError,
+                                    child_env, find_executable, log_tail, recorded_truth,
+                                    simulator_timeouts)
 from lauv_bringup.core.scenario import NODES, Scenario, ScenarioError, event_step
 from lauv_bringup import graph as graphspec
 from lauv_bringup.provenance import software_version
 
 NAMESPACE = topics.DEFAULT_NAMESPACE
-#: order in which nodes are stopped: the start order (the recorder last, so it records everything in flight)
-STOP_ORDER = L.NODES
-
-
-class RunError(Exception):
-    """A run failed; ``str()`` is the one-line reason, ``exit_code`` the process exit code."""
-
-    exit_code = 1
-
-
-class BadInput(RunError):
-    """Bad input found before any process was started (exit code 2)."""
-
-    exit_code = 2
-
-
-class Interrupted(RunError):
-    """SIGINT/SIGTERM to the runner: every node was stopped (exit code 130, as a shell expects)."""
-
-    exit_code = 130
-
-
-class NodeDied(RunError):
-    """A node process exited while the run needed it."""
-
-    def __init__(self, node: str, code: int, tail: str, t_sim: float | None):
-        self.node, self.code, self.tail = node, code, tail
-        when = f" at t={t_sim:.2f} s" if t_sim is not None else " during start-up"
-        super().__init__(f"node {node} exited with code {code}{when}: {tail or '(empty log)'}")
-
-
-# ----------------------------------------------------------------------------- processes
-
-
-def find_executable(exe: str) -> str:
-    """Console script ``exe`` next to the running Python (the venv), else on PATH."""
-    here = Path(sys.executable).parent / exe
-    if here.is_file() and os.access(here, os.X_OK):
-        return str(here)
-    found = shutil.which(exe)
-    if found is None:
-        raise RunError(f"executable '{exe}' not found next to {sys.executable} or on PATH "
-                       "(is the package installed? run `make setup`)")
-    return found
-
-
-def log_tail(path: Path, lines: int = 3, width: int = 400) -> str:
-    """The last non-empty lines of a log, joined by ' | ' on one line."""
-    try:
-        with open(path, "rb") as f:
-            f.seek(0, os.SEEK_END)
-            size = f.tell()
-            f.seek(max(0, size - 8192))
-            text = f.read().decode(errors="replace")
-    except OSError:
-        return ""
-    rows = [r.strip() for r in text.splitlines() if r.strip()]
-    out = " | ".join(rows[-lines:])
-    return out if len(out) <= width else "..." + out[-width:]
-
-
-_SETPRIV = shutil.which("setpriv")
-
-
-class NodeProcess:
-    """One child process with its log file; started in its own session."""
-
-    def __init__(self, name: str, cmd: list[str], log_path: Path, env: dict):
-        self.name = name
-        self.cmd = cmd
-        self.log_path = log_path
-        self.env = env
-        self.popen: subprocess.Popen | None = None
-        self._log = None
-
-    def start(self) -> None:
-        self._log = open(self.log_path, "wb")
-        cmd = self.cmd
-        if _SETPRIV is not None:
-            cmd = [_SETPRIV, "--pdeathsig", "KILL", "--", *cmd]
-        self.popen = subprocess.Popen(cmd, env=self.env, stdin=subprocess.DEVNULL,
-                                      stdout=self._log, stderr=subprocess.STDOUT,
-                                      start_new_session=True)
-
-    @property
-    def pid(self) -> int | None:
-        return None if self.popen is None else self.popen.pid
-
-    def poll(self) -> int | None:
-        return None if self.popen is None else self.popen.poll()
-
-    def signal(self, sig: int) -> None:
-        if self.popen is not None and self.popen.poll() is None:
-            try:
-                os.killpg(self.popen.pid, sig)
-            except ProcessLookupError:
-                pass
-
-    def close(self) -> None:
-        if self._log is not None:
-            self._log.close()
-            self._log = None
-
-
-class ProcessSet:
-    """The run's child processes: start, watch, stop (SIGINT -> SIGTERM -> SIGKILL)."""
-
-    def __init__(self):
-        self.procs: dict[str, NodeProcess] = {}
-        self.stop_notes: list[str] = []
-
-    def start(self, proc: NodeProcess) -> None:
-        self.procs[proc.name] = proc
-        proc.start()
-
-    def check(self, t_sim: float | None = None) -> None:
-        """Raise NodeDied for the first node that has exited."""
-        for p in self.procs.values():
-            code = p.poll()
-            if code is not None:
-                raise NodeDied(p.name, code, log_tail(p.log_path), t_sim)
-
-    def cpu_seconds(self) -> dict[str, float]:
-        """User + system CPU time of each live child so far (Linux /proc), s."""
-        tick = os.sysconf("SC_CLK_TCK")
-        out = {}
-        for name, p in self.procs.items():
-            try:
-                fields = Path(f"/proc/{p.pid}/stat").read_text().rsplit(")", 1)[1].split()
-                out[name] = (int(fields[11]) + int(fields[12])) / tick
-            except (OSError, IndexError, ValueError, TypeError):
-                continue
-        return out
-
-    def pids(self) -> list[int]:
-        return [p.pid for p in self.procs.values() if p.pid is not None]
-
-    def stop(self, names=None, sigint_timeout: float = 10.0, sigterm_timeout: float = 3.0) -> None:
-        """Stop ``names`` (default all), each group SIGINT, wait, SIGTERM, wait, SIGKILL."""
-        group = [self.procs[n] for n in (names or list(self.procs)) if n in self.procs]
-        for sig, timeout in ((signal.SIGINT, sigint_timeout), (signal.SIGTERM, sigterm_timeout),
-                             (signal.SIGKILL, 5.0)):
-            alive = [p for p in group if p.poll() is None]
-            if not alive:
-                break
-            if sig != signal.SIGINT:
-                self.stop_notes.append(
-                    f"{', '.join(p.name for p in alive)} needed {signal.Signals(sig).name}")
-            for p in alive:
-                p.signal(sig)
-            deadline = time.monotonic() + timeout
-            for p in alive:
-                try:
-                    p.popen.wait(max(0.01, deadline - time.monotonic()))
-                except subprocess.TimeoutExpired:
-                    pass
-        for p in group:
-            if p.popen is not None and p.popen.poll() is None:  # pragma: no cover - last resort
-                p.signal(signal.SIGKILL)
-                p.popen.wait()
-            p.close()
-
-    def stop_all(self, **kw) -> None:
-        order = [n for n in STOP_ORDER if n in self.procs]
-        order += [n for n in self.procs if n not in order]
-        rec = [n for n in order if n == L.RECORDER]
-        self.stop([n for n in order if n not in rec], **kw)
-        if rec:
-            self.stop(rec, **kw)
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -247,135 +78,6 @@ def check_out_dir(out: Path) -> Path:
 
 
 # ----------------------------------------------------------------------------- the runner node
-
-
-def _stamp(raw: bytes) -> float:
-    """Header stamp of a CDR-serialised message whose first field is std_msgs/Header."""
-    sec, nsec = struct.unpack_from("<iI", raw, 4)
-    return sec + 1e-9 * nsec
-
-
-@dataclass
-class Timing:
-    """Wall-clock observations of the runner (perf_counter seconds)."""
-
-    truth: list = field(default_factory=list)       # (wall, stamp)
-    imu: list = field(default_factory=list)         # (wall, stamp)
-    nav: list = field(default_factory=list)         # wall
-    actuators: tuple = field(default_factory=lambda: ([], [], []))  # wall, per actuator topic
-    #: DDS source timestamps (writer's system clock at publish, s) when paced: topic -> list of
-    #: (source, stamp) for truth, imu and nav; (source,) for rudder
-    src: dict = field(default_factory=lambda: {"truth": [], "imu": [], "nav": [], "rudder": []})
-    acks: int = 0
-    t_start_wall: float = 0.0   # first truth message
-    t_end_wall: float = 0.0     # end reached
-    t_start_sim: float = 0.0
-    t_end_sim: float = 0.0
-
-
-def latency_stats(timing: Timing, period_s: float) -> dict:
-    """Rudder arrival jitter p99 (ms: 99th percentile of |interval - control period| of the
-    runner's arrivals; not the report's ``control_period_jitter_ms_p99``, which is computed
-    from the recorded log times), sensor-to-actuator latency p50/p99 (ms) and the
-    nav/odometry stream's rate, largest gap (from the first estimate on) and messages per IMU
-    message (``core.rtstats.stream_figures``), all from the runner's wall-clock arrivals."""
-    import numpy as np
-
-    out = {"rudder_arrival_jitter_ms_p99": None, "sensor_to_actuator_latency_ms_p50": None,
-           "sensor_to_actuator_latency_ms_p99": None, "samples": 0}
-    rud = np.asarray(timing.actuators[0], dtype=float)
-    if rud.size > 10:
-        d = np.diff(rud)
-        out["rudder_arrival_jitter_ms_p99"] = float(np.percentile(np.abs(d - period_s), 99) * 1e3)
-        out["control_period_ms_mean"] = float(d.mean() * 1e3)
-    if len(timing.nav) > 10:
-        from lauv_bringup.core.rtstats import stream_figures
-
-        nf = stream_figures(timing.nav, [w for w, _ in timing.imu] if timing.imu else None)
-        out["nav_rate_hz"] = nf["rate_hz"]
-        out["nav_largest_gap_ms"] = nf["largest_gap_ms"]
-        out["nav_per_imu"] = nf["ratio"]
-    if len(timing.src["nav"]) > 10:
-        from lauv_bringup.core.rtstats import stream_figures
-
-        # the stream as the observer published it (DDS source timestamps): no subscriber's delay
-        out["nav_largest_gap_ms_published"] = stream_figures([w for w, _ in timing.src["nav"]])["largest_gap_ms"]
-    out.update(source_latency(timing.src))
-    return out
-
-
-def _pct(a, q: float) -> float:
-    import numpy as np
-
-    return float(np.percentile(a, q) * 1e3)
-
-
-def source_latency(src: dict) -> dict:
-    """Sensor-to-actuator latency (ms, p50/p90/p99/max) and its three hops (p50/p99) from DDS
-    source timestamps (module doc): truth k -> imu stamped t_k (sensors), imu -> nav stamped
-    t_k (observer), nav -> the first rudder command published after it (heading controller).
-    Periods whose imu or estimate never arrived are left out (the rates say so)."""
-    import numpy as np
-
-    out = {"sensor_to_actuator_latency_ms_p50": None, "sensor_to_actuator_latency_ms_p99": None,
-           "samples": 0}
-    if min(len(src["truth"]), len(src["imu"]), len(src["nav"]), len(src["rudder"])) <= 10:
-        return out
-    by = {}
-    for name in ("truth", "imu", "nav"):
-        a = np.asarray(src[name], dtype=float)
-        by[name] = {round(st * 1e6): w for w, st in a}     # stamp (us) -> source time
-    rud = np.sort(np.asarray(src["rudder"], dtype=float))
-    keys = sorted(set(by["truth"]) & set(by["imu"]) & set(by["nav"]))
-    if not keys:
-        return out
-    tr = np.array([by["truth"][k] for k in keys])
-    im = np.array([by["imu"][k] for k in keys])
-    nv = np.array([by["nav"][k] for k in keys])
-    i = np.searchsorted(rud, nv, side="left")
-    ok = i < rud.size
-    lat = rud[i[ok]] - tr[ok]
-    if not lat.size:
-        return out
-    out.update({
-        "sensor_to_actuator_latency_ms_p50": _pct(lat, 50),
-        "sensor_to_actuator_latency_ms_p90": _pct(lat, 90),
-        "sensor_to_actuator_latency_ms_p99": _pct(lat, 99),
-        "sensor_to_actuator_latency_ms_max": float(lat.max() * 1e3),
-        "samples": int(lat.size),
-        "hop_truth_to_imu_ms_p50": _pct(im - tr, 50), "hop_truth_to_imu_ms_p99": _pct(im - tr, 99),
-        "hop_imu_to_nav_ms_p50": _pct(nv - im, 50), "hop_imu_to_nav_ms_p99": _pct(nv - im, 99),
-        "hop_nav_to_rudder_ms_p50": _pct(rud[i[ok]] - nv[ok], 50),
-        "hop_nav_to_rudder_ms_p99": _pct(rud[i[ok]] - nv[ok], 99),
-    })
-    # where the tail is: p99 and max per 10 s of the run (start-up shows in the first window)
-    t_rel = tr[ok] - tr[0]
-    win = np.floor(t_rel / 10.0).astype(int)
-    out["sensor_to_actuator_latency_ms_p99_max_per_10s"] = [
-        [round(_pct(lat[win == w], 99), 2), round(float(lat[win == w].max() * 1e3), 2)]
-        for w in range(int(win.max()) + 1) if np.any(win == w)]
-    return out
-
-
-def lockstep_breakdown(timing: Timing) -> dict:
-    """Where a lockstep period's wall time goes (medians, ms): truth k -> all three commands k
-    (sensors, observer, controllers), then commands -> truth k+1 (ack, simulator step)."""
-    import numpy as np
-
-    tr = np.asarray([w for w, _ in timing.truth], dtype=float)
-    acts = [np.asarray(a, dtype=float) for a in timing.actuators]
-    if tr.size < 10 or min(a.size for a in acts) < 10:
-        return {}
-    complete = np.max([a[np.minimum(np.searchsorted(a, tr), a.size - 1)] for a in acts], axis=0)
-    ok = complete[:-1] >= tr[:-1]
-    ok &= complete[:-1] <= tr[1:]
-    chain = (complete[:-1] - tr[:-1])[ok]
-    step = (tr[1:] - complete[:-1])[ok]
-    if chain.size == 0:
-        return {}
-    return {"period_wall_ms_p50": float(np.median(np.diff(tr)) * 1e3),
-            "truth_to_commands_ms_p50": float(np.median(chain) * 1e3),
-            "commands_to_next_truth_ms_p50": float(np.median(step) * 1e3)}
 
 
 class _Driver:
@@ -453,7 +155,7 @@ class _Driver:
     # -- callbacks
     def _on_truth(self, raw: bytes, info: dict) -> None:
         w = time.perf_counter()
-        t = _stamp(raw)
+        t = header_stamp(raw)
         if self.measure:
             self.timing.src["truth"].append((info["source_timestamp"] * 1e-9, t))
         k = int(round(t / self.period))
@@ -552,13 +254,13 @@ class _Driver:
                                    edges, NAMESPACE)
 
     def _on_imu(self, raw: bytes, info: dict) -> None:
-        t = _stamp(raw)
+        t = header_stamp(raw)
         self.timing.imu.append((time.perf_counter(), t))
         self.timing.src["imu"].append((info["source_timestamp"] * 1e-9, t))
 
     def _on_nav(self, raw: bytes, info: dict) -> None:
         self.timing.nav.append(time.perf_counter())
-        self.timing.src["nav"].append((info["source_timestamp"] * 1e-9, _stamp(raw)))
+        self.timing.src["nav"].append((info["source_timestamp"] * 1e-9, header_stamp(raw)))
 
 
 # ----------------------------------------------------------------------------- the run
@@ -595,22 +297,6 @@ class RunResult:
     timing: dict
     warnings: list
     samples: Timing | None = None   # the runner's raw wall-clock observations
-
-
-def child_env(domain_id: int | None) -> dict:
-    """Environment of every child: DDS on localhost unless the user chose otherwise, with the
-    Fast DDS profile of :func:`lauv_msgs_py.core.dds.ensure_local_discovery`."""
-    from lauv_msgs_py.core.dds import local_discovery_env
-
-    env = local_discovery_env()
-    if not env.get("RMW_IMPLEMENTATION", "").strip():
-        env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
-    if domain_id is not None:
-        env["ROS_DOMAIN_ID"] = str(domain_id)
-    env["PYTHONUNBUFFERED"] = "1"
-    env["RCUTILS_COLORIZED_OUTPUT"] = "0"
-    env.setdefault("RCUTILS_CONSOLE_OUTPUT_FORMAT", "[{severity}] [{time}] [{name}]: {message}")
-    return env
 
 
 def node_specs(opts: RunOptions, config: Path) -> list[bringup.NodeSpec]:
@@ -718,29 +404,6 @@ def write_metadata(path: Path, opts: RunOptions, params: dict, cmds: dict, confi
         "lauv_scenario": {"path": sc.source, "yaml": scen_text},
     }
     path.write_text(json.dumps(records, indent=1, default=str))
-
-
-def last_count(log: Path, pattern: str) -> int | None:
-    """The integer of ``pattern``'s one group in its LAST match in a node's log (its exit
-    summary), or None if the log is missing or has no match."""
-    import re
-
-    try:
-        hits = re.findall(pattern, log.read_text(errors="replace"))
-    except OSError:
-        return None
-    return int(hits[-1]) if hits else None
-
-
-def simulator_timeouts(log: Path) -> int | None:
-    """The lockstep timeout count of the simulator's exit summary ("N lockstep timeouts")."""
-    return last_count(log, r"(\d+) lockstep timeouts")
-
-
-def recorded_truth(log: Path) -> int | None:
-    """truth/odometry messages written to run.mcap, from the recorder's exit summary
-    ("<topic>: received N, written M")."""
-    return last_count(log, r"truth/odometry: received \d+, written (\d+)")
 
 
 def _progress_line(driver: _Driver, t0: float, duration: float) -> str:

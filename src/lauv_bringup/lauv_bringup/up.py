@@ -129,8 +129,8 @@ def _seen(msg, seen: set) -> None:
 
 def up(args) -> int:
     from lauv_msgs_py.core.paths import config_dir
-    from lauv_bringup.run import (NodeDied, NodeProcess, ProcessSet, RunError, check_out_dir,
-                                  child_env, node_commands)
+    from lauv_bringup.processes import NodeDied, NodeProcess, ProcessSet, RunError, child_env
+    from lauv_bringup.run import check_out_dir, node_commands
 
     prog = "lauv up"
     try:
