@@ -105,10 +105,15 @@ class Twin:
     """The graph of one run: ``Twin(params, scenario).run()`` -> :class:`TwinSeries`.
 
     ``params``: node -> parameter values as ``lauv_bringup.run.node_parameters`` gives them.
+    ``reference``: the wire round trips through the array functions of ``frames`` (with their
+    validation per call) and the plant through ``SimulatorCore.step_period_reference``, instead of
+    their float paths (``frames.*_round_trip_floats``, ``step_period``); the same bits either way
+    (tests/test_twin_fast.py).
     """
 
-    def __init__(self, params: dict, scenario: Scenario):
+    def __init__(self, params: dict, scenario: Scenario, reference: bool = False):
         self.sc = scenario
+        self.reference = bool(reference)
         vs = flat(params[L.SIMULATOR])
         self.sim = SimulatorCore(vs, _vehicle(vs))
         self.period_ns = self.sim.period_ns
@@ -159,6 +164,10 @@ class Twin:
         prev_stamp = {k: None for k in self.periods}
         rpm_prev = None
         fin_h = self.h_ctrl
+        ref = self.reference
+        rt_x, rt_body, rt_euler = (frames.eta_nu_round_trip_floats, frames.body_round_trip_floats,
+                                   frames.euler_round_trip_floats)
+        step_period = self.sim.step_period_reference if ref else self.sim.step_period
         for k in range(n):
             t_ns = k * T_ns
             # setpoints of period k (logged at t_{k-1}), applied before nav k
@@ -176,8 +185,11 @@ class Twin:
             # 1. truth k on the wire
             x = self.sim.state.x
             truth_raw[k] = x
-            eta_w, nu_w = wire_eta_nu(x[:6], x[6:])
-            xw = np.concatenate([eta_w, nu_w])
+            if ref:
+                eta_w, nu_w = wire_eta_nu(x[:6], x[6:])
+                xw = np.concatenate([eta_w, nu_w])
+            else:
+                xw = np.array(rt_x(x.tolist()))
             truth[k] = xw
             # 2. sensors
             smp = self.suite.step(t_ns, xw)
@@ -191,12 +203,17 @@ class Twin:
                 counts["dvl"] += 1
                 v, _, valid = smp.dvl
                 if valid:
-                    queue.append((t, DVL, len(queue), frames.flu_to_frd(frames.frd_to_flu(v))))
+                    queue.append((t, DVL, len(queue), frames.flu_to_frd(frames.frd_to_flu(v)) if ref
+                                  else np.array(rt_body(v.tolist()))))
             z = pressure.depth_from_pressure(pressure.pressure_from_depth(smp.depth[0], self.s_press), self.o_press)
             queue.append((t, DEPTH, len(queue), z))
             euler, omega = smp.imu[0], smp.imu[1]
-            euler_w = frames.enu_quat_to_ned_euler(frames.ned_euler_to_enu_quat(euler))
-            omega_w = frames.flu_to_frd(frames.frd_to_flu(omega))
+            if ref:
+                euler_w = frames.enu_quat_to_ned_euler(frames.ned_euler_to_enu_quat(euler))
+                omega_w = frames.flu_to_frd(frames.frd_to_flu(omega))
+            else:
+                euler_w = np.array(rt_euler(*euler.tolist()))
+                omega_w = np.array(rt_body(omega.tolist()))
             queue.append((t, IMU, len(queue), (euler_w, omega_w)))
             # 3. observer batch of IMU k
             batch, queue = lockstep_batch(queue)
@@ -219,10 +236,14 @@ class Twin:
             eta, nu, pose, _ = est.output(state)
             nav_ns = int(round(state.t * 1e9))
             nav_raw[k, :6], nav_raw[k, 6:], cov_raw[k] = eta, nu, pose
-            xn = np.concatenate(wire_eta_nu(eta, nu))
+            if ref:
+                xn = np.concatenate(wire_eta_nu(eta, nu))
+                navcov[k] = frames.pose_covariance_enu_to_ned(frames.pose_covariance_ned_to_enu(pose))
+            else:
+                xn = np.array(rt_x(eta.tolist() + nu.tolist()))
+                navcov[k] = frames.pose_covariance_round_trip(pose)
             nav[k] = xn
             t_nav[k] = nav_ns / 1e9
-            navcov[k] = frames.pose_covariance_enu_to_ned(frames.pose_covariance_ned_to_enu(pose))
             stamp = nav_ns / 1e9
             # 4. controllers on nav k
             dt = cstep.period_dt(prev_stamp[L.HEADING_CONTROLLER], stamp, self.periods[L.HEADING_CONTROLLER])
@@ -256,7 +277,7 @@ class Twin:
                 state = est.command(state, state.t, *args)
             if k == self.end_step:
                 break
-            self.sim.step_period(k, np.array([self.sim.saturate(i, c)[0] for i, c in enumerate(cmd)]))
+            step_period(k, np.array([self.sim.saturate(i, c)[0] for i, c in enumerate(cmd)]))
         t_truth = np.arange(n) * T_ns / 1e9
         counts = {topics.TRUTH_ODOMETRY: n, topics.SENSOR_IMU: n, topics.SENSOR_DEPTH: n,
                   topics.SENSOR_DVL: counts["dvl"], topics.SENSOR_GPS: counts["gps"], topics.NAV_ODOMETRY: n,

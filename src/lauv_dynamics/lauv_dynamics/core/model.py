@@ -371,6 +371,19 @@ def _env_parts(env: Environment | None):
     return parts
 
 
+def environment_parts(current_ned, tau_disturbance):
+    """``_env_parts(Environment(current_ned, tau_disturbance))`` without the Environment: (current
+    (3,) list or None if zero, disturbance (6,) list or None if zero); the same check
+    (ParameterError naming the field if a value is not finite)."""
+    vc = np.asarray(current_ned, dtype=float).reshape(3).tolist()
+    td = np.asarray(tau_disturbance, dtype=float).reshape(6).tolist()
+    if not all(map(math.isfinite, vc)):
+        raise ParameterError("current_ned", current_ned, "must be finite")
+    if not all(map(math.isfinite, td)):
+        raise ParameterError("tau_disturbance", tau_disturbance, "must be finite")
+    return (vc if any(vc) else None), (td if any(td) else None)
+
+
 def state_derivative(x, actuators, p: VehicleParams, env: Environment | None = None,
                      terms: Terms = ALL_TERMS) -> np.ndarray:
     """x_dot (12,) of one vehicle: x = [eta, nu] (NED/FRD), actuators = [rudder_rad, elevator_rad, rpm]."""

@@ -87,9 +87,14 @@ def rigid_body_step(x, actuators, dt: float, p: VehicleParams, env: Environment 
 
 def _rigid_body_step_floats(x0: list, a: list, dt: float, p: VehicleParams, env, terms) -> list:
     """``rigid_body_step`` on lists of floats (x (12,), actuators (3,)) -> list (12,)."""
-    K = consts(p)
     vc, td = _env_parts(env)
-    h = float(dt)
+    return rk4_floats(consts(p), x0, a, float(dt), vc, td, terms)
+
+
+def rk4_floats(K, x0: list, a: list, h: float, vc, td, terms: Terms = ALL_TERMS) -> list:
+    """One RK4 step of h (s) of the rigid body on floats: x0 (12,) and actuators a (3,) lists,
+    ``K = model.consts(p)``, current vc (3,) / disturbance td (6,) lists or None (as
+    ``model._env_parts`` gives them) -> list (12,)."""
     h2 = 0.5 * h
     f = _derivative
     k1 = f(K, _ScalarLib, x0, a, vc, td, terms)

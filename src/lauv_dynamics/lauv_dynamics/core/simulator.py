@@ -22,9 +22,10 @@ from lauv_msgs_py.core.errors import ParameterError
 
 from . import current as cur
 from . import uncertainty as unc
-from .model import Environment, floating_depth
+from .actuators import actuator_step_floats
+from .model import ALL_TERMS, Environment, consts, environment_parts, floating_depth
 from .params import VehicleParams
-from .plant import PlantState, drifting_velocity, step
+from .plant import NonFiniteStateError, PlantState, drifting_velocity, rk4_floats, step
 
 
 def current_params_from(v: dict, tau_s: float | None = None, speed_sigma: float | None = None,
@@ -96,7 +97,36 @@ class SimulatorCore:
     def step_period(self, k: int, command, lock=None) -> PlantState:
         """Integrate period k (from t_k) with ``command`` (3,); the new state (also kept).
         ``lock``: held around each step of the current (a run-time change of it may come from
-        another thread), not around the integration."""
+        another thread), not around the integration.
+
+        The substeps on floats (``plant.rk4_floats``; no PlantState / Environment per substep):
+        the same operations as :meth:`step_period_reference` (``plant.step`` per substep), so
+        the same values, the same draws and the same errors (a non-finite substep raises
+        NonFiniteStateError and the state stays that of t_k)."""
+        state = self.state
+        t0 = k * self.period_ns * 1e-9
+        guard = lock if lock is not None else contextlib.nullcontext()
+        p, dt = self.p, self.dt
+        K = consts(p)
+        x, a = state.x.tolist(), state.actuators.tolist()
+        for j in range(self.substeps):
+            with guard:
+                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
+                vc = cur.state_ned(self.current_state)
+            t_next = t0 + (j + 1) * self.dt
+            self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
+            vc_l, td_l = environment_parts(vc, self.tau_d)
+            a = actuator_step_floats(a, command, dt, p)
+            x_new = rk4_floats(K, x, a, dt, vc_l, td_l, ALL_TERMS)
+            if not all(map(math.isfinite, x_new)):
+                raise NonFiniteStateError(f"non-finite state after step from x={x}")
+            x = x_new
+        self.state = state = PlantState._of_lists(x, a)
+        return state
+
+    def step_period_reference(self, k: int, command, lock=None) -> PlantState:
+        """:meth:`step_period` through ``plant.step`` and an ``Environment`` per substep (the
+        reference the float path is tested against)."""
         state = self.state
         t0 = k * self.period_ns * 1e-9
         guard = lock if lock is not None else contextlib.nullcontext()

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from .errors import ConversionError
-from .gnc import euler_to_rotation
+from .gnc import euler_to_rotation, rotation_entries
 
 #: NED -> ENU permutation (its own inverse): (n, e, d) -> (e, n, -d)
 T_NED_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
@@ -184,3 +184,112 @@ def twist_covariance_frd_to_flu(cov) -> np.ndarray:
     P[:3, :3] = T_FRD_FLU
     P[3:, 3:] = T_FRD_FLU
     return P @ cov @ P.T
+
+
+# --- the wire round trips on floats (the in-process twin) -------------------------------------
+#
+# Each function below is one of the round trips above (NED/FRD -> ENU/FLU -> NED/FRD) written on
+# Python floats with the same IEEE operations in the same order, so the same bits:
+# - a product by one of the signed permutations T_NED_ENU / T_FRD_FLU / T_EULER_NED_ENU (numpy
+#   matmul) is exact: element i is s_i v_pi(i) plus products by 0.0, summed into an accumulator
+#   that starts at +0.0, i.e. s_i v_pi(i) + 0.0 (only the sign of a zero can change: -0.0 -> +0.0).
+#   Two such products in a row, T applied twice (T T = I), give v + 0.0;
+# - ``np.trace`` of a 3x3 is ((0.0 + R00) + R11) + R22; ``np.linalg.norm`` of a vector is
+#   sqrt(v . v), the dot product taken with numpy (``ndarray.dot``) as there;
+# - the rest (``euler_to_rotation``, Shepperd's method, ``quat_to_rotation``,
+#   ``rotation_to_euler``) is scalar arithmetic, written here in the same order.
+# tests/test_frames_floats.py checks the identities against the array functions bit for bit
+# (signed zeros included).
+
+def _check_finite(vals, name: str) -> None:
+    if not all(map(math.isfinite, vals)):
+        raise ConversionError(f"{name}: non-finite value in {list(vals)!r}")
+
+
+def _enu_quat_floats(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> list:
+    """``rotation_to_quat`` of R_flu^enu = T_NED_ENU R T_FRD_FLU for R = R_frd^ned given by its
+    entries (floats): (w, x, y, z), w >= 0."""
+    # R_flu^enu (signed permutation of R's entries, each + 0.0)
+    a00, a01, a02 = r10 + 0.0, -r11 + 0.0, -r12 + 0.0
+    a10, a11, a12 = r00 + 0.0, -r01 + 0.0, -r02 + 0.0
+    a20, a21, a22 = -r20 + 0.0, r21 + 0.0, r22 + 0.0
+    tr = ((0.0 + a00) + a11) + a22
+    i, m = 0, tr                       # np.argmax([tr, a00, a11, a22]): the first maximum
+    if a00 > m:
+        i, m = 1, a00
+    if a11 > m:
+        i, m = 2, a11
+    if a22 > m:
+        i = 3
+    if i == 0:
+        w = 0.5 * math.sqrt(max(0.0, 1 + tr))
+        q = [w, (a21 - a12) / (4 * w), (a02 - a20) / (4 * w), (a10 - a01) / (4 * w)]
+    elif i == 1:
+        x = 0.5 * math.sqrt(max(0.0, 1 + 2 * a00 - tr))
+        q = [(a21 - a12) / (4 * x), x, (a01 + a10) / (4 * x), (a02 + a20) / (4 * x)]
+    elif i == 2:
+        y = 0.5 * math.sqrt(max(0.0, 1 + 2 * a11 - tr))
+        q = [(a02 - a20) / (4 * y), (a01 + a10) / (4 * y), y, (a12 + a21) / (4 * y)]
+    else:
+        z = 0.5 * math.sqrt(max(0.0, 1 + 2 * a22 - tr))
+        q = [(a10 - a01) / (4 * z), (a02 + a20) / (4 * z), (a12 + a21) / (4 * z), z]
+    qa = np.array(q)
+    n = math.sqrt(qa.dot(qa))
+    q = [v / n for v in q]
+    return q if q[0] >= 0 else [-v for v in q]
+
+
+def ned_euler_to_enu_quat_floats(phi: float, theta: float, psi: float) -> list:
+    """:func:`ned_euler_to_enu_quat` of finite floats (same bits): [w, x, y, z]."""
+    return _enu_quat_floats(*rotation_entries(phi, theta, psi))
+
+
+def enu_quat_to_ned_euler_floats(w: float, x: float, y: float, z: float) -> list:
+    """:func:`enu_quat_to_ned_euler` of finite floats (same bits): [phi, theta, psi]."""
+    qa = np.array([w, x, y, z])
+    n = math.sqrt(qa.dot(qa))
+    if n < 1e-9:
+        raise ConversionError(f"quaternion: zero norm {qa!r}")
+    w, x, y, z = w / n, x / n, y / n, z / n
+    # quat_to_rotation's entries that rotation_to_euler reads after T_NED_ENU (.) T_FRD_FLU:
+    # R00 = b10, R10 = b00, R20 = -b20, R21 = b21, R22 = b22 (each + 0.0)
+    b00 = 1 - 2 * (y * y + z * z)
+    b10 = 2 * (x * y + z * w)
+    b20 = 2 * (x * z - y * w)
+    b21 = 2 * (y * z + x * w)
+    b22 = 1 - 2 * (x * x + y * y)
+    r00, r10, r20, r21, r22 = b10 + 0.0, b00 + 0.0, -b20 + 0.0, b21 + 0.0, b22 + 0.0
+    return [math.atan2(r21, r22), -math.asin(max(-1.0, min(1.0, r20))), math.atan2(r10, r00)]
+
+
+def euler_round_trip_floats(phi: float, theta: float, psi: float) -> list:
+    """NED/FRD Euler angles through the ENU/FLU quaternion and back, as
+    ``enu_quat_to_ned_euler(ned_euler_to_enu_quat(euler))`` (same bits; finite input checked)."""
+    _check_finite((phi, theta, psi), "euler")
+    return enu_quat_to_ned_euler_floats(*_enu_quat_floats(*rotation_entries(phi, theta, psi)))
+
+
+def body_round_trip_floats(v) -> list:
+    """A body vector (3 floats) FRD -> FLU -> FRD, as ``flu_to_frd(frd_to_flu(v))``: v + 0.0."""
+    _check_finite(v, "frd vector")
+    return [a + 0.0 for a in v]
+
+
+def eta_nu_round_trip_floats(x) -> list:
+    """[eta, nu] (12 floats) through the Odometry frames and back, as
+    ``enu_to_eta_nu(*eta_nu_to_enu(eta, nu))`` (same bits): positions and velocities + 0.0,
+    the attitude through the quaternion (:func:`euler_round_trip_floats`)."""
+    _check_finite(x, "eta/nu")
+    return [x[0] + 0.0, x[1] + 0.0, x[2] + 0.0,
+            *enu_quat_to_ned_euler_floats(*_enu_quat_floats(*rotation_entries(x[3], x[4], x[5]))),
+            x[6] + 0.0, x[7] + 0.0, x[8] + 0.0, x[9] + 0.0, x[10] + 0.0, x[11] + 0.0]
+
+
+def pose_covariance_round_trip(cov: np.ndarray) -> np.ndarray:
+    """``pose_covariance_enu_to_ned(pose_covariance_ned_to_enu(cov))`` of a finite (6, 6) float
+    array: the signed permutation applied twice, cov + 0.0 (same bits)."""
+    cov = np.asarray(cov, dtype=float)
+    if cov.shape != (6, 6):
+        raise ConversionError(f"pose covariance: expected shape (6, 6), got {cov.shape}")
+    _check_finite(cov.ravel().tolist(), "pose covariance")
+    return cov + 0.0

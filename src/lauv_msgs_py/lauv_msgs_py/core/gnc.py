@@ -38,16 +38,20 @@ def wrap_angle(angle):
     return float(out) if out.ndim == 0 else out
 
 
-def euler_to_rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    """``R_b^n(Theta)`` for ZYX Euler angles, rad (Fossen 2021, eq. 2.18)."""
+def rotation_entries(phi: float, theta: float, psi: float) -> tuple:
+    """The nine entries of ``R_b^n(Theta)`` row by row, floats (Fossen 2021, eq. 2.18)."""
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cpsi, spsi = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
-        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
-        [-sth, cth * sphi, cth * cphi],
-    ])
+    return (cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth,
+            spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi,
+            -sth, cth * sphi, cth * cphi)
+
+
+def euler_to_rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """``R_b^n(Theta)`` for ZYX Euler angles, rad (Fossen 2021, eq. 2.18)."""
+    r = rotation_entries(phi, theta, psi)
+    return np.array((r[0:3], r[3:6], r[6:9]))
 
 
 def skew(a) -> np.ndarray:

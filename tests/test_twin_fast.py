@@ -1,0 +1,94 @@
+"""The twin's float paths (wire round trips in ``frames.*_round_trip_floats``, the plant period in
+``SimulatorCore.step_period``) against the reference path (``Twin(..., reference=True)``: the
+array functions of ``frames`` and ``plant.step`` per substep), BIT for bit: every series (as bytes,
+signed zeros included), every controller-internals row, setpoint and count, and the whole report.
+Also the simulator core alone with a varying current and a random disturbance (draws included),
+and its error on a non-finite substep."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lauv_bringup.core.scenario import load_scenario
+from lauv_bringup.core.twin import Twin, flat
+from lauv_bringup.twinrun import run_data, twin_params
+from lauv_dynamics.core.plant import NonFiniteStateError
+from lauv_dynamics.core.simulator import SimulatorCore
+from lauv_dynamics.core.params import VehicleParams
+from lauv_msgs_py.core import lockstep as L
+
+pytestmark = pytest.mark.unit
+
+
+def _same(a, b, where=""):
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.dtype == b.dtype and a.shape == b.shape, where
+        assert a.tobytes() == b.tobytes(), where
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            _same(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{where}[{i}]")
+    elif isinstance(a, float) and isinstance(b, float):
+        assert a.hex() == b.hex() or (math.isnan(a) and math.isnan(b)), (where, a, b)
+    else:
+        assert a == b, (where, a, b)
+
+
+@pytest.mark.parametrize("name, seconds", [("heading_all", 8.0), ("ci_dead_reckoning", 6.0)])
+def test_twin_fast_path_is_bit_identical_to_the_reference(name, seconds):
+    from lauv_bringup.report import compute_report
+
+    sc = load_scenario(name).with_changes(duration_s=seconds)
+    params = twin_params(sc)
+    ref = Twin(params, sc, reference=True).run()
+    fast = Twin(params, sc).run()
+    assert ref.truth.shape == (int(round(seconds * 50)) + 1, 12)
+    for key in vars(ref):
+        _same(getattr(ref, key), getattr(fast, key), key)
+    rep_ref = compute_report(run_data(ref, sc, params))
+    rep_fast = compute_report(run_data(fast, sc, params))
+    rep_ref.pop("software_version", None), rep_fast.pop("software_version", None)
+    _same(rep_ref, rep_fast, "report")
+    # the runs did something: the heading moved and the estimate followed it
+    assert np.ptp(fast.truth[:, 5]) > 0.3 and np.abs(fast.nav[:, 5] - fast.truth[:, 5]).max() < 0.2
+
+
+def _sim_values(**changes):
+    sc = load_scenario("heading_all")
+    v = flat(twin_params(sc)[L.SIMULATOR])
+    v.update(changes)
+    return v
+
+
+def test_simulator_period_float_path_equals_plant_step():
+    v = _sim_values(current_tau_s=5.0, current_speed_sigma_mps=0.1, current_direction_sigma_deg=10.0,
+                    disturbance_kind="random", disturbance_amplitude=[2.0, 1.0, 1.0, 0.2, 0.5, 0.3],
+                    disturbance_tau_s=3.0, seed=5)
+    p = VehicleParams.default()
+    a, b = SimulatorCore(v, p), SimulatorCore(v, p)
+    rng = np.random.default_rng(3)
+    for k in range(300):
+        cmd = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.0, 1500.0)])
+        sa, sb = a.step_period_reference(k, cmd), b.step_period(k, cmd)
+        assert sa.x.tobytes() == sb.x.tobytes() and sa.actuators.tobytes() == sb.actuators.tobytes(), k
+        assert not sb.x.flags.writeable and not sb.actuators.flags.writeable
+    assert a.tau_d.tobytes() == b.tau_d.tobytes() and a.current_state == b.current_state
+    assert a.rng.standard_normal() == b.rng.standard_normal()      # the same number of draws
+    assert np.abs(b.tau_d).max() > 0.0 and a.state.x[6] > 0.1
+
+
+def test_simulator_period_non_finite_keeps_the_state():
+    p = VehicleParams.default()
+    for step_name in ("step_period", "step_period_reference"):
+        sim = SimulatorCore(_sim_values(), p)
+        before = sim.state
+        with pytest.raises(NonFiniteStateError):
+            getattr(sim, step_name)(0, np.array([math.nan, 0.0, 1000.0]))
+        assert sim.state is before
