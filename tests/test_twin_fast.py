@@ -92,3 +92,39 @@ def test_simulator_period_non_finite_keeps_the_state():
         with pytest.raises(NonFiniteStateError):
             getattr(sim, step_name)(0, np.array([math.nan, 0.0, 1000.0]))
         assert sim.state is before
+
+
+def test_specific_force_floats_equal_the_array_expression():
+    from lauv_dynamics.core.sensors import specific_force
+
+    rng = np.random.default_rng(17)
+    for _ in range(2000):
+        x = rng.normal(size=12) * rng.choice([0.0, 1e-3, 1.0, 30.0], size=12)
+        nd = rng.normal(size=3)
+        phi, theta = x[3], x[4]
+        g_body = 9.81 * np.array([-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi)])
+        ref = (nd + np.cross(x[9:12], x[6:9])) - g_body
+        assert specific_force(x, nd).tobytes() == ref.tobytes()
+
+
+def test_pressure_scalar_path_equals_the_array_path():
+    from lauv_msgs_py.core import pressure
+    from lauv_msgs_py.core.errors import ConversionError
+
+    sea = pressure.PressureParams(rho=1025.0, p_atm=101000.0)
+    rng = np.random.default_rng(19)
+    for d in [0.0, -0.0, -0.05, *rng.uniform(-1.0, 300.0, size=500)]:
+        for prm in (pressure.DEFAULT_PRESSURE, sea):
+            p_arr = pressure.pressure_from_depth(np.array([d]), prm)[0]
+            p = pressure.pressure_from_depth(d, prm)
+            assert type(p) is float and p.hex() == float(p_arr).hex()
+            assert pressure.pressure_from_depth(np.float64(d), prm).hex() == p.hex()
+            z = pressure.depth_from_pressure(p, prm)
+            assert type(z) is float and z.hex() == float(pressure.depth_from_pressure(np.array([p]), prm)[0]).hex()
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ConversionError, match="non-finite"):
+            pressure.pressure_from_depth(bad)
+        with pytest.raises(ConversionError, match="non-finite"):
+            pressure.depth_from_pressure(bad)
+    with pytest.raises(ConversionError, match="must be > 0"):
+        pressure.depth_from_pressure(0.0)

@@ -121,13 +121,18 @@ def gyro_bias_step(bias, dt: float, params: SensorParams, rng: np.random.Generat
 
 
 def specific_force(x, nu_dot_lin, g: float = 9.81) -> np.ndarray:
-    """True specific force (3,) FRD, m/s^2: a_b - R^T [0, 0, g], a_b = nu_dot[:3] + omega x v."""
-    x = np.asarray(x, dtype=float)
-    phi, theta = x[3], x[4]
-    v, w = x[6:9], x[9:12]
-    a = np.asarray(nu_dot_lin, dtype=float) + np.cross(w, v)
-    g_body = g * np.array([-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi)])
-    return a - g_body
+    """True specific force (3,) FRD, m/s^2: a_b - R^T [0, 0, g], a_b = nu_dot[:3] + omega x v.
+
+    On floats: omega x v component by component as ``np.cross`` computes it (a1 b2 - a2 b1, ...),
+    so the same values."""
+    xs = np.asarray(x, dtype=float).tolist()
+    phi, theta = xs[3], xs[4]
+    v0, v1, v2, w0, w1, w2 = xs[6:12]
+    n0, n1, n2 = np.asarray(nu_dot_lin, dtype=float).tolist()
+    cth = math.cos(theta)
+    return np.array([(n0 + (w1 * v2 - w2 * v1)) - g * -math.sin(theta),
+                     (n1 + (w2 * v0 - w0 * v2)) - g * (cth * math.sin(phi)),
+                     (n2 + (w0 * v1 - w1 * v0)) - g * (cth * math.cos(phi))])
 
 
 def imu_measure(x, nu_dot_lin, bias, t: float, params: SensorParams, rng, g: float = 9.81):

@@ -51,6 +51,10 @@ def _finite(x, name):
 
 def pressure_from_depth(depth_m, params: PressureParams = DEFAULT_PRESSURE):
     """Absolute pressure, Pa, at depth ``depth_m`` (m, positive down; scalar or array)."""
+    if isinstance(depth_m, float):          # a scalar (np.float64 too): the same operations on floats
+        if not math.isfinite(depth_m):
+            raise ConversionError(f"depth_m: non-finite value {depth_m!r}")
+        return float(params.p_atm + params.pa_per_m * float(depth_m))
     d = _finite(depth_m, "depth_m")
     p = params.p_atm + params.pa_per_m * d
     return float(p) if p.ndim == 0 else p
@@ -58,6 +62,12 @@ def pressure_from_depth(depth_m, params: PressureParams = DEFAULT_PRESSURE):
 
 def depth_from_pressure(pressure_pa, params: PressureParams = DEFAULT_PRESSURE):
     """Depth, m positive down, from absolute pressure ``pressure_pa`` (Pa, > 0; scalar or array)."""
+    if isinstance(pressure_pa, float):      # a scalar (np.float64 too): the same operations on floats
+        if not math.isfinite(pressure_pa):
+            raise ConversionError(f"pressure_pa: non-finite value {pressure_pa!r}")
+        if not pressure_pa > 0.0:
+            raise ConversionError(f"pressure_pa: absolute pressure must be > 0 Pa, got {pressure_pa!r}")
+        return float((float(pressure_pa) - params.p_atm) / params.pa_per_m)
     p = _finite(pressure_pa, "pressure_pa")
     if np.any(p <= 0.0):
         raise ConversionError(f"pressure_pa: absolute pressure must be > 0 Pa, got {pressure_pa!r}")
