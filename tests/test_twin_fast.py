@@ -128,3 +128,40 @@ def test_pressure_scalar_path_equals_the_array_path():
             pressure.depth_from_pressure(bad)
     with pytest.raises(ConversionError, match="must be > 0"):
         pressure.depth_from_pressure(0.0)
+
+
+def test_plant_step_held_equals_step_per_substep_and_closed_loop_unchanged(monkeypatch):
+    from lauv_control.core import closedloop as CL
+    from lauv_dynamics.core import plant
+    from lauv_dynamics.core.model import Environment
+
+    p = VehicleParams.default()
+    rng = np.random.default_rng(23)
+    s_ref = s = CL.initial_state(p, depth_m=3.0)
+    for k in range(200):
+        cmd = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.0, 1500.0)])
+        envs = [None if rng.random() < 0.3 else Environment(current_ned=rng.normal(0.0, 0.3, 3),
+                                                            tau_disturbance=rng.normal(0.0, 1.0, 6))
+                for _ in range(3)]
+        for e in envs:
+            s_ref = plant.step(s_ref, cmd, 0.005, p, e)
+        s = plant.step_held(s, cmd, 0.005, p, envs)
+        assert s.x.tobytes() == s_ref.x.tobytes() and s.actuators.tobytes() == s_ref.actuators.tobytes(), k
+
+    def env(t):
+        return Environment(current_ned=[0.2 * math.sin(0.1 * t), 0.3, 0.0],
+                           tau_disturbance=[0.0, 0.0, 0.0, 0.0, 0.0, 0.5 * math.sin(0.2 * t)])
+
+    kw = dict(heading=((0.0, 0.0), (1.0, math.radians(60.0))), depth=((0.0, 4.0),),
+              state=CL.initial_state(p, depth_m=3.0))
+    fast = CL.run(6.0, p, p, "smc", env=env, **kw)
+
+    def held_reference(state, command, dt, p_, envs, terms=plant.ALL_TERMS):
+        for e in envs:
+            state = plant.step(state, command, dt, p_, e, terms)
+        return state
+
+    monkeypatch.setattr(plant, "step_held", held_reference)
+    ref = CL.run(6.0, p, p, "smc", env=env, **kw)
+    assert fast.x.tobytes() == ref.x.tobytes() and fast.cmd.tobytes() == ref.cmd.tobytes()
+    assert np.ptp(fast.x[:, 5]) > 0.5

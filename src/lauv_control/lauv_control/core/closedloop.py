@@ -120,7 +120,6 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
         S[k] = getattr(hc.law, "s", math.nan)
         if k == n:
             break
-        for i in range(substeps):
-            e = env(t + i * h) if env_const is None else env_const
-            state = plant.step(state, cmd, h, plant_params, e)
+        envs = [env(t + i * h) for i in range(substeps)] if env_const is None else [env_const] * substeps
+        state = plant.step_held(state, cmd, h, plant_params, envs)   # = plant.step per substep
     return Result(T, X, C, H, P, D, TH, S, laws={"heading": hc.law, "pitch": pc.pitch.law})

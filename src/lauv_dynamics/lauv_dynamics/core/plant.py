@@ -115,6 +115,23 @@ def step(state: PlantState, command, dt: float, p: VehicleParams, env: Environme
     return PlantState._of_lists(x, act)
 
 
+def step_held(state: PlantState, command, dt: float, p: VehicleParams, envs, terms: Terms = ALL_TERMS) -> PlantState:
+    """``len(envs)`` consecutive :func:`step` calls of dt (s) with the same ``command``, the
+    environment of step i ``envs[i]`` (Environment or None): the same values, on floats between
+    the steps (one PlantState at the end). A non-finite step raises NonFiniteStateError."""
+    K = consts(p)
+    h = float(dt)
+    x, a = state.x.tolist(), state.actuators.tolist()
+    for env in envs:
+        vc, td = _env_parts(env)
+        a = actuator_step_floats(a, command, dt, p)
+        x_new = rk4_floats(K, x, a, h, vc, td, terms)
+        if not all(map(math.isfinite, x_new)):
+            raise NonFiniteStateError(f"non-finite state after step from x={x}")
+        x = x_new
+    return PlantState._of_lists(x, a)
+
+
 def simulate(state: PlantState, command, duration_s: float, dt: float, p: VehicleParams,
              env: Environment | None = None, terms: Terms = ALL_TERMS, record_every: int = 1):
     """Run with a constant command; returns (t (K,), X (K, 12), final PlantState)."""
