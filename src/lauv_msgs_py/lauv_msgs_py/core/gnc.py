@@ -50,8 +50,7 @@ def rotation_entries(phi: float, theta: float, psi: float) -> tuple:
 
 def euler_to_rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """``R_b^n(Theta)`` for ZYX Euler angles, rad (Fossen 2021, eq. 2.18)."""
-    r = rotation_entries(phi, theta, psi)
-    return np.array((r[0:3], r[3:6], r[6:9]))
+    return np.array(rotation_entries(phi, theta, psi)).reshape(3, 3)
 
 
 def skew(a) -> np.ndarray:
