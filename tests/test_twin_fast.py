@@ -165,3 +165,54 @@ def test_plant_step_held_equals_step_per_substep_and_closed_loop_unchanged(monke
     ref = CL.run(6.0, p, p, "smc", env=env, **kw)
     assert fast.x.tobytes() == ref.x.tobytes() and fast.cmd.tobytes() == ref.cmd.tobytes()
     assert np.ptp(fast.x[:, 5]) > 0.5
+
+
+def _ref_imu_measure(x, nu_dot_lin, bias, t, params, rng, g=9.81):
+    """The array code imu_measure replaced (reference)."""
+    from lauv_dynamics.core import sensors as S
+    from lauv_msgs_py.core.gnc import wrap_angle
+
+    k = params.noise_scale
+    x = np.asarray(x, dtype=float)
+    sig_e = k * np.array([params.attitude_sigma_rad, params.attitude_sigma_rad, params.yaw_sigma_rad])
+    euler = x[3:6] + sig_e * S._n(rng, 3)
+    euler[2] = wrap_angle(euler[2] + params.yaw_bias_rad)
+    sg = k * params.gyro_sigma_rad_s
+    omega = x[9:12] + np.asarray(bias, dtype=float) + params.gyro_bias_offset_rad_s + sg * S._n(rng, 3)
+    sa = k * params.accel_sigma_m_s2
+    phi, theta = x[3], x[4]
+    f = (np.asarray(nu_dot_lin, dtype=float) + np.cross(x[9:12], x[6:9])) - g * np.array(
+        [-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi)])
+    accel = f + sa * S._n(rng, 3)
+    bias_var = (k * params.gyro_bias_sigma0_rad_s) ** 2 + (k * params.gyro_bias_walk_rad_s_sqrt_s) ** 2 * max(t, 0.0)
+    return (euler, omega, accel, np.diag(sig_e ** 2), np.eye(3) * (sg * sg + bias_var), np.eye(3) * sa * sa)
+
+
+def _ref_dvl_measure(x, params, rng):
+    from lauv_dynamics.core import sensors as S
+
+    s = params.noise_scale * params.dvl_sigma_m_s
+    v = (1.0 + params.dvl_scale_factor) * np.asarray(x, dtype=float)[6:9] + s * S._n(rng, 3)
+    return v, np.eye(3) * s * s, S.dvl_valid(x, params)
+
+
+@pytest.mark.parametrize("kw", [{}, {"noise_scale": 0.0}, {"yaw_bias_rad": 0.05, "gyro_bias_offset_rad_s": 0.01,
+                                                          "dvl_scale_factor": 0.02, "noise_scale": 2.0}])
+def test_imu_and_dvl_floats_equal_the_array_code(kw):
+    from lauv_dynamics.core import sensors as S
+
+    sp = S.SensorParams(**kw)
+    pos = np.random.default_rng(29)
+    for seed in range(300):
+        x = pos.normal(size=12) * pos.choice([0.0, 0.1, 1.0, 3.0], size=12)
+        x[5] = pos.uniform(-math.pi, math.pi)
+        nd, b, t = pos.normal(size=3), pos.normal(0.0, 0.01, 3), float(pos.uniform(0.0, 100.0))
+        for rng_a, rng_b in ((np.random.default_rng(seed), np.random.default_rng(seed)), (None, None)):
+            got, ref = S.imu_measure(x, nd, b, t, sp, rng_a), _ref_imu_measure(x, nd, b, t, sp, rng_b)
+            for a_, r_ in zip(got, ref):
+                assert a_.dtype == r_.dtype and a_.shape == r_.shape and a_.tobytes() == r_.tobytes(), seed
+            got, ref = S.dvl_measure(x, sp, rng_a), _ref_dvl_measure(x, sp, rng_b)
+            assert got[0].tobytes() == ref[0].tobytes() and got[1].tobytes() == ref[1].tobytes()
+            assert got[2] == ref[2]
+            if rng_a is not None:
+                assert rng_a.standard_normal() == rng_b.standard_normal()    # the same draws

@@ -135,20 +135,40 @@ def specific_force(x, nu_dot_lin, g: float = 9.81) -> np.ndarray:
                      (n2 + (w0 * v1 - w1 * v0)) - g * (cth * math.cos(phi))])
 
 
+_I3 = np.eye(3)
+_I3.setflags(write=False)
+
+
+def _n3(rng) -> list:
+    """Three standard normals as floats (``_n(rng, 3)``: the same draws; zeros without rng)."""
+    return rng.standard_normal(3).tolist() if rng is not None else [0.0, 0.0, 0.0]
+
+
 def imu_measure(x, nu_dot_lin, bias, t: float, params: SensorParams, rng, g: float = 9.81):
-    """(euler (3,), omega (3,), accel (3,), euler_cov, omega_cov, accel_cov) of the AHRS."""
+    """(euler (3,), omega (3,), accel (3,), euler_cov, omega_cov, accel_cov) of the AHRS.
+
+    euler = Theta + sigma_e n + [0, 0, yaw bias] (psi wrapped), omega = omega_true + b + offset
+    + sigma_g n, accel = f + sigma_a n (:func:`specific_force`); per element on floats, in the
+    order of the array expressions x + sigma * n (so the same values)."""
     k = params.noise_scale
-    x = np.asarray(x, dtype=float)
-    sig_e = k * np.array([params.attitude_sigma_rad, params.attitude_sigma_rad, params.yaw_sigma_rad])
-    euler = x[3:6] + sig_e * _n(rng, 3)
-    euler[2] = wrap_angle(euler[2] + params.yaw_bias_rad)
+    xs = np.asarray(x, dtype=float).tolist()
+    se, sy = k * params.attitude_sigma_rad, k * params.yaw_sigma_rad
+    n = _n3(rng)
+    euler = np.array([xs[3] + se * n[0], xs[4] + se * n[1],
+                      wrap_angle((xs[5] + sy * n[2]) + params.yaw_bias_rad)])
     sg = k * params.gyro_sigma_rad_s
-    omega = x[9:12] + np.asarray(bias, dtype=float) + params.gyro_bias_offset_rad_s + sg * _n(rng, 3)
+    b0, b1, b2 = np.asarray(bias, dtype=float).tolist()
+    off = params.gyro_bias_offset_rad_s
+    n = _n3(rng)
+    omega = np.array([((xs[9] + b0) + off) + sg * n[0], ((xs[10] + b1) + off) + sg * n[1],
+                      ((xs[11] + b2) + off) + sg * n[2]])
     sa = k * params.accel_sigma_m_s2
-    accel = specific_force(x, nu_dot_lin, g) + sa * _n(rng, 3)
+    f0, f1, f2 = specific_force(x, nu_dot_lin, g).tolist()
+    n = _n3(rng)
+    accel = np.array([f0 + sa * n[0], f1 + sa * n[1], f2 + sa * n[2]])
     bias_var = (k * params.gyro_bias_sigma0_rad_s) ** 2 + (k * params.gyro_bias_walk_rad_s_sqrt_s) ** 2 * max(t, 0.0)
-    return (euler, omega, accel, np.diag(sig_e ** 2), np.eye(3) * (sg * sg + bias_var),
-            np.eye(3) * sa * sa)
+    return (euler, omega, accel, np.diag([se * se, se * se, sy * sy]), _I3 * (sg * sg + bias_var),
+            _I3 * sa * sa)
 
 
 def depth_measure(x, params: SensorParams, rng):
@@ -165,10 +185,13 @@ def dvl_valid(x, params: SensorParams) -> bool:
 
 
 def dvl_measure(x, params: SensorParams, rng):
-    """(velocity over ground FRD (3,), cov (3, 3), valid) of the DVL."""
+    """(velocity over ground FRD (3,), cov (3, 3), valid) of the DVL: (1 + scale) nu[:3] + sigma n
+    (per element on floats, the same operations)."""
     s = params.noise_scale * params.dvl_sigma_m_s
-    v = (1.0 + params.dvl_scale_factor) * np.asarray(x, dtype=float)[6:9] + s * _n(rng, 3)
-    return v, np.eye(3) * s * s, dvl_valid(x, params)
+    f = 1.0 + params.dvl_scale_factor
+    u, v, w = np.asarray(x, dtype=float)[6:9].tolist()
+    n = _n3(rng)
+    return np.array([f * u + s * n[0], f * v + s * n[1], f * w + s * n[2]]), _I3 * s * s, dvl_valid(x, params)
 
 
 def antenna_above_water(x, params: SensorParams) -> bool:
