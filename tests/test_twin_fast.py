@@ -216,3 +216,17 @@ def test_imu_and_dvl_floats_equal_the_array_code(kw):
             assert got[2] == ref[2]
             if rng_a is not None:
                 assert rng_a.standard_normal() == rng_b.standard_normal()    # the same draws
+
+
+def test_gyro_bias_step_floats_equal_the_array_code():
+    from lauv_dynamics.core import sensors as S
+
+    sp = S.SensorParams(noise_scale=3.0)
+    pos = np.random.default_rng(31)
+    for seed in range(500):
+        b, dt = pos.normal(0.0, 0.01, 3), float(pos.choice([0.0, 0.02, pos.uniform(0.0, 5.0)]))
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        s = sp.noise_scale * sp.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(dt)
+        ref = b + s * rb.standard_normal((3,))
+        assert S.gyro_bias_step(b, dt, sp, ra).tobytes() == ref.tobytes()
+        assert ra.standard_normal() == rb.standard_normal()

@@ -117,6 +117,10 @@ def gyro_bias_step(bias, dt: float, params: SensorParams, rng: np.random.Generat
     """Random-walk step of the gyro bias (3,) (or (N, 3)) over dt (s): a new array."""
     b = np.asarray(bias, dtype=float)
     s = params.noise_scale * params.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(max(dt, 0.0))
+    if b.shape == (3,) and rng is not None:     # one vehicle: b_i + s n_i on floats (the same values)
+        b0, b1, b2 = b.tolist()
+        n = rng.standard_normal(3).tolist()
+        return np.array([b0 + s * n[0], b1 + s * n[1], b2 + s * n[2]])
     return b + s * (rng.standard_normal(b.shape) if rng is not None else 0.0)
 
 
