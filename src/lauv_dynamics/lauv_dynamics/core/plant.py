@@ -87,9 +87,14 @@ def rigid_body_step(x, actuators, dt: float, p: VehicleParams, env: Environment 
 
 def _rigid_body_step_floats(x0: list, a: list, dt: float, p: VehicleParams, env, terms) -> list:
     """``rigid_body_step`` on lists of floats (x (12,), actuators (3,)) -> list (12,)."""
-    K = consts(p)
     vc, td = _env_parts(env)
-    h = float(dt)
+    return rk4_floats(consts(p), x0, a, float(dt), vc, td, terms)
+
+
+def rk4_floats(K, x0: list, a: list, h: float, vc, td, terms: Terms = ALL_TERMS) -> list:
+    """One RK4 step of h (s) of the rigid body on floats: x0 (12,) and actuators a (3,) lists,
+    ``K = model.consts(p)``, current vc (3,) / disturbance td (6,) lists or None (as
+    ``model._env_parts`` gives them) -> list (12,)."""
     h2 = 0.5 * h
     f = _derivative
     k1 = f(K, _ScalarLib, x0, a, vc, td, terms)
@@ -108,6 +113,23 @@ def step(state: PlantState, command, dt: float, p: VehicleParams, env: Environme
     if not all(map(math.isfinite, x)):
         raise NonFiniteStateError(f"non-finite state after step from x={state.x.tolist()}")
     return PlantState._of_lists(x, act)
+
+
+def step_held(state: PlantState, command, dt: float, p: VehicleParams, envs, terms: Terms = ALL_TERMS) -> PlantState:
+    """``len(envs)`` consecutive :func:`step` calls of dt (s) with the same ``command``, the
+    environment of step i ``envs[i]`` (Environment or None): the same values, on floats between
+    the steps (one PlantState at the end). A non-finite step raises NonFiniteStateError."""
+    K = consts(p)
+    h = float(dt)
+    x, a = state.x.tolist(), state.actuators.tolist()
+    for env in envs:
+        vc, td = _env_parts(env)
+        a = actuator_step_floats(a, command, dt, p)
+        x_new = rk4_floats(K, x, a, h, vc, td, terms)
+        if not all(map(math.isfinite, x_new)):
+            raise NonFiniteStateError(f"non-finite state after step from x={x}")
+        x = x_new
+    return PlantState._of_lists(x, a)
 
 
 def simulate(state: PlantState, command, duration_s: float, dt: float, p: VehicleParams,
