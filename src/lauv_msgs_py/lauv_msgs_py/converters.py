@@ -192,6 +192,7 @@ def eta_nu_from_odometry(msg: Odometry):
 
 _CDR_LE = b"\x00\x01\x00\x00"
 _ODOM_DOUBLES = 85
+_ODOM_FORMAT = f"<{_ODOM_DOUBLES}d"
 
 
 def _cdr_string(out: bytearray, text: str) -> None:
@@ -247,13 +248,16 @@ def eta_nu_from_odometry_cdr(data, covariances: bool = True):
         off += -(off - 4) % 8
         if len(buf) < off + 8 * _ODOM_DOUBLES:
             raise struct.error("short buffer")
-        v = np.frombuffer(buf, dtype="<f8", count=_ODOM_DOUBLES, offset=off).astype(float)
+        v = struct.unpack_from(_ODOM_FORMAT, buf, off)     # 85 floats
     except (struct.error, ValueError) as e:
         raise ConversionError(f"odometry CDR: truncated message ({e})") from None
-    eta, nu = frames.enu_to_eta_nu(as_finite(v[0:3], (3,), "odometry position"),
-                                   as_finite([v[6], v[3], v[4], v[5]], (4,), "odometry orientation"),
-                                   as_finite(v[43:46], (3,), "odometry linear velocity"),
-                                   as_finite(v[46:49], (3,), "odometry angular velocity"))
+    try:   # the float path: the same bits as the array path below (tests/test_converters_fast.py)
+        eta, nu = frames.enu_to_eta_nu_floats(v[0:3], (v[6], v[3], v[4], v[5]), v[43:46], v[46:49])
+    except ConversionError:   # NaN/inf or a zero quaternion: the array path names the field
+        eta, nu = frames.enu_to_eta_nu(as_finite(v[0:3], (3,), "odometry position"),
+                                       as_finite([v[6], v[3], v[4], v[5]], (4,), "odometry orientation"),
+                                       as_finite(v[43:46], (3,), "odometry linear velocity"),
+                                       as_finite(v[46:49], (3,), "odometry angular velocity"))
     pose_cov = twist_cov = None
     if covariances:
         pose_cov = frames.pose_covariance_enu_to_ned(_msg_cov(v[7:43], 6, "pose covariance"))

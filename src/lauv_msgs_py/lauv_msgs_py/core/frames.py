@@ -262,6 +262,18 @@ def enu_quat_to_ned_euler_floats(w: float, x: float, y: float, z: float) -> list
     return [math.atan2(r21, r22), -math.asin(max(-1.0, min(1.0, r20))), math.atan2(r10, r00)]
 
 
+def enu_to_eta_nu_floats(position, quat, linear, angular):
+    """:func:`enu_to_eta_nu` of floats (same bits): ``position`` (3), ``quat`` (w, x, y, z),
+    ``linear``, ``angular`` (3 each) in ENU/FLU -> new ``(eta, nu)`` arrays in NED/FRD. Each
+    linear entry is the signed permutation's ``+-v + 0.0``; the attitude goes through
+    :func:`enu_quat_to_ned_euler_floats`. ConversionError for NaN/inf or a zero quaternion."""
+    (px, py, pz), (vx, vy, vz), (wx, wy, wz) = position, linear, angular
+    _check_finite((px, py, pz, *quat, vx, vy, vz, wx, wy, wz), "odometry")
+    eta = np.array([py + 0.0, px + 0.0, -pz + 0.0, *enu_quat_to_ned_euler_floats(*quat)])
+    nu = np.array([vx + 0.0, -vy + 0.0, -vz + 0.0, wx + 0.0, -wy + 0.0, -wz + 0.0])
+    return eta, nu
+
+
 def euler_round_trip_floats(phi: float, theta: float, psi: float) -> list:
     """NED/FRD Euler angles through the ENU/FLU quaternion and back, as
     ``enu_quat_to_ned_euler(ned_euler_to_enu_quat(euler))`` (same bits; finite input checked)."""
