@@ -46,12 +46,12 @@ def default_scenarios() -> list[str]:
 
 
 def columns() -> list[str]:
-    return ["scenario", "law", "nav", "status"] + [f"{b}.{k}" for b, ks in BLOCKS.items() for k in ks]
+    return ["scenario", "law", "nav", "engine", "status"] + [f"{b}.{k}" for b, ks in BLOCKS.items() for k in ks]
 
 
 def flatten(rep: dict) -> dict:
     row = {"scenario": rep.get("scenario"), "law": rep.get("law"), "nav": rep.get("nav"),
-           "status": rep.get("status", "ok")}
+           "engine": rep.get("engine"), "status": rep.get("status", "ok")}
     for b, ks in BLOCKS.items():
         blk = rep.get(b) or {}
         for k in ks:
@@ -67,8 +67,15 @@ def _fmt(v) -> str:
     return str(v)
 
 
+ENGINE_TEXT = {
+    "graph": "the node graph, lockstep at 50 Hz control",
+    "twin": "the in-process twin at 50 Hz control (docs/twin.md; it computes the lockstep graph's "
+            "report, tests/test_twin_equivalence.py)",
+}
+
+
 def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_s: float,
-                 commit: str | None = None) -> None:
+                 commit: str | None = None, engine: str = "graph") -> None:
     cols = columns()
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     with open(csv_path, "w", newline="") as f:
@@ -82,7 +89,8 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
         f"Made by `{command}` on {_dt.date.today().isoformat()}"
         + (f" at commit {commit}" if commit else "") + " "
         f"({platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}); "
-        f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time, lockstep at 50 Hz control.",
+        f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time; engine {engine}: "
+        f"{ENGINE_TEXT.get(engine, engine)}.",
         f"Machine-readable: [{csv_path.name}]({csv_path.name}). Metrics as defined in docs/design.md "
         "(errors: setpoint minus TRUE state; observer: estimate minus truth; settling time: worst "
         "step, 2 % band; '-' = not exercised or never settled).",
@@ -106,47 +114,111 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
     md.write_text("\n".join(lines))
 
 
+def _table_row(out: Path, scenario: str, law: str, nav: str, engine: str, status: str = "ok") -> dict:
+    """One table row from a run directory: ``report.json`` (the source of every metric), with the
+    runner's own ``timing.json`` figures (graph: lockstep timeouts; twin: its real-time factor)."""
+    if status != "ok":
+        return flatten({"scenario": scenario, "law": law, "nav": nav, "engine": engine, "status": status})
+    rep = json.loads((out / "report.json").read_text())
+    rep["status"] = "ok"
+    tj = out / "timing.json"
+    if tj.is_file():
+        t = json.loads(tj.read_text())
+        timing = dict(rep.get("timing") or {})
+        if t.get("engine") == "twin":
+            engine = "twin"
+            timing["real_time_factor"] = t.get("twin_real_time_factor")
+        else:
+            timing["lockstep_timeouts"] = t.get("lockstep_timeouts")
+        rep["timing"] = timing
+    rep["engine"] = engine
+    return flatten(rep)
+
+
+def twin_table_run(job: tuple) -> dict:
+    """One table run on the twin (module level: the process pool pickles it).
+    ``job`` = (scenario name, law, run directory, duration override or None); writes report.json and
+    timing.json into the run directory; returns {"scenario", "law", "out", "status", "wall_s"}."""
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.twinrun import run_twin
+
+    name, law, out, duration_s = job
+    t0 = time.perf_counter()
+    try:
+        run_twin(load_scenario(name).with_changes(law=law, duration_s=duration_s), Path(out))
+        status = "ok"
+    except Exception as exc:                 # one failing run is a table row, not the campaign's end
+        status = f"{type(exc).__name__}: " + " ".join(str(exc).split())[:200]
+    return {"scenario": name, "law": law, "out": str(out), "status": status,
+            "wall_s": time.perf_counter() - t0}
+
+
 def campaign_main(args) -> int:
     from lauv_bringup.core.scenario import ScenarioError, load_scenario
     from lauv_bringup.run import RunError, RunOptions, run
 
+    engine = getattr(args, "engine", "twin")
+    workers = int(getattr(args, "workers", 1) or 1)
+    duration = getattr(args, "duration", None)
     names = args.scenarios or default_scenarios()
     try:
-        scs = [load_scenario(n) for n in names]
+        scs = [load_scenario(n).with_changes(duration_s=duration) for n in names]
     except ScenarioError as exc:
         sys.stderr.write(f"lauv campaign: error: {exc}\n")
         return 2
+    if engine == "graph" and workers > 1:
+        sys.stderr.write("lauv campaign: --engine graph runs one graph at a time (--workers 1)\n")
+        workers = 1
     command = "lauv campaign" + (f" --scenarios {' '.join(args.scenarios)}" if args.scenarios else "") \
-        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != list(law_names()) else "")
-    rows = []
+        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != list(law_names()) else "") \
+        + f" --engine {engine}" + (f" --workers {workers}" if workers > 1 else "") \
+        + (f" --duration {duration:g}" if duration is not None else "")
     commit = source_commit()
     t0 = time.perf_counter()
-    total = len(scs) * len(args.laws)
-    i = 0
-    for sc in scs:
-        for law in args.laws:
-            i += 1
-            s = sc.with_changes(law=law)
-            out = Path(args.out) / f"{sc.name}-{law}"
+    order = [(sc.name, law) for sc in scs for law in args.laws]
+    navs = {sc.name: sc.with_changes(law=law).nav for sc in scs for law in args.laws}
+    total = len(order)
+    rows: dict = {}
+
+    def keep(key, row, wall_s) -> None:
+        rows[key] = row
+        sys.stderr.write(f"[{len(rows)}/{total}] {key[0]} {key[1]}: {row['status']} ({wall_s:.1f} s)\n")
+        write_tables([rows[k] for k in order if k in rows], Path(args.md), Path(args.csv), command,
+                     time.perf_counter() - t0, commit, engine)
+
+    def out_of(key) -> Path:
+        return Path(args.out) / f"{key[0]}-{key[1]}"
+
+    resume = bool(getattr(args, "resume", False))
+    todo = []
+    for key in order:
+        if resume and (out_of(key) / "report.json").is_file():
+            keep(key, _table_row(out_of(key), *key, navs[key[0]], engine), 0.0)
+        else:
+            todo.append(key)
+    if engine == "twin":
+        from lauv_bringup.montecarlo import run_pool
+
+        def keep_twin(res: dict) -> None:
+            key = (res["scenario"], res["law"])
+            keep(key, _table_row(Path(res["out"]), *key, navs[key[0]], engine, res["status"]), res["wall_s"])
+
+        run_pool(twin_table_run, [(k[0], k[1], str(out_of(k)), duration) for k in todo], keep_twin,
+                 workers=workers)
+    else:
+        by_name = {sc.name: sc for sc in scs}
+        for key in todo:
             t1 = time.perf_counter()
-            done = out / "report.json"
             try:
-                if getattr(args, "resume", False) and done.is_file():
-                    rep = json.loads(done.read_text())
-                else:
-                    rep = dict(run(RunOptions(scenario=s, out_dir=out, domain_id=args.domain_id)).report)
-                rep["status"] = "ok"
-                tj = out / "timing.json"     # the runner's own figures beside the report
-                if tj.is_file():
-                    rep["timing"] = {**(rep.get("timing") or {}),
-                                     "lockstep_timeouts": json.loads(tj.read_text()).get("lockstep_timeouts")}
+                run(RunOptions(scenario=by_name[key[0]].with_changes(law=key[1]), out_dir=out_of(key),
+                               domain_id=args.domain_id))
+                row = _table_row(out_of(key), *key, navs[key[0]], engine)
             except RunError as exc:
-                rep = {"scenario": sc.name, "law": law, "nav": s.nav,
-                       "status": " ".join(str(exc).split())[:200]}
-            rows.append(flatten(rep))
-            sys.stderr.write(f"[{i}/{total}] {sc.name} {law}: {rep['status']} "
-                             f"({time.perf_counter() - t1:.1f} s)\n")
-            write_tables(rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0, commit)
-    print(f"wrote {args.md} and {args.csv} ({len(rows)} runs, "
-          f"{sum(r['status'] == 'ok' for r in rows)} ok)")
-    return 0 if all(r["status"] == "ok" for r in rows) else 1
+                row = _table_row(out_of(key), *key, navs[key[0]], engine, " ".join(str(exc).split())[:200])
+            keep(key, row, time.perf_counter() - t1)
+    out_rows = [rows[k] for k in order]
+    write_tables(out_rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0, commit, engine)
+    print(f"wrote {args.md} and {args.csv} ({len(out_rows)} runs, "
+          f"{sum(r['status'] == 'ok' for r in out_rows)} ok, engine {engine}, "
+          f"{time.perf_counter() - t0:.1f} s wall)")
+    return 0 if all(r["status"] == "ok" for r in out_rows) else 1

@@ -169,6 +169,8 @@ def _cmd_campaign(args) -> int:
         from lauv_bringup.montecarlo import main as mc_main
 
         return mc_main(args)
+    if args.workers < 1:
+        return _fail("lauv campaign", "--workers must be >= 1", 2)
     from lauv_bringup.campaign import campaign_main
 
     return campaign_main(args)
@@ -255,10 +257,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="reuse runs whose DIR/report.json already exists")
     c.add_argument("--seeds", type=int, help="Monte Carlo: seeds per scenario x law (plant, noise, "
                    "current direction drawn per seed; docs/twin.md); without it the table campaign above")
-    c.add_argument("--workers", type=int, default=1, help="Monte Carlo: parallel runs (process pool)")
+    c.add_argument("--workers", type=int, default=1, help="parallel runs (process pool; twin engine only)")
     c.add_argument("--engine", choices=("twin", "graph"), default="twin",
-                   help="Monte Carlo: in-process twin (default) or the node graph")
-    c.add_argument("--duration", type=float, help="Monte Carlo: override every scenario's duration, s")
+                   help="table and Monte Carlo: the in-process twin (default; docs/twin.md) or the node graph")
+    c.add_argument("--duration", type=float, help="override every scenario's duration, s")
     dk = c.add_mutually_exclusive_group()
     dk.add_argument("--dask-local", action="store_true", help="Monte Carlo on a local Dask cluster of --workers processes")
     dk.add_argument("--dask", metavar="ADDRESS", help="Monte Carlo on an existing Dask scheduler (tcp://host:8786)")
