@@ -30,6 +30,30 @@ BLOCKS = {
 }
 
 
+def _axis_extra(unit: str) -> tuple:
+    return (f"tracking_rms_error_{unit}", f"tracking_max_abs_error_{unit}",
+            f"steady_state_error_after_first_step_worst_{unit}",
+            f"steady_state_error_after_first_step_mean_{unit}",
+            f"disturbance_peak_{unit}", "disturbance_peak_time_s", "disturbance_recovery_time_s")
+
+
+# The issue-17 report keys (docs/metrics.md): error against the reference trajectory x_d, the
+# steady state after every step from the first one, the step disturbance's peak and recovery; the
+# observer's NEES. Their own Markdown table under the block's (the CSV has them all in one row).
+EXTRA = {
+    "heading": _axis_extra("deg"),
+    "pitch": _axis_extra("deg"),
+    "depth": _axis_extra("m"),
+    "observer": ("nees_attitude_fraction_in_95", "nees_attitude_mean",
+                 "nees_position_fraction_in_95", "nees_position_mean"),
+}
+
+
+def block_keys(b: str) -> tuple:
+    """Every report key of block ``b`` the table holds (main columns, then EXTRA)."""
+    return BLOCKS[b] + EXTRA.get(b, ())
+
+
 def source_commit(where: Path | None = None) -> str | None:
     """Short git commit of the checkout the campaign runs in ("+dirty" with uncommitted changes
     to tracked files), or None outside a checkout."""
@@ -46,15 +70,15 @@ def default_scenarios() -> list[str]:
 
 
 def columns() -> list[str]:
-    return ["scenario", "law", "nav", "engine", "status"] + [f"{b}.{k}" for b, ks in BLOCKS.items() for k in ks]
+    return ["scenario", "law", "nav", "engine", "status"] + [f"{b}.{k}" for b in BLOCKS for k in block_keys(b)]
 
 
 def flatten(rep: dict) -> dict:
     row = {"scenario": rep.get("scenario"), "law": rep.get("law"), "nav": rep.get("nav"),
            "engine": rep.get("engine"), "status": rep.get("status", "ok")}
-    for b, ks in BLOCKS.items():
+    for b in BLOCKS:
         blk = rep.get(b) or {}
-        for k in ks:
+        for k in block_keys(b):
             row[f"{b}.{k}"] = blk.get(k)
     return row
 
@@ -104,14 +128,23 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
         sub = [r for r in rows if any(r.get(f"{b}.{k}") is not None for k in ks)]
         if not sub:
             continue
-        lines += [f"## {b}", "", "| scenario | law | " + " | ".join(ks) + " |",
-                  "|---|---|" + "---:|" * len(ks)]
-        for r in sub:
-            lines.append(f"| {r['scenario']} | {r['law']} | "
-                         + " | ".join(_fmt(r.get(f'{b}.{k}')) for k in ks) + " |")
-        lines.append("")
+        lines += [f"## {b}", ""] + _md_table(sub, b, ks)
+        ex = EXTRA.get(b, ())
+        sub = [r for r in rows if any(r.get(f"{b}.{k}") is not None for k in ex)]
+        if sub:
+            lines += [f"### {b}: " + ("NEES (fraction inside the 95 % bounds, mean)" if b == "observer" else
+                                      "tracking x_d, steady state from the first step, step disturbance"),
+                      ""] + _md_table(sub, b, ex)
     md.parent.mkdir(parents=True, exist_ok=True)
     md.write_text("\n".join(lines))
+
+
+def _md_table(rows: list[dict], b: str, ks: tuple) -> list[str]:
+    lines = ["| scenario | law | " + " | ".join(ks) + " |", "|---|---|" + "---:|" * len(ks)]
+    for r in rows:
+        lines.append(f"| {r['scenario']} | {r['law']} | "
+                     + " | ".join(_fmt(r.get(f'{b}.{k}')) for k in ks) + " |")
+    return lines + [""]
 
 
 def _table_row(out: Path, scenario: str, law: str, nav: str, engine: str, status: str = "ok") -> dict:
@@ -137,15 +170,15 @@ def _table_row(out: Path, scenario: str, law: str, nav: str, engine: str, status
 
 def twin_table_run(job: tuple) -> dict:
     """One table run on the twin (module level: the process pool pickles it).
-    ``job`` = (scenario name, law, run directory, duration override or None); writes report.json and
-    timing.json into the run directory; returns {"scenario", "law", "out", "status", "wall_s"}."""
-    from lauv_bringup.core.scenario import load_scenario
+    ``job`` = (the Scenario with the row's law, run directory); writes report.json and timing.json
+    into the run directory; returns {"scenario", "law", "out", "status", "wall_s"}."""
     from lauv_bringup.twinrun import run_twin
 
-    name, law, out, duration_s = job
+    sc, out = job
+    name, law = sc.name, sc.law
     t0 = time.perf_counter()
     try:
-        run_twin(load_scenario(name).with_changes(law=law, duration_s=duration_s), Path(out))
+        run_twin(sc, Path(out))
         status = "ok"
     except Exception as exc:                 # one failing run is a table row, not the campaign's end
         status = f"{type(exc).__name__}: " + " ".join(str(exc).split())[:200]
@@ -189,6 +222,7 @@ def campaign_main(args) -> int:
     def out_of(key) -> Path:
         return Path(args.out) / f"{key[0]}-{key[1]}"
 
+    by_name = {sc.name: sc for sc in scs}
     resume = bool(getattr(args, "resume", False))
     todo = []
     for key in order:
@@ -203,10 +237,9 @@ def campaign_main(args) -> int:
             key = (res["scenario"], res["law"])
             keep(key, _table_row(Path(res["out"]), *key, navs[key[0]], engine, res["status"]), res["wall_s"])
 
-        run_pool(twin_table_run, [(k[0], k[1], str(out_of(k)), duration) for k in todo], keep_twin,
-                 workers=workers)
+        run_pool(twin_table_run, [(by_name[k[0]].with_changes(law=k[1]), str(out_of(k))) for k in todo],
+                 keep_twin, workers=workers)
     else:
-        by_name = {sc.name: sc for sc in scs}
         for key in todo:
             t1 = time.perf_counter()
             try:
