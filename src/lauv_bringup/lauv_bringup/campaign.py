@@ -1,8 +1,11 @@
 """``lauv campaign``: every scenario for every law, one results table (Markdown and CSV).
 
-Rows are scenario x law; columns the docs/design.md report metrics. The CSV is one wide table;
-the Markdown has one table per block (heading, pitch, depth, observer, timing) holding the
-rows where that block was exercised, like the design source's result tables.
+Rows are scenario x law; columns the report's metrics (docs/design.md, docs/metrics.md), read from
+each run's ``report.json``. The CSV is one wide table; the Markdown has one table per block
+(heading, pitch, depth, observer, timing) holding the rows where that block was exercised, and
+under it a table of the block's EXTRA keys where a run has them.
+Engines: ``twin`` (default; the in-process twin, docs/twin.md, in a process pool of ``--workers``
+processes, montecarlo.run_pool) or ``graph`` (``lauv run``'s lockstep node graph, one at a time).
 """
 from __future__ import annotations
 
