@@ -74,7 +74,7 @@ def test_the_issue17_keys_have_columns_and_their_own_markdown_table(tmp_path):
 
 @pytest.mark.unit
 def test_run_pool_in_process_and_in_a_process_pool_keeps_every_result():
-    from lauv_bringup.montecarlo import run_pool
+    from lauv_bringup.pool import run_pool
 
     for workers in (1, 2):
         got = []

@@ -5,7 +5,7 @@ each run's ``report.json``. The CSV is one wide table; the Markdown has one tabl
 (heading, pitch, depth, observer, timing) holding the rows where that block was exercised, and
 under it a table of the block's EXTRA keys where a run has them.
 Engines: ``twin`` (default; the in-process twin, docs/twin.md, in a process pool of ``--workers``
-processes, montecarlo.run_pool) or ``graph`` (``lauv run``'s lockstep node graph, one at a time).
+processes, lauv_bringup.pool.run_pool) or ``graph`` (``lauv run``'s lockstep node graph, one at a time).
 """
 from __future__ import annotations
 
@@ -234,7 +234,7 @@ def campaign_main(args) -> int:
         else:
             todo.append(key)
     if engine == "twin":
-        from lauv_bringup.montecarlo import run_pool
+        from lauv_bringup.pool import run_pool
 
         def keep_twin(res: dict) -> None:
             key = (res["scenario"], res["law"])
