@@ -1,8 +1,11 @@
 """``lauv campaign``: every scenario for every law, one results table (Markdown and CSV).
 
-Rows are scenario x law; columns the docs/design.md report metrics. The CSV is one wide table;
-the Markdown has one table per block (heading, pitch, depth, observer, timing) holding the
-rows where that block was exercised, like the design source's result tables.
+Rows are scenario x law; columns the report's metrics (docs/design.md, docs/metrics.md), read from
+each run's ``report.json``. The CSV is one wide table; the Markdown has one table per block
+(heading, pitch, depth, observer, timing) holding the rows where that block was exercised, and
+under it a table of the block's EXTRA keys where a run has them.
+Engines: ``twin`` (default; the in-process twin, docs/twin.md, in a process pool of ``--workers``
+processes, lauv_bringup.pool.run_pool) or ``graph`` (``lauv run``'s lockstep node graph, one at a time).
 """
 from __future__ import annotations
 
@@ -30,6 +33,30 @@ BLOCKS = {
 }
 
 
+def _axis_extra(unit: str) -> tuple:
+    return (f"tracking_rms_error_{unit}", f"tracking_max_abs_error_{unit}",
+            f"steady_state_error_after_first_step_worst_{unit}",
+            f"steady_state_error_after_first_step_mean_{unit}",
+            f"disturbance_peak_{unit}", "disturbance_peak_time_s", "disturbance_recovery_time_s")
+
+
+# The issue-17 report keys (docs/metrics.md): error against the reference trajectory x_d, the
+# steady state after every step from the first one, the step disturbance's peak and recovery; the
+# observer's NEES. Their own Markdown table under the block's (the CSV has them all in one row).
+EXTRA = {
+    "heading": _axis_extra("deg"),
+    "pitch": _axis_extra("deg"),
+    "depth": _axis_extra("m"),
+    "observer": ("nees_attitude_fraction_in_95", "nees_attitude_mean",
+                 "nees_position_fraction_in_95", "nees_position_mean"),
+}
+
+
+def block_keys(b: str) -> tuple:
+    """Every report key of block ``b`` the table holds (main columns, then EXTRA)."""
+    return BLOCKS[b] + EXTRA.get(b, ())
+
+
 def source_commit(where: Path | None = None) -> str | None:
     """Short git commit of the checkout the campaign runs in ("+dirty" with uncommitted changes
     to tracked files), or None outside a checkout."""
@@ -46,15 +73,15 @@ def default_scenarios() -> list[str]:
 
 
 def columns() -> list[str]:
-    return ["scenario", "law", "nav", "status"] + [f"{b}.{k}" for b, ks in BLOCKS.items() for k in ks]
+    return ["scenario", "law", "nav", "engine", "status"] + [f"{b}.{k}" for b in BLOCKS for k in block_keys(b)]
 
 
 def flatten(rep: dict) -> dict:
     row = {"scenario": rep.get("scenario"), "law": rep.get("law"), "nav": rep.get("nav"),
-           "status": rep.get("status", "ok")}
-    for b, ks in BLOCKS.items():
+           "engine": rep.get("engine"), "status": rep.get("status", "ok")}
+    for b in BLOCKS:
         blk = rep.get(b) or {}
-        for k in ks:
+        for k in block_keys(b):
             row[f"{b}.{k}"] = blk.get(k)
     return row
 
@@ -67,8 +94,15 @@ def _fmt(v) -> str:
     return str(v)
 
 
+ENGINE_TEXT = {
+    "graph": "the node graph, lockstep at 50 Hz control",
+    "twin": "the in-process twin at 50 Hz control (docs/twin.md; it computes the lockstep graph's "
+            "report, tests/test_twin_equivalence.py)",
+}
+
+
 def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_s: float,
-                 commit: str | None = None) -> None:
+                 commit: str | None = None, engine: str = "graph") -> None:
     cols = columns()
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     with open(csv_path, "w", newline="") as f:
@@ -82,7 +116,8 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
         f"Made by `{command}` on {_dt.date.today().isoformat()}"
         + (f" at commit {commit}" if commit else "") + " "
         f"({platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}); "
-        f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time, lockstep at 50 Hz control.",
+        f"{len(rows)} runs in {wall_s / 60:.1f} min of wall time; engine {engine}: "
+        f"{ENGINE_TEXT.get(engine, engine)}.",
         f"Machine-readable: [{csv_path.name}]({csv_path.name}). Metrics as defined in docs/design.md "
         "(errors: setpoint minus TRUE state; observer: estimate minus truth; settling time: worst "
         "step, 2 % band; '-' = not exercised or never settled).",
@@ -96,57 +131,130 @@ def write_tables(rows: list[dict], md: Path, csv_path: Path, command: str, wall_
         sub = [r for r in rows if any(r.get(f"{b}.{k}") is not None for k in ks)]
         if not sub:
             continue
-        lines += [f"## {b}", "", "| scenario | law | " + " | ".join(ks) + " |",
-                  "|---|---|" + "---:|" * len(ks)]
-        for r in sub:
-            lines.append(f"| {r['scenario']} | {r['law']} | "
-                         + " | ".join(_fmt(r.get(f'{b}.{k}')) for k in ks) + " |")
-        lines.append("")
+        lines += [f"## {b}", ""] + _md_table(sub, b, ks)
+        ex = EXTRA.get(b, ())
+        sub = [r for r in rows if any(r.get(f"{b}.{k}") is not None for k in ex)]
+        if sub:
+            lines += [f"### {b}: " + ("NEES (fraction inside the 95 % bounds, mean)" if b == "observer" else
+                                      "tracking x_d, steady state from the first step, step disturbance"),
+                      ""] + _md_table(sub, b, ex)
     md.parent.mkdir(parents=True, exist_ok=True)
     md.write_text("\n".join(lines))
+
+
+def _md_table(rows: list[dict], b: str, ks: tuple) -> list[str]:
+    lines = ["| scenario | law | " + " | ".join(ks) + " |", "|---|---|" + "---:|" * len(ks)]
+    for r in rows:
+        lines.append(f"| {r['scenario']} | {r['law']} | "
+                     + " | ".join(_fmt(r.get(f'{b}.{k}')) for k in ks) + " |")
+    return lines + [""]
+
+
+def _table_row(out: Path, scenario: str, law: str, nav: str, engine: str, status: str = "ok") -> dict:
+    """One table row from a run directory: ``report.json`` (the source of every metric), with the
+    runner's own ``timing.json`` figures (graph: lockstep timeouts; twin: its real-time factor)."""
+    if status != "ok":
+        return flatten({"scenario": scenario, "law": law, "nav": nav, "engine": engine, "status": status})
+    rep = json.loads((out / "report.json").read_text())
+    rep["status"] = "ok"
+    tj = out / "timing.json"
+    if tj.is_file():
+        t = json.loads(tj.read_text())
+        timing = dict(rep.get("timing") or {})
+        if t.get("engine") == "twin":
+            engine = "twin"
+            timing["real_time_factor"] = t.get("twin_real_time_factor")
+        else:
+            timing["lockstep_timeouts"] = t.get("lockstep_timeouts")
+        rep["timing"] = timing
+    rep["engine"] = engine
+    return flatten(rep)
+
+
+def twin_table_run(job: tuple) -> dict:
+    """One table run on the twin (module level: the process pool pickles it).
+    ``job`` = (the Scenario with the row's law, run directory); writes report.json and timing.json
+    into the run directory; returns {"scenario", "law", "out", "status", "wall_s"}."""
+    from lauv_bringup.twinrun import run_twin
+
+    sc, out = job
+    name, law = sc.name, sc.law
+    t0 = time.perf_counter()
+    try:
+        run_twin(sc, Path(out))
+        status = "ok"
+    except Exception as exc:                 # one failing run is a table row, not the campaign's end
+        status = f"{type(exc).__name__}: " + " ".join(str(exc).split())[:200]
+    return {"scenario": name, "law": law, "out": str(out), "status": status,
+            "wall_s": time.perf_counter() - t0}
 
 
 def campaign_main(args) -> int:
     from lauv_bringup.core.scenario import ScenarioError, load_scenario
     from lauv_bringup.run import RunError, RunOptions, run
 
+    engine = getattr(args, "engine", "twin")
+    workers = int(getattr(args, "workers", 1) or 1)
+    duration = getattr(args, "duration", None)
     names = args.scenarios or default_scenarios()
     try:
-        scs = [load_scenario(n) for n in names]
+        scs = [load_scenario(n).with_changes(duration_s=duration) for n in names]
     except ScenarioError as exc:
         sys.stderr.write(f"lauv campaign: error: {exc}\n")
         return 2
+    if engine == "graph" and workers > 1:
+        sys.stderr.write("lauv campaign: --engine graph runs one graph at a time (--workers 1)\n")
+        workers = 1
     command = "lauv campaign" + (f" --scenarios {' '.join(args.scenarios)}" if args.scenarios else "") \
-        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != list(law_names()) else "")
-    rows = []
+        + (f" --laws {' '.join(args.laws)}" if list(args.laws) != list(law_names()) else "") \
+        + f" --engine {engine}" + (f" --workers {workers}" if workers > 1 else "") \
+        + (f" --duration {duration:g}" if duration is not None else "")
     commit = source_commit()
     t0 = time.perf_counter()
-    total = len(scs) * len(args.laws)
-    i = 0
-    for sc in scs:
-        for law in args.laws:
-            i += 1
-            s = sc.with_changes(law=law)
-            out = Path(args.out) / f"{sc.name}-{law}"
+    order = [(sc.name, law) for sc in scs for law in args.laws]
+    navs = {sc.name: sc.with_changes(law=law).nav for sc in scs for law in args.laws}
+    total = len(order)
+    rows: dict = {}
+
+    def keep(key, row, wall_s) -> None:
+        rows[key] = row
+        sys.stderr.write(f"[{len(rows)}/{total}] {key[0]} {key[1]}: {row['status']} ({wall_s:.1f} s)\n")
+        write_tables([rows[k] for k in order if k in rows], Path(args.md), Path(args.csv), command,
+                     time.perf_counter() - t0, commit, engine)
+
+    def out_of(key) -> Path:
+        return Path(args.out) / f"{key[0]}-{key[1]}"
+
+    by_name = {sc.name: sc for sc in scs}
+    resume = bool(getattr(args, "resume", False))
+    todo = []
+    for key in order:
+        if resume and (out_of(key) / "report.json").is_file():
+            keep(key, _table_row(out_of(key), *key, navs[key[0]], engine), 0.0)
+        else:
+            todo.append(key)
+    if engine == "twin":
+        from lauv_bringup.pool import run_pool
+
+        def keep_twin(res: dict) -> None:
+            key = (res["scenario"], res["law"])
+            keep(key, _table_row(Path(res["out"]), *key, navs[key[0]], engine, res["status"]), res["wall_s"])
+
+        run_pool(twin_table_run, [(by_name[k[0]].with_changes(law=k[1]), str(out_of(k))) for k in todo],
+                 keep_twin, workers=workers)
+    else:
+        for key in todo:
             t1 = time.perf_counter()
-            done = out / "report.json"
             try:
-                if getattr(args, "resume", False) and done.is_file():
-                    rep = json.loads(done.read_text())
-                else:
-                    rep = dict(run(RunOptions(scenario=s, out_dir=out, domain_id=args.domain_id)).report)
-                rep["status"] = "ok"
-                tj = out / "timing.json"     # the runner's own figures beside the report
-                if tj.is_file():
-                    rep["timing"] = {**(rep.get("timing") or {}),
-                                     "lockstep_timeouts": json.loads(tj.read_text()).get("lockstep_timeouts")}
+                run(RunOptions(scenario=by_name[key[0]].with_changes(law=key[1]), out_dir=out_of(key),
+                               domain_id=args.domain_id))
+                row = _table_row(out_of(key), *key, navs[key[0]], engine)
             except RunError as exc:
-                rep = {"scenario": sc.name, "law": law, "nav": s.nav,
-                       "status": " ".join(str(exc).split())[:200]}
-            rows.append(flatten(rep))
-            sys.stderr.write(f"[{i}/{total}] {sc.name} {law}: {rep['status']} "
-                             f"({time.perf_counter() - t1:.1f} s)\n")
-            write_tables(rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0, commit)
-    print(f"wrote {args.md} and {args.csv} ({len(rows)} runs, "
-          f"{sum(r['status'] == 'ok' for r in rows)} ok)")
-    return 0 if all(r["status"] == "ok" for r in rows) else 1
+                row = _table_row(out_of(key), *key, navs[key[0]], engine, " ".join(str(exc).split())[:200])
+            keep(key, row, time.perf_counter() - t1)
+    out_rows = [rows[k] for k in order]
+    write_tables(out_rows, Path(args.md), Path(args.csv), command, time.perf_counter() - t0, commit, engine)
+    print(f"wrote {args.md} and {args.csv} ({len(out_rows)} runs, "
+          f"{sum(r['status'] == 'ok' for r in out_rows)} ok, engine {engine}, "
+          f"{time.perf_counter() - t0:.1f} s wall)")
+    return 0 if all(r["status"] == "ok" for r in out_rows) else 1

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lauv_bringup.pool import run_pool
+
 FAMILIES = ("heading", "pitch", "depth", "observer")
 
 
@@ -119,41 +121,11 @@ def execute(jobs: list[Job], out: Path, workers: int = 1, dask: str | None = Non
             bar.update(1)
 
     try:
-        if not todo:
-            pass
-        elif dask or dask_local:
-            _execute_dask(todo, keep, workers, dask)
-        elif workers <= 1:
-            for j in todo:
-                keep(run_job(j))
-        else:
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for fut in as_completed([pool.submit(run_job, j) for j in todo]):
-                    keep(fut.result())
+        run_pool(run_job, todo, keep, workers=workers, dask=dask, dask_local=dask_local)
     finally:
         if bar is not None:
             bar.close()
     return done
-
-
-def _execute_dask(todo: list[Job], keep, workers: int, address: str | None) -> None:
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if address is None:
-        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        address = cluster.scheduler_address
-    try:
-        with Client(address) as client:
-            futs = client.map(run_job, todo, pure=False)
-            for fut in as_completed(futs):
-                keep(fut.result())
-    finally:
-        if cluster is not None:
-            cluster.close()
 
 
 # ------------------------------------------------------------------------------- statistics
