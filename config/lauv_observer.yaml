@@ -33,10 +33,10 @@ lauv_observer:
                                                       # its noise std (0 = no dead zone)
     steering_noise_tau_s: 0.0                         # s, online heading-noise estimate for the dead zone
                                                       # (0 = heading_noise_deg)
-    steering_adapt: false                             # adapt rudder effectiveness and yaw damping (least
+    steering_adapt: true                              # adapt rudder effectiveness and yaw damping (least
                                                       # squares, projected onto +-steering_model_error_rel);
-                                                      # for a vehicle known only to +-20 %: scenario-2
-                                                      # yaw-rate RMS 0.12-0.19 deg/s, 0.16-0.34 without
+                                                      # the shipped default by the issue-17 decision over
+                                                      # 50 +-20 % plants (docs/observer_decision.md)
     steering_adapt_random_walk: 0.0                   # 1/sqrt(s), random walk of the adapted parameters
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).
     diving_poles: [-0.8, -2.0, -3.0, -4.0, -6.0]

@@ -210,7 +210,9 @@ def test_estimator_matches_the_array_reference_on_a_seeded_run(p):
     truth = CL.run(8.0, p.replace(N_r=p.N_r * 0.8), p, "smc",
                    heading=((0.0, 0.0), (2.0, math.radians(120.0))), depth=((0.0, 5.0), (4.0, 2.0)),
                    state=CL.initial_state(p, depth_m=5.0))
+    # the float fast path is the NON-adaptive prediction branch (the reference has no adaptation)
     cfg = ObserverParams()
+    cfg = dc_replace(cfg, steering=dc_replace(cfg.steering, adapt=False))
     for c in (cfg, dc_replace(cfg, use_gyro=True, surge_gain=0.5)):
         fast, ref = Estimator(p, c), _ReferenceEstimator(p, c)
         rng = np.random.default_rng(15)

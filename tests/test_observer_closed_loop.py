@@ -7,20 +7,17 @@ scenario 2 = plant perturbed +/-20 % (uncertainty.perturb, seeds 1..6, noise see
 scenario 3 = 0.5 m/s current towards east (across the initial northward track). Default sensor
 noise (lauv_dynamics.core.sensors.SensorParams()).
 
-Measured (this design, 95 s heading schedule, yaw-rate RMS deg/s, SMO / Luenberger; the LPF
-baseline is printed by the ``figures`` fixture, about 1.8), with the sensors node's suite: seed 1
-0.219/0.258, 2 0.146/0.196, 3 0.234/0.563, 4 0.237/0.523, 5 0.337/0.966, 6 0.159/0.257; scenario 3
-0.110 (the old harness suite's draw: 0.206/0.254, 0.158/0.198, 0.241/0.566, 0.227/0.526,
-0.341/0.964, 0.165/0.257; 0.122). The SMO is the
-lowest on every seed. Seed 5 (the most perturbed plant) misses 0.3 deg/s: that one is xfail
-(strict), so a change that fixes it shows up. Before the surge model had the turn's Coriolis
-speed loss (``ObserverParams.surge_coupling``), seeds 2 and 6 were not the lowest (Luenberger
-0.132 against 0.156 / 0.151) and seed 5 was 0.311.
-
-With the adaptation option (``steering_adapt``, off by default) the bounds hold on every seed
-(SMO 0.123-0.185 deg/s, seed 5 0.173), but the same adapted observer with switching 0 is then
-lower on seeds 1, 2, 3, 4, 6 (0.069-0.170): the adapted model leaves the switching term
-little to do, and its extra gain passes more heading noise (strict xfails, so a change shows).
+The default observer is the SMO with steering adaptation (``steering_adapt`` true: the issue-17
+decision over 50 +-20 % plants, docs/observer_decision.md, ``lauv_observer.core.decision``). Its
+variants come from ``decision.observer_configs``: ``smo_plain`` (adaptation off, the default
+before that decision), the plain Luenberger observer (switching 0, adaptation off), the adapted
+Luenberger observer (switching 0, adaptation on) and the LPF derivative. Measured (95 s heading
+schedule, yaw-rate RMS deg/s, seeds 1..6): default SMO 0.192/0.143/0.143/0.146/0.178/0.137;
+SMO without adaptation 0.219/0.145/0.233/0.237/0.342/0.160 (seed 5 misses 0.3: strict xfail);
+plain Luenberger 0.256/0.198/0.561/0.521/0.971/0.261; LPF derivative 1.76-1.93; adapted
+Luenberger lower than the default on seeds 1, 2, 3, 4, 6 (0.183/0.088/0.094/0.093/0.080, strict
+xfails) but 0.209 on seed 5, so the default has the lowest worst case of the six, which is the
+decision's criterion (judged over 50 seeds there).
 """
 import math
 from dataclasses import replace
@@ -31,8 +28,8 @@ import pytest
 from lauv_dynamics.core import reduced, sensors
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.params import VehicleParams
-from lauv_dynamics.core.uncertainty import perturb
 from lauv_observer.core import closed_loop as cl
+from lauv_observer.core import decision
 from lauv_observer.core.baselines import DerivativeBaseline
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import ObserverParams
@@ -40,9 +37,11 @@ from lauv_observer.core.params import ObserverParams
 pytestmark = pytest.mark.unit
 
 P = VehicleParams.default()
-CFG = ObserverParams()
-CFG_LUE = replace(CFG, steering=replace(CFG.steering, switching_scale=0.0),
-                  diving=replace(CFG.diving, switching_scale=0.0))
+CFG = ObserverParams()                     # the shipped default (steering adaptation on)
+VARIANTS = decision.observer_configs(CFG)  # smo (no adaptation), smo_adapt, luenberger, luenberger_adapt
+#: the comparison run of every scenario-2 heading seed: name -> config (plus the LPF derivative)
+COMPARE = {"smo": CFG, "smo_plain": VARIANTS["smo"], "luenberger": VARIANTS["luenberger"],
+           "luenberger_adapt": VARIANTS["luenberger_adapt"]}
 DEG = np.degrees
 SUBSTEPS = 2   # physics at 100 Hz (RK4) under the 50 Hz loop: keeps the suite fast
 
@@ -57,7 +56,7 @@ def _simulate(scenario: str, schedule: str, configs: dict, seed: int = 1, baseli
     """(run, plant): the issue's scenario (2: +-20 % plant of ``seed``, 3: current) and schedule,
     one Estimator per ``configs`` entry (name -> ObserverParams), plus the LPF-derivative baseline
     if ``baselines``; default sensor noise, noise seed 100 + seed."""
-    plant = perturb(P, 0.2, np.random.default_rng(seed)) if scenario == "2" else P
+    plant = decision.plant_for_seed(seed, 0.2, P) if scenario == "2" else P
     env = Environment(current_ned=np.array([0.0, 0.5, 0.0])) if scenario == "3" else None
     sched, x0 = ((cl.heading_schedule(), _x0(2.0)) if schedule == "heading"
                  else (cl.pitch_schedule(), _x0(25.0)))
@@ -79,29 +78,41 @@ def _simulate(scenario: str, schedule: str, configs: dict, seed: int = 1, baseli
 
 
 def _run(scenario: str, schedule: str, with_baselines: bool = False, seed: int = 1):
-    configs = {"smo": CFG, "luenberger": CFG_LUE} if with_baselines else {"smo": CFG}
-    run, _ = _simulate(scenario, schedule, configs, seed, baselines=with_baselines)
+    """{name: RMS errors} (the default's with its yaw-rate variance ratio), and for the default
+    its final adapted parameters, their sigma and the plant's errors along them."""
+    configs = COMPARE if with_baselines else {"smo": CFG}
+    run, plant = _simulate(scenario, schedule, configs, seed, baselines=with_baselines)
     out = {k: cl.rms_errors(run, k) for k in run.est}
     m = run.t >= 5.0
     err_r = run.est["smo"][m, 11] - run.truth[m, 11]
     out["smo"]["yaw_rate_var_ratio"] = float(np.mean(run.extra["var"]["smo"][m, 1]) / np.mean(err_r ** 2))
-    return out
+    fin = run.extra["final_states"]["smo"]
+    adapt = {"theta": fin.adapt, "sigma": np.sqrt(np.diag(fin.P_adapt)), "true": _effective_errors(plant)}
+    return out, adapt
 
 
 SEEDS = (1, 2, 3, 4, 5, 6)
-#: seeds where the issue's figure does not hold with this design (measured, see module doc)
-RATE_BOUND_MISSED = {5}
-NOT_LOWEST: set = set()
+#: seeds where the SMO WITHOUT adaptation misses the yaw-rate bound (measured, see module doc)
+PLAIN_RATE_BOUND_MISSED = {5}
+#: seeds where the adapted Luenberger baseline (the default with switching 0) is lower than the
+#: default (measured: an adapted model leaves the switching term little to do)
+ADAPTED_NOT_LOWEST = {1, 2, 3, 4, 6}
 
 
 @pytest.fixture(scope="module")
-def figures():
+def adapted():
+    """seed -> the default's adaptation at the end of the scenario-2 heading run."""
+    return {}
+
+
+@pytest.fixture(scope="module")
+def figures(adapted):
     out = {}
     for seed in SEEDS:
-        out[("2", "heading", seed)] = _run("2", "heading", with_baselines=True, seed=seed)
-        out[("2", "pitch", seed)] = _run("2", "pitch", seed=seed)
-    out[("3", "heading", 1)] = _run("3", "heading")
-    out[("3", "pitch", 1)] = _run("3", "pitch")
+        out[("2", "heading", seed)], adapted[seed] = _run("2", "heading", with_baselines=True, seed=seed)
+        out[("2", "pitch", seed)] = _run("2", "pitch", seed=seed)[0]
+    out[("3", "heading", 1)] = _run("3", "heading")[0]
+    out[("3", "pitch", 1)] = _run("3", "pitch")[0]
     print("\nobserver RMS errors (estimate - truth), default sensor noise:")
     for (sc, sched, seed), res in out.items():
         for name, r in res.items():
@@ -110,6 +121,9 @@ def figures():
                   f"pitch rate {r['pitch_rate_rms_deg_s']:.3f} deg/s"
                   + (f"  reported/empirical yaw-rate variance {r['yaw_rate_var_ratio']:.2f}"
                      if "yaw_rate_var_ratio" in r else ""))
+    for seed, f in adapted.items():
+        print(f"  seed {seed}: default's adapted (fin, damping) {f['theta'][0]:+.3f}, {f['theta'][1]:+.3f} "
+              f"(sigma {f['sigma'][0]:.3f}, {f['sigma'][1]:.3f}); plant {f['true'][0]:+.3f}, {f['true'][1]:+.3f}")
     return out
 
 
@@ -145,12 +159,27 @@ def test_convergence_from_20_deg_and_5_deg_s_error_noise_free(turn):
     assert t_in <= 5.0
 
 
-@pytest.mark.parametrize("seed", _seed_params(RATE_BOUND_MISSED, "yaw-rate RMS 0.341 > 0.3 deg/s (measured)"))
+def test_default_is_the_decided_observer():
+    """The shipped default is the SMO with steering adaptation (docs/observer_decision.md)."""
+    assert CFG == VARIANTS["smo_adapt"] and CFG.steering.adapt and CFG.steering.switching_scale > 0.0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_rms_errors_under_heading_schedule_scenario_2(figures, seed):
     r = figures[("2", "heading", seed)]["smo"]
     assert r["yaw_rms_deg"] <= 0.5
     assert r["pitch_rms_deg"] <= 0.5
     assert r["yaw_rate_rms_deg_s"] <= 0.3
+
+
+@pytest.mark.parametrize("seed", _seed_params(PLAIN_RATE_BOUND_MISSED, "yaw-rate RMS 0.342 > 0.3 deg/s (measured)"))
+def test_smo_without_adaptation_scenario_2(figures, seed):
+    """The SMO without adaptation (the default before the issue-17 decision) misses the
+    yaw-rate bound on the most perturbed plant, and is below the plain Luenberger observer."""
+    r = figures[("2", "heading", seed)]
+    assert r["smo_plain"]["yaw_rms_deg"] <= 0.5 and r["smo_plain"]["pitch_rms_deg"] <= 0.5
+    assert r["smo_plain"]["yaw_rate_rms_deg_s"] < r["luenberger"]["yaw_rate_rms_deg_s"]
+    assert r["smo_plain"]["yaw_rate_rms_deg_s"] <= 0.3
 
 
 def test_rms_errors_under_heading_schedule_scenario_3(figures):
@@ -173,29 +202,41 @@ def test_rms_errors_under_pitch_schedule(figures, key):
 def test_yaw_rate_covariance_honest_scenario_2(figures, seed):
     """Reported yaw-rate variance (propagated, with the model-error noise F^2 T) not below a third
     of the empirical one (not over-confident) and at most 3.5 times it, on every +-20 % plant
-    (measured 1.34/3.03/1.30/1.33/0.67/2.54, t >= 5 s, with the sensors node's suite; the old
-    harness suite's noise draw gave 1.6/2.7/1.0/1.1/0.8/2.9 and an upper bound of 3)."""
+    (measured with the default's adaptation 0.95/1.67/2.04/2.03/1.14/1.87, t >= 5 s; without
+    it 1.34/3.03/1.30/1.33/0.67/2.54)."""
     ratio = figures[("2", "heading", seed)]["smo"]["yaw_rate_var_ratio"]
     assert 1.0 / 3.0 <= ratio <= 3.5
 
 
-@pytest.mark.parametrize("seed", _seed_params(
-    NOT_LOWEST, "measured: the Luenberger baseline is lower on this seed"))
-def test_smo_yaw_rate_lowest_against_baselines_scenario_2(figures, seed):
+BASELINES = ("luenberger", "luenberger_adapt", "lpf_derivative_0.3s")
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_smo_yaw_rate_below_plain_luenberger_and_lpf_scenario_2(figures, seed):
     res = figures[("2", "heading", seed)]
     smo = res["smo"]["yaw_rate_rms_deg_s"]
     others = {k: v["yaw_rate_rms_deg_s"] for k, v in res.items() if k != "smo"}
     print(f"\nyaw-rate RMS, scenario 2 seed {seed}: smo {smo:.3f} deg/s vs "
           + ", ".join(f"{k} {v:.3f}" for k, v in others.items()))
-    assert all(smo < v for v in others.values())
+    assert smo < others["luenberger"] and smo < others["lpf_derivative_0.3s"]
+
+
+def test_smo_lowest_worst_case_yaw_rate_scenario_2(figures):
+    """The decision's criterion on these six seeds: the default's largest yaw-rate RMS below
+    each baseline's largest (seed by seed the adapted Luenberger is lower on five of them)."""
+    worst = {k: max(figures[("2", "heading", s)][k]["yaw_rate_rms_deg_s"] for s in SEEDS)
+             for k in ("smo",) + BASELINES}
+    print("\nworst yaw-rate RMS over seeds 1..6: " + ", ".join(f"{k} {v:.3f}" for k, v in worst.items()))
+    assert all(worst["smo"] < worst[b] for b in BASELINES)
 
 
 def test_start_at_rest_drifting_in_a_current_no_false_yaw_rate():
     """As in the graph (`lauv run` current scenarios): the vehicle starts at rest in the water,
     drifting east with a 0.5 m/s current, and the first IMU sample comes before the first DVL.
     The first DVL's ground velocity is shared between water-relative velocity and current by
-    their variances (Estimator._split_first_dvl). Measured 0-5 s: yaw-rate error RMS 0.34 deg/s,
-    max |r_hat| 0.64 deg/s (true r = 0), ground-sway error 0.044 m/s over 3-5 s; putting the whole
+    their variances (Estimator._split_first_dvl). Measured 0-5 s: yaw-rate error RMS 0.31 deg/s,
+    max |r_hat| 0.76 deg/s (true r = 0), ground-sway error 0.042 m/s over 3-5 s (without the
+    adaptation 0.34 deg/s, 0.64 deg/s, 0.044 m/s); putting the whole
     ground velocity into the water-relative sway gave 2.8 deg/s RMS over the first second, max 5.0
     deg/s, 0.15 m/s."""
     x0 = _x0(2.0, u=0.0)
@@ -226,15 +267,7 @@ def test_start_at_rest_drifting_in_a_current_no_false_yaw_rate():
     assert sway <= 0.1
 
 
-# ------------------------------------------------------------ adaptation option (steering_adapt)
-CFG_ADAPT = replace(CFG, steering=replace(CFG.steering, adapt=True))
-CFG_ADAPT_LUE = replace(CFG_ADAPT, steering=replace(CFG_ADAPT.steering, switching_scale=0.0),
-                        diving=replace(CFG_ADAPT.diving, switching_scale=0.0))
-#: seeds where the adapted Luenberger baseline (same adaptive observer, switching 0) is lower
-#: than the adapted SMO (measured: an adapted model leaves the switching term little to do)
-ADAPTED_NOT_LOWEST = {1, 2, 3, 4, 6}
-
-
+# ------------------------------------------------------------ steering adaptation (the default)
 def _effective_errors(plant) -> tuple:
     """The plant's relative errors along the two adapted directions: the rudder's yaw
     acceleration (g[1] of reduced.steering_accel, with the plant's own inertia) and the yaw
@@ -247,48 +280,25 @@ def _effective_errors(plant) -> tuple:
     return g_true / g_nom - 1.0, damp(plant) / damp(P) - 1.0
 
 
-@pytest.fixture(scope="module")
-def adapted_figures():
-    out = {}
-    for seed in SEEDS:
-        run, plant = _simulate("2", "heading", {"smo": CFG_ADAPT, "luenberger": CFG_ADAPT_LUE}, seed)
-        fin = run.extra["final_states"]["smo"]
-        out[seed] = {"rms": {k: cl.rms_errors(run, k) for k in run.est}, "theta": fin.adapt,
-                     "sigma": np.sqrt(np.diag(fin.P_adapt)), "true": _effective_errors(plant)}
-    print("\nadapted observer (steering_adapt), scenario 2 heading schedule:")
-    for seed, f in out.items():
-        print(f"  seed {seed}: yaw-rate RMS smo {f['rms']['smo']['yaw_rate_rms_deg_s']:.3f} / luenberger "
-              f"{f['rms']['luenberger']['yaw_rate_rms_deg_s']:.3f} deg/s; adapted (fin, damping) "
-              f"{f['theta'][0]:+.3f}, {f['theta'][1]:+.3f} (sigma {f['sigma'][0]:.3f}, {f['sigma'][1]:.3f}); "
-              f"plant {f['true'][0]:+.3f}, {f['true'][1]:+.3f}")
-    return out
-
-
 @pytest.mark.parametrize("seed", SEEDS)
-def test_adapted_observer_meets_the_bounds_on_every_seed(adapted_figures, seed):
-    """With ``steering_adapt`` the issue's scenario-2 bounds hold on every seed, seed 5 included
-    (measured yaw-rate RMS 0.185/0.171/0.140/0.123/0.173/0.147 deg/s; 0.341 on seed 5 without
-    adaptation), and the turns excite both parameters: their sigma falls from the prior
-    0.2/sqrt(3) = 0.115 to 0.038-0.062."""
-    f = adapted_figures[seed]
-    r = f["rms"]["smo"]
-    assert r["yaw_rms_deg"] <= 0.5 and r["pitch_rms_deg"] <= 0.5
-    assert r["yaw_rate_rms_deg_s"] <= 0.3
-    assert np.all(f["sigma"] < 0.07)
+def test_adaptation_excited_on_every_seed(figures, adapted, seed):
+    """The turns excite both adapted parameters: their sigma falls from the prior
+    0.2/sqrt(3) = 0.115 to 0.039-0.063 (measured)."""
+    assert np.all(adapted[seed]["sigma"] < 0.07)
 
 
-def test_adaptation_identifies_the_most_perturbed_plant(adapted_figures):
-    """Seed 5 (the plant the default observer misses 0.3 deg/s on): rudder effectiveness +15.6 %
-    and yaw damping -9.3 % along the adapted directions; estimated +14.3 % and -10.5 % (sigma
-    4.9 % and 3.8 %). Only there do the two parameters carry nearly all of the model error; on
+def test_adaptation_identifies_the_most_perturbed_plant(figures, adapted):
+    """Seed 5 (the plant the SMO without adaptation misses 0.3 deg/s on): rudder effectiveness +15.6 %
+    and yaw damping -9.3 % along the adapted directions; estimated +14.5 % and -8.9 % (sigma
+    5.1 % and 3.9 %). Only there do the two parameters carry nearly all of the model error; on
     other seeds they also absorb the unadapted coefficients (sway, Munk moment), so they are not
-    compared with the plant there (seed 2: plant -4.7 %, -7.4 %; estimated +4.2 %, +1.2 %)."""
-    f = adapted_figures[5]
+    compared with the plant there (seed 2: plant -4.7 %, -7.4 %; estimated +5.2 %, +1.6 %)."""
+    f = adapted[5]
     assert np.all(np.abs(f["theta"] - np.asarray(f["true"])) <= 2.0 * f["sigma"])
 
 
 @pytest.mark.parametrize("seed", _seed_params(
     ADAPTED_NOT_LOWEST, "measured: the adapted Luenberger baseline is lower on this seed"))
-def test_adapted_smo_against_adapted_luenberger(adapted_figures, seed):
-    rms = adapted_figures[seed]["rms"]
-    assert rms["smo"]["yaw_rate_rms_deg_s"] < rms["luenberger"]["yaw_rate_rms_deg_s"]
+def test_adapted_smo_against_adapted_luenberger(figures, seed):
+    rms = figures[("2", "heading", seed)]
+    assert rms["smo"]["yaw_rate_rms_deg_s"] < rms["luenberger_adapt"]["yaw_rate_rms_deg_s"]

@@ -92,9 +92,10 @@ def test_covariance_grows_while_imu_silent_and_shrinks_after(straight_run):
 
 def test_rate_covariance_grows_while_imu_silent_in_a_turn():
     """Scenario 2 (seed 1): IMU silent 5.5-7.5 s, in the 0 -> 90 deg turn. The yaw-rate variance
-    grows > 1.8x (measured 0.435 -> 0.610 deg/s sigma, 1.96x variance, with the sensors node's suite;
-    0.39 -> 0.61 with the old harness suite's noise draw), the heading sigma covers the heading
-    error, and both come back after the silence."""
+    grows > 1.5x (measured with the default steering adaptation 0.430 -> 0.566 deg/s sigma, 1.73x
+    variance: the adapted terms' remaining uncertainty is below the a-priori bound, so less
+    model-error noise is added while coasting; without adaptation 0.435 -> 0.610, 1.96x), the
+    heading sigma covers the heading error, and both come back after the silence."""
     from lauv_dynamics.core.uncertainty import perturb
 
     plant = perturb(P, 0.2, np.random.default_rng(1))
@@ -117,7 +118,7 @@ def test_rate_covariance_grows_while_imu_silent_in_a_turn():
     print(f"\n  turn: yaw-rate sigma {math.degrees(math.sqrt(var[i0, 1])):.3f} -> "
           f"{math.degrees(math.sqrt(var[i1, 1])):.3f} -> {math.degrees(math.sqrt(var[i2, 1])):.3f} deg/s; "
           f"heading error {math.degrees(e[i1, 5]):.3f} deg, sigma {math.degrees(math.sqrt(var[i1, 0])):.3f}")
-    assert var[i1, 1] > 1.8 * var[i0, 1]
+    assert var[i1, 1] > 1.5 * var[i0, 1]
     assert abs(e[i1, 5]) < 3.0 * math.sqrt(var[i1, 0])
     assert var[i2, 1] < 0.6 * var[i1, 1] and var[i2, 0] < 0.25 * var[i1, 0]
     assert np.all(np.isfinite(var))

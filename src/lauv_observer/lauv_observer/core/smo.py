@@ -50,12 +50,10 @@ disturbance state's), so it cannot drift on straight legs; and it is frozen whil
 low-passed innovation is outside the boundary layer (start-up, reaching phase). The
 covariance's model-error noise then uses the remaining parameter uncertainty for those terms
 (``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
-rely on the adaptation). Off by default (``adapt`` False): measured on scenario 2 it lowers
-the SMO's yaw-rate RMS but lowers the Luenberger baseline's (the same observer, switching
-scale 0) more. Without the surge coupling (``ObserverParams.surge_coupling`` False): seed 5
-0.311 -> 0.170 deg/s, every seed of 1..12 <= 0.21, the SMO the lowest on only seeds 5, 8, 10,
-12 of 1..12 (with the dead zone below on all 12). With it (the default): seeds 1..6 SMO 0.123..0.185,
-Luenberger 0.070..0.186 deg/s, the SMO the lowest on seed 5 only.
+rely on the adaptation). On by default (``config/lauv_observer.yaml`` ``steering_adapt``): the
+observer decision of issue 17 over a Monte Carlo set of +-20 % plants, the criteria and the
+comparison with the plain and adapted Luenberger observers and the filtered derivative in
+docs/observer_decision.md (``lauv_observer.core.decision``).
 
 Dead zone of the gain level (``SmoGains.deadzone_sigma``): the level follows
 max(0, |e_filtered| - n sigma_f) / innovation_layer, sigma_f the standard deviation white
