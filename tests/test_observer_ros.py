@@ -146,12 +146,14 @@ def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
     cmd = [math.radians(-5.0), 0.0, float(thruster.steady_rpm(1.2, VehicleParams.default()))]
     imu_stamps, nav_stamps = [], []
     truth, nav = {}, {}
+    target_ns = int((RUN_S + SETTLE_S) * 1e9)
 
     def on_nav(m):
         nav_stamps.append(conv.stamp_to_ns(m.header.stamp))
         nav[nav_stamps[-1]] = conv.eta_nu_from_odometry(m)[:2]
-        for p, c in zip(pubs, cmd):
-            p.publish(Float64(data=c))
+        if nav_stamps[-1] < target_ns:        # at the target the chain stops (no commands)
+            for p, c in zip(pubs, cmd):
+                p.publish(Float64(data=c))
 
     def on_truth(m):
         truth[conv.stamp_to_ns(m.header.stamp)] = conv.eta_nu_from_odometry(m)[:2]
@@ -160,12 +162,15 @@ def test_lockstep_chain_one_nav_per_imu(processes, rclpy_context):
 
     node.create_subscription(Odometry, topics.NAV_ODOMETRY, on_nav, qs)
     node.create_subscription(Imu, topics.SENSOR_IMU, lambda m: imu_stamps.append(conv.stamp_to_ns(m.header.stamp)), qs)
-    target_ns = int((RUN_S + SETTLE_S) * 1e9)
     last_progress, seen = time.monotonic(), 0
     while time.monotonic() - last_progress < 20.0 and not (nav_stamps and nav_stamps[-1] >= target_ns):
         ex.spin_once(timeout_sec=0.05)
         if len(nav_stamps) > seen:          # a stall is 20 s of wall time without a new nav
             seen, last_progress = len(nav_stamps), time.monotonic()
+    # the nav of the last IMU can reach this node before that IMU does (two writers): wait for it
+    deadline = time.monotonic() + 10.0
+    while nav_stamps and nav_stamps[-1] not in imu_stamps and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
     ex.shutdown()
     node.destroy_node()
     assert nav_stamps and nav_stamps[-1] >= target_ns, f"lockstep chain stalled at {nav_stamps[-1:] or None}"
