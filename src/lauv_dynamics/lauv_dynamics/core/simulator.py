@@ -94,6 +94,16 @@ class SimulatorCore:
             return val, False
         return min(max(val, lo), hi), True
 
+    def _environment_step(self, t_next: float, guard):
+        """One substep of the environment ending at ``t_next`` (s): the current's step (under
+        ``guard``) and the disturbance's, in the draw order of the seeded generator; returns the
+        current's NED velocity (m/s), keeps the disturbance in ``self.tau_d``."""
+        with guard:
+            self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
+            vc = cur.state_ned(self.current_state)
+        self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
+        return vc
+
     def step_period(self, k: int, command, lock=None) -> PlantState:
         """Integrate period k (from t_k) with ``command`` (3,); the new state (also kept).
         ``lock``: held around each step of the current (a run-time change of it may come from
@@ -110,11 +120,7 @@ class SimulatorCore:
         K = consts(p)
         x, a = state.x.tolist(), state.actuators.tolist()
         for j in range(self.substeps):
-            with guard:
-                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
-                vc = cur.state_ned(self.current_state)
-            t_next = t0 + (j + 1) * self.dt
-            self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
+            vc = self._environment_step(t0 + (j + 1) * self.dt, guard)
             vc_l, td_l = environment_parts(vc, self.tau_d)
             a = actuator_step_floats(a, command, dt, p)
             x_new = rk4_floats(K, x, a, dt, vc_l, td_l, ALL_TERMS)
@@ -131,11 +137,7 @@ class SimulatorCore:
         t0 = k * self.period_ns * 1e-9
         guard = lock if lock is not None else contextlib.nullcontext()
         for j in range(self.substeps):
-            with guard:
-                self.current_state = cur.current_step(self.current_state, self.dt, self.current_params, self.rng)
-                vc = cur.state_ned(self.current_state)
-            t_next = t0 + (j + 1) * self.dt
-            self.tau_d = unc.disturbance_step(self.tau_d, t_next, self.dt, self.dist_params, self.rng)
+            vc = self._environment_step(t0 + (j + 1) * self.dt, guard)
             env = Environment(current_ned=vc, tau_disturbance=self.tau_d)
             state = step(state, command, self.dt, self.p, env)
         self.state = state
