@@ -35,7 +35,7 @@ lauv_observer:
                                                       # (0 = heading_noise_deg)
     steering_adapt: true                              # adapt rudder effectiveness and yaw damping (least
                                                       # squares, projected onto +-steering_model_error_rel);
-                                                      # the shipped default by the issue-17 decision over
+                                                      # the shipped default by the observer decision over
                                                       # 50 +-20 % plants (docs/observer_decision.md)
     steering_adapt_random_walk: 0.0                   # 1/sqrt(s), random walk of the adapted parameters
     # Diving SMO, states [w, q, theta, z, d_q], outputs (theta, z).

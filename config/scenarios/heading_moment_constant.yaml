@@ -1,4 +1,4 @@
-# Constant yaw moment (issue 17): 1.6 N m (FRD N), the smallest moment at which the SMC of
+# Constant yaw moment: 1.6 N m (FRD N), the smallest moment at which the SMC of
 # 1406889 lost the heading (39.8 deg standing error); on from t = 0, heading steps of
 # heading_nominal. Nominal plant, no noise: the moment is the only disturbance.
 extends: heading_nominal

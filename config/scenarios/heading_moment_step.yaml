@@ -1,4 +1,4 @@
-# Step yaw moment (issue 17): 1.6 N m (FRD N) switched on at t = 50 s, 45 s into the 90 deg hold
+# Step yaw moment: 1.6 N m (FRD N) switched on at t = 50 s, 45 s into the 90 deg hold
 # (the reference has settled): the report gives the disturbance peak and recovery time.
 description: "heading 0 -> 90 deg at 5 s, 2 m deep, 1.6 N m yaw moment step at 50 s; nominal"
 duration_s: 95.0

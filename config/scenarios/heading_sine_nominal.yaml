@@ -1,4 +1,4 @@
-# Sine heading reference (issue 17): 30 deg amplitude, 30 s period around north, from 5 s to
+# Sine heading reference: 30 deg amplitude, 30 s period around north, from 5 s to
 # 95 s, sampled at the control rate; 2 m deep, nominal. The tracking metrics (true heading
 # against the controller's reference x_d) tell the laws apart; step metrics are null.
 description: "sine heading 30 deg, 30 s period, at 1.2 m/s, 2 m deep; nominal"

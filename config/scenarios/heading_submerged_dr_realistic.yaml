@@ -1,4 +1,4 @@
-# Heading steps SUBMERGED by dead reckoning with realistic sensor errors (issue 17), condition 4 of
+# Heading steps SUBMERGED by dead reckoning with realistic sensor errors, condition 4 of
 # docs/design.md plus the errors below; the twin of heading_surface_gps_realistic. (heading_all
 # runs at 2 m with the GPS antenna wet, so its rows equal estimation_dr_all's; this pair differs
 # from every other scenario by the sensor errors, and from each other by the GPS fixes.)

@@ -1,4 +1,4 @@
-# Heading steps at the SURFACE with GPS fixes and realistic sensor errors (issue 17), condition 4
+# Heading steps at the SURFACE with GPS fixes and realistic sensor errors, condition 4
 # of docs/design.md plus the sensor errors of heading_submerged_dr_realistic (AHRS heading bias
 # 0.75 deg, gyro bias 0.02 deg/s on each axis, DVL scale factor +0.5 %; values and sources there).
 # The observer gets a fix every second.

@@ -1,4 +1,4 @@
-# Step pitch moment (issue 17): 1.6 N m (FRD M, nose up) switched on at t = 50 s, 45 s into the
+# Step pitch moment: 1.6 N m (FRD M, nose up) switched on at t = 50 s, 45 s into the
 # +10 deg pitch hold: disturbance peak and recovery time in the report.
 description: "pitch 0 -> +10 deg at 5 s from 25 m, 1.6 N m pitch moment step at 50 s; nominal"
 duration_s: 95.0

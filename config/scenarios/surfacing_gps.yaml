@@ -1,4 +1,4 @@
-# Surfacing (issue 17): start at the surface with GPS fixes, dive to 5 m, a dead-reckoning leg of
+# Surfacing: start at the surface with GPS fixes, dive to 5 m, a dead-reckoning leg of
 # 80 s with one 90 deg turn, surface, GPS fixes again (first one gps_fix_delay_s = 5 s after the
 # antenna is out). Sensor noise and a 0.3 m/s current so the dead-reckoning error is visible;
 # nominal plant. Judges the navigation covariance at the first fixes after the leg.

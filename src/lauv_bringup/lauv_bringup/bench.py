@@ -4,7 +4,7 @@ Core figures: ``run_benchmarks(quick)`` of ``lauv_msgs_py.bench``, ``lauv_dynami
 ``lauv_control.bench`` and
 ``lauv_observer.bench`` where those modules exist.
 
-Graph figures (issue 7), measured by the runner on the wall clock (see ``lauv_bringup.run``):
+Graph figures, measured by the runner on the wall clock (see ``lauv_bringup.run``):
 - ``lockstep``: the default scenario in lockstep at 50 Hz control: real-time factor (simulated
   / wall time from the first to the last truth message) and where a period's wall time goes
   (truth k -> the three commands k; commands -> truth k+1).

@@ -40,7 +40,7 @@ def _axis_extra(unit: str) -> tuple:
             f"disturbance_peak_{unit}", "disturbance_peak_time_s", "disturbance_recovery_time_s")
 
 
-# The issue-17 report keys (docs/metrics.md): error against the reference trajectory x_d, the
+# The discriminating report keys (docs/metrics.md): error against the reference trajectory x_d, the
 # steady state after every step from the first one, the step disturbance's peak and recovery; the
 # observer's NEES. Their own Markdown table under the block's (the CSV has them all in one row).
 EXTRA = {

@@ -39,7 +39,7 @@ def _fail(prog: str, msg: str, code: int) -> int:
 
 
 def format_report(rep: dict) -> str:
-    """The report as the issue-6 text table."""
+    """The report as a text table (one line per metric)."""
     from lauv_bringup.report import format_table
 
     return format_table(rep)

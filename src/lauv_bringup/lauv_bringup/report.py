@@ -326,7 +326,7 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
 
 
 def _extra(block: dict, unit: str) -> dict:
-    """The issue-17 keys of an axis block (docs/metrics.md)."""
+    """The tracking, steady-state and disturbance keys of an axis block (docs/metrics.md)."""
     return {f"tracking_rms_error_{unit}": block["tracking_rms"],
             f"tracking_max_abs_error_{unit}": block["tracking_max"],
             f"steady_state_error_after_first_step_worst_{unit}": block["sse_worst"],

@@ -64,7 +64,7 @@ LOCKSTEP_INPUT_WAIT_S = 2.0
 #: parameters every controller node has: name -> (default, description, (lo, hi) or None,
 #: read_only), declared by lauv_msgs_py.parameters.declare_table
 BASE_PARAMS = {
-    "lockstep": (False, "one command per nav/odometry message (issue 7 lockstep protocol)", None, True),
+    "lockstep": (False, "one command per nav/odometry message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
     "control_rate_hz": (50.0, "without lockstep: stale-policy watchdog rate, Hz (ROS time); the "
                         "nominal period is also the dt of a first or out-of-range stamp step",
                         (0.1, 1000.0), True),

@@ -1,4 +1,4 @@
-"""Observer decision (issue 17): the observer variants against each other over seeded plants.
+"""Observer decision (docs/observer_decision.md): the observer variants against each other over seeded plants.
 
 ``python -m lauv_observer.core.decision --seeds 50 --uncertainty 0.2 --out DIR [--workers K]``
 
@@ -61,7 +61,7 @@ from .params import ObserverParams
 OBSERVERS = ("smo", "smo_adapt", "luenberger", "luenberger_adapt", "lpf_derivative")
 CANDIDATES = ("smo", "smo_adapt")
 BASELINES = ("luenberger", "luenberger_adapt", "lpf_derivative")
-#: issue 17 bounds, on every seed: metric -> largest allowed RMS (deg, deg/s, deg)
+#: the decision's bounds, on every seed: metric -> largest allowed RMS (deg, deg/s, deg)
 BOUNDS = {"yaw_rms_deg": 0.5, "yaw_rate_rms_deg_s": 0.3, "pitch_rms_deg": 0.5}
 METRICS = tuple(BOUNDS)
 LPF_TAU_S = 0.3          # s, low-pass time constant of the derivative baseline
@@ -150,7 +150,7 @@ def _job(args) -> list[dict]:
 
 
 def judge(rows: list[dict], candidates=CANDIDATES, baselines=BASELINES) -> dict:
-    """The issue-17 criteria from per-seed rows (module doc). Per candidate: ``bounds_ok``, the
+    """The decision's criteria from per-seed rows (module doc). Per candidate: ``bounds_ok``, the
     violations [(seed, schedule, metric, value, bound)], worst/mean per baseline, wins/losses, and
     ``meets_all``."""
     head = {(r["seed"], r["observer"]): r["yaw_rate_rms_deg_s"] for r in rows if r["schedule"] == "heading"}

@@ -157,7 +157,7 @@ class FaultParams:
 # Defaults (config/lauv_observer.yaml): the fast poles sit at the open-loop sway/yaw and
 # heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so placing them costs no gain
 # (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
-# Steering adaptation on (issue 17 decision, docs/observer_decision.md); the diving SMO has none.
+# Steering adaptation on (the observer decision, docs/observer_decision.md); the diving SMO has none.
 def _default_steering() -> SmoGains:
     return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-2.0, -2.5, -3.0, -6.0),
                     boundary_layer=(math.radians(0.5),), innovation_layer=(math.radians(0.1),), adapt=True)

@@ -51,7 +51,7 @@ low-passed innovation is outside the boundary layer (start-up, reaching phase). 
 covariance's model-error noise then uses the remaining parameter uncertainty for those terms
 (``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
 rely on the adaptation). On by default (``config/lauv_observer.yaml`` ``steering_adapt``): the
-observer decision of issue 17 over a Monte Carlo set of +-20 % plants, the criteria and the
+observer decision over a Monte Carlo set of +-20 % plants, the criteria and the
 comparison with the plain and adapted Luenberger observers and the filtered derivative in
 docs/observer_decision.md (``lauv_observer.core.decision``).
 

@@ -95,7 +95,7 @@ _NAV = NavigationParams()
 _FAULT = FaultParams()
 _BASE = ObserverParams()
 PARAMS = {
-    "lockstep": (False, "one nav/odometry per imu message (issue 7 lockstep protocol)", None, True),
+    "lockstep": (False, "one nav/odometry per imu message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
     "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", (-89.9, 89.9), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", (-180.0, 180.0), True),
