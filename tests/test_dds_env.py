@@ -49,12 +49,12 @@ def test_profiles_keep_user_data_off_shared_memory():
     transport (docs/realtime.md, "Start-up stall")."""
     import xml.etree.ElementTree as ET
 
-    from lauv_msgs_py.core.dds import LOCALHOST_PROFILE_NAME, loopback_profile
+    from lauv_msgs_py.core.dds import LOCALHOST_PROFILE_NAME, profile_path
 
     ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    loop = ET.parse(loopback_profile()).getroot()
+    loop = ET.parse(profile_path()).getroot()
     assert [t.text for t in loop.iterfind(".//f:transport_descriptor/f:type", ns)] == ["UDPv4"]
-    local = ET.parse(loopback_profile(LOCALHOST_PROFILE_NAME)).getroot()
+    local = ET.parse(profile_path(LOCALHOST_PROFILE_NAME)).getroot()
     addr = [a.text for a in local.iterfind(".//f:defaultUnicastLocatorList/f:locator/f:udpv4/f:address", ns)]
     assert addr == ["127.0.0.1"]
     assert local.find(".//f:participant", ns).get("is_default_profile") == "true"

@@ -44,7 +44,7 @@ def _blank(env: MutableMapping[str, str], key: str) -> bool:
     return not str(env.get(key, "")).strip()
 
 
-def loopback_profile(name: str = PROFILE_NAME) -> Path | None:
+def profile_path(name: str = PROFILE_NAME) -> Path | None:
     """``config/dds/<name>`` (default ``fastdds_loopback.xml``) of
     :func:`lauv_msgs_py.core.paths.config_dir`, or None."""
     from .paths import config_dir
@@ -65,18 +65,15 @@ def ensure_local_discovery(env: MutableMapping[str, str] | None = None) -> str:
     rmw = str(env.get("RMW_IMPLEMENTATION", "")).strip()
     ours = (not rmw or rmw.startswith("rmw_fastrtps")) and all(_blank(env, k) for k in PROFILE_VARIABLES)
     if not _blank(env, VARIABLE):
-        if ours and env[VARIABLE].strip() == LOCAL:
-            profile = loopback_profile(LOCALHOST_PROFILE_NAME)
-            if profile is not None:
-                for key in PROFILE_VARIABLES:
-                    env[key] = str(profile)
+        profile = profile_path(LOCALHOST_PROFILE_NAME) if ours and env[VARIABLE].strip() == LOCAL else None
+        if profile is not None:
+            env.update({key: str(profile) for key in PROFILE_VARIABLES})
         return env[VARIABLE]
-    profile = loopback_profile() if ours else None
+    profile = profile_path() if ours else None
     if profile is None:
         env[VARIABLE] = LOCAL
     else:
-        for key in PROFILE_VARIABLES:
-            env[key] = str(profile)
+        env.update({key: str(profile) for key in PROFILE_VARIABLES})
         env[VARIABLE] = PROFILE_RANGE
     return env[VARIABLE]
 
