@@ -9,6 +9,7 @@ behind. The stop is SIGINT, then SIGTERM, then SIGKILL after timeouts, the recor
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -205,8 +206,6 @@ def child_env(domain_id: int | None) -> dict:
 def last_count(log: Path, pattern: str) -> int | None:
     """The integer of ``pattern``'s one group in its LAST match in a node's log (its exit
     summary), or None if the log is missing or has no match."""
-    import re
-
     try:
         hits = re.findall(pattern, log.read_text(errors="replace"))
     except OSError:
