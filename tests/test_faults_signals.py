@@ -57,6 +57,9 @@ def test_sigkill_mid_run(node, tmp_path, ros_domain):
 
         os.kill(pid, signal.SIGKILL)
         t0 = time.monotonic()
+        # the clock this subscriber last received: under load it can match the simulator late and
+        # see its first /clock past T_KILL, so the bound below is taken from it, not from T_KILL
+        t_kill = clock.t
         code = run.wait(timeout=60)
         stop_s = time.monotonic() - t0
     finally:
@@ -64,16 +67,16 @@ def test_sigkill_mid_run(node, tmp_path, ros_domain):
         run.kill()
     err = run.err()
     last = err.strip().splitlines()[-1]
-    print(f"\nSIGKILL {node} at t>={T_KILL} s: exit {code} after {stop_s:.1f} s; {last[:120]}")
+    print(f"\nSIGKILL {node} at t={t_kill:.2f} s: exit {code} after {stop_s:.1f} s; {last[:120]}")
     assert code == 1, err[-2000:]
     m = re.fullmatch(rf"lauv run: error: node {node} exited with code -9 at t=([0-9.]+) s: .*", last)
     assert m is not None, last
     if node == "lauv_recorder":
         # not in the lockstep loop: the run goes on at its own rate until the runner's process
         # check sees the death, so the bound is on wall time, not on simulated time
-        assert T_KILL <= float(m.group(1)) and stop_s <= 5.0, (m.group(1), stop_s)
+        assert t_kill <= float(m.group(1)) and stop_s <= 5.0, (m.group(1), stop_s)
     else:
-        assert T_KILL <= float(m.group(1)) <= T_KILL + 1.0   # the lockstep graph waits for it
+        assert t_kill <= float(m.group(1)) <= t_kill + 1.0   # the lockstep graph waits for it
     assert "Traceback" not in err
     assert run.left_behind() == []
     reader, stamps = _truth(tmp_path / "out" / "run.mcap")
