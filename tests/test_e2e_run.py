@@ -74,6 +74,12 @@ def test_law_meets_nominal_limits_with_observer(runs, law):
     assert rep["scenario"] == "ci_heading_depth" and rep["law"] == law and rep["nav"] == "gps"
     assert timing["lockstep_timeouts"] == 0
     assert rep["timing"]["messages_dropped"] == 0
+    # matched readers per topic at the end of the run (the transport floor of `lauv bench`):
+    # truth to the sensors, recorder and runner; nav to the three controllers and the recorder;
+    # the propeller command also to the heading and pitch controllers
+    readers = timing["readers"]
+    assert readers["/lauv/truth/odometry"] == 3 and readers["/lauv/nav/odometry"] == 4, readers
+    assert readers["/lauv/actuators/rudder"] == 4 and readers["/lauv/actuators/propeller"] == 6, readers
     _nominal_limits(rep)
     assert (out / "run.mcap").stat().st_size > 0
     for n in ("lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_controller",

@@ -55,11 +55,54 @@ def _graph_run(scenario: str, duration_s: float, speed_factor: float, domain_id,
     res = run(opts)
     fig = {k: v for k, v in res.timing.items() if v is not None}
     fig["sim_s"] = sc.duration_s
+    fig["control_rate_hz"] = sc.control_rate_hz
     fig["wall_s_total"] = time.perf_counter() - t0
     wall = res.timing.get("wall_s_graph") or 0.0
     if wall > 0:
         fig["cpu_share"] = {k: round(v / wall, 3) for k, v in res.timing.get("cpu_s", {}).items()}
+    fig.pop("readers", None)
+    fig["streams"] = graph_streams(res.mcap, res.timing, sc.duration_s * sc.control_rate_hz)
     return fig
+
+
+def graph_streams(mcap: Path, timing: dict, periods: float) -> list[tuple[str, float, int, bool]]:
+    """(topic, messages per control period, matched readers, reliable) of every topic of a run
+    with readers: the counts from its ``run.mcap`` (``lockstep/ack``, not recorded: the runner's
+    ``acks``), the readers from ``timing.json`` ``readers``, the reliability from the topic table."""
+    from lauv_msgs_py.bag import BagReader
+    from lauv_msgs_py.core import lockstep as L
+    from lauv_msgs_py.core.topics import CLOCK, TOPIC_TABLE
+
+    reliable = {t: spec.reliable for t, _, spec in TOPIC_TABLE}
+    reliable[L.ACK_TOPIC] = True
+    reader = BagReader(mcap)
+    out = []
+    for fqn, k in (timing.get("readers") or {}).items():
+        rel = fqn if fqn == CLOCK else fqn.split("/", 2)[-1]
+        if rel == L.ACK_TOPIC:
+            n = timing.get("acks") or 0
+        else:
+            found = reader.find_topic(fqn)
+            n = reader.count(found) if found else 0
+        if k and n and rel in reliable:
+            out.append((fqn, n / periods, int(k), bool(reliable[rel])))
+    return out
+
+
+def transport_floor(costs: dict, lockstep: dict) -> dict:
+    """The lockstep part's transport floor (``lauv_bringup.transport``): CPU of its messages
+    alone per simulated s, and the graph's measured CPU per simulated s as a multiple of it."""
+    from lauv_bringup.transport import floor_per_period
+
+    streams = lockstep.get("streams") or []
+    if any("error" in v for v in costs.values()) or not streams:
+        return {"skipped": "no transport costs or no streams"}
+    floor = floor_per_period(costs, [(m, k, r) for _, m, k, r in streams]) * 1e-6 * lockstep["control_rate_hz"]
+    cpu = sum((lockstep.get("cpu_s") or {}).values()) / lockstep["sim_s"]
+    return {"floor_core_s_per_sim_s": floor, "graph_core_s_per_sim_s": cpu,
+            "graph_over_floor": cpu / floor if floor > 0 else None,
+            "messages_per_period": sum(m for _, m, _, _ in streams),
+            "deliveries_per_period": sum(m * k for _, m, k, _ in streams)}
 
 
 def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
@@ -80,6 +123,10 @@ def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
                       ("realtime_busy_loop_fifo", rt, 1.0, True, RT_BENCH_PRIORITY)]
         else:
             out["realtime_idle_fifo"] = out["realtime_busy_loop_fifo"] = {"skipped": why}
+    from lauv_bringup.transport import main as transport_costs
+
+    costs = transport_costs(domain_id if domain_id is not None else _env_domain(), n=500 if quick else 2000)
+    out["transport"] = costs
     with tempfile.TemporaryDirectory(prefix="lauv-bench-") as tmp:
         for name, dur, speed, busy, prio in parts:
             loop = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
@@ -91,7 +138,15 @@ def graph_benchmarks(quick: bool = False, realtime_s: float | None = None,
                 if loop is not None:
                     loop.kill()
                     loop.wait()
+    if "error" not in out.get("lockstep", {"error": ""}):
+        out["transport"]["lockstep_floor"] = transport_floor(costs, out["lockstep"])
     return out
+
+
+def _env_domain() -> int:
+    import os
+
+    return int(os.environ.get("ROS_DOMAIN_ID", "").strip() or 0)
 
 
 def run_benchmarks(quick: bool = False) -> dict:

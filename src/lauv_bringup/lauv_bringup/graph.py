@@ -124,3 +124,13 @@ def unmatched(reports: dict[str, dict], edges: list[Edge], ns: str) -> list[str]
 def describe_unmatched(lines: list[str]) -> str:
     more = f" (+{len(lines) - 4} more)" if len(lines) > 4 else ""
     return "not matched: " + "; ".join(lines[:4]) + more
+
+
+def readers_per_topic(reports: dict[str, dict]) -> dict[str, int]:
+    """Matched readers per topic, summed over its writers, from each node's ``graph/matched``
+    counts (``reports[node] = {"pub": {topic: readers}, ...}``, as :func:`unmatched` takes them)."""
+    out: dict[str, int] = {}
+    for counts in reports.values():
+        for t, n in counts.get("pub", {}).items():
+            out[t] = out.get(t, 0) + int(n)
+    return dict(sorted(out.items()))

@@ -517,6 +517,9 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         procs.check(driver.t_sim)
         cpu = procs.cpu_seconds()
         cpu[L.RUNNER] = time.process_time() - cpu0
+        from lauv_msgs_py import matched
+
+        readers = graphspec.readers_per_topic({**driver.matched, L.RUNNER: matched.counts(driver.node)})
         if opts.lockstep:
             # the simulator now waits for an ack that will not come: stop it before tearing
             # down this node (participant deletion can take seconds on a loaded machine), or
@@ -558,6 +561,7 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
             warnings.append(f"the simulator counted {timing['lockstep_timeouts']} lockstep timeouts "
                             "(a period ran without its commands or ack): not deterministic")
     timing["cpu_s"] = {k: round(v, 2) for k, v in cpu.items()}
+    timing["readers"] = readers
     mcap = opts.out_dir / "run.mcap"
     if opts.report:
         report = build_report(mcap, opts, timing, warnings)
