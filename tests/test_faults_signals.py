@@ -26,6 +26,7 @@ import pytest
 
 from conftest import tagged_processes
 from faults_run import LOCKSTEP_TIMEOUT_S, Run, SimClock, write_scenario
+from lauv_msgs_py.core.lockstep import ACK_WINDOW
 
 pytestmark = [pytest.mark.e2e, pytest.mark.faults]
 
@@ -34,6 +35,8 @@ NODES = ["lauv_simulator", "lauv_sensors", "lauv_observer", "lauv_heading_contro
 PERIOD_NS = 20_000_000
 T_KILL = 1.0
 STOP_S = 2.0 * LOCKSTEP_TIMEOUT_S
+#: how far the runner's time (its last truth) may trail the simulator's /clock: the ack window
+LAG_S = (ACK_WINDOW + 1) * PERIOD_NS * 1e-9
 
 
 def _truth(mcap):
@@ -74,19 +77,23 @@ def test_sigkill_mid_run(node, tmp_path, ros_domain):
     if node == "lauv_recorder":
         # not in the lockstep loop: the run goes on at its own rate until the runner's process
         # check sees the death, so the bound is on wall time, not on simulated time
-        assert t_kill <= float(m.group(1)) and stop_s <= 5.0, (m.group(1), stop_s)
+        assert t_kill - LAG_S <= float(m.group(1)) and stop_s <= 5.0, (m.group(1), stop_s)
     else:
-        assert t_kill <= float(m.group(1)) <= t_kill + 1.0   # the lockstep graph waits for it
+        # the lockstep graph waits for it; the runner's time is the last truth it took, which
+        # may trail the /clock the watcher saw by the ack window
+        assert t_kill - LAG_S <= float(m.group(1)) <= t_kill + 1.0
     assert "Traceback" not in err
     assert run.left_behind() == []
     reader, stamps = _truth(tmp_path / "out" / "run.mcap")
     assert stamps == [k * PERIOD_NS for k in range(len(stamps))]      # 0, 20 ms, ... no hole
     if node == "lauv_recorder":
         assert not reader.complete and reader.truncated
-        assert len(stamps) >= T_KILL * 50 - 25          # at most the last 0.5 s before the kill lost
+        assert len(stamps) >= t_kill * 50 - 25          # at most the last 0.5 s before the kill lost
     else:
         assert reader.complete
-        assert len(stamps) >= T_KILL * 50 + 1           # truth 0 .. T_KILL, recorded to the end
+        # truth 0 .. t_kill recorded to the end, but for the simulator's own last period: killed
+        # between its /clock and its truth, it never published that truth
+        assert len(stamps) >= round(t_kill * 50) + (node != "lauv_simulator")
 
 
 def test_sigstop_each_node_in_turn(tmp_path, ros_domain):

@@ -412,12 +412,135 @@ def _progress_line(driver: _Driver, t0: float, duration: float) -> str:
     return f"\r  t = {driver.t_sim:7.2f} / {duration:.1f} s sim   {wall:6.1f} s wall   {rtf:5.1f}x real time "
 
 
+class _Session:
+    """The runner's own ROS side of one run: context, driver node and executor (torn down by
+    :meth:`close` on every path out)."""
+
+    def __init__(self):
+        self.ctx = None
+        self.driver: _Driver | None = None
+        self.executor = None
+
+    def open(self, opts: RunOptions, env: dict) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.signals import SignalHandlerOptions
+
+        from lauv_msgs_py.core.dds import ensure_local_discovery
+        from lauv_msgs_py.spin import LeanExecutor
+
+        self.ctx = Context()
+        dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
+        ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
+        rclpy.init(context=self.ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
+        self.driver = _Driver(self.ctx, opts.scenario, opts.lockstep, opts.measure_latency)
+        # the same lean loop as every node: subscriptions on a minimal wait set, drained per
+        # wake-up (the actuators -> ack hot path), the rest polled every 50 ms
+        self.executor = LeanExecutor(self.driver.node, self.ctx)
+
+    def close(self) -> None:
+        import rclpy
+
+        if self.ctx is None:
+            return
+        try:
+            if self.executor is not None:
+                self.executor.shutdown()
+            if self.driver is not None:
+                self.driver.node.destroy_node()
+            rclpy.shutdown(context=self.ctx)
+        except Exception:  # pragma: no cover
+            pass
+
+
+def _connect(opts: RunOptions, cmds: dict, env: dict, procs: ProcessSet, ses: _Session, say) -> None:
+    """Start every node, the simulator once the rest of the graph is connected and matched; return
+    when the whole graph is (module doc)."""
+    # the simulator starts once the rest of the graph is connected and matched (below);
+    # truth 0 then waits until its own edges have matched too and the ack writer exists
+    # (starting it with the others, before the matched check existed, lost the first
+    # command to the runner in one run of about twenty)
+    for node in cmds:   # NODES, then the optional live view
+        if node != L.SIMULATOR:
+            procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
+    if opts.foxglove_port is not None:
+        from lauv_bringup.core.liveview import HOST
+
+        say(f"Foxglove live view: ws://{HOST}:{opts.foxglove_port or '<port in lauv_foxglove.log>'}")
+    ses.open(opts, env)
+    driver, executor = ses.driver, ses.executor
+
+    def spin_until(pred, timeout, what):
+        deadline = time.monotonic() + timeout
+        while not pred():
+            procs.check()
+            if time.monotonic() > deadline:
+                raise RunError(f"graph not connected after {timeout:.0f} s: {what()}")
+            executor.spin_once(timeout_sec=0.05)
+
+    spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep,
+                                    foxglove=opts.foxglove_port is not None)
+    pre = [e for e in spec if L.SIMULATOR not in (e.publisher, e.subscriber)]
+    # the ack edge matches last: the simulator holds truth 0 until the ack writer exists
+    body = [e for e in spec if e.topic != L.ACK_TOPIC]
+
+    def connected(edges):
+        return not graphspec.missing(driver.node, edges, NAMESPACE) and not driver.unmatched(edges)
+
+    def why(edges):
+        miss = graphspec.missing(driver.node, edges, NAMESPACE)
+        return graphspec.describe(miss) if miss else graphspec.describe_unmatched(driver.unmatched(edges))
+
+    say("waiting for the graph to connect")
+    spin_until(lambda: connected(pre), opts.connect_timeout_s, lambda: why(pre))
+    # initial setpoints (transient local: also reach late joiners)
+    driver.publish_setpoints_through(0)
+    procs.start(NodeProcess(L.SIMULATOR, cmds[L.SIMULATOR], opts.out_dir / "lauv_simulator.log", env))
+    spin_until(lambda: connected(body) or driver.n_truth > 0, opts.connect_timeout_s,
+               lambda: why(body))
+    driver.enable_ack()
+    other = graphspec.other_graph(driver.node, NAMESPACE)
+    if other:
+        raise RunError(other)
+    say("graph connected; running")
+
+
+def _drive(opts: RunOptions, procs: ProcessSet, ses: _Session) -> None:
+    """Spin the runner until the final period is answered, checking the children every 0.1 s
+    and failing on a stall of ``stall_timeout_s``; the progress line on stderr if asked."""
+    driver, executor = ses.driver, ses.executor
+    t0 = time.perf_counter()
+    last_check = last_truth_wall = t0
+    last_n = 0
+    show = opts.progress
+    while not driver.done:
+        executor.spin_once(timeout_sec=0.05)
+        if not driver.ack_ready:
+            driver.maybe_ack()
+        now = time.perf_counter()
+        if now - last_check > 0.1:
+            last_check = now
+            procs.check(driver.t_sim if driver.n_truth else None)
+            if driver.n_truth != last_n:
+                last_n, last_truth_wall = driver.n_truth, now
+            elif now - last_truth_wall > opts.stall_timeout_s:
+                raise RunError(f"no truth/odometry for {opts.stall_timeout_s:.0f} s "
+                               f"(stalled at t={driver.t_sim:.2f} s); see the logs in {opts.out_dir}")
+            if show and int(now * 2) != int((now - 0.1) * 2):
+                sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s))
+                sys.stderr.flush()
+    if show:
+        sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
+    procs.check(driver.t_sim)
+
+
 def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunResult:
     """Run the graph on ``opts.scenario``; raise RunError (BadInput before any start)."""
+    from lauv_msgs_py import matched
+
     cmds, env = prepare(opts)
     say = on_event or (lambda s: None)
     procs = ProcessSet()
-    warnings: list[str] = []
     wall0 = time.perf_counter()
     cpu0 = time.process_time()   # this run's share only (`lauv bench` runs other work first)
     old_term = signal.getsignal(signal.SIGTERM)
@@ -426,100 +549,13 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, _term)
-    ctx = None
-    driver = None
-    executor = None
+    ses = _Session()
     try:
-        # the simulator starts once the rest of the graph is connected and matched (below);
-        # truth 0 then waits until its own edges have matched too and the ack writer exists
-        # (starting it with the others, before the matched check existed, lost the first
-        # command to the runner in one run of about twenty)
-        for node in cmds:   # NODES, then the optional live view
-            if node != L.SIMULATOR:
-                procs.start(NodeProcess(node, cmds[node], opts.out_dir / f"{node}.log", env))
-        if opts.foxglove_port is not None:
-            from lauv_bringup.core.liveview import HOST
-
-            say(f"Foxglove live view: ws://{HOST}:{opts.foxglove_port or '<port in lauv_foxglove.log>'}")
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.signals import SignalHandlerOptions
-
-        ctx = Context()
-        dom = int(env.get("ROS_DOMAIN_ID", "0") or 0)
-        from lauv_msgs_py.core.dds import ensure_local_discovery
-
-        ensure_local_discovery()   # LOCALHOST unless the user chose a range (empty = unset)
-        rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
-        driver = _Driver(ctx, opts.scenario, opts.lockstep, opts.measure_latency)
-        # the same lean loop as every node: subscriptions on a minimal wait set, drained per
-        # wake-up (the actuators -> ack hot path), the rest polled every 50 ms
-        from lauv_msgs_py.spin import LeanExecutor
-
-        executor = LeanExecutor(driver.node, ctx)
-
-        def spin_until(pred, timeout, what):
-            deadline = time.monotonic() + timeout
-            while not pred():
-                procs.check()
-                if time.monotonic() > deadline:
-                    raise RunError(f"graph not connected after {timeout:.0f} s: {what()}")
-                executor.spin_once(timeout_sec=0.05)
-
-        spec = graphspec.expected_edges(opts.scenario, lockstep=opts.lockstep,
-                                        foxglove=opts.foxglove_port is not None)
-        pre = [e for e in spec if L.SIMULATOR not in (e.publisher, e.subscriber)]
-        # the ack edge matches last: the simulator holds truth 0 until the ack writer exists
-        body = [e for e in spec if e.topic != L.ACK_TOPIC]
-
-        def connected(edges):
-            return not graphspec.missing(driver.node, edges, NAMESPACE) and not driver.unmatched(edges)
-
-        def why(edges):
-            miss = graphspec.missing(driver.node, edges, NAMESPACE)
-            return graphspec.describe(miss) if miss else graphspec.describe_unmatched(driver.unmatched(edges))
-
-        say("waiting for the graph to connect")
-        spin_until(lambda: connected(pre), opts.connect_timeout_s, lambda: why(pre))
-        # initial setpoints (transient local: also reach late joiners)
-        driver.publish_setpoints_through(0)
-        procs.start(NodeProcess(L.SIMULATOR, cmds[L.SIMULATOR],
-                                opts.out_dir / "lauv_simulator.log", env))
-        spin_until(lambda: connected(body) or driver.n_truth > 0, opts.connect_timeout_s,
-                   lambda: why(body))
-        driver.enable_ack()
-        other = graphspec.other_graph(driver.node, NAMESPACE)
-        if other:
-            raise RunError(other)
-        say("graph connected; running")
-        t0 = time.perf_counter()
-        last_check = last_truth_wall = t0
-        last_n = 0
-        show = opts.progress
-        while not driver.done:
-            executor.spin_once(timeout_sec=0.05)
-            if not driver.ack_ready:
-                driver.maybe_ack()
-            now = time.perf_counter()
-            if now - last_check > 0.1:
-                last_check = now
-                procs.check(driver.t_sim if driver.n_truth else None)
-                if driver.n_truth != last_n:
-                    last_n, last_truth_wall = driver.n_truth, now
-                elif now - last_truth_wall > opts.stall_timeout_s:
-                    raise RunError(f"no truth/odometry for {opts.stall_timeout_s:.0f} s "
-                                   f"(stalled at t={driver.t_sim:.2f} s); see the logs in {opts.out_dir}")
-                if show and int(now * 2) != int((now - 0.1) * 2):
-                    sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s))
-                    sys.stderr.flush()
-        if show:
-            sys.stderr.write(_progress_line(driver, t0, opts.scenario.duration_s) + "\n")
-        procs.check(driver.t_sim)
+        _connect(opts, cmds, env, procs, ses, say)
+        _drive(opts, procs, ses)
         cpu = procs.cpu_seconds()
         cpu[L.RUNNER] = time.process_time() - cpu0
-        from lauv_msgs_py import matched
-
-        readers = graphspec.readers_per_topic({**driver.matched, L.RUNNER: matched.counts(driver.node)})
+        readers = graphspec.readers_per_topic({**ses.driver.matched, L.RUNNER: matched.counts(ses.driver.node)})
         if opts.lockstep:
             # the simulator now waits for an ack that will not come: stop it before tearing
             # down this node (participant deletion can take seconds on a loaded machine), or
@@ -533,17 +569,18 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
         raise
     finally:
         signal.signal(signal.SIGTERM, old_term)
-        if ctx is not None:
-            try:
-                if executor is not None:
-                    executor.shutdown()
-                if driver is not None:
-                    driver.node.destroy_node()
-                rclpy.shutdown(context=ctx)
-            except Exception:  # pragma: no cover
-                pass
+        ses.close()
     procs.stop_all()
-    warnings += procs.stop_notes
+    return _finish(opts, ses.driver, procs, cpu, readers, wall0)
+
+
+def _finish(opts: RunOptions, driver: _Driver, procs: ProcessSet, cpu: dict, readers: dict,
+            wall0: float) -> RunResult:
+    """After every node has stopped: timing, the report and its warnings, report.json and
+    timing.json."""
+    import json
+
+    warnings: list[str] = list(procs.stop_notes)
     for name, p in procs.procs.items():
         code = p.poll()
         if code not in (0, None, -signal.SIGINT, 130):
@@ -575,8 +612,6 @@ def run(opts: RunOptions, on_event: Callable[[str], None] | None = None) -> RunR
                             "missed the rest): the report is computed from an incomplete recording")
     else:
         report = {"scenario": opts.scenario.name, "timing": timing}
-    import json
-
     (opts.out_dir / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     (opts.out_dir / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
     return RunResult(report=report, out_dir=opts.out_dir, mcap=mcap,
