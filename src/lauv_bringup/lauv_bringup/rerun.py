@@ -137,133 +137,172 @@ def compare(original: dict, rerun: dict, period_stamps: list[int]) -> dict:
     return out
 
 
+class _Feeder:
+    """The rerun's own node: writers of the recorded inputs, readers of the nodes' outputs, the
+    nodes' ``graph/matched`` reports; :meth:`close` tears it down."""
+
+    def __init__(self, args, ns: str, env: dict, nodes: list[str], procs):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.signals import SignalHandlerOptions
+
+        self.args, self.ns, self.nodes, self.procs = args, ns, nodes, procs
+        self.controllers = len(nodes) > 1
+        inputs = [t for t in core.OBSERVER_INPUTS if not (self.controllers and t in topics.ACTUATOR_TOPICS)]
+        if self.controllers:
+            inputs += list(topics.SETPOINT_TOPICS)
+        self.inputs = inputs
+        outputs = [topics.NAV_ODOMETRY, *(core.CONTROLLER_OUTPUTS if self.controllers else ())]
+        self.got: dict[str, list] = {t: [] for t in outputs}
+        types = {t: ty for t, ty, _ in topics.TOPIC_TABLE}
+        self.reports: dict = {}
+        self.ctx = Context()
+        self.node = self.executor = None
+        rclpy.init(context=self.ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
+                   signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            self._endpoints(types, inputs, outputs)
+        except BaseException:
+            self.close()
+            raise
+
+    def _endpoints(self, types: dict, inputs: list, outputs: list) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        from lauv_msgs_py import matched
+        from lauv_msgs_py.bag import message_class
+        from lauv_msgs_py.qos import qos_for_topic
+        from std_msgs.msg import String
+
+        ns, nodes = self.ns, self.nodes
+        node = self.node = rclpy.create_node("lauv_rerun", namespace=ns, context=self.ctx)
+        self.pubs = {t: node.create_publisher(message_class(types[t]), t, qos_for_topic(t)) for t in inputs}
+        self.subs = {t: node.create_subscription(message_class(types[t]), t, self.got[t].append,
+                                                 qos_for_topic(t), raw=True) for t in outputs}
+
+        def on_matched(msg):
+            r = matched.parse(msg.data)
+            if r is not None:
+                self.reports[r[0]] = r[1]
+
+        node.create_subscription(String, matched.TOPIC, on_matched, matched.READER_QOS)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(node)
+        # the named consumers: each node's own report of its matched endpoints, and ours
+        self.need = {L.OBSERVER: ([self.full(t) for t in core.OBSERVER_INPUTS if t != topics.CLOCK],
+                                  [self.full(topics.NAV_ODOMETRY)])}
+        for n in nodes[1:]:
+            self.need[n] = ([self.full(topics.NAV_ODOMETRY)], [])
+
+    def full(self, t: str) -> str:
+        return t if t.startswith("/") else f"{self.ns}/{t}"
+
+    def wait(self, pred, timeout: float, what) -> None:
+        deadline = time.monotonic() + timeout
+        while not pred():
+            self.procs.check()
+            if time.monotonic() > deadline:
+                raise RerunFailed(f"{what()} after {timeout:.0f} s")
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def missing(self) -> list[str]:
+        """What is not matched yet: each node's own endpoints (its report) and ours."""
+        miss = []
+        for n in self.nodes:
+            rep = self.reports.get(n)
+            if rep is None:
+                miss.append(f"{n} (no graph/matched report)")
+                continue
+            want_sub, want_pub = self.need[n]
+            miss += [f"{n} subscription {t}" for t in set(want_sub) | set(rep["sub"])
+                     if rep["sub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
+            miss += [f"{n} publisher {t}" for t in set(want_pub) | set(rep["pub"])
+                     if rep["pub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
+        miss += [f"our writer {t}" for t, p in self.pubs.items() if p.get_subscription_count() < 1]
+        miss += [f"our reader {t}" for t, r in self.subs.items() if r.get_publisher_count() < 1]
+        return miss
+
+    def check_alone(self) -> None:
+        """RerunFailed if another graph's node writes on our topics in this domain."""
+        node = self.node
+        mine = [self.full(t) for t in self.inputs if t != topics.CLOCK]
+        others = [t for t in mine if node.count_publishers(t) > 1
+                  or any(self.reports[n]["sub"].get(t, 0) > 1 for n in self.nodes)]
+        others += [self.full(t) for t in self.subs if node.count_publishers(self.full(t)) > 1]
+        if others:   # a live graph on this domain would mix its messages with the recording's
+            raise RerunFailed(f"another node publishes on {', '.join(others[:3])} in this ROS domain: "
+                              "rerun on a free one (--domain-id N)")
+
+    def period(self, k: int, per) -> None:
+        """Feed period ``k`` and wait for its answers (the estimate, then the commands)."""
+        from lauv_msgs_py.bag import header_stamp_ns
+
+        got, pubs, timeout = self.got, self.pubs, self.args.period_timeout
+        nav = got[topics.NAV_ODOMETRY]
+        if self.controllers:
+            for t, data in per.setpoints:
+                pubs[t].publish(data)
+        if per.clock is not None:
+            pubs[topics.CLOCK].publish(per.clock)
+        for t, data in per.sensors:
+            pubs[t].publish(data)
+        self.wait(lambda: bool(nav) and header_stamp_ns(bytes(nav[-1])) >= per.stamp_ns, timeout,
+                  lambda: f"{L.OBSERVER} did not answer period {k} (t = {per.stamp_ns / 1e9:.3f} s)")
+        if header_stamp_ns(bytes(nav[-1])) != per.stamp_ns:
+            raise RerunFailed(f"{L.OBSERVER} answered period {k} with stamp "
+                              f"{header_stamp_ns(bytes(nav[-1])) / 1e9:.3f} s, not {per.stamp_ns / 1e9:.3f} s")
+        if self.controllers:   # their commands go to the observer; the next period waits for all
+            self.wait(lambda: all(len(got[t]) > k for t in core.CONTROLLER_OUTPUTS), timeout,
+                      lambda: "the controllers did not answer period " + f"{k}: " + ", ".join(
+                          t for t in core.CONTROLLER_OUTPUTS if len(got[t]) <= k))
+        else:
+            for t, data in per.commands:
+                pubs[t].publish(data)
+
+    def close(self) -> None:
+        import rclpy
+
+        try:
+            if self.executor is not None:
+                self.executor.shutdown()
+            if self.node is not None:
+                self.node.destroy_node()
+            rclpy.shutdown(context=self.ctx)
+        except Exception:  # pragma: no cover
+            pass
+
+
 def _feed(args, out: Path, bag, ns: str, params: dict, periods: list, nodes: list[str]) -> dict:
     """Start ``nodes``, feed every period, return {relative output topic: CDR messages in order}."""
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
-
     from lauv_bringup import processes as P
     from lauv_bringup import run as R
     from lauv_bringup.core import bringup
-    from lauv_msgs_py import matched
-    from lauv_msgs_py.bag import header_stamp_ns, message_class
-    from lauv_msgs_py.qos import qos_for_topic
-    from std_msgs.msg import String
 
-    controllers = len(nodes) > 1
     specs = [bringup.NodeSpec(name=n, package=bringup.NODE_PACKAGES[n], executable=n, parameters=params[n])
              for n in nodes]
     (out / "params").mkdir(exist_ok=True)
     cmds = R.node_commands(specs, out / "params", namespace=ns)
     env = P.child_env(args.domain_id)
     procs = P.ProcessSet()
-    ctx = None
-    node = executor = None
-    inputs = [t for t in core.OBSERVER_INPUTS if not (controllers and t in topics.ACTUATOR_TOPICS)]
-    if controllers:
-        inputs += list(topics.SETPOINT_TOPICS)
-    outputs = [topics.NAV_ODOMETRY, *(core.CONTROLLER_OUTPUTS if controllers else ())]
-    got: dict[str, list] = {t: [] for t in outputs}
-    types = {t: ty for t, ty, _ in topics.TOPIC_TABLE}
-    full = lambda t: t if t.startswith("/") else f"{ns}/{t}"   # noqa: E731
+    feeder = None
     try:
         for n in nodes:
             procs.start(P.NodeProcess(n, cmds[n], out / f"{n}.log", env))
-        ctx = Context()
-        rclpy.init(context=ctx, domain_id=int(env.get("ROS_DOMAIN_ID", "0") or 0),
-                   signal_handler_options=SignalHandlerOptions.NO)
-        node = rclpy.create_node("lauv_rerun", namespace=ns, context=ctx)
-        pubs = {t: node.create_publisher(message_class(types[t]), t, qos_for_topic(t)) for t in inputs}
-        subs = {t: node.create_subscription(message_class(types[t]), t, got[t].append, qos_for_topic(t), raw=True)
-                for t in outputs}
-        reports: dict = {}
-
-        def on_matched(msg):
-            r = matched.parse(msg.data)
-            if r is not None:
-                reports[r[0]] = r[1]
-
-        node.create_subscription(String, matched.TOPIC, on_matched, matched.READER_QOS)
-        executor = SingleThreadedExecutor(context=ctx)
-        executor.add_node(node)
-
-        def wait(pred, timeout: float, what) -> None:
-            deadline = time.monotonic() + timeout
-            while not pred():
-                procs.check()
-                if time.monotonic() > deadline:
-                    raise RerunFailed(f"{what()} after {timeout:.0f} s")
-                executor.spin_once(timeout_sec=0.02)
-
-        # the named consumers: each node's own report of its matched endpoints, and ours
-        need = {L.OBSERVER: ([full(t) for t in core.OBSERVER_INPUTS if t != topics.CLOCK],
-                             [full(topics.NAV_ODOMETRY)])}
-        for n in nodes[1:]:
-            need[n] = ([full(topics.NAV_ODOMETRY)], [])
-
-        def missing() -> list[str]:
-            miss = []
-            for n in nodes:
-                rep = reports.get(n)
-                if rep is None:
-                    miss.append(f"{n} (no graph/matched report)")
-                    continue
-                want_sub, want_pub = need[n]
-                miss += [f"{n} subscription {t}" for t in set(want_sub) | set(rep["sub"])
-                         if rep["sub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
-                miss += [f"{n} publisher {t}" for t in set(want_pub) | set(rep["pub"])
-                         if rep["pub"].get(t, 0) < 1 and not t.endswith("/diagnostics")]
-            miss += [f"our writer {t}" for t, p in pubs.items() if p.get_subscription_count() < 1]
-            miss += [f"our reader {t}" for t, r in subs.items() if r.get_publisher_count() < 1]
-            return miss
-
-        wait(lambda: not missing(), args.connect_timeout,
-             lambda: "not matched: " + ", ".join(missing()[:4]))
-        mine = [full(t) for t in inputs if t != topics.CLOCK]
-        others = [t for t in mine if node.count_publishers(t) > 1
-                  or any(reports[n]["sub"].get(t, 0) > 1 for n in nodes)]
-        others += [full(t) for t, r in subs.items() if node.count_publishers(full(t)) > 1]
-        if others:   # a live graph on this domain would mix its messages with the recording's
-            raise RerunFailed(f"another node publishes on {', '.join(others[:3])} in this ROS domain: "
-                              "rerun on a free one (--domain-id N)")
-        nav = got[topics.NAV_ODOMETRY]
+        feeder = _Feeder(args, ns, env, nodes, procs)
+        feeder.wait(lambda: not feeder.missing(), args.connect_timeout,
+                    lambda: "not matched: " + ", ".join(feeder.missing()[:4]))
+        feeder.check_alone()
         for k, per in enumerate(periods):
-            if controllers:
-                for t, data in per.setpoints:
-                    pubs[t].publish(data)
-            if per.clock is not None:
-                pubs[topics.CLOCK].publish(per.clock)
-            for t, data in per.sensors:
-                pubs[t].publish(data)
-            wait(lambda: bool(nav) and header_stamp_ns(bytes(nav[-1])) >= per.stamp_ns, args.period_timeout,
-                 lambda: f"{L.OBSERVER} did not answer period {k} (t = {per.stamp_ns / 1e9:.3f} s)")
-            if header_stamp_ns(bytes(nav[-1])) != per.stamp_ns:
-                raise RerunFailed(f"{L.OBSERVER} answered period {k} with stamp "
-                                  f"{header_stamp_ns(bytes(nav[-1])) / 1e9:.3f} s, not {per.stamp_ns / 1e9:.3f} s")
-            if controllers:   # their commands go to the observer; the next period waits for all
-                wait(lambda: all(len(got[t]) > k for t in core.CONTROLLER_OUTPUTS), args.period_timeout,
-                     lambda: "the controllers did not answer period " + f"{k}: " + ", ".join(
-                         t for t in core.CONTROLLER_OUTPUTS if len(got[t]) <= k))
-            else:
-                for t, data in per.commands:
-                    pubs[t].publish(data)
+            feeder.period(k, per)
         procs.check()
     except P.NodeDied as exc:
         raise RerunFailed(str(exc)) from None
     finally:
-        if ctx is not None:
-            try:
-                if executor is not None:
-                    executor.shutdown()
-                if node is not None:
-                    node.destroy_node()
-                rclpy.shutdown(context=ctx)
-            except Exception:  # pragma: no cover
-                pass
+        if feeder is not None:
+            feeder.close()
         procs.stop_all(sigint_timeout=5.0)
-    return {t: [bytes(m) for m in v] for t, v in got.items()}
+    return {t: [bytes(m) for m in v] for t, v in feeder.got.items()}
 
 
 def command_waits_expired(log: Path) -> int | None:
