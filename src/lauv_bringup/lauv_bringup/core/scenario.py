@@ -332,37 +332,9 @@ def _check_keys(src: str, prefix: str, d, allowed) -> dict:
     return d
 
 
-def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
-                   config: Path | None = None) -> Scenario:
-    """Validate a scenario mapping (``extends`` already merged) into a :class:`Scenario`.
-
-    Setpoints are checked against the limits of the nodes that will receive them
-    (:func:`setpoint_limits`, from ``config`` or :func:`lauv_msgs_py.core.paths.config_dir`)."""
-    src = source or name
-    raw = _check_keys(src, "", dict(raw), _TOP_KEYS)
-    if "duration_s" not in raw:
-        raise ScenarioError(src, "duration_s", None, "missing (simulated seconds)")
-    duration = _num(src, "duration_s", raw["duration_s"], lo=0.0, lo_open=True, hi=86400.0)
-    desc = raw.get("description", "")
-    if not isinstance(desc, str):
-        raise ScenarioError(src, "description", desc, "must be a string")
-    nav = raw.get("nav", "gps")
-    if nav not in NAV_MODES:
-        raise ScenarioError(src, "nav", nav, f"expected one of {', '.join(NAV_MODES)}")
-    law = raw.get("law", "smc")
-    if law not in law_names():
-        raise ScenarioError(src, "law", law, f"expected one of {', '.join(law_names())}")
-    seed = raw.get("seed", 1)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ScenarioError(src, "seed", seed, "must be an integer >= 0")
-    rate = _num(src, "control_rate_hz", raw.get("control_rate_hz", 50.0), lo=1.0, hi=1000.0)
-
-    ini = _check_keys(src, "initial", raw.get("initial", {}) or {}, _INITIAL_KEYS)
-    initial = InitialState(**{k: _num(src, f"initial.{k}", v) for k, v in ini.items()})
-    if initial.depth_m < 0.0:
-        raise ScenarioError(src, "initial.depth_m", initial.depth_m, "must be >= 0 (positive down)")
-
-    cond = _check_keys(src, "conditions", raw.get("conditions", {}) or {}, _CONDITION_KEYS)
+def _parse_conditions(src: str, cond) -> Conditions:
+    """The ``conditions`` mapping of a scenario, validated."""
+    cond = _check_keys(src, "conditions", cond, _CONDITION_KEYS)
     cargs: dict[str, Any] = {}
     for k, v in cond.items():
         if k == "sensor_noise":
@@ -376,11 +348,14 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
         else:
             cargs[k] = _num(src, f"conditions.{k}", v)
     try:
-        conditions = Conditions(**cargs)
+        return Conditions(**cargs)
     except ParameterError as exc:
         raise ScenarioError(src, exc.key, exc.value, exc.reason) from None
 
-    ov = _check_keys(src, "overrides", raw.get("overrides", {}) or {}, NODES)
+
+def _parse_overrides(src: str, ov) -> dict[str, dict[str, Any]]:
+    """The ``overrides`` mapping (node -> parameter -> value), validated in form."""
+    ov = _check_keys(src, "overrides", ov, NODES)
     overrides: dict[str, dict[str, Any]] = {}
     for node, params in ov.items():
         if not isinstance(params, dict):
@@ -392,9 +367,12 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
                 raise ScenarioError(src, f"overrides.{node}.{pk}", pv,
                                     "must be a bool, number, string or list")
         overrides[node] = dict(params)
+    return overrides
 
-    limits = setpoint_limits(overrides, config)
-    sched = raw.get("schedule")
+
+def _parse_schedule(src: str, sched, duration: float, rate: float, limits) -> list[SetpointEvent]:
+    """The ``schedule`` list: setpoint events in time order, sine references expanded, every
+    value checked against the receiving node's ``limits``."""
     if not isinstance(sched, list) or not sched:
         raise ScenarioError(src, "schedule", sched, "must be a non-empty list of setpoints")
     events: list[SetpointEvent] = []
@@ -432,6 +410,42 @@ def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
             raise ScenarioError(src, "schedule", clash[0].t_s,
                                 f"a setpoint of {topic} inside its sine reference [{a:g}, {b:g}) s")
     events.sort(key=lambda e: e.t_s)   # stable: same-time events keep their order
+    return events
+
+
+def parse_scenario(raw: Mapping[str, Any], name: str, source: str = "",
+                   config: Path | None = None) -> Scenario:
+    """Validate a scenario mapping (``extends`` already merged) into a :class:`Scenario`.
+
+    Setpoints are checked against the limits of the nodes that will receive them
+    (:func:`setpoint_limits`, from ``config`` or :func:`lauv_msgs_py.core.paths.config_dir`)."""
+    src = source or name
+    raw = _check_keys(src, "", dict(raw), _TOP_KEYS)
+    if "duration_s" not in raw:
+        raise ScenarioError(src, "duration_s", None, "missing (simulated seconds)")
+    duration = _num(src, "duration_s", raw["duration_s"], lo=0.0, lo_open=True, hi=86400.0)
+    desc = raw.get("description", "")
+    if not isinstance(desc, str):
+        raise ScenarioError(src, "description", desc, "must be a string")
+    nav = raw.get("nav", "gps")
+    if nav not in NAV_MODES:
+        raise ScenarioError(src, "nav", nav, f"expected one of {', '.join(NAV_MODES)}")
+    law = raw.get("law", "smc")
+    if law not in law_names():
+        raise ScenarioError(src, "law", law, f"expected one of {', '.join(law_names())}")
+    seed = raw.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError(src, "seed", seed, "must be an integer >= 0")
+    rate = _num(src, "control_rate_hz", raw.get("control_rate_hz", 50.0), lo=1.0, hi=1000.0)
+
+    ini = _check_keys(src, "initial", raw.get("initial", {}) or {}, _INITIAL_KEYS)
+    initial = InitialState(**{k: _num(src, f"initial.{k}", v) for k, v in ini.items()})
+    if initial.depth_m < 0.0:
+        raise ScenarioError(src, "initial.depth_m", initial.depth_m, "must be >= 0 (positive down)")
+
+    conditions = _parse_conditions(src, raw.get("conditions", {}) or {})
+    overrides = _parse_overrides(src, raw.get("overrides", {}) or {})
+    events = _parse_schedule(src, raw.get("schedule"), duration, rate, setpoint_limits(overrides, config))
 
     return Scenario(name=name, description=desc.strip(), duration_s=duration, nav=nav, law=law,
                     seed=seed, control_rate_hz=rate, initial=initial, conditions=conditions,
