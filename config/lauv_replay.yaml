@@ -1,13 +1,6 @@
 # lauv_replay: republishes an MCAP recording on its original topics with its original timing.
+# OVERRIDES ONLY: every parameter, its default, unit, range and description is in code
+# (lauv_bringup.core.nodeparams); `lauv config dump lauv_replay` prints them all. A key set here
+# replaces that default in every launch (ros2 launch, lauv up, lauv run).
 lauv_replay:
-  ros__parameters:
-    input: ""                   # MCAP file to replay (required)
-    rate: 1.0                   # playback speed factor
-    loop: false                 # start again at the end
-    start_offset_s: 0.0         # s, skip this much of the recording
-    clock: false                # publish /clock from the recording's log times
-    topics: ""                  # only these topics: names or globs, separated by spaces or commas
-    remap: ""                   # from:=to pairs, separated by spaces or commas
-    wait_for_subscribers_s: 0.0 # s, wait (wall) for a subscriber on every replayed topic first
-    consumers: ""               # node names (name or /ns/name) wait_for_subscribers_s waits for, not any subscriber
-    partial: false              # accept a truncated recording (replay what is recoverable)
+  ros__parameters: {}

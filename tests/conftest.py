@@ -134,3 +134,32 @@ def processes(ros_env, tmp_path):
         yield group
     finally:
         group.stop_all()
+
+
+def assert_declared_equal_dump(node, name: str, skip: tuple = ()) -> None:
+    """``node`` (a built rclpy node named ``name``) declares exactly the parameters of
+    ``lauv config dump name`` (loaded as a params file), with those values and types, and the
+    descriptors of its table (range, read-only); ``skip``: names given as overrides."""
+    import yaml
+
+    from lauv_bringup.core import nodeparams
+    from lauv_msgs_py.core import schema
+
+    dumped = schema.flatten(yaml.safe_load(nodeparams.dump(name))[name]["ros__parameters"])
+    table = nodeparams.table(name)
+    declared = {n for n in node._parameters if n not in ("use_sim_time", "start_type_description_service")}
+    assert declared == set(dumped), declared ^ set(dumped)
+    for key, want in dumped.items():
+        d = node.describe_parameter(key)
+        assert d.read_only == table[key][3] and d.description, key
+        rng = table[key][2]
+        got_rng = d.floating_point_range or d.integer_range
+        assert (None if not got_rng else (got_rng[0].from_value, got_rng[0].to_value)) == \
+            (None if rng is None else tuple(rng)), key
+        if key in skip:
+            continue
+        got = node.get_parameter(key).value
+        if isinstance(want, list):
+            assert list(got) == want, key
+        else:
+            assert type(got) is type(want) and got == want, (key, got, want)

@@ -21,7 +21,8 @@ LAUNCH_FILE = REPO / "src" / "lauv_bringup" / "launch" / "lauv.launch.py"
 
 
 def _config(node: str) -> dict:
-    return yaml.safe_load((CONFIG / f"{node}.yaml").read_text())[node]["ros__parameters"]
+    """Every parameter of ``node``: its defaults + config/<node>.yaml overrides."""
+    return bringup.node_config(CONFIG, node)
 
 
 def test_default_graph_is_six_nodes_on_sim_time_with_the_config_values():
@@ -31,6 +32,7 @@ def test_default_graph_is_six_nodes_on_sim_time_with_the_config_values():
         assert s.executable == s.name and s.package == bringup.NODE_PACKAGES[s.name]
         assert s.parameters["use_sim_time"] is True
         assert s.parameters["lockstep"] is False
+        assert set(_config(s.name)) <= set(s.parameters)
         for key, value in _config(s.name).items():
             if key not in ("lockstep", "law", "nav_mode", "speed_factor", "use_sim_time"):
                 assert s.parameters[key] == value, (s.name, key)

@@ -1,4 +1,4 @@
-"""Controller nodes (lauv_control.nodes): parameters = YAML, law switching, bad start
+"""Controller nodes (lauv_control.nodes): parameters = `lauv config dump`, law switching, bad start
 parameters, setpoint validation, stale estimate, lockstep, and the ros-tier closed loop with
 the simulator (truth fed back by remap) following a heading setpoint from another process."""
 from __future__ import annotations
@@ -8,9 +8,8 @@ import time
 
 import numpy as np
 import pytest
-import yaml
 
-from conftest import CONFIG, wait_until
+from conftest import assert_declared_equal_dump, wait_until
 
 pytestmark = pytest.mark.ros
 
@@ -19,17 +18,6 @@ NODES = {
     "lauv_pitch_controller": ("lauv_control.nodes.pitch", "PitchNode"),
     "lauv_speed_controller": ("lauv_control.nodes.speed", "SpeedNode"),
 }
-
-
-def _flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
 
 
 def _node_class(name):
@@ -51,20 +39,10 @@ def _state(depth=2.0, heading=0.0, u=1.2):
 
 
 @pytest.mark.parametrize("name", list(NODES))
-def test_defaults_equal_yaml(rclpy_context, name):
-    data = yaml.safe_load((CONFIG / f"{name}.yaml").read_text())
-    expected = _flatten(data[name]["ros__parameters"])
+def test_declared_parameters_equal_config_dump(rclpy_context, name):
     node = _node_class(name)(context=rclpy_context)
     try:
-        declared = {n for n in node._parameters if n not in ("use_sim_time", "start_type_description_service")}
-        assert declared == set(expected)
-        for k, v in expected.items():
-            got = node.get_parameter(k).value
-            if isinstance(v, float):
-                assert got == pytest.approx(v, rel=1e-12, abs=1e-12), k
-            else:
-                assert got == v, k
-            assert node.describe_parameter(k).description
+        assert_declared_equal_dump(node, name)
     finally:
         node.destroy_node()
 

@@ -1,5 +1,5 @@
-"""The nodes' ``diagnostics.*`` parameters: the defaults in code equal every config/<node>.yaml
-block; a bad value stops the node with one line naming the key, exit 2."""
+"""The nodes' ``diagnostics.*`` parameters: every node's ``lauv config dump`` block holds the
+code defaults; a bad value stops the node with one line naming the key, exit 2."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,8 +15,10 @@ CONFIG = Path(__file__).resolve().parents[1] / "config"
 
 @pytest.mark.unit
 @pytest.mark.parametrize("node", lockstep.NODES)
-def test_yaml_block_equals_code_defaults(node):
-    params = yaml.safe_load((CONFIG / f"{node}.yaml").read_text())[node]["ros__parameters"]
+def test_dump_block_equals_code_defaults(node):
+    from lauv_bringup.core import nodeparams
+
+    params = yaml.safe_load(nodeparams.dump(node))[node]["ros__parameters"]
     block = {f"diagnostics.{k}": v for k, v in params["diagnostics"].items()}
     want = D.param_defaults(node)
     assert block == want

@@ -24,8 +24,11 @@ CONFIG = REPO / "config"
 LAYOUT = REPO / "docs" / "foxglove" / "lauv-layout.json"
 
 
-def test_defaults_equal_yaml_and_validate():
-    want = yaml.safe_load((CONFIG / "lauv_foxglove.yaml").read_text())["lauv_foxglove"]["ros__parameters"]
+def test_config_dump_is_the_default_config():
+    from lauv_bringup.core import nodeparams
+    from lauv_msgs_py.core import schema
+
+    want = schema.flatten(yaml.safe_load(nodeparams.dump("lauv_foxglove"))["lauv_foxglove"]["ros__parameters"])
     assert want == LV.DEFAULTS
     assert all(type(want[k]) is type(v) for k, v in LV.DEFAULTS.items())
     assert LV.BridgeConfig(**want) == LV.BridgeConfig()

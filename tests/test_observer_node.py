@@ -1,4 +1,4 @@
-"""lauv_observer node: parameters = config/lauv_observer.yaml, bad parameters, lockstep protocol."""
+"""lauv_observer node: parameters = `lauv config dump lauv_observer`, bad parameters, lockstep protocol."""
 import math
 import subprocess
 import sys
@@ -7,39 +7,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 pytestmark = pytest.mark.ros
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = REPO / "config" / "lauv_observer.yaml"
 BIN = Path(sys.executable).parent
 
 
-def _yaml_params() -> dict:
-    doc = yaml.safe_load(CONFIG.read_text())
-    params = dict(doc["lauv_observer"]["ros__parameters"])
-    # the diagnostics block, flattened as ROS does (checked in tests/test_diagnostics_params.py too)
-    params.update({f"diagnostics.{k}": v for k, v in params.pop("diagnostics", {}).items()})
-    return params
-
-
-def test_declared_defaults_equal_config_file(rclpy_context):
+def test_declared_parameters_equal_config_dump(rclpy_context):
+    from conftest import assert_declared_equal_dump
     from lauv_observer.nodes.observer import ObserverNode
 
     node = ObserverNode(context=rclpy_context)
     try:
-        expected = _yaml_params()
-        declared = {name: node.get_parameter(name).value
-                    for name in node._parameters
-                    if name not in ("use_sim_time", "start_type_description_service")}
-        assert set(expected) == set(declared), set(expected) ^ set(declared)
-        for k, v in expected.items():
-            got = declared[k]
-            if isinstance(v, list):
-                assert list(got) == pytest.approx(v), k
-            else:
-                assert got == v and type(got) is type(v), (k, got, v)
+        assert_declared_equal_dump(node, "lauv_observer")
     finally:
         node.destroy_node()
 

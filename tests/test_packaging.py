@@ -128,7 +128,7 @@ def test_node_config_yaml_shape(node):
     assert isinstance(data, dict) and list(data) == [node], f"{path.name}: top level must be only '{node}'"
     assert isinstance(data[node], dict) and list(data[node]) == ["ros__parameters"]
     params = data[node]["ros__parameters"]
-    assert isinstance(params, dict) and params, f"{path.name}: empty ros__parameters"
+    assert isinstance(params, dict), f"{path.name}: ros__parameters must be a mapping (of overrides; may be empty)"
     assert (PREFIX / "share" / "lauv_bringup" / "config" / f"{node}.yaml").is_file()   # shipped
 
 

@@ -1,34 +1,28 @@
-"""lauv_recorder parameters: defaults equal config/lauv_recorder.yaml, read-only at runtime,
+"""lauv_recorder parameters: declared = `lauv config dump lauv_recorder`, read-only at runtime,
 metadata records from metadata_file / metadata_json, bad values rejected by name."""
 from __future__ import annotations
 
 import json
 
 import pytest
-import yaml
 
 from lauv_bringup import recorder as RC
 from lauv_msgs_py.core.errors import ParameterError
 
 pytestmark = pytest.mark.ros
 
-CONFIG = __import__("pathlib").Path(__file__).resolve().parents[1] / "config"
 
 
-def test_defaults_equal_yaml(rclpy_context, tmp_path, monkeypatch):
+def test_declared_parameters_equal_config_dump(rclpy_context, tmp_path, monkeypatch):
     from rclpy.parameter import Parameter
 
+    from conftest import assert_declared_equal_dump
     from lauv_msgs_py.bag import BagReader
 
-    want = yaml.safe_load((CONFIG / "lauv_recorder.yaml").read_text())["lauv_recorder"]["ros__parameters"]
-    want.pop("diagnostics")   # declared by lauv_msgs_py.diagnostics: tests/test_diagnostics_params.py
-    assert want == RC.DEFAULTS
     monkeypatch.chdir(tmp_path)   # the default output is ./run.mcap
     node = RC.RecorderNode(context=rclpy_context)
     try:
-        for key, value in want.items():
-            got = node.get_parameter(key).value
-            assert got == value and type(got) is type(value), key
+        assert_declared_equal_dump(node, "lauv_recorder")
         assert not node.set_parameters([Parameter("output", value="other.mcap")])[0].successful
     finally:
         stats = node.close()

@@ -3,13 +3,11 @@ node's parameter defaults equal config/lauv_replay.yaml; pure topic filter/remap
 from __future__ import annotations
 
 import pytest
-import yaml
 
 from lauv_bringup import replay as RP
 
 pytestmark = pytest.mark.ros
 
-CONFIG = __import__("pathlib").Path(__file__).resolve().parents[1] / "config"
 
 
 @pytest.fixture
@@ -75,20 +73,16 @@ def test_qos_from_recorded_profiles():
     assert RP.qos_from_profiles([unknown]).depth == 100
 
 
-def test_node_defaults_equal_yaml(rclpy_context, recording):
+def test_node_declares_the_config_dump(rclpy_context, recording):
     from rclpy.parameter import Parameter
 
-    want = yaml.safe_load((CONFIG / "lauv_replay.yaml").read_text())["lauv_replay"]["ros__parameters"]
-    assert want == RP.DEFAULTS
+    from conftest import assert_declared_equal_dump
+
     node = RP.ReplayNode(context=rclpy_context,
                          parameter_overrides=[Parameter("input", value=str(recording)),
                                               Parameter("wait_for_subscribers_s", value=600.0)])
     try:
-        for key, value in want.items():
-            if key in ("input", "wait_for_subscribers_s"):
-                continue
-            got = node.get_parameter(key).value
-            assert got == value and type(got) is type(value), key
+        assert_declared_equal_dump(node, "lauv_replay", skip=("input", "wait_for_subscribers_s"))
         res = node.set_parameters([Parameter("rate", value=3.0)])[0]
         assert not res.successful   # read-only
     finally:

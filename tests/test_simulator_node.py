@@ -1,4 +1,4 @@
-"""ros tier: lauv_simulator and lauv_sensors defaults equal their config files; bad parameters
+"""ros tier: lauv_simulator and lauv_sensors declare what `lauv config dump` prints; bad parameters
 exit 2; over topics, in lockstep, a positive rudder turns the vehicle to port and NaN commands
 never reach the state; GPS fixes appear only while surfaced (after the fix delay)."""
 from __future__ import annotations
@@ -8,41 +8,23 @@ import time
 
 import numpy as np
 import pytest
-import yaml
 
-from conftest import CONFIG, wait_until
+from conftest import assert_declared_equal_dump, wait_until
 
 pytestmark = pytest.mark.ros
 NS = ["--ros-args", "-r", "__ns:=/lauv"]
-
-
-def _yaml_params(name):
-    params = dict(yaml.safe_load((CONFIG / f"{name}.yaml").read_text())[name]["ros__parameters"])
-    params.pop("diagnostics", None)   # declared by lauv_msgs_py.diagnostics: tests/test_diagnostics_params.py
-    return params
 
 
 @pytest.mark.parametrize("module,cls,name", [
     ("lauv_dynamics.nodes.simulator", "SimulatorNode", "lauv_simulator"),
     ("lauv_dynamics.nodes.sensors", "SensorsNode", "lauv_sensors"),
 ])
-def test_defaults_equal_config_file(rclpy_context, module, cls, name):
+def test_declared_parameters_equal_config_dump(rclpy_context, module, cls, name):
     import importlib
 
-    mod = importlib.import_module(module)
-    node = getattr(mod, cls)(context=rclpy_context)
+    node = getattr(importlib.import_module(module), cls)(context=rclpy_context)
     try:
-        file_params = _yaml_params(name)
-        declared = set(mod.PARAMS)
-        assert set(file_params) == declared, (set(file_params) ^ declared)
-        for key, val in file_params.items():
-            got = node.get_parameter(key).value
-            if isinstance(val, list):
-                assert list(got) == val, key
-            else:
-                assert type(got) is type(val) and got == val, (key, got, val)
-            desc = node.describe_parameter(key)
-            assert desc.description
+        assert_declared_equal_dump(node, name)
     finally:
         node.destroy_node()
 

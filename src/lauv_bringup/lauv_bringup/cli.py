@@ -1,4 +1,5 @@
-"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, recover, rerun, bench, campaign.
+"""The ``lauv`` command: run, up, scenarios, report, replay, setpoint, recover, rerun, bench, campaign,
+config.
 
 Exit codes: 0 success; 1 a run failed (a node died, the graph did not connect, ...);
 2 bad input (unknown scenario or law, malformed YAML, unwritable output directory), reported
@@ -176,6 +177,25 @@ def _cmd_campaign(args) -> int:
     return campaign_main(args)
 
 
+def _cmd_config(args) -> int:
+    """``lauv config dump [NODE]``: the node's (every node's) effective params file."""
+    from lauv_bringup.core import bringup, nodeparams
+    from lauv_msgs_py.core.paths import config_dir
+
+    nodes = [args.node] if args.node else list(nodeparams.NODES)
+    if args.node and args.node not in nodeparams.NODES:
+        return _fail("lauv config dump", f"unknown node '{args.node}' (one of: {', '.join(nodeparams.NODES)})", 2)
+    try:
+        config = Path(args.config) if args.config else config_dir()
+        over = {n: bringup.read_params_file(config / f"{n}.yaml", n) for n in nodes}
+    except FileNotFoundError:
+        over = {}
+    except bringup.BringupError as exc:
+        return _fail("lauv config dump", str(exc), 2)
+    print("\n".join(nodeparams.dump(n, over.get(n)) for n in nodes), end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="lauv", description="LAUV GNC: run scenarios of the ROS 2 node graph, "
                 "report, replay, benchmarks.")
@@ -265,6 +285,14 @@ def build_parser() -> argparse.ArgumentParser:
     dk.add_argument("--dask-local", action="store_true", help="Monte Carlo on a local Dask cluster of --workers processes")
     dk.add_argument("--dask", metavar="ADDRESS", help="Monte Carlo on an existing Dask scheduler (tcp://host:8786)")
     c.set_defaults(func=_cmd_campaign)
+
+    cf = sub.add_parser("config", help="node parameters: `lauv config dump [NODE]` prints the effective "
+                        "params file (defaults + config/<node>.yaml overrides)")
+    cfs = cf.add_subparsers(dest="config_command", required=True, parser_class=_Parser)
+    d = cfs.add_parser("dump", help="the node's (default: every node's) params file, ROS 2 format")
+    d.add_argument("node", nargs="?", help="node name, e.g. lauv_observer")
+    d.add_argument("--config", metavar="DIR", help="config directory (default: the installed/LAUV_CONFIG_DIR one)")
+    d.set_defaults(func=_cmd_config)
     return p
 
 

@@ -21,6 +21,7 @@ import time
 from rclpy.node import Node
 
 from lauv_bringup.core import liveview as LV
+from lauv_bringup.core.nodeparams import FOXGLOVE_PARAMS
 from lauv_msgs_py import bag as bagmod
 from lauv_msgs_py.core import msgdef, topics
 from lauv_msgs_py.core.errors import ConversionError, ParameterError
@@ -89,15 +90,7 @@ class FoxgloveBridge(Node):
 
     # ------------------------------------------------------------------ parameters
     def _read_parameters(self) -> LV.BridgeConfig:
-        desc = {"port": "TCP port on 127.0.0.1 (0 = any free port, logged)",
-                "max_rate_hz": "largest rate per stream, messages per wall-clock s (0 = every message)",
-                "track_spacing_s": "message time between two poses of a track, s",
-                "track_max_poses": "poses kept per track (the oldest are dropped)",
-                "track_rate_hz": "track messages per wall-clock s",
-                "truth_frame": "child frame of odom for the simulator's true pose",
-                "nav_frame": "child frame of odom for the observer's estimate",
-                "diagnostics_topic": "diagnostic_msgs/DiagnosticArray topic passed through ('' = none)"}
-        values = declare_table(self, {k: (v, desc[k], None, True) for k, v in LV.DEFAULTS.items()})
+        values = declare_table(self, FOXGLOVE_PARAMS)
         return LV.BridgeConfig(**values)
 
     # ------------------------------------------------------------------ subscriptions

@@ -40,39 +40,11 @@ from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, TRUTH_OD
 from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import sensor_qos_spec
 
+from lauv_bringup.core.nodeparams import RECORDER_DEFAULTS as DEFAULTS, RECORDER_PARAMS as PARAMS
+
 NODE_NAME = lockstep.RECORDER
 _IGNORED = ("/rosout", "/parameter_events")
 
-DEFAULTS = {
-    "output": "run.mcap",
-    "extra_topics": "",
-    "record_all": False,
-    "compression": "zstd",
-    "chunk_size": 32768,
-    "max_chunk_age_s": 0.1,
-    "queue_depth": 1000,
-    "discovery_period_s": 0.5,
-    "metadata_file": "",
-    "metadata_json": "",
-    "lockstep": False,
-}
-
-#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-_DESCRIPTIONS = {
-    "output": ("MCAP file written", None),
-    "extra_topics": ("more topics to record: names or globs separated by spaces or commas", None),
-    "record_all": ("also record every topic under the node namespace", None),
-    "compression": ("chunk compression: zstd, lz4 or none", None),
-    "chunk_size": ("uncompressed bytes per chunk", (1024, 64 * 2**20)),
-    "max_chunk_age_s": ("s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss", (0.01, 60.0)),
-    "queue_depth": ("subscription history depth, messages", (1, 100000)),
-    "discovery_period_s": ("s, graph poll period for extra topics", (0.05, 60.0)),
-    "lockstep": ("lockstep run: sensors/* subscribed reliable like every topic; false: best effort, so a "
-                 "best-effort (sensor-data QoS) driver is recorded too", None),
-    "metadata_file": ("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start", None),
-    "metadata_json": ("JSON string {record: {key: value}} stored as MCAP metadata at start", None),
-}
-PARAMS = {k: (DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _DESCRIPTIONS.items()}
 
 
 @dataclass(frozen=True)

@@ -38,37 +38,12 @@ from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
 
+from lauv_bringup.core.nodeparams import REPLAY_PARAMS as PARAMS
+
 NODE_NAME = "lauv_replay"
 CLOCK_TOPIC = "/clock"
 CLOCK_RATE_HZ = 100.0
 
-DEFAULTS = {
-    "input": "",
-    "rate": 1.0,
-    "loop": False,
-    "start_offset_s": 0.0,
-    "clock": False,
-    "topics": "",
-    "remap": "",
-    "wait_for_subscribers_s": 0.0,
-    "consumers": "",
-    "partial": False,
-}
-#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-_DESCRIPTIONS = {
-    "input": ("MCAP file to replay", None),
-    "rate": ("playback speed factor", (0.001, 1000.0)),
-    "loop": ("start again at the end", None),
-    "start_offset_s": ("s of the recording skipped", None),
-    "clock": ("publish /clock from the recording's log times", None),
-    "topics": ("only these topics: names or globs, space/comma separated", None),
-    "remap": ("from:=to pairs, space/comma separated", None),
-    "wait_for_subscribers_s": ("s (wall) to wait for a subscriber on every replayed topic before starting", None),
-    "consumers": ("node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
-                  "waits for, instead of any subscriber", None),
-    "partial": ("accept a truncated recording", None),
-}
-PARAMS = {k: (DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _DESCRIPTIONS.items()}
 
 
 class ReplayError(bagmod.BagError):

@@ -56,9 +56,9 @@ NAMESPACE = topics.DEFAULT_NAMESPACE
 
 
 def read_node_config(config: Path, node: str) -> dict[str, Any]:
-    """The ``ros__parameters`` of ``config/<node>.yaml`` (empty if the file does not exist)."""
+    """The effective parameters of ``node``: defaults + ``config/<node>.yaml`` overrides."""
     try:
-        return bringup.read_params_file(config / f"{node}.yaml", node, NAMESPACE)
+        return bringup.node_config(config, node, NAMESPACE)
     except bringup.BringupError as exc:
         raise BadInput(str(exc)) from None
 

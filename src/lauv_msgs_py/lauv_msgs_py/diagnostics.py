@@ -30,24 +30,11 @@ from .core.topics import QOS_DIAGNOSTICS
 from .parameters import declare_table
 from .qos import qos_profile
 
-_DESCRIPTIONS = {
-    "period_s": "s of this node's clock (simulated time under use_sim_time) between two /diagnostics statuses",
-    "rate_warn_fraction": "|rate - expected| / expected above this: WARN",
-    "rate_error_fraction": "|rate - expected| / expected above this: ERROR",
-    "expected_rate_hz": "Hz, the graph's control rate: the expected rate of the streams that run once per period",
-    "innovation_warn_ratio": "RMS heading innovation / heading_noise_deg over a status period above this: WARN",
-    "innovation_error_ratio": "RMS heading innovation / heading_noise_deg above this: ERROR",
-    "saturation_warn_fraction": "fraction of the period's commands at the actuator limit above this: WARN",
-    "saturation_error_s": "s, consecutive commands at the actuator limit for longer than this: ERROR",
-}
 
 
 def declare_params(node, node_name: str | None = None) -> D.DiagnosticsParams:
     """Declare ``diagnostics.<field>`` of ``node`` (read-only) and return them validated."""
-    name = node_name or node.get_name()
-    table = {key: (default, _DESCRIPTIONS[key.split(".", 1)[1]], None, True)
-             for key, default in D.param_defaults(name).items()}
-    return D.params_from(declare_table(node, table))
+    return D.params_from(declare_table(node, D.param_table(node_name or node.get_name())))
 
 
 def to_message(status: D.Status, stamp) -> DiagnosticArray:

@@ -4,9 +4,10 @@
 :func:`graph_nodes` returns, for each node of the graph, its package, executable, node name and
 the complete parameter mapping it must get, built in layers (later wins):
 
-1. the node's shipped file ``config/<node>.yaml`` (its ``ros__parameters``; the files are keyed
-   by the bare node name, which ROS 2 would not apply under a namespace, so they are read here
-   and handed on as values);
+1. the node's defaults (:mod:`lauv_bringup.core.nodeparams`) with its shipped file
+   ``config/<node>.yaml`` laid on them (:func:`node_config`; the files hold overrides only and
+   are keyed by the bare node name, which ROS 2 would not apply under a namespace, so they are
+   read here and handed on as values);
 2. the graph settings of :class:`GraphOptions`: ``use_sim_time``, ``law`` (heading and pitch
    controllers), ``nav_mode`` (sensors and observer), ``speed_factor`` (simulator),
    ``lockstep``, the recorder's ``output``;
@@ -205,6 +206,14 @@ def read_params_file(path: Path, node: str, namespace: str = DEFAULT_NAMESPACE) 
     return _params_block(path, data, node, namespace)
 
 
+def node_config(config: Path, node: str, namespace: str = DEFAULT_NAMESPACE) -> dict:
+    """The effective parameters of ``node`` (nested): its defaults
+    (:func:`lauv_bringup.core.nodeparams.effective`) with ``config/<node>.yaml`` laid on them."""
+    from . import nodeparams
+
+    return nodeparams.effective(node, read_params_file(Path(config) / f"{node}.yaml", node, namespace))
+
+
 def read_overrides(path: Path, namespace: str = DEFAULT_NAMESPACE) -> dict[str, dict]:
     """node -> parameters of the user's overrides file (BringupError if unreadable)."""
     path = Path(path)
@@ -224,7 +233,7 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
             continue
         if node == L.RECORDER and not opts.record:
             continue
-        p = read_params_file(config / f"{node}.yaml", node, opts.namespace)
+        p = node_config(config, node, opts.namespace)
         p["use_sim_time"] = bool(opts.use_sim_time)
         p["lockstep"] = bool(opts.lockstep)
         if node in (L.HEADING_CONTROLLER, L.PITCH_CONTROLLER):
@@ -247,7 +256,7 @@ def graph_nodes(opts: GraphOptions, config: Path, layers: Mapping[str, Mapping[s
 def foxglove_node(opts: GraphOptions, config: Path) -> NodeSpec:
     """The live-view node: its config file and the port; no ``use_sim_time`` or ``lockstep``
     (it times everything by the messages' stamps, so it needs no /clock subscription)."""
-    p = read_params_file(Path(config) / f"{FOXGLOVE}.yaml", FOXGLOVE, opts.namespace)
+    p = node_config(config, FOXGLOVE, opts.namespace)
     p["port"] = int(opts.foxglove_port)
     return NodeSpec(name=FOXGLOVE, package="lauv_bringup", executable=FOXGLOVE, parameters=p)
 

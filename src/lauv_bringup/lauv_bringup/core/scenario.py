@@ -474,11 +474,11 @@ def _sine_events(src: str, key: str, sp_key: str, raw, t0: float, duration: floa
 def setpoint_limits(overrides: Mapping[str, Mapping[str, Any]] | None = None,
                     config: Path | None = None) -> dict[str, dict[str, Any]]:
     """node -> the setpoint-limit parameters it will run with (``lauv_control.core.setpoints``):
-    its ``config/<node>.yaml`` values, then the scenario's ``overrides`` of them. A limit the
-    files do not give (no config directory) is left out: that node then checks it alone."""
+    its effective config (defaults + ``config/<node>.yaml``), then the scenario's ``overrides``
+    of them. Without a config directory nothing is returned: each node then checks alone."""
     from lauv_control.core.setpoints import LIMITS
 
-    from .bringup import read_params_file
+    from .bringup import node_config
 
     if config is None:
         from lauv_msgs_py.core.paths import config_dir
@@ -489,7 +489,7 @@ def setpoint_limits(overrides: Mapping[str, Mapping[str, Any]] | None = None,
             return {}
     out: dict[str, dict[str, Any]] = {}
     for node, pname in LIMITS.values():
-        vals = {**read_params_file(Path(config) / f"{node}.yaml", node), **(overrides or {}).get(node, {})}
+        vals = {**node_config(Path(config), node), **(overrides or {}).get(node, {})}
         if pname in vals:
             out.setdefault(node, {})[pname] = vals[pname]
     return out
@@ -513,10 +513,10 @@ def _check_setpoint(src: str, key: str, given, topic: str, value: float, limits)
 
 def check_overrides_against(params: Mapping[str, Mapping[str, Any]],
                             known: Mapping[str, Mapping[str, Any]], source: str) -> None:
-    """Raise ScenarioError if an override names a parameter absent from the node's config file.
+    """Raise ScenarioError if an override names a parameter the node does not have.
 
-    ``known`` maps node name -> its ``config/<node>.yaml`` parameters (nodes without a file are
-    not checked).
+    ``known`` maps node name -> its effective parameters (:func:`lauv_bringup.core.bringup.node_config`;
+    nodes absent from it are not checked).
     """
     for node, p in params.items():
         if node not in known:
@@ -524,7 +524,7 @@ def check_overrides_against(params: Mapping[str, Mapping[str, Any]],
         for k, v in p.items():
             if k not in known[node]:
                 raise ScenarioError(source, f"overrides.{node}.{k}", v,
-                                    f"{node} has no such parameter in config/{node}.yaml")
+                                    f"{node} has no such parameter (lauv config dump {node})")
 
 
 def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:

@@ -10,20 +10,10 @@ from lauv_msgs_py.core import topics
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import step
-from ..core.config import axis_gains_from, axis_param_defaults
-from ..core.laws import check_law, law_names
+from ..core.config import axis_gains_from
+from ..core.laws import check_law
 from ..core.speed import SurgeModel
 from .base import ControllerNode
-
-
-def attitude_params(axis: str) -> dict:
-    out = {
-        "law": ("smc", f"control law: {'|'.join(law_names())} (switchable at run time)", None, False),
-        "fin_max_deg": (25.0, "fin command limit, deg", (0.1, 25.0), False),
-    }
-    for k, v in axis_param_defaults(axis).items():
-        out[k] = (float(v), f"{axis} gain {k} (see lauv_control.core, unit in the name or SI)", None, False)
-    return out
 
 
 class AttitudeNode(ControllerNode):

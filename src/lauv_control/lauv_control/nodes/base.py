@@ -51,6 +51,7 @@ from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals
+from ..core.nodeparams import BASE_PARAMS
 from ..core import setpoints
 from ..core.step import period_dt
 from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode, StaleMonitor,
@@ -59,26 +60,6 @@ from ..core.stale import (CLOCK_AGREE_S, FUTURE, LATE, NO_CLOCK, REPEATED, Mode,
 
 #: lockstep: wall time (s) the guard waits for an input of the period (see lockstep_ready)
 LOCKSTEP_INPUT_WAIT_S = 2.0
-
-
-#: parameters every controller node has: name -> (default, description, (lo, hi) or None,
-#: read_only), declared by lauv_msgs_py.parameters.declare_table
-BASE_PARAMS = {
-    "lockstep": (False, "one command per nav/odometry message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
-    "control_rate_hz": (50.0, "without lockstep: stale-policy watchdog rate, Hz (ROS time); the "
-                        "nominal period is also the dt of a first or out-of-range stamp step",
-                        (0.1, 1000.0), True),
-    "stale_hold_s": (0.5, "newest fresh estimate older than this (s, by its stamp): hold the last "
-                     "command (see lauv_control.core.stale)", None, False),
-    "stale_timeout_s": (2.0, "newest fresh estimate older than this (s): fins neutral, propeller "
-                        "stale_rpm, controller reset (one stale event); must be > stale_hold_s",
-                        None, False),
-    "stamp_future_tol_s": (1.0, "estimates stamped more than this ahead of the node clock (and of "
-                           "the newest accepted estimate) are rejected, s", None, False),
-    "publish_state": (True, "publish the controller internals on control/<axis>/state each period "
-                      "(layout: lauv_control.core.internals)", None, True),
-    "vehicle_file": ("", "vehicle YAML of the controller's model ('' = config/lauv.yaml)", None, True),
-}
 
 
 def stale_policy_from(values: dict) -> StalePolicy:

@@ -15,13 +15,12 @@ from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals, step
 from ..core.controller import AttitudeController
-from .attitude import AttitudeNode, attitude_params
+from ..core.nodeparams import HEADING_PARAMS
+from .attitude import AttitudeNode
 from .base import run_node
 
 NODE_NAME = lockstep.HEADING_CONTROLLER
-PARAMS = attitude_params("heading")
-PARAMS["heading_max_abs_deg"] = (720.0, "largest accepted |heading setpoint|, deg (accepted ones are "
-                                 "wrapped); see lauv_control.core.setpoints", (180.0, 1.0e6), False)
+PARAMS = HEADING_PARAMS
 
 
 class HeadingNode(AttitudeNode):

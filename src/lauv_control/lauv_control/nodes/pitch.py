@@ -14,17 +14,14 @@ from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals, step
-from ..core.config import depth_gains_from, depth_param_defaults
+from ..core.config import depth_gains_from
 from ..core.controller import PitchDepthController
-from .attitude import AttitudeNode, attitude_params
+from ..core.nodeparams import PITCH_PARAMS
+from .attitude import AttitudeNode
 from .base import run_node
 
 NODE_NAME = lockstep.PITCH_CONTROLLER
-PARAMS = attitude_params("pitch")
-PARAMS["max_depth_m"] = (100.0, "deepest accepted depth setpoint, m", (0.1, 1000.0), False)
-PARAMS["pitch_max_deg"] = (15.0, "largest accepted |pitch setpoint|, deg", (0.1, 45.0), False)
-for _k, _v in depth_param_defaults().items():
-    PARAMS[_k] = (float(_v), f"depth loop gain {_k} (unit in the name or SI)", None, False)
+PARAMS = PITCH_PARAMS
 
 
 class PitchNode(AttitudeNode):

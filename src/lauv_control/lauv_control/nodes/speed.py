@@ -13,17 +13,14 @@ from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals
-from ..core.config import speed_gains_from, speed_param_defaults
+from ..core.config import speed_gains_from
+from ..core.nodeparams import SPEED_PARAMS
 from ..core.speed import SpeedController
 from ..core.stale import check_stale_rpm
 from .base import ControllerNode, run_node
 
 NODE_NAME = lockstep.SPEED_CONTROLLER
-PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", (0.1, 5.0), False),
-          "stale_rpm": (0.0, "propeller command while the estimate is stale (NEUTRAL), rpm in "
-                        "[0, rpm_max]; 0 lets the positively buoyant vehicle float up", None, False)}
-for _k, _v in speed_param_defaults().items():
-    PARAMS[_k] = (float(_v), f"speed loop gain {_k} (unit in the name or SI)", None, False)
+PARAMS = SPEED_PARAMS
 
 
 class SpeedNode(ControllerNode):

@@ -38,42 +38,11 @@ from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
 from ..core import sensors as S
+from ..core.nodeparams import SENSORS_PARAMS
 
 NAME = lockstep.SENSORS
 _D = math.pi / 180.0
-# name: (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-PARAMS = {
-    "lockstep": (False, "lockstep protocol flag (no effect: output is always driven by truth)", None, True),
-    "seed": (0, "seed of the sensor noise generator", (0, 2**31 - 1), True),
-    "nav_mode": ("gps", "gps | dead_reckoning (no GPS fix is ever published)", None, True),
-    "noise": (True, "sensor noise on (false = exact sensors, zero covariances)", None, True),
-    "noise_scale": (1.0, "multiplies every noise std (0 = exact sensors, zero covariances)", (0.0, 100.0), True),
-    "attitude_sigma_deg": (0.1, "AHRS roll/pitch noise std, deg", (0.0, 90.0), True),
-    "yaw_sigma_deg": (0.5, "AHRS yaw noise std, deg", (0.0, 90.0), True),
-    "gyro_sigma_deg_s": (0.05, "gyro white noise std, deg/s", (0.0, 90.0), True),
-    "gyro_bias_sigma0_deg_s": (0.01, "initial gyro bias std, deg/s", (0.0, 90.0), True),
-    "gyro_bias_walk_deg_s_sqrt_s": (0.001, "gyro bias random walk, deg/s/sqrt(s)", (0.0, 10.0), True),
-    "accel_sigma_m_s2": (0.02, "accelerometer white noise std, m/s^2", (0.0, 100.0), True),
-    "depth_sigma_m": (0.02, "pressure-sensor depth noise std, m", (0.0, 100.0), True),
-    "dvl_rate_hz": (5.0, "DVL rate, Hz (decimated by truth stamp)", (0.01, 1000.0), True),
-    "dvl_sigma_m_s": (0.01, "DVL velocity noise std per axis, m/s", (0.0, 10.0), True),
-    "dvl_bottom_depth_m": (50.0, "flat sea-bottom depth, m", (0.0, 12000.0), True),
-    "dvl_min_altitude_m": (0.3, "DVL minimum altitude for bottom lock, m", (0.0, 1000.0), True),
-    "dvl_max_altitude_m": (80.0, "DVL maximum altitude for bottom lock, m", (0.0, 10000.0), True),
-    "gps_rate_hz": (1.0, "GPS rate while fixed, Hz (decimated by truth stamp)", (0.01, 100.0), True),
-    "gps_sigma_m": (1.5, "GPS horizontal noise std per axis, m", (0.0, 1000.0), True),
-    "gps_vertical_sigma_m": (3.0, "GPS vertical noise std, m", (0.0, 1000.0), True),
-    "gps_antenna_max_depth_m": (0.2, "antenna above water while the CB depth is below this, m", (-1.0, 10.0), True),
-    "gps_fix_delay_s": (5.0, "time from surfacing to the first fix, s", (0.0, 3600.0), True),
-    "yaw_bias_deg": (0.0, "constant AHRS heading bias, deg (not in the covariance)", (-10.0, 10.0), True),
-    "gyro_bias_offset_deg_s": (0.0, "constant gyro bias on each axis, deg/s (added to the random bias)",
-                               (-1.0, 1.0), True),
-    "dvl_scale_factor": (0.0, "DVL scale-factor error k: v_dvl = (1 + k) v", (-0.1, 0.1), True),
-    "origin_lat_deg": (41.185, "latitude of the NED origin, deg", (-89.0, 89.0), True),
-    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg", (-180.0, 180.0), True),
-    "water_density": (1000.0, "density for depth -> pressure, kg/m^3 (as the plant)", (500.0, 2000.0), True),
-    "atmospheric_pressure_pa": (101325.0, "surface pressure, Pa", (0.0, 200000.0), True),
-}
+PARAMS = SENSORS_PARAMS
 
 
 sensor_params_from = S.sensor_params_from

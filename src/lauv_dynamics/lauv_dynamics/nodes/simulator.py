@@ -58,43 +58,12 @@ from lauv_msgs_py.spin import (LeanExecutor, exit_if_interrupted,
                                interrupted)
 
 from ..core.params import vehicle_from_parameter
+from ..core.nodeparams import SIMULATOR_PARAMS
 from ..core.simulator import SimulatorCore
 
 NAME = lockstep.SIMULATOR
 
-_BIG = 1.0e9
-# name: (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-PARAMS = {
-    "vehicle_file": ("", "vehicle YAML (config/lauv.yaml format); '' = config/lauv.yaml itself", None, True),
-    "control_rate_hz": (50.0, "control/publish rate: /clock and truth/odometry per period, Hz", (1.0, 1000.0), True),
-    "physics_rate_hz": (200.0, "RK4 rate, Hz; an integer multiple of control_rate_hz", (1.0, 10000.0), True),
-    "lockstep": (False, "wait for the commands of each period (see module doc)", None, True),
-    "lockstep_gate": (False, "in lockstep also wait for lockstep/ack == k", None, True),
-    "lockstep_timeout_s": (5.0, "wall time to wait for commands/ack in lockstep, s", (0.001, 3600.0), False),
-    "lockstep_min_subscribers": (1, "lockstep: matched truth/odometry and /clock subscribers needed before truth 0 (a late subscriber misses the first periods)", (1, 100), True),
-    "lockstep_startup_timeout_s": (30.0, "lockstep: wall time to wait for matched peers before truth 0, s", (0.0, 3600.0), True),
-    "speed_factor": (1.0, "pacing without lockstep: 1 = real time, 0 = as fast as possible", (0.0, 1000.0), False),
-    "seed": (0, "seed of the plant's random generators (uncertainty, current, disturbance)", (0, 2**31 - 1), True),
-    "uncertainty": (0.0, "relative perturbation of added mass, damping, lift, fin gains (uniform +/-)", (0.0, 0.9), True),
-    "current_speed_mps": (0.0, "mean ocean current speed, m/s", (0.0, 5.0), False),
-    "current_direction_deg": (0.0, "compass direction the current flows TOWARD, deg (90 = to the east)", (-720.0, 720.0), False),
-    "current_tau_s": (0.0, "Gauss-Markov time constant of the current, s (0 = constant)", (0.0, 1.0e6), True),
-    "current_speed_sigma_mps": (0.0, "stationary std of the current speed, m/s", (0.0, 5.0), True),
-    "current_direction_sigma_deg": (0.0, "stationary std of the current direction, deg", (0.0, 180.0), True),
-    "disturbance_kind": ("none", "additive body-frame disturbance: none|constant|sinusoidal|random|step", None, True),
-    "disturbance_amplitude": ([0.0] * 6, "disturbance amplitude [X, Y, Z, K, M, N], N and N m (FRD)", None, True),
-    "disturbance_period_s": (20.0, "sinusoidal disturbance period, s", (0.01, 1.0e6), True),
-    "disturbance_tau_s": (30.0, "random disturbance correlation time, s", (0.01, 1.0e6), True),
-    "disturbance_start_s": (0.0, "step disturbance switch-on time (simulated), s", (0.0, 1.0e6), True),
-    "start_at_surface": (True, "start at rest floating at the surface (initial_depth_m ignored)", None, True),
-    "initial_north_m": (0.0, "initial north position, m", (-_BIG, _BIG), True),
-    "initial_east_m": (0.0, "initial east position, m", (-_BIG, _BIG), True),
-    "initial_depth_m": (0.0, "initial depth of the CB, m (positive down)", (-1.0, 1000.0), True),
-    "initial_roll_deg": (0.0, "initial roll, deg", (-80.0, 80.0), True),
-    "initial_pitch_deg": (0.0, "initial pitch, deg (nose up positive)", (-80.0, 80.0), True),
-    "initial_heading_deg": (0.0, "initial compass heading, deg (0 = north)", (-720.0, 720.0), True),
-    "initial_surge_mps": (0.0, "initial surge speed through the water (body x), m/s; the vehicle starts drifting with the current", (-5.0, 5.0), True),
-}
+PARAMS = SIMULATOR_PARAMS
 
 
 class SimulatorNode(Node):

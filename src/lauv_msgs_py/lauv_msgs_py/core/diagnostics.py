@@ -128,6 +128,26 @@ def param_defaults(node: str) -> dict:
     return {f"{PREFIX}.{f}": getattr(d, f) for f in node_fields(node)}
 
 
+#: field -> description of its ``diagnostics.<field>`` parameter
+DESCRIPTIONS = {
+    "period_s": "s of this node's clock (simulated time under use_sim_time) between two /diagnostics statuses",
+    "rate_warn_fraction": "|rate - expected| / expected above this: WARN",
+    "rate_error_fraction": "|rate - expected| / expected above this: ERROR",
+    "expected_rate_hz": "Hz, the graph's control rate: the expected rate of the streams that run once per period",
+    "innovation_warn_ratio": "RMS heading innovation / heading_noise_deg over a status period above this: WARN",
+    "innovation_error_ratio": "RMS heading innovation / heading_noise_deg above this: ERROR",
+    "saturation_warn_fraction": "fraction of the period's commands at the actuator limit above this: WARN",
+    "saturation_error_s": "s, consecutive commands at the actuator limit for longer than this: ERROR",
+}
+
+
+def param_table(node: str) -> dict:
+    """The ``diagnostics.*`` entries of ``node``'s parameter table (:mod:`lauv_msgs_py.core.schema`
+    format; read-only)."""
+    return {key: (default, DESCRIPTIONS[key.split(".", 1)[1]], None, True)
+            for key, default in param_defaults(node).items()}
+
+
 def params_from(values: dict) -> DiagnosticsParams:
     """DiagnosticsParams from ``{"diagnostics.<field>": value}`` (missing fields: defaults);
     ParameterError naming the key for a bad value."""

@@ -75,8 +75,8 @@ from lauv_msgs_py.qos import qos_profile, sensor_qos
 from lauv_observer.core import smo
 from lauv_observer.core.batch import DEPTH, DVL, GPS, IMU, lockstep_batch
 from lauv_observer.core.estimator import Estimator
-from lauv_observer.core.params import (FaultParams, NavigationParams, ObserverParams,
-                                       observer_params_from)
+from lauv_observer.core.nodeparams import PARAMS
+from lauv_observer.core.params import observer_params_from
 
 NODE_NAME = lockstep.OBSERVER
 #: m/s, real time: the gain families are designed at start for the speed bins up to this (above
@@ -88,119 +88,6 @@ WARM_UP_SPEED_MPS = 2.5
 SENSOR_NAMES = ("gps", "dvl", "depth", "imu")
 #: rejection reasons counted per sensor: the stamp gate's, and off_base (not on the IMU time base)
 STAMP_REASONS = tuple(v.value for v in REJECTIONS) + ("off_base",)
-
-#: name -> (default, description, (lo, hi) or None, read_only) (lauv_msgs_py.parameters); defaults
-#: equal config/lauv_observer.yaml
-_NAV = NavigationParams()
-_FAULT = FaultParams()
-_BASE = ObserverParams()
-PARAMS = {
-    "lockstep": (False, "one nav/odometry per imu message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
-    "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
-    "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", (-89.9, 89.9), True),
-    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", (-180.0, 180.0), True),
-    "vehicle_file": ("", "vehicle YAML of the observer's model ('' = config/lauv.yaml)", None, True),
-    "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", (500.0, 2000.0), True),
-    "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", (0.0, 2.0e5), True),
-    "use_gyro": (False, "rates from the gyro instead of the observer estimate", None, False),
-    "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
-    "steering_sliding_poles": (list(_BASE.steering.sliding_poles), "poles inside the boundary layer (fix the switching gain), 1/s", None, False),
-    "steering_boundary_layer_deg": (math.degrees(_BASE.steering.boundary_layer[0]), "heading boundary layer half-width, deg", (1e-3, 45.0), False),
-    "steering_switching_scale": (_BASE.steering.switching_scale, "switching gain factor (0 = Luenberger only)", (0.0, 100.0), False),
-    "diving_poles": (list(_BASE.diving.poles), "Luenberger poles of the diving observer [w, q, theta, z, d_q], 1/s", None, False),
-    "diving_sliding_poles": (list(_BASE.diving.sliding_poles), "poles inside the boundary layer, 1/s", None, False),
-    "diving_boundary_layer_pitch_deg": (math.degrees(_BASE.diving.boundary_layer[0]), "pitch boundary layer half-width, deg", (1e-3, 45.0), False),
-    "diving_boundary_layer_depth_m": (_BASE.diving.boundary_layer[1], "depth boundary layer half-width, m", (1e-4, 100.0), False),
-    "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", (0.0, 100.0), False),
-    "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p, d], 1/s", None, False),
-    "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", (0.0, 100.0), False),
-    "surge_coupling": (_BASE.surge_coupling, "surge model with the turn's Coriolis speed loss "
-                       "(m - Y_vdot) v r - (m - Z_wdot) w q", None, False),
-    # switching-gain level (SmoGains; K_rate >= scale (F + eta), smo.design_for_bound)
-    "steering_model_error_rel": (_BASE.steering.model_error_rel, "relative bound on the steering model "
-                                 "coefficients: F of the switching-gain rule K_r >= F + eta, - (0 = eta only)", (0.0, 10.0), False),
-    "steering_switching_margin_rad_s2": (_BASE.steering.switching_margin, "eta of K_r >= F + eta, rad/s^2", (0.0, 1e3), False),
-    "steering_max_level": (_BASE.steering.max_level, "largest level s of the steering gain family "
-                           "(poles + s (sliding_poles - poles)), -", (0.0, 4.0), False),
-    "steering_innovation_tau_s": (_BASE.steering.innovation_tau_s, "low-pass time constant of the heading "
-                                  "innovation that selects the gain level, s (0 = level from F only)", (0.0, 1e3), False),
-    "steering_innovation_layer_deg": (math.degrees(_BASE.steering.innovation_layer[0]),
-                                      "|low-passed heading innovation| giving level 1, deg", (1e-4, 45.0), False),
-    "steering_model_noise_time_s": (_BASE.steering.model_noise_time_s, "T of the yaw/sway model-error process "
-                                    "noise F^2 T in the propagated covariance, s (0 = constant floor only)", (0.0, 10.0), False),
-    "steering_deadzone_sigma": (_BASE.steering.deadzone_sigma, "dead zone of the gain level: the low-passed "
-                                "heading innovation minus this many of its noise standard deviations, - (0 = none)",
-                                (0.0, 100.0), False),
-    "steering_noise_tau_s": (_BASE.steering.noise_tau_s, "averaging time of the online heading-noise estimate "
-                             "(from innovation differences) for that dead zone, s (0 = heading_noise_deg)",
-                             (0.0, 1e4), False),
-    "steering_adapt": (_BASE.steering.adapt, "adapt the rudder effectiveness and the yaw damping (recursive "
-                       "least squares, projected onto +-steering_model_error_rel)", None, False),
-    "steering_adapt_random_walk": (_BASE.steering.adapt_random_walk, "random walk of the adapted relative "
-                                   "parameters, 1/sqrt(s) (0 = constant parameters)", (0.0, 10.0), False),
-    "diving_model_error_rel": (_BASE.diving.model_error_rel, "relative bound on the diving model "
-                               "coefficients: F of K_q >= F + eta, - (0 = eta only)", (0.0, 10.0), False),
-    "diving_switching_margin_rad_s2": (_BASE.diving.switching_margin, "eta of K_q >= F + eta, rad/s^2", (0.0, 1e3), False),
-    "diving_max_level": (_BASE.diving.max_level, "largest level s of the diving gain family, -", (0.0, 4.0), False),
-    # covariance: propagated error covariance + these floors; R of the propagation
-    "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad),
-                          "1-sigma floor added to the propagated heading variance, deg", (1e-6, 90.0), False),
-    "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad),
-                        "1-sigma floor added to the propagated pitch variance (and to roll), deg", (1e-6, 90.0), False),
-    "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s),
-                         "1-sigma floor added to the propagated q, r variances (and to p), deg/s", (1e-6, 90.0), False),
-    "velocity_sigma_mps": (_BASE.velocity_sigma_mps, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
-                           (1e-6, 10.0), False),
-    "depth_sigma_m": (_BASE.depth_sigma_m, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0), False),
-    "heading_noise_deg": (math.degrees(_BASE.heading_noise_rad), "AHRS heading noise 1-sigma assumed by the "
-                          "covariance propagation (R), deg (as the sensors node)", (1e-6, 90.0), False),
-    "pitch_noise_deg": (math.degrees(_BASE.pitch_noise_rad), "AHRS roll/pitch noise 1-sigma (R), deg "
-                        "(as the sensors node)", (1e-6, 90.0), False),
-    "depth_noise_m": (_BASE.depth_noise_m, "depth-sensor noise 1-sigma (R), m (as the sensors node)", (1e-6, 100.0), False),
-    "gyro_noise_deg_s": (math.degrees(_BASE.gyro_noise_rad_s), "gyro noise 1-sigma, the r/q variance with "
-                         "use_gyro, deg/s (as the sensors node)", (1e-6, 90.0), False),
-}
-for _f, _desc in (
-    ("gps_sigma_m", "GPS horizontal 1-sigma, m"), ("gps_gate_m", "GPS jump gate distance, m"),
-    ("gps_chi2_gate", "GPS innovation chi-square gate (2 dof)"),
-    ("dvl_sigma_mps", "DVL 1-sigma per axis, m/s"),
-    ("model_velocity_sigma_mps", "model water-velocity 1-sigma, m/s"),
-    ("model_velocity_tau_s", "correlation time of the model velocity error, s"),
-    ("current_random_walk", "current random walk, m/s/sqrt(s)"), ("current_max_mps", "current clip, m/s"),
-    ("initial_position_sigma_m", "initial position 1-sigma, m"),
-    ("initial_current_sigma_mps", "initial current 1-sigma, m/s"),
-    ("attitude_sigma_rad", "heading error used in dead-reckoning noise, rad")):
-    PARAMS[_f] = (float(getattr(_NAV, _f)), _desc, (1e-9, 1e6), False)
-PARAMS["gps_reset_count"] = (int(_NAV.gps_reset_count), "consecutive consistent rejected fixes that reset the position",
-                             (1, 1000), False)
-for _f, _desc in (
-    ("imu_timeout_s", "IMU silent longer than this: coast, s"), ("dvl_timeout_s", "DVL timeout, s"),
-    ("depth_timeout_s", "depth timeout, s"), ("max_abs_rate_rad_s", "gyro values beyond are dropped, rad/s"),
-    ("max_abs_velocity_mps", "DVL components beyond are dropped, m/s"),
-    ("max_depth_m", "depth beyond is dropped, m"), ("max_gap_s", "longest prediction step, s"),
-    ("coast_angle_growth", "attitude sigma growth while coasting, rad/sqrt(s)"),
-    ("coast_rate_growth", "rate sigma growth while coasting, rad/s/sqrt(s)"),
-    ("coast_depth_growth", "depth sigma growth while the depth is silent, m/sqrt(s)")):
-    PARAMS[_f] = (float(getattr(_FAULT, _f)), _desc, (1e-9, 1e6), False)
-PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped (negative = above water), m",
-                         (-1000.0, 0.0), False)
-
-#: stamp gates (lauv_msgs_py.core.stamps.StampGateParams field <- node parameter)
-_STAMP = StampGateParams()
-PARAMS["stamp_future_tolerance_s"] = (_STAMP.future_tolerance_s, "stamps further ahead of this node's "
-                                      "clock are rejected, s", (0.0, 1e6), True)
-PARAMS["stamp_out_of_order_tolerance_s"] = (_STAMP.out_of_order_tolerance_s, "stamps older than the "
-                                            "topic's last accepted one by more are rejected, s", (0.0, 1e3), True)
-PARAMS["stamp_max_jump_s"] = (_STAMP.max_jump_s, "IMU stamps further ahead of the last accepted one are "
-                              "held until stamp_confirm_count confirm the jump, s", (1e-3, 1e9), True)
-PARAMS["stamp_confirm_count"] = (_STAMP.confirm_count, "consecutive self-consistent out-of-range stamps that "
-                                 "confirm a new time base (reset)", (1, 1000), True)
-PARAMS["stamp_clock_offset_warn_s"] = (_STAMP.clock_offset_warn_s, "stamps further from this node's clock "
-                                       "are counted and warned once, s", (1e-3, 1e9), True)
-PARAMS["imu_quaternion_tolerance"] = (0.01, "IMU orientations whose quaternion norm differs from 1 by more "
-                                      "are rejected (counted, logged), not normalised", (1e-9, 1.0), False)
-PARAMS["stamp_base_window_s"] = (1.0, "without lockstep: depth/DVL/GPS stamps further from the estimate's "
-                                 "time are rejected, s", (1e-3, 1e6), True)
 
 class ObserverNode(Node):
     """Estimates the vehicle state from sensors/* and actuators/*; publishes nav/odometry."""
