@@ -1,26 +1,24 @@
-"""A node's parameter table, declared one way in every LAUV node (the ROS side of a node's
-parameters; what the values mean lives in each package's ``core``).
+"""A node's parameters, declared, read and changed one way in every LAUV node (the ROS side of
+a node's parameters; the tables and what the values mean live in each package's ``core``).
 
-A table maps ``name -> (default, description, range, read_only)``:
-
-- ``default``: the value and its type (bool, int, float, str or a list of one of them); the
-  defaults equal the node's file in ``config/`` (each node's tests check it);
-- ``range``: None, or ``(lo, hi)`` inclusive, in the parameter's unit: a floating-point range
-  for a float default, an integer range for an int default (bools and strings have none);
-- ``read_only``: True for what is fixed at start (a restart changes it).
-
-:func:`declare_table` declares every entry with its :func:`descriptor` and returns name -> value.
-An override of the wrong type or outside the range raises :class:`ParameterError` naming the key,
-which ``lauv_msgs_py.node_main`` turns into one line and exit code 2.
+A table (:mod:`lauv_msgs_py.core.schema`) maps ``name -> (default, description, range,
+read_only)``. :func:`declare_table` declares every entry with its :func:`descriptor` and returns
+name -> value; an override of the wrong type or outside the range raises
+:class:`ParameterError` naming the key, which ``lauv_msgs_py.node_main`` turns into one line and
+exit code 2. :func:`on_set_validated` is the runtime side (nav2's pattern): a change is checked
+as a whole, with every other current value, and applied only if it is valid.
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from typing import Any, Callable
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
 from .core.errors import ParameterError
+from .core.schema import range_text
 
-__all__ = ["descriptor", "declare_table", "range_text", "override"]
+__all__ = ["descriptor", "declare_table", "range_text", "override", "values", "on_set_validated"]
 
 
 def _is_int(default) -> bool:
@@ -41,11 +39,6 @@ def descriptor(default, description: str, rng, read_only: bool) -> ParameterDesc
     return d
 
 
-def range_text(rng) -> str:
-    """``[lo, hi]`` of a table range, or ``none``."""
-    return "none" if rng is None else f"[{rng[0]}, {rng[1]}]"
-
-
 def override(node, name: str):
     """The value given for ``name`` at start (launch, ``--ros-args``, a params file), or None."""
     p = node._parameter_overrides.get(name)
@@ -64,3 +57,33 @@ def declare_table(node, table: dict) -> dict:
             raise ParameterError(name, override(node, name),
                                  f"must be of type {type(default).__name__}") from None
     return out
+
+
+def values(node, table: dict) -> dict:
+    """name -> the node's current value of every parameter of ``table``."""
+    return {n: node.get_parameter(n).value for n in table}
+
+
+def on_set_validated(node, table: dict, validate: Callable[[dict], Any],
+                     apply: Callable[[dict, Any, tuple], None]) -> Callable:
+    """Register the node's runtime-change callback: the current values of ``table`` with the
+    changed ones laid on them go to ``validate(values)``, which returns what it built (gains,
+    a policy, ...) or raises ParameterError, TypeError or ValueError (the change is then refused
+    with that reason and nothing is applied); if it returns, ``apply(values, built, changed)``
+    runs (``changed``: the names of ``table`` the request sets, in its order) and the change is
+    accepted. Names outside ``table`` (``use_sim_time``) are left to rclpy."""
+    def callback(params) -> SetParametersResult:
+        vals = values(node, table)
+        changed = tuple(p.name for p in params if p.name in vals)
+        for p in params:
+            if p.name in vals:
+                vals[p.name] = p.value
+        try:
+            built = validate(vals)
+        except (ParameterError, TypeError, ValueError) as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        apply(vals, built, changed)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(callback)
+    return callback

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.gnc import X_D, X_THETA, X_U, X_W, clip
+from lauv_msgs_py.core.schema import param
 
 from .common import check_finite, check_positive
 
@@ -29,12 +30,12 @@ PITCH_REF_LIMIT = math.radians(15.0)
 class DepthGains:
     """Depth loop gains."""
 
-    lookahead_m: float = 4.0                    # m, LOS lookahead distance Delta
-    kd: float = 0.2                             # rad per m/s, damping on z_dot
-    ki: float = 0.01                            # rad/(m s), integral gain
-    theta_i_max: float = math.radians(5.0)      # rad, integral trim limit
-    theta_max: float = PITCH_REF_LIMIT          # rad, pitch reference limit (<= 15 deg)
-    aoa_feedforward: float = 0.0                # -, weight c_a of the angle of attack term
+    lookahead_m: float = param(4.0, "m, LOS lookahead distance Delta")
+    kd: float = param(0.2, "rad per m/s, damping on z_dot")
+    ki: float = param(0.01, "rad/(m s), integral gain")
+    theta_i_max: float = param(5.0, "deg, integral trim limit", name="theta_i_max_deg", deg=True)
+    theta_max: float = param(15.0, "deg, pitch reference limit (<= 15 deg; PITCH_REF_LIMIT)", name="theta_max_deg", deg=True)
+    aoa_feedforward: float = param(0.0, "-, weight c_a of the angle of attack term")
 
     def __post_init__(self):
         check_finite(self)

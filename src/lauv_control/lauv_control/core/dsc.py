@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from lauv_msgs_py.core.schema import param
+
 from .common import RefSample, check_positive
 from .mss import MssGains, MssLaw
 
@@ -21,7 +23,7 @@ from .mss import MssGains, MssLaw
 class DscGains(MssGains):
     """DSC gains of one axis: the MSS gains and the filter time constant of the virtual rate."""
 
-    tau: float = 0.1            # s, filter time constant, tau z_dot + z = rate_v
+    tau: float = param(0.1, "s, filter time constant, tau z_dot + z = rate_v")
 
     def __post_init__(self):
         super().__post_init__()

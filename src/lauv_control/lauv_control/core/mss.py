@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 
 from lauv_msgs_py.core.gnc import clip, sat
+from lauv_msgs_py.core.schema import param
 
 from .common import AxisModel, RefSample, adapt_disturbance, angle_error, check_finite, check_margin, check_positive
 
@@ -32,20 +33,20 @@ from .common import AxisModel, RefSample, adapt_disturbance, angle_error, check_
 class MssGains:
     """MSS gains of one axis (DSC: ``dsc.DscGains`` adds its filter time constant)."""
 
-    k1: float = 0.8             # 1/s, angle surface gain
-    eta1: float = 0.02          # rad/s, angle surface switching gain
-    phi1: float = 0.05          # rad, angle surface boundary layer
-    lam_i: float = 0.2          # 1/s, integral weight in S1 (0 = none)
-    sigma_max: float = 0.2      # rad, clamp of lambda_i * sigma
-    int_rate_gate: float = 0.02  # rad/s, integrate only while |reference rate| < this
-    int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
-    k2: float = 3.0             # 1/s, rate surface gain
-    eta2: float = 0.3           # rad/s^2, rate surface switching gain
-    phi2: float = 0.15          # rad/s, rate surface boundary layer
-    rate_max: float = math.radians(20.0)  # rad/s, virtual rate limit
+    k1: float = param(0.8, "1/s, angle surface gain")
+    eta1: float = param(0.02, "rad/s, angle surface switching gain")
+    phi1: float = param(0.05, "rad, angle surface boundary layer")
+    lam_i: float = param(0.2, "1/s, integral weight in S1 (0 = none)")
+    sigma_max: float = param(0.2, "rad, clamp of lambda_i * sigma")
+    int_rate_gate: float = param(0.02, "rad/s, integrate only while |reference rate| < this")
+    int_band: float = param(0.1, "rad, integrate only while |e| < this (conditional integration)")
+    k2: float = param(3.0, "1/s, rate surface gain")
+    eta2: float = param(0.3, "rad/s^2, rate surface switching gain")
+    phi2: float = param(0.15, "rad/s, rate surface boundary layer")
+    rate_max: float = param(20.0, "deg/s, virtual rate limit", name="rate_max_deg_s", deg=True)
     fin_max: float = math.radians(25.0)   # rad, fin command limit
-    gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma S2 (0 = off)
-    d_margin: float = 1.5       # -, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)
+    gamma: float = param(10.0, "1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma S2 (0 = off)")
+    d_margin: float = param(1.5, "-, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)")
 
     def __post_init__(self):
         check_finite(self)

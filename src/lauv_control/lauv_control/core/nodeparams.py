@@ -2,14 +2,14 @@
 
 :data:`BASE_PARAMS` is what every controller node declares; :func:`attitude_params` the law,
 fin limit and gains of the heading or pitch node; the gain entries come from the gain
-dataclasses (:mod:`lauv_control.core.config`, defaults in :mod:`lauv_control.core.gains`).
+dataclass fields (:mod:`lauv_control.core.config`; axis defaults in :mod:`lauv_control.core.gains`).
 :data:`TABLES` is each node's complete table but its ``diagnostics.*`` block.
 """
 from __future__ import annotations
 
 from lauv_msgs_py.core import lockstep
 
-from .config import axis_param_defaults, depth_param_defaults, speed_param_defaults
+from .config import axis_param_table, depth_param_table, speed_param_table
 from .laws import law_names
 
 #: parameters every controller node has
@@ -37,8 +37,7 @@ def attitude_params(axis: str) -> dict:
         "law": ("smc", f"control law: {'|'.join(law_names())} (switchable at run time)", None, False),
         "fin_max_deg": (25.0, "fin command limit, deg", (0.1, 25.0), False),
     }
-    for k, v in axis_param_defaults(axis).items():
-        out[k] = (float(v), f"{axis} gain {k} (see lauv_control.core, unit in the name or SI)", None, False)
+    out.update(axis_param_table(axis))
     return out
 
 
@@ -49,14 +48,12 @@ HEADING_PARAMS["heading_max_abs_deg"] = (720.0, "largest accepted |heading setpo
 PITCH_PARAMS = attitude_params("pitch")
 PITCH_PARAMS["max_depth_m"] = (100.0, "deepest accepted depth setpoint, m", (0.1, 1000.0), False)
 PITCH_PARAMS["pitch_max_deg"] = (15.0, "largest accepted |pitch setpoint|, deg", (0.1, 45.0), False)
-for _k, _v in depth_param_defaults().items():
-    PITCH_PARAMS[_k] = (float(_v), f"depth loop gain {_k} (unit in the name or SI)", None, False)
+PITCH_PARAMS.update(depth_param_table())
 
 SPEED_PARAMS = {"max_speed_mps": (2.0, "largest accepted speed setpoint, m/s", (0.1, 5.0), False),
                 "stale_rpm": (0.0, "propeller command while the estimate is stale (NEUTRAL), rpm in "
                               "[0, rpm_max]; 0 lets the positively buoyant vehicle float up", None, False)}
-for _k, _v in speed_param_defaults().items():
-    SPEED_PARAMS[_k] = (float(_v), f"speed loop gain {_k} (unit in the name or SI)", None, False)
+SPEED_PARAMS.update(speed_param_table())
 
 #: node -> its table (without diagnostics.*)
 TABLES = {

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 from lauv_msgs_py.core.gnc import clip
+from lauv_msgs_py.core.schema import param
 
 from .common import AxisModel, RefSample, angle_error, check_finite, check_positive
 
@@ -25,14 +26,14 @@ from .common import AxisModel, RefSample, angle_error, check_finite, check_posit
 class PidGains:
     """Cascaded PID gains of one axis."""
 
-    kp_angle: float = 0.8       # 1/s, angle error -> rate reference
-    ki_angle: float = 0.0       # 1/s^2, angle error integral -> rate reference
-    rate_i_max: float = math.radians(2.0)  # rad/s, outer integral contribution limit
-    kp_rate: float = 1.5        # rad per rad/s, rate P gain
-    ki_rate: float = 0.6        # rad per rad, rate integral gain
-    kd_rate: float = 0.0        # rad per rad/s^2, rate derivative gain (on measurement)
-    i_max: float = math.radians(10.0)      # rad, integral contribution limit
-    rate_max: float = math.radians(20.0)   # rad/s, rate reference limit
+    kp_angle: float = param(0.8, "1/s, angle error -> rate reference")
+    ki_angle: float = param(0.0, "1/s^2, angle error integral -> rate reference")
+    rate_i_max: float = param(2.0, "deg/s, outer integral contribution limit", name="rate_i_max_deg_s", deg=True)
+    kp_rate: float = param(1.5, "rad per rad/s, rate P gain")
+    ki_rate: float = param(0.6, "rad per rad, rate integral gain")
+    kd_rate: float = param(0.0, "rad per rad/s^2, rate derivative gain (on measurement)")
+    i_max: float = param(10.0, "deg, integral contribution limit", name="i_max_deg", deg=True)
+    rate_max: float = param(20.0, "deg/s, rate reference limit", name="rate_max_deg_s", deg=True)
     fin_max: float = math.radians(25.0)    # rad, fin command limit
 
     def __post_init__(self):

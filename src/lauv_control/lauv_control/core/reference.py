@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.gnc import clip, wrap_angle
+from lauv_msgs_py.core.schema import param
 
 from .common import RefSample, check_finite, check_positive
 
@@ -27,10 +28,10 @@ HEADING_RATE_LIMIT = math.radians(30.0)
 class ReferenceGains:
     """Reference model parameters."""
 
-    omega: float = 0.6                          # rad/s, natural frequency
-    zeta: float = 1.0                           # -, damping ratio
-    rate_max: float = math.radians(10.0)        # rad/s, reference rate limit
-    accel_max: float = math.radians(5.0)        # rad/s^2, reference acceleration limit
+    omega: float = param(0.6, "rad/s, natural frequency")
+    zeta: float = param(1.0, "-, damping ratio")
+    rate_max: float = param(10.0, "deg/s, reference rate limit", name="rate_max_deg_s", deg=True)
+    accel_max: float = param(5.0, "deg/s^2, reference acceleration limit", name="accel_max_deg_s2", deg=True)
 
     def __post_init__(self):
         check_finite(self)

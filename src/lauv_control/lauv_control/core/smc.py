@@ -42,6 +42,7 @@ import math
 from dataclasses import dataclass
 
 from lauv_msgs_py.core.gnc import clip, sat
+from lauv_msgs_py.core.schema import param
 
 from .common import AxisModel, RefSample, adapt_disturbance, angle_error, check_finite, check_margin, check_positive
 
@@ -57,16 +58,16 @@ def switching_gain(F: float, eta: float, beta: float = 1.0, u_eq_max: float = 0.
 class SmcGains:
     """SMC gains of one axis."""
 
-    lam: float = 1.0            # 1/s, surface slope lambda
-    lam_i: float = 0.2          # 1/s^2, integral weight lambda_i (0 = no integral)
-    k: float = 0.5              # rad/s^2, switching gain (>= beta (F + eta) + ...)
-    phi: float = 0.1            # rad/s, boundary layer thickness
-    sigma_max: float = 0.2      # rad/s, clamp of lambda_i * sigma (anti-windup)
-    int_rate_gate: float = 0.02  # rad/s, integrate only while |reference rate| < this
-    int_band: float = 0.1       # rad, integrate only while |e| < this (conditional integration)
+    lam: float = param(1.0, "1/s, surface slope lambda")
+    lam_i: float = param(0.2, "1/s^2, integral weight lambda_i (0 = no integral)")
+    k: float = param(0.5, "rad/s^2, switching gain (>= beta (F + eta) + ...)")
+    phi: float = param(0.1, "rad/s, boundary layer thickness")
+    sigma_max: float = param(0.2, "rad/s, clamp of lambda_i * sigma (anti-windup)")
+    int_rate_gate: float = param(0.02, "rad/s, integrate only while |reference rate| < this")
+    int_band: float = param(0.1, "rad, integrate only while |e| < this (conditional integration)")
     fin_max: float = math.radians(25.0)   # rad, fin command limit
-    gamma: float = 10.0         # 1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma s (0 = off)
-    d_margin: float = 1.5       # -, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)
+    gamma: float = param(10.0, "1/s, adaptation rate of the disturbance estimate, d_hat_dot = gamma s (0 = off)")
+    d_margin: float = param(1.5, "-, |d_hat| <= d_margin * fin authority (common.AxisModel.authority)")
 
     def __post_init__(self):
         check_finite(self)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from lauv_dynamics.core.thruster import steady_rpm, steady_speed, surge_drag, thrust
 from lauv_msgs_py.core.gnc import X_U, clip
+from lauv_msgs_py.core.schema import param
 
 from .common import check_finite, check_positive
 
@@ -20,9 +21,9 @@ from .common import check_finite, check_positive
 class SpeedGains:
     """Speed loop gains."""
 
-    kp: float = 300.0           # rpm per m/s
-    ki: float = 60.0            # rpm per m
-    i_max_rpm: float = 400.0    # rpm, integral contribution limit
+    kp: float = param(300.0, "rpm per m/s")
+    ki: float = param(60.0, "rpm per m")
+    i_max_rpm: float = param(400.0, "rpm, integral contribution limit")
 
     def __post_init__(self):
         check_finite(self)

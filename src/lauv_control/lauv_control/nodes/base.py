@@ -33,10 +33,8 @@ import math
 import time
 
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
@@ -47,7 +45,7 @@ from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.rejections import Rejections
-from lauv_msgs_py.parameters import declare_table
+from lauv_msgs_py import parameters
 from lauv_msgs_py.qos import qos_profile
 
 from ..core import internals
@@ -78,7 +76,7 @@ class ControllerNode(Node):
     def __init__(self, name: str, params: dict, **kwargs):
         super().__init__(name, **kwargs)
         self.param_table = {**BASE_PARAMS, **params}
-        declare_table(self, self.param_table)
+        parameters.declare_table(self, self.param_table)
         v = self.values()
         try:
             self.vehicle = vehicle_from_parameter(v["vehicle_file"])
@@ -88,7 +86,7 @@ class ControllerNode(Node):
         self.period = 1.0 / float(v["control_rate_hz"])
         self.policy = stale_policy_from(v)
         self.configure(v)              # subclass: build the controller (raises ParameterError)
-        self.add_on_set_parameters_callback(self._on_set)
+        parameters.on_set_validated(self, self.param_table, self._validate_parameters, self._apply_parameters)
 
         self.x = None                  # latest estimate used for control (12,)
         self.t_prev_stamp = None       # stamp (s) of the previous estimate used for control (dt)
@@ -126,21 +124,17 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def values(self) -> dict:
-        return {n: self.get_parameter(n).value for n in self.param_table}
+        return parameters.values(self, self.param_table)
 
-    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
-        vals = self.values()
-        for p in params:
-            vals[p.name] = p.value
-        try:
-            policy = stale_policy_from(vals)
-            self.validate(vals)
-        except (ParameterError, TypeError, ValueError) as e:
-            return SetParametersResult(successful=False, reason=str(e))
+    def _validate_parameters(self, vals: dict) -> StalePolicy:
+        policy = stale_policy_from(vals)
+        self.validate(vals)
+        return policy
+
+    def _apply_parameters(self, vals: dict, policy: StalePolicy, _changed: tuple) -> None:
         self.apply(vals)
         if policy != self.policy:
             self.policy = self.gate.policy = self.monitor.policy = policy
-        return SetParametersResult(successful=True)
 
     # subclass hooks
     def configure(self, values: dict) -> None:

@@ -39,7 +39,6 @@ import numpy as np
 import rclpy
 import rclpy.exceptions
 import rclpy.logging
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -47,7 +46,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64, UInt64
 
 from lauv_msgs_py import converters, diagnostics
-from lauv_msgs_py.parameters import declare_table
+from lauv_msgs_py import parameters
 from lauv_msgs_py.core import diagnostics as diag
 from lauv_msgs_py.core import lockstep, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
@@ -71,7 +70,7 @@ class SimulatorNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        v = declare_table(self, PARAMS)
+        v = parameters.declare_table(self, PARAMS)
         self.cfg = v
         self.p_nominal = vehicle_from_parameter(v["vehicle_file"])
         self.core = SimulatorCore(v, self.p_nominal)
@@ -96,7 +95,7 @@ class SimulatorNode(Node):
                                                          ACTUATOR_QOS))
         self.sub_ack = self.create_subscription(UInt64, lockstep.ACK_TOPIC, self._on_ack,
                                                qos_profile(lockstep.QOS_ACK))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        parameters.on_set_validated(self, PARAMS, self._validate_parameters, self._apply_parameters)
         self.diagnostics = diagnostics.attach(self, "plant", self._diagnostics)
         self.thread = threading.Thread(target=self._run, name="lauv_simulator_loop", daemon=True)
         self.get_logger().info(
@@ -110,27 +109,31 @@ class SimulatorNode(Node):
     def current_params(self):
         return self.core.current_params
 
-    def _on_set_parameters(self, params) -> SetParametersResult:
-        for prm in params:
-            if prm.name in ("speed_factor", "lockstep_timeout_s", "current_speed_mps", "current_direction_deg"):
-                try:
-                    val = float(prm.value)
-                except (TypeError, ValueError):
-                    return SetParametersResult(successful=False, reason=f"{prm.name} must be a number")
-                if not math.isfinite(val):
-                    return SetParametersResult(successful=False, reason=f"{prm.name} must be finite")
-                if prm.name == "lockstep_timeout_s" and val <= 0.0:
-                    return SetParametersResult(successful=False, reason="lockstep_timeout_s must be > 0")
-                if prm.name in ("speed_factor", "current_speed_mps") and val < 0.0:
-                    return SetParametersResult(successful=False, reason=f"{prm.name} must be >= 0")
-        for prm in params:
-            if prm.name in ("speed_factor", "lockstep_timeout_s"):
-                self.cfg[prm.name] = float(prm.value)
-            elif prm.name in ("current_speed_mps", "current_direction_deg"):
+    #: the parameters that may change at run time (the others are read-only)
+    RUNTIME = ("speed_factor", "lockstep_timeout_s", "current_speed_mps", "current_direction_deg")
+
+    def _validate_parameters(self, vals: dict) -> None:
+        for name in self.RUNTIME:
+            try:
+                val = float(vals[name])
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number") from None
+            if not math.isfinite(val):
+                raise ValueError(f"{name} must be finite")
+            if name == "lockstep_timeout_s" and val <= 0.0:
+                raise ValueError("lockstep_timeout_s must be > 0")
+            if name in ("speed_factor", "current_speed_mps") and val < 0.0:
+                raise ValueError(f"{name} must be >= 0")
+
+    def _apply_parameters(self, vals: dict, _built, changed: tuple) -> None:
+        """Pacing values at once; a current value given restarts the current model at it."""
+        for name in changed:
+            if name in ("speed_factor", "lockstep_timeout_s"):
+                self.cfg[name] = float(vals[name])
+            elif name in ("current_speed_mps", "current_direction_deg"):
                 with self.lock:
-                    self.cfg[prm.name] = float(prm.value)
+                    self.cfg[name] = float(vals[name])
                     self.core.set_current(self.cfg["current_speed_mps"], self.cfg["current_direction_deg"])
-        return SetParametersResult(successful=True)
 
     # --- inputs --------------------------------------------------------------------------------
     def _on_command(self, i: int, msg: Float64) -> None:

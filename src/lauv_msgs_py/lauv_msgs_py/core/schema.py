@@ -30,10 +30,12 @@ import yaml
 from .errors import ParameterError
 
 __all__ = ["param", "table_of", "build", "defaults", "flatten", "nest", "merge", "check_value",
-           "dump_text", "range_text", "META"]
+           "dump_text", "range_text", "META", "DEG"]
 
 #: key of a dataclass field's metadata that holds its parameter entry (:func:`param`)
 META = "lauv_param"
+#: degrees -> radians (a field kept in rad whose parameter is in degrees)
+DEG = math.pi / 180.0
 
 
 def param(default, description: str, rng=None, *, read_only: bool = False, name: str | None = None,
@@ -41,7 +43,7 @@ def param(default, description: str, rng=None, *, read_only: bool = False, name:
     """A dataclass field with its parameter entry: ``default`` in the PARAMETER's unit (degrees
     when ``deg``; the field then holds ``radians(default)``), ``name`` the parameter name (None:
     the field's own name), ``rng`` its ``(lo, hi)`` in the parameter's unit or None."""
-    value = math.radians(default) if deg else default
+    value = default * DEG if deg else default
     entry = {"default": default, "description": description, "range": rng, "read_only": bool(read_only),
              "name": name, "deg": bool(deg)}
     if isinstance(value, list):
@@ -49,17 +51,31 @@ def param(default, description: str, rng=None, *, read_only: bool = False, name:
     return dataclasses.field(default=value, metadata={META: entry})
 
 
-def _entries(cls):
+def _entries(cls, plain: bool = False, skip: tuple = ()):
+    """(field, parameter name, entry) of the :func:`param` fields of ``cls``; with ``plain``
+    also of its other fields (but ``skip``), as entries of their own name and default."""
     for f in dataclasses.fields(cls):
         e = f.metadata.get(META)
+        if e is None and plain and f.name not in skip and f.default is not dataclasses.MISSING:
+            e = {"default": f.default, "description": "", "range": None, "read_only": False,
+                 "name": None, "deg": False}
         if e is not None:
             yield f, (e["name"] or f.name), e
 
 
-def table_of(cls, prefix: str = "") -> dict:
-    """The table of dataclass ``cls`` (its :func:`param` fields), names under ``prefix``."""
-    return {prefix + name: (e["default"], e["description"], e["range"], e["read_only"])
-            for _, name, e in _entries(cls)}
+def table_of(obj, prefix: str = "", *, plain: bool = False, skip: tuple = ()) -> dict:
+    """The table of the :func:`param` fields of a dataclass, names under ``prefix``: of the
+    class (its field defaults) or of an instance (its values, radians back in degrees);
+    ``plain``/``skip``: fields without an entry too, but ``skip`` (:func:`_entries`)."""
+    out = {}
+    cls = obj if isinstance(obj, type) else type(obj)
+    for f, name, e in _entries(cls, plain, skip):
+        d = e["default"]
+        if not isinstance(obj, type):
+            d = getattr(obj, f.name)
+            d = d / DEG if e["deg"] else (list(d) if isinstance(d, tuple) else d)
+        out[prefix + name] = (d, e["description"], e["range"], e["read_only"])
+    return out
 
 
 def range_text(rng) -> str:
@@ -90,22 +106,28 @@ def check_value(name: str, entry: tuple, value) -> None:
         raise ParameterError(name, value, f"must be in {range_text(rng)}")
 
 
-def build(cls, values: Mapping[str, Any], prefix: str = "", **extra):
-    """``cls`` from parameter values (``prefix + name -> value``; missing names keep the
-    defaults), each checked against its entry (:func:`check_value`) and converted to the field's
-    unit (degrees -> radians); ``extra`` gives further fields. The dataclass's own checks
-    (``__post_init__``) raising ParameterError for a field are renamed to the parameter."""
+def build(base, values: Mapping[str, Any], prefix: str = "", *, plain: bool = False, skip: tuple = (),
+          **extra):
+    """The dataclass ``base`` (a class, or an instance whose values are the defaults) from
+    parameter values (``prefix + name -> value``; names not given keep the defaults), each
+    checked against its entry (:func:`check_value`; an int is accepted for a float) and
+    converted to the field's unit (degrees -> radians); ``extra`` gives further fields. A
+    ParameterError the dataclass raises for a field (``__post_init__``) is renamed to the
+    parameter. ``plain``/``skip`` as for :func:`table_of`."""
+    cls = base if isinstance(base, type) else type(base)
     kw, names = dict(extra), {}
-    for f, name, e in _entries(cls):
+    for f, name, e in _entries(cls, plain, skip):
         key = prefix + name
         names[f.name] = key
         if key not in values:
             continue
         v = values[key]
+        if isinstance(e["default"], float) and isinstance(v, int) and not isinstance(v, bool):
+            v = float(v)
         check_value(key, (e["default"], None, e["range"], None), v)
-        kw[f.name] = math.radians(v) if e["deg"] else (list(v) if isinstance(v, tuple) else v)
+        kw[f.name] = v * DEG if e["deg"] else (list(v) if isinstance(v, tuple) else v)
     try:
-        return cls(**kw)
+        return cls(**kw) if isinstance(base, type) else dataclasses.replace(base, **kw)
     except ParameterError as exc:
         if exc.key in names:
             raise ParameterError(names[exc.key], values.get(names[exc.key], exc.value), exc.reason) from None

@@ -48,11 +48,9 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
@@ -69,7 +67,7 @@ from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.stamps import REJECTIONS, StampGate, StampGateParams, Verdict
 from lauv_msgs_py.node_main import check_parameter_names, run_node
-from lauv_msgs_py.parameters import declare_table
+from lauv_msgs_py import parameters
 from lauv_msgs_py.qos import qos_profile, sensor_qos
 
 from lauv_observer.core import smo
@@ -94,7 +92,7 @@ class ObserverNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        declare_table(self, PARAMS)
+        parameters.declare_table(self, PARAMS)
         self.innovation = diag.RunningRms()   # heading innovations (rad) since the last status
         self.diagnostics = diagnostics.attach(self, "estimator", self._diagnostics)
         check_parameter_names(self)     # before the warm-up: a strict-mode error comes at once
@@ -156,7 +154,7 @@ class ObserverNode(Node):
         self.depth_stamp = -math.inf  # lockstep: stamp of the newest depth message queued
         self.command_wait_s = 2.0    # s (wall), then the estimate goes on without it
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
-        self.add_on_set_parameters_callback(self._on_set)
+        parameters.on_set_validated(self, PARAMS, self._validate_parameters, self._apply_parameters)
 
         stream = qos_profile(topics.QOS_STREAM)
         sensors = sensor_qos(self.lockstep)
@@ -181,28 +179,23 @@ class ObserverNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _values(self) -> dict:
-        return {n: self.get_parameter(n).value for n in PARAMS}
+        return parameters.values(self, PARAMS)
 
-    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
-        vals = self._values()
-        for p in params:
-            if p.name in vals:
-                vals[p.name] = p.value
-        try:
-            if vals["nav_mode"] not in ("gps", "dead_reckoning"):
-                raise ParameterError("nav_mode", vals["nav_mode"], "must be 'gps' or 'dead_reckoning'")
-            cfg = observer_params_from(vals)
-            if (len(cfg.steering.poles) != len(self.cfg.steering.poles)
-                    or len(cfg.diving.poles) != len(self.cfg.diving.poles)):
-                raise ParameterError("steering_poles", cfg.steering.poles,
-                                     "the number of poles (observer order) cannot change at run time")
-        except (ParameterError, TypeError, ValueError) as e:
-            return SetParametersResult(successful=False, reason=str(e))
+    def _validate_parameters(self, vals: dict):
+        if vals["nav_mode"] not in ("gps", "dead_reckoning"):
+            raise ParameterError("nav_mode", vals["nav_mode"], "must be 'gps' or 'dead_reckoning'")
+        cfg = observer_params_from(vals)
+        if (len(cfg.steering.poles) != len(self.cfg.steering.poles)
+                or len(cfg.diving.poles) != len(self.cfg.diving.poles)):
+            raise ParameterError("steering_poles", cfg.steering.poles,
+                                 "the number of poles (observer order) cannot change at run time")
+        return cfg
+
+    def _apply_parameters(self, vals: dict, cfg, _changed: tuple) -> None:
         self.cfg = cfg
         self.nav_mode = vals["nav_mode"]
         self.quat_tol = float(vals["imu_quaternion_tolerance"])
         self.est = Estimator(self.vehicle, cfg)
-        return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ helpers
     def _now(self) -> float | None:
