@@ -30,7 +30,7 @@ import yaml
 from .errors import ParameterError
 
 __all__ = ["param", "table_of", "build", "defaults", "flatten", "nest", "merge", "check_value",
-           "dump_text", "range_text", "META", "DEG"]
+           "dump_text", "range_text", "to_deg", "META", "DEG"]
 
 #: key of a dataclass field's metadata that holds its parameter entry (:func:`param`)
 META = "lauv_param"
@@ -63,6 +63,14 @@ def _entries(cls, plain: bool = False, skip: tuple = ()):
             yield f, (e["name"] or f.name), e
 
 
+def to_deg(rad: float) -> float:
+    """``rad`` in degrees, as the shortest decimal that converts back to exactly ``rad``
+    (``radians(15.0) -> 15.0``, not ``14.999999999999998``) when there is one of <= 9 places."""
+    d = rad / DEG
+    r = round(d, 9)
+    return r if r * DEG == rad else d
+
+
 def table_of(obj, prefix: str = "", *, plain: bool = False, skip: tuple = ()) -> dict:
     """The table of the :func:`param` fields of a dataclass, names under ``prefix``: of the
     class (its field defaults) or of an instance (its values, radians back in degrees);
@@ -73,7 +81,7 @@ def table_of(obj, prefix: str = "", *, plain: bool = False, skip: tuple = ()) ->
         d = e["default"]
         if not isinstance(obj, type):
             d = getattr(obj, f.name)
-            d = d / DEG if e["deg"] else (list(d) if isinstance(d, tuple) else d)
+            d = to_deg(d) if e["deg"] else (list(d) if isinstance(d, tuple) else d)
         out[prefix + name] = (d, e["description"], e["range"], e["read_only"])
     return out
 

@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import math
 
+from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.stamps import StampGateParams
 
 from .params import FaultParams, NavigationParams, ObserverParams
 
-_NAV = NavigationParams()
-_FAULT = FaultParams()
 _BASE = ObserverParams()
 PARAMS = {
     "lockstep": (False, "one nav/odometry per imu message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
@@ -20,7 +19,6 @@ PARAMS = {
     "vehicle_file": ("", "vehicle YAML of the observer's model ('' = config/lauv.yaml)", None, True),
     "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", (500.0, 2000.0), True),
     "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", (0.0, 2.0e5), True),
-    "use_gyro": (False, "rates from the gyro instead of the observer estimate", None, False),
     "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
     "steering_sliding_poles": (list(_BASE.steering.sliding_poles), "poles inside the boundary layer (fix the switching gain), 1/s", None, False),
     "steering_boundary_layer_deg": (math.degrees(_BASE.steering.boundary_layer[0]), "heading boundary layer half-width, deg", (1e-3, 45.0), False),
@@ -30,10 +28,6 @@ PARAMS = {
     "diving_boundary_layer_pitch_deg": (math.degrees(_BASE.diving.boundary_layer[0]), "pitch boundary layer half-width, deg", (1e-3, 45.0), False),
     "diving_boundary_layer_depth_m": (_BASE.diving.boundary_layer[1], "depth boundary layer half-width, m", (1e-4, 100.0), False),
     "diving_switching_scale": (_BASE.diving.switching_scale, "switching gain factor (0 = Luenberger only)", (0.0, 100.0), False),
-    "roll_poles": (list(_BASE.roll_poles), "poles of the linear roll observer [phi, p, d], 1/s", None, False),
-    "surge_gain": (_BASE.surge_gain, "surge correction from DVL minus current, 1/s (0 = rpm model only)", (0.0, 100.0), False),
-    "surge_coupling": (_BASE.surge_coupling, "surge model with the turn's Coriolis speed loss "
-                       "(m - Y_vdot) v r - (m - Z_wdot) w q", None, False),
     # switching-gain level (SmoGains; K_rate >= scale (F + eta), smo.design_for_bound)
     "steering_model_error_rel": (_BASE.steering.model_error_rel, "relative bound on the steering model "
                                  "coefficients: F of the switching-gain rule K_r >= F + eta, - (0 = eta only)", (0.0, 10.0), False),
@@ -60,48 +54,12 @@ PARAMS = {
                                "coefficients: F of K_q >= F + eta, - (0 = eta only)", (0.0, 10.0), False),
     "diving_switching_margin_rad_s2": (_BASE.diving.switching_margin, "eta of K_q >= F + eta, rad/s^2", (0.0, 1e3), False),
     "diving_max_level": (_BASE.diving.max_level, "largest level s of the diving gain family, -", (0.0, 4.0), False),
-    # covariance: propagated error covariance + these floors; R of the propagation
-    "heading_sigma_deg": (math.degrees(_BASE.heading_sigma_rad),
-                          "1-sigma floor added to the propagated heading variance, deg", (1e-6, 90.0), False),
-    "pitch_sigma_deg": (math.degrees(_BASE.pitch_sigma_rad),
-                        "1-sigma floor added to the propagated pitch variance (and to roll), deg", (1e-6, 90.0), False),
-    "rate_sigma_deg_s": (math.degrees(_BASE.rate_sigma_rad_s),
-                         "1-sigma floor added to the propagated q, r variances (and to p), deg/s", (1e-6, 90.0), False),
-    "velocity_sigma_mps": (_BASE.velocity_sigma_mps, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
-                           (1e-6, 10.0), False),
-    "depth_sigma_m": (_BASE.depth_sigma_m, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0), False),
-    "heading_noise_deg": (math.degrees(_BASE.heading_noise_rad), "AHRS heading noise 1-sigma assumed by the "
-                          "covariance propagation (R), deg (as the sensors node)", (1e-6, 90.0), False),
-    "pitch_noise_deg": (math.degrees(_BASE.pitch_noise_rad), "AHRS roll/pitch noise 1-sigma (R), deg "
-                        "(as the sensors node)", (1e-6, 90.0), False),
-    "depth_noise_m": (_BASE.depth_noise_m, "depth-sensor noise 1-sigma (R), m (as the sensors node)", (1e-6, 100.0), False),
-    "gyro_noise_deg_s": (math.degrees(_BASE.gyro_noise_rad_s), "gyro noise 1-sigma, the r/q variance with "
-                         "use_gyro, deg/s (as the sensors node)", (1e-6, 90.0), False),
 }
-for _f, _desc in (
-    ("gps_sigma_m", "GPS horizontal 1-sigma, m"), ("gps_gate_m", "GPS jump gate distance, m"),
-    ("gps_chi2_gate", "GPS innovation chi-square gate (2 dof)"),
-    ("dvl_sigma_mps", "DVL 1-sigma per axis, m/s"),
-    ("model_velocity_sigma_mps", "model water-velocity 1-sigma, m/s"),
-    ("model_velocity_tau_s", "correlation time of the model velocity error, s"),
-    ("current_random_walk", "current random walk, m/s/sqrt(s)"), ("current_max_mps", "current clip, m/s"),
-    ("initial_position_sigma_m", "initial position 1-sigma, m"),
-    ("initial_current_sigma_mps", "initial current 1-sigma, m/s"),
-    ("attitude_sigma_rad", "heading error used in dead-reckoning noise, rad")):
-    PARAMS[_f] = (float(getattr(_NAV, _f)), _desc, (1e-9, 1e6), False)
-PARAMS["gps_reset_count"] = (int(_NAV.gps_reset_count), "consecutive consistent rejected fixes that reset the position",
-                             (1, 1000), False)
-for _f, _desc in (
-    ("imu_timeout_s", "IMU silent longer than this: coast, s"), ("dvl_timeout_s", "DVL timeout, s"),
-    ("depth_timeout_s", "depth timeout, s"), ("max_abs_rate_rad_s", "gyro values beyond are dropped, rad/s"),
-    ("max_abs_velocity_mps", "DVL components beyond are dropped, m/s"),
-    ("max_depth_m", "depth beyond is dropped, m"), ("max_gap_s", "longest prediction step, s"),
-    ("coast_angle_growth", "attitude sigma growth while coasting, rad/sqrt(s)"),
-    ("coast_rate_growth", "rate sigma growth while coasting, rad/s/sqrt(s)"),
-    ("coast_depth_growth", "depth sigma growth while the depth is silent, m/sqrt(s)")):
-    PARAMS[_f] = (float(getattr(_FAULT, _f)), _desc, (1e-9, 1e6), False)
-PARAMS["min_depth_m"] = (float(_FAULT.min_depth_m), "depth above this is dropped (negative = above water), m",
-                         (-1000.0, 0.0), False)
+# the top-level ObserverParams fields, the navigation filter and the fault gates: from their
+# dataclass fields (lauv_observer.core.params)
+PARAMS.update(schema.table_of(ObserverParams))
+PARAMS.update(schema.table_of(NavigationParams))
+PARAMS.update(schema.table_of(FaultParams))
 
 #: stamp gates (lauv_msgs_py.core.stamps.StampGateParams field <- node parameter)
 _STAMP = StampGateParams()

@@ -10,7 +10,9 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
+from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.schema import param
 
 
 def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
@@ -105,18 +107,18 @@ class SmoGains:
 class NavigationParams:
     """Horizontal navigation filter (position north/east and water current north/east)."""
 
-    gps_sigma_m: float = 1.5                 # m, 1-sigma horizontal GPS error per axis
-    gps_gate_m: float = 25.0                 # m, fixes further than this from the estimate ...
-    gps_chi2_gate: float = 13.82             # -, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected
-    gps_reset_count: int = 5                 # -, consecutive consistent rejected fixes that force a reset
-    dvl_sigma_mps: float = 0.02              # m/s, 1-sigma DVL velocity error per axis
-    model_velocity_sigma_mps: float = 0.05   # m/s, 1-sigma water-velocity error of the model + rpm
-    model_velocity_tau_s: float = 20.0       # s, correlation time of that error (process noise = sigma^2 tau)
-    current_random_walk: float = 0.002       # m/s/sqrt(s), random walk of the water current
-    current_max_mps: float = 3.0             # m/s, current estimates beyond this are clipped
-    initial_position_sigma_m: float = 0.1    # m, 1-sigma of the initial position = the launch point (NED origin)
-    initial_current_sigma_mps: float = 0.5   # m/s, 1-sigma of the initial (zero) current
-    attitude_sigma_rad: float = 0.005        # rad, heading error used to inflate dead-reckoning noise
+    gps_sigma_m: float = param(1.5, "m, 1-sigma horizontal GPS error per axis", (1e-09, 1000000.0))
+    gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", (1e-09, 1000000.0))
+    gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", (1e-09, 1000000.0))
+    gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
+    dvl_sigma_mps: float = param(0.02, "m/s, 1-sigma DVL velocity error per axis", (1e-09, 1000000.0))
+    model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", (1e-09, 1000000.0))
+    model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", (1e-09, 1000000.0))
+    current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", (1e-09, 1000000.0))
+    current_max_mps: float = param(3.0, "m/s, current estimates beyond this are clipped", (1e-09, 1000000.0))
+    initial_position_sigma_m: float = param(0.1, "m, 1-sigma of the initial position = the launch point (NED origin): how well that point is known, not an unknown start (a start away from the origin needs a wider value)", (1e-09, 1000000.0))
+    initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", (1e-09, 1000000.0))
+    attitude_sigma_rad: float = param(0.005, "rad, heading error used to inflate dead-reckoning noise", (1e-09, 1000000.0))
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -133,17 +135,17 @@ class NavigationParams:
 class FaultParams:
     """Measurement validity ranges and sensor time-outs."""
 
-    imu_timeout_s: float = 0.5          # s, IMU older than this: coast on the model
-    dvl_timeout_s: float = 1.0          # s, DVL older than this: dead reckon on model + rpm
-    depth_timeout_s: float = 1.0        # s, depth older than this: coast on the model
-    max_abs_rate_rad_s: float = 5.0     # rad/s, gyro values beyond are dropped
-    max_abs_velocity_mps: float = 5.0   # m/s, DVL components beyond are dropped
-    max_depth_m: float = 500.0          # m, depth beyond (or above -max_altitude) is dropped
-    min_depth_m: float = -5.0           # m, depth above this (negative = above water) is dropped
-    max_gap_s: float = 1.0              # s, longer time steps are split / clipped in prediction
-    coast_angle_growth: float = 0.01    # rad/sqrt(s), attitude variance grows by this^2 per s while coasting
-    coast_rate_growth: float = 0.02     # rad/s/sqrt(s), rate variance growth while coasting
-    coast_depth_growth: float = 0.05    # m/sqrt(s), depth variance growth while the depth is silent
+    imu_timeout_s: float = param(0.5, "s, IMU older than this: coast on the model", (1e-09, 1000000.0))
+    dvl_timeout_s: float = param(1.0, "s, DVL older than this: dead reckon on model + rpm", (1e-09, 1000000.0))
+    depth_timeout_s: float = param(1.0, "s, depth older than this: coast on the model", (1e-09, 1000000.0))
+    max_abs_rate_rad_s: float = param(5.0, "rad/s, gyro values beyond are dropped", (1e-09, 1000000.0))
+    max_abs_velocity_mps: float = param(5.0, "m/s, DVL components beyond are dropped", (1e-09, 1000000.0))
+    max_depth_m: float = param(500.0, "m, depth beyond (or above -max_altitude) is dropped", (1e-09, 1000000.0))
+    min_depth_m: float = param(-5.0, "m, depth above this (negative = above water) is dropped", (-1000.0, 0.0))
+    max_gap_s: float = param(1.0, "s, longer time steps are split / clipped in prediction", (1e-09, 1000000.0))
+    coast_angle_growth: float = param(0.01, "rad/sqrt(s), attitude variance grows by this^2 per s while coasting", (1e-09, 1000000.0))
+    coast_rate_growth: float = param(0.02, "rad/s/sqrt(s), rate variance growth while coasting", (1e-09, 1000000.0))
+    coast_depth_growth: float = param(0.05, "m/sqrt(s), depth variance growth while the depth is silent", (1e-09, 1000000.0))
 
     def __post_init__(self):
         for f in fields(self):
@@ -176,21 +178,29 @@ class ObserverParams:
     diving: SmoGains = field(default_factory=_default_diving)
     navigation: NavigationParams = field(default_factory=NavigationParams)
     faults: FaultParams = field(default_factory=FaultParams)
-    use_gyro: bool = False               # -, True: rates from the gyro instead of the observer
-    roll_poles: tuple = (-6.0, -7.0, -8.0)  # 1/s, linear roll observer (phi, p, d) from the AHRS roll
-    surge_gain: float = 0.0              # 1/s, surge correction from DVL minus current (0: rpm model only,
-                                         # which keeps the current observable along the body x axis)
-    surge_coupling: bool = True          # -, surge model with the Coriolis speed loss (m - Y_vdot) v r
-                                         # - (m - Z_wdot) w q (False: thrust and drag only)
-    heading_sigma_rad: float = math.radians(0.02)  # rad, floor added to the propagated heading variance
-    pitch_sigma_rad: float = math.radians(0.02)    # rad, floor added to the pitch (and roll) variance
-    rate_sigma_rad_s: float = math.radians(0.02)   # rad/s, floor added to the p, q, r variances
-    velocity_sigma_mps: float = 0.05              # m/s, reported 1-sigma of u, v, w
-    depth_sigma_m: float = 0.05                   # m, floor added to the propagated depth variance
-    heading_noise_rad: float = math.radians(0.5)  # rad, AHRS heading noise (R of the covariance)
-    pitch_noise_rad: float = math.radians(0.1)    # rad, AHRS roll/pitch noise
-    depth_noise_m: float = 0.02                   # m, depth-sensor noise
-    gyro_noise_rad_s: float = math.radians(0.05)  # rad/s, gyro noise (use_gyro)
+    use_gyro: bool = param(False, "rates from the gyro instead of the observer estimate")
+    roll_poles: tuple = param([-6.0, -7.0, -8.0], "poles of the linear roll observer [phi, p, d] from the AHRS roll, 1/s")
+    surge_gain: float = param(0.0, "surge correction from DVL minus current, 1/s (0 = rpm model only, so the "
+                              "current stays observable along the body x axis)", (0.0, 100.0))
+    surge_coupling: bool = param(True, "surge model with the turn's Coriolis speed loss "
+                                 "(m - Y_vdot) v r - (m - Z_wdot) w q")
+    # nav/odometry covariance: propagated error covariance + these floors; R of the propagation
+    heading_sigma_rad: float = param(0.02, "1-sigma floor added to the propagated heading variance, deg",
+                                     (1e-6, 90.0), name="heading_sigma_deg", deg=True)
+    pitch_sigma_rad: float = param(0.02, "1-sigma floor added to the propagated pitch variance (and to roll), deg",
+                                   (1e-6, 90.0), name="pitch_sigma_deg", deg=True)
+    rate_sigma_rad_s: float = param(0.02, "1-sigma floor added to the propagated q, r variances (and to p), deg/s",
+                                    (1e-6, 90.0), name="rate_sigma_deg_s", deg=True)
+    velocity_sigma_mps: float = param(0.05, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
+                                      (1e-6, 10.0))
+    depth_sigma_m: float = param(0.05, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0))
+    heading_noise_rad: float = param(0.5, "AHRS heading noise 1-sigma assumed by the covariance propagation (R), "
+                                     "deg (as the sensors node)", (1e-6, 90.0), name="heading_noise_deg", deg=True)
+    pitch_noise_rad: float = param(0.1, "AHRS roll/pitch noise 1-sigma (R), deg (as the sensors node)",
+                                   (1e-6, 90.0), name="pitch_noise_deg", deg=True)
+    depth_noise_m: float = param(0.02, "depth-sensor noise 1-sigma (R), m (as the sensors node)", (1e-6, 100.0))
+    gyro_noise_rad_s: float = param(0.05, "gyro noise 1-sigma, the r/q variance with use_gyro, deg/s "
+                                    "(as the sensors node)", (1e-6, 90.0), name="gyro_noise_deg_s", deg=True)
 
     def __post_init__(self):
         for key in ("use_gyro", "surge_coupling"):
@@ -261,30 +271,8 @@ class ObserverParams:
         st = gains("steering_", base.steering, (("steering_boundary_layer_deg", True),))
         dv = gains("diving_", base.diving, (("diving_boundary_layer_pitch_deg", True),
                                             ("diving_boundary_layer_depth_m", False)))
-        nav_kw = {f.name: pop(f.name, getattr(base.navigation, f.name))
-                  for f in fields(NavigationParams)}
-        fault_kw = {f.name: pop(f.name, getattr(base.faults, f.name)) for f in fields(FaultParams)}
-
-        def angle(key: str, default_rad: float) -> float:
-            return rad(_number(key, pop(key, deg(default_rad)), 0.0, 1e3, lo_open=True))
-
-        return cls(
-            steering=st, diving=dv, navigation=NavigationParams(**nav_kw),
-            faults=FaultParams(**fault_kw),
-            use_gyro=pop("use_gyro", base.use_gyro),
-            roll_poles=tuple(pop("roll_poles", base.roll_poles)),
-            surge_gain=pop("surge_gain", base.surge_gain),
-            surge_coupling=pop("surge_coupling", base.surge_coupling),
-            heading_sigma_rad=angle("heading_sigma_deg", base.heading_sigma_rad),
-            pitch_sigma_rad=angle("pitch_sigma_deg", base.pitch_sigma_rad),
-            rate_sigma_rad_s=angle("rate_sigma_deg_s", base.rate_sigma_rad_s),
-            velocity_sigma_mps=pop("velocity_sigma_mps", base.velocity_sigma_mps),
-            depth_sigma_m=pop("depth_sigma_m", base.depth_sigma_m),
-            heading_noise_rad=angle("heading_noise_deg", base.heading_noise_rad),
-            pitch_noise_rad=angle("pitch_noise_deg", base.pitch_noise_rad),
-            depth_noise_m=pop("depth_noise_m", base.depth_noise_m),
-            gyro_noise_rad_s=angle("gyro_noise_deg_s", base.gyro_noise_rad_s),
-        )
+        return schema.build(cls, m, steering=st, diving=dv, navigation=schema.build(NavigationParams, m),
+                            faults=schema.build(FaultParams, m))
 
 
 #: lauv_observer node parameters that are not ObserverParams fields
