@@ -2,6 +2,9 @@
 :mod:`lauv_msgs_py.core.schema`)."""
 from __future__ import annotations
 
+from lauv_msgs_py.core import schema
+from lauv_msgs_py.core.pressure import PressureParams
+
 _BIG = 1.0e9
 #: lauv_simulator
 SIMULATOR_PARAMS = {
@@ -67,6 +70,5 @@ SENSORS_PARAMS = {
     "dvl_scale_factor": (0.0, "DVL scale-factor error k: v_dvl = (1 + k) v", (-0.1, 0.1), True),
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg", (-89.0, 89.0), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg", (-180.0, 180.0), True),
-    "water_density": (1000.0, "density for depth -> pressure, kg/m^3 (as the plant)", (500.0, 2000.0), True),
-    "atmospheric_pressure_pa": (101325.0, "surface pressure, Pa", (0.0, 200000.0), True),
+    **schema.table_of(PressureParams),                  # water_density, atmospheric_pressure_pa
 }

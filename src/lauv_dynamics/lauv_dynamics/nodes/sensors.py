@@ -28,7 +28,7 @@ from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from lauv_msgs_py import converters, diagnostics
 from lauv_msgs_py.parameters import declare_table
-from lauv_msgs_py.core import lockstep, topics
+from lauv_msgs_py.core import lockstep, schema, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_msgs_py.core.pressure import PressureParams
@@ -56,7 +56,7 @@ class SensorsNode(Node):
         v = declare_table(self, PARAMS)
         self.sp = sensor_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"], alt_m=0.0)
-        self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
+        self.pressure = schema.build(PressureParams, v)
         self.suite = S.SensorSuite(self.sp, np.random.default_rng(int(v["seed"])))
         self.prev_ns = None       # stamp of the previous accepted truth message
         self.counts = {"truth": 0, "imu": 0, "depth": 0, "dvl": 0, "gps": 0, "rejected": 0}

@@ -30,7 +30,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+from . import schema
 from .errors import ParameterError
+from .schema import param
 
 # --- levels (diagnostic_msgs/DiagnosticStatus byte values) --------------------------------------
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
@@ -65,14 +67,20 @@ class DiagnosticsParams:
     """Period and thresholds of a node's status (docs/diagnostics.md). Every node declares the
     COMMON fields; :data:`NODE_FIELDS` lists the ones a node declares on top."""
 
-    period_s: float = 1.0                  # s of the node's clock between two statuses
-    rate_warn_fraction: float = 0.1        # -, |f - f0| / f0 above this: WARN
-    rate_error_fraction: float = 0.5       # -, above this: ERROR
-    expected_rate_hz: float = 50.0         # Hz, the graph's control rate (nodes without their own)
-    innovation_warn_ratio: float = 3.0     # -, RMS heading innovation / heading noise above: WARN
-    innovation_error_ratio: float = 10.0   # -, above: ERROR
-    saturation_warn_fraction: float = 0.5  # -, commands at the limit / commands above: WARN
-    saturation_error_s: float = 5.0        # s, consecutive commands at the limit longer: ERROR
+    period_s: float = param(1.0, "s of this node's clock (simulated time under use_sim_time) between two "
+                            "/diagnostics statuses", read_only=True)
+    rate_warn_fraction: float = param(0.1, "|rate - expected| / expected above this: WARN", read_only=True)
+    rate_error_fraction: float = param(0.5, "|rate - expected| / expected above this: ERROR", read_only=True)
+    expected_rate_hz: float = param(50.0, "Hz, the graph's control rate: the expected rate of the streams that "
+                                    "run once per period", read_only=True)
+    innovation_warn_ratio: float = param(3.0, "RMS heading innovation / heading_noise_deg over a status period "
+                                         "above this: WARN", read_only=True)
+    innovation_error_ratio: float = param(10.0, "RMS heading innovation / heading_noise_deg above this: ERROR",
+                                          read_only=True)
+    saturation_warn_fraction: float = param(0.5, "fraction of the period's commands at the actuator limit above "
+                                            "this: WARN", read_only=True)
+    saturation_error_s: float = param(5.0, "s, consecutive commands at the actuator limit for longer than this: "
+                                      "ERROR", read_only=True)
 
     def __post_init__(self):
         for f in fields(self):
@@ -123,29 +131,18 @@ def node_fields(node: str) -> tuple:
 
 
 def param_defaults(node: str) -> dict:
-    """``{"diagnostics.<field>": default}`` of the fields ``node`` declares (= its YAML block)."""
+    """``{"diagnostics.<field>": default}`` of the fields ``node`` declares (its ``lauv config dump`` block)."""
     d = DiagnosticsParams()
     return {f"{PREFIX}.{f}": getattr(d, f) for f in node_fields(node)}
 
 
-#: field -> description of its ``diagnostics.<field>`` parameter
-DESCRIPTIONS = {
-    "period_s": "s of this node's clock (simulated time under use_sim_time) between two /diagnostics statuses",
-    "rate_warn_fraction": "|rate - expected| / expected above this: WARN",
-    "rate_error_fraction": "|rate - expected| / expected above this: ERROR",
-    "expected_rate_hz": "Hz, the graph's control rate: the expected rate of the streams that run once per period",
-    "innovation_warn_ratio": "RMS heading innovation / heading_noise_deg over a status period above this: WARN",
-    "innovation_error_ratio": "RMS heading innovation / heading_noise_deg above this: ERROR",
-    "saturation_warn_fraction": "fraction of the period's commands at the actuator limit above this: WARN",
-    "saturation_error_s": "s, consecutive commands at the actuator limit for longer than this: ERROR",
-}
 
 
 def param_table(node: str) -> dict:
     """The ``diagnostics.*`` entries of ``node``'s parameter table (:mod:`lauv_msgs_py.core.schema`
     format; read-only)."""
-    return {key: (default, DESCRIPTIONS[key.split(".", 1)[1]], None, True)
-            for key, default in param_defaults(node).items()}
+    table = schema.table_of(DiagnosticsParams, PREFIX + ".")
+    return {f"{PREFIX}.{f}": table[f"{PREFIX}.{f}"] for f in node_fields(node)}
 
 
 def params_from(values: dict) -> DiagnosticsParams:

@@ -14,15 +14,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConversionError, ParameterError
+from .schema import param
 
 
 @dataclass(frozen=True)
 class PressureParams:
     """Constants of the hydrostatic depth model."""
 
-    rho: float = 1000.0      # water density, kg/m^3
+    rho: float = param(1000.0, "water density for pressure <-> depth, kg/m^3 (sensors and observer alike)",
+                       (500.0, 2000.0), read_only=True, name="water_density")
     g: float = 9.81          # gravity, m/s^2
-    p_atm: float = 101325.0  # atmospheric pressure at the surface, Pa
+    p_atm: float = param(101325.0, "atmospheric pressure at the surface, Pa (sensors and observer alike)",
+                         (0.0, 2.0e5), read_only=True, name="atmospheric_pressure_pa")
 
     def __post_init__(self):
         for key, lo, hi in (("rho", 500.0, 2000.0), ("g", 1.0, 20.0), ("p_atm", 0.0, 2.0e5)):

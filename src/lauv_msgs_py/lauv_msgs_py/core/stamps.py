@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from .errors import ParameterError
+from .schema import param
 
 __all__ = ["StampGateParams", "StampGate", "Verdict", "Check"]
 
@@ -65,12 +66,18 @@ def _positive(key: str, value, allow_zero: bool = True, allow_inf: bool = False)
 class StampGateParams:
     """Tolerances of a stamp gate, s (``confirm_count``: messages)."""
 
-    future_tolerance_s: float = 1.0        # s, stamps further ahead of the node's clock are rejected
-    out_of_order_tolerance_s: float = 0.0  # s, stamps older than the last accepted by more are rejected
-    max_jump_s: float = 10.0               # s, a forward step from the last accepted larger than this
-                                           #    is held until confirmed (inf: never)
-    clock_offset_warn_s: float = 1.0       # s, |stamp - node clock| beyond this sets Check.offset
-    confirm_count: int = 5                 # -, consecutive consistent candidates that confirm a new base
+    future_tolerance_s: float = param(1.0, "stamps further ahead of this node's clock are rejected, s",
+                                      (0.0, 1e6), read_only=True, name="stamp_future_tolerance_s")
+    out_of_order_tolerance_s: float = param(0.0, "stamps older than the topic's last accepted one by more are "
+                                            "rejected, s", (0.0, 1e3), read_only=True,
+                                            name="stamp_out_of_order_tolerance_s")
+    max_jump_s: float = param(10.0, "IMU stamps further ahead of the last accepted one are held until "
+                              "stamp_confirm_count confirm the jump, s (inf: never)", (1e-3, 1e9), read_only=True,
+                              name="stamp_max_jump_s")
+    clock_offset_warn_s: float = param(1.0, "stamps further from this node's clock are counted and warned once, s",
+                                       (1e-3, 1e9), read_only=True, name="stamp_clock_offset_warn_s")
+    confirm_count: int = param(5, "consecutive self-consistent out-of-range stamps that confirm a new time base "
+                               "(reset)", (1, 1000), read_only=True, name="stamp_confirm_count")
 
     def __post_init__(self):
         object.__setattr__(self, "future_tolerance_s", _positive("future_tolerance_s", self.future_tolerance_s))

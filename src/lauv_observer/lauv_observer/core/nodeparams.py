@@ -1,11 +1,14 @@
 """The observer node's parameter table (pure; format :mod:`lauv_msgs_py.core.schema`): the
-defaults are those of :mod:`lauv_observer.core.params` (angles in degrees where the name says
-``_deg``), of :class:`lauv_msgs_py.core.stamps.StampGateParams` and the few below."""
+entries of the dataclasses with :func:`lauv_msgs_py.core.schema.param` fields come from them
+(:mod:`lauv_observer.core.params`, :class:`lauv_msgs_py.core.stamps.StampGateParams`,
+:class:`lauv_msgs_py.core.pressure.PressureParams`, shared with the sensors node); the sliding-mode
+gains (two parameters per tuple field, per observer) and the node's own are written here."""
 from __future__ import annotations
 
 import math
 
 from lauv_msgs_py.core import schema
+from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.stamps import StampGateParams
 
 from .params import FaultParams, NavigationParams, ObserverParams
@@ -17,8 +20,7 @@ PARAMS = {
     "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", (-89.9, 89.9), True),
     "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", (-180.0, 180.0), True),
     "vehicle_file": ("", "vehicle YAML of the observer's model ('' = config/lauv.yaml)", None, True),
-    "water_density": (1000.0, "kg/m^3 for pressure -> depth (as the sensors node)", (500.0, 2000.0), True),
-    "atmospheric_pressure_pa": (101325.0, "Pa at the surface (as the sensors node)", (0.0, 2.0e5), True),
+    **schema.table_of(PressureParams),                  # water_density, atmospheric_pressure_pa
     "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
     "steering_sliding_poles": (list(_BASE.steering.sliding_poles), "poles inside the boundary layer (fix the switching gain), 1/s", None, False),
     "steering_boundary_layer_deg": (math.degrees(_BASE.steering.boundary_layer[0]), "heading boundary layer half-width, deg", (1e-3, 45.0), False),
@@ -61,18 +63,8 @@ PARAMS.update(schema.table_of(ObserverParams))
 PARAMS.update(schema.table_of(NavigationParams))
 PARAMS.update(schema.table_of(FaultParams))
 
-#: stamp gates (lauv_msgs_py.core.stamps.StampGateParams field <- node parameter)
-_STAMP = StampGateParams()
-PARAMS["stamp_future_tolerance_s"] = (_STAMP.future_tolerance_s, "stamps further ahead of this node's "
-                                      "clock are rejected, s", (0.0, 1e6), True)
-PARAMS["stamp_out_of_order_tolerance_s"] = (_STAMP.out_of_order_tolerance_s, "stamps older than the "
-                                            "topic's last accepted one by more are rejected, s", (0.0, 1e3), True)
-PARAMS["stamp_max_jump_s"] = (_STAMP.max_jump_s, "IMU stamps further ahead of the last accepted one are "
-                              "held until stamp_confirm_count confirm the jump, s", (1e-3, 1e9), True)
-PARAMS["stamp_confirm_count"] = (_STAMP.confirm_count, "consecutive self-consistent out-of-range stamps that "
-                                 "confirm a new time base (reset)", (1, 1000), True)
-PARAMS["stamp_clock_offset_warn_s"] = (_STAMP.clock_offset_warn_s, "stamps further from this node's clock "
-                                       "are counted and warned once, s", (1e-3, 1e9), True)
+# stamp gates (lauv_msgs_py.core.stamps.StampGateParams fields)
+PARAMS.update(schema.table_of(StampGateParams))
 PARAMS["imu_quaternion_tolerance"] = (0.01, "IMU orientations whose quaternion norm differs from 1 by more "
                                       "are rejected (counted, logged), not normalised", (1e-9, 1.0), False)
 PARAMS["stamp_base_window_s"] = (1.0, "without lockstep: depth/DVL/GPS stamps further from the estimate's "

@@ -60,7 +60,7 @@ from lauv_dynamics.core.params import vehicle_from_parameter
 from lauv_msgs_py import converters as conv
 from lauv_msgs_py import diagnostics
 from lauv_msgs_py.core import diagnostics as diag
-from lauv_msgs_py.core import lockstep, topics
+from lauv_msgs_py.core import lockstep, schema, topics
 from lauv_msgs_py.core.errors import LauvValueError, ParameterError
 from lauv_msgs_py.core.rejections import Rejections
 from lauv_msgs_py.core.geodesy import GeoOrigin
@@ -101,7 +101,7 @@ class ObserverNode(Node):
             raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
         self.cfg = observer_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"])
-        self.pressure = PressureParams(rho=v["water_density"], p_atm=v["atmospheric_pressure_pa"])
+        self.pressure = schema.build(PressureParams, v)
         try:
             self.vehicle = vehicle_from_parameter(v["vehicle_file"])
         except (OSError, LauvValueError) as e:
@@ -129,12 +129,7 @@ class ObserverNode(Node):
         self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0,
                        "stamp_resets": 0, "clock_offset": 0, "gps_resets": 0}
-        gate = StampGateParams(future_tolerance_s=v["stamp_future_tolerance_s"],
-                               out_of_order_tolerance_s=v["stamp_out_of_order_tolerance_s"],
-                               max_jump_s=v["stamp_max_jump_s"], confirm_count=v["stamp_confirm_count"],
-                               clock_offset_warn_s=v["stamp_clock_offset_warn_s"])
-        if gate.max_jump_s <= gate.out_of_order_tolerance_s:
-            raise ParameterError("stamp_max_jump_s", gate.max_jump_s, "must exceed stamp_out_of_order_tolerance_s")
+        gate = schema.build(StampGateParams, v)
         # IMU: forward jumps held until confirmed; the other topics may be silent for long
         # (GPS under water), their time base is checked against the estimate's (off_base)
         other = replace(gate, max_jump_s=math.inf)
