@@ -371,7 +371,7 @@ def _log_bad_parameter(name: str, exc: Exception) -> None:
 
 
 def main(args=None) -> int:
-    """Console script ``lauv_replay`` (parameters: config/lauv_replay.yaml)."""
+    """Console script ``lauv_replay`` (parameters: ``lauv config dump lauv_replay``)."""
     return run_node(ReplayNode, NODE_NAME, args, spin=_spin_until_done, finish=_stop,
                     report=_log_bad_parameter)
 

@@ -8,7 +8,7 @@ The setpoint QoS is reliable + transient-local: the publisher stays up ``--hold`
 
 The value is checked before anything is published, by the rule the consuming controller node
 applies (``lauv_control.core.setpoints.check``) with that node's limit parameter as
-``lauv_bringup.core.scenario.setpoint_limits`` gives it: ``config/<node>.yaml``, then the
+``lauv_bringup.core.scenario.setpoint_limits`` gives it: its default and ``config/<node>.yaml``, then the
 ``--params-file`` overrides (the file a graph was started with, ``lauv up --params-file``). A
 rejected value is one line on stderr and exit code 2; no ROS participant is created.
 """
@@ -59,7 +59,7 @@ def setpoint_value(axis: str, value: float, radians: bool = False,
 
 def node_limits(params_file: str | None = None,
                 namespace: str = topics.DEFAULT_NAMESPACE) -> dict[str, dict[str, object]]:
-    """node -> the setpoint-limit parameters it runs with: ``config/<node>.yaml``, then the
+    """node -> the setpoint-limit parameters it runs with: default + ``config/<node>.yaml``, then the
     ``params_file`` overrides; raises ValueError (one line) for an unreadable file."""
     from lauv_bringup.core import bringup
     from lauv_bringup.core.scenario import setpoint_limits

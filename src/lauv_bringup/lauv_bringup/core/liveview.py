@@ -39,7 +39,7 @@ WORLD_FRAME = topics.FRAME_WORLD
 #: older name ``foxglove.websocket.v1`` of the same JSON/binary protocol is not accepted by it
 SUBPROTOCOL = "foxglove.sdk.v1"
 
-#: parameter -> default; equal to config/lauv_foxglove.yaml (a test checks)
+#: parameter -> default (the lauv_foxglove node table: lauv_bringup.core.nodeparams.FOXGLOVE_PARAMS)
 DEFAULTS = {
     "port": DEFAULT_PORT,
     "max_rate_hz": 25.0,

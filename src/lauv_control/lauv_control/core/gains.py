@@ -1,4 +1,4 @@
-"""Default gains of the heading and pitch axes (equal to config/lauv_*_controller.yaml).
+"""Default gains of the heading and pitch axes (the controllers' declared defaults).
 
 Every law not named here has its gains dataclass defaults on both axes.
 

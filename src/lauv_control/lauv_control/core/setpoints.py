@@ -2,8 +2,8 @@
 used by the nodes on every message and by ``lauv run`` on a scenario's schedule at load.
 
 A rule compares a setpoint (SI, wire units: rad, m, m/s) with a limit that is a parameter of
-the consuming node (its value from ``config/<node>.yaml``, its default in the node's parameter
-table, the two equal by test):
+the consuming node (its default in the node's parameter table, ``lauv_control.core.nodeparams``;
+an override in ``config/<node>.yaml``):
 
 | topic            | node                    | accepted                                   |
 |------------------|-------------------------|--------------------------------------------|

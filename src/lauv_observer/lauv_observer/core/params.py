@@ -1,7 +1,8 @@
 """Observer and navigation parameters: frozen dataclasses, SI units, validated on creation.
 
-``ObserverParams.from_mapping`` reads the flat ``ros__parameters`` dictionary of
-config/lauv_observer.yaml (``*_deg`` keys converted to radians there and only there).
+``ObserverParams.from_mapping`` reads the lauv_observer node's flat parameter values (``*_deg``
+keys converted to radians there and only there); the fields marked with
+:func:`lauv_msgs_py.core.schema.param` carry their node parameter's name, description and range.
 """
 from __future__ import annotations
 
@@ -156,7 +157,7 @@ class FaultParams:
                 object.__setattr__(self, f.name, _number(f.name, v, 0.0, 1e6, lo_open=True))
 
 
-# Defaults (config/lauv_observer.yaml): the fast poles sit at the open-loop sway/yaw and
+# Defaults (the lauv_observer node parameters): the fast poles sit at the open-loop sway/yaw and
 # heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so placing them costs no gain
 # (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
 # Steering adaptation on (the observer decision, docs/observer_decision.md); the diving SMO has none.
@@ -223,7 +224,7 @@ class ObserverParams:
 
     @classmethod
     def from_mapping(cls, m: dict) -> "ObserverParams":
-        """Build from the flat node parameter names of config/lauv_observer.yaml.
+        """Build from the flat lauv_observer node parameter names (``lauv config dump lauv_observer``).
 
         A ParameterError names the node parameter (``steering_model_error_rel``, not the
         SmoGains field ``model_error_rel``); its value is in the node parameter's units.

@@ -50,7 +50,7 @@ disturbance state's), so it cannot drift on straight legs; and it is frozen whil
 low-passed innovation is outside the boundary layer (start-up, reaching phase). The
 covariance's model-error noise then uses the remaining parameter uncertainty for those terms
 (``adapted_bounds``); the switching cap K_r >= F + eta keeps the a-priori F (robustness does not
-rely on the adaptation). On by default (``config/lauv_observer.yaml`` ``steering_adapt``): the
+rely on the adaptation). On by default (node parameter ``steering_adapt``): the
 observer decision over a Monte Carlo set of +-20 % plants, the criteria and the
 comparison with the plain and adapted Luenberger observers and the filtered derivative in
 docs/observer_decision.md (``lauv_observer.core.decision``).
