@@ -104,22 +104,28 @@ class SmoGains:
                            tuple(_number("innovation_layer", b, 0.0, 1e3, lo_open=True) for b in il))
 
 
+#: node parameter range of the navigation sigmas and the fault gates
+_POS = (1e-9, 1e6)
+
+
 @dataclass(frozen=True)
 class NavigationParams:
     """Horizontal navigation filter (position north/east and water current north/east)."""
 
-    gps_sigma_m: float = param(1.5, "m, 1-sigma horizontal GPS error per axis", (1e-09, 1000000.0))
-    gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", (1e-09, 1000000.0))
-    gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", (1e-09, 1000000.0))
+    gps_sigma_m: float = param(1.5, "m, 1-sigma horizontal GPS error per axis", _POS)
+    gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", _POS)
+    gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", _POS)
     gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
-    dvl_sigma_mps: float = param(0.02, "m/s, 1-sigma DVL velocity error per axis", (1e-09, 1000000.0))
-    model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", (1e-09, 1000000.0))
-    model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", (1e-09, 1000000.0))
-    current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", (1e-09, 1000000.0))
-    current_max_mps: float = param(3.0, "m/s, current estimates beyond this are clipped", (1e-09, 1000000.0))
-    initial_position_sigma_m: float = param(0.1, "m, 1-sigma of the initial position = the launch point (NED origin): how well that point is known, not an unknown start (a start away from the origin needs a wider value)", (1e-09, 1000000.0))
-    initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", (1e-09, 1000000.0))
-    attitude_sigma_rad: float = param(0.005, "rad, heading error used to inflate dead-reckoning noise", (1e-09, 1000000.0))
+    dvl_sigma_mps: float = param(0.02, "m/s, 1-sigma DVL velocity error per axis", _POS)
+    model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", _POS)
+    model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", _POS)
+    current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", _POS)
+    current_max_mps: float = param(3.0, "m/s, current estimates beyond this are clipped", _POS)
+    initial_position_sigma_m: float = param(0.1, "m, 1-sigma of the initial position = the launch point (NED "
+                                            "origin): how well that point is known, not an unknown start (a "
+                                            "start away from the origin needs a wider value)", _POS)
+    initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
+    attitude_sigma_rad: float = param(0.005, "rad, heading error used to inflate dead-reckoning noise", _POS)
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -136,17 +142,17 @@ class NavigationParams:
 class FaultParams:
     """Measurement validity ranges and sensor time-outs."""
 
-    imu_timeout_s: float = param(0.5, "s, IMU older than this: coast on the model", (1e-09, 1000000.0))
-    dvl_timeout_s: float = param(1.0, "s, DVL older than this: dead reckon on model + rpm", (1e-09, 1000000.0))
-    depth_timeout_s: float = param(1.0, "s, depth older than this: coast on the model", (1e-09, 1000000.0))
-    max_abs_rate_rad_s: float = param(5.0, "rad/s, gyro values beyond are dropped", (1e-09, 1000000.0))
-    max_abs_velocity_mps: float = param(5.0, "m/s, DVL components beyond are dropped", (1e-09, 1000000.0))
-    max_depth_m: float = param(500.0, "m, depth beyond (or above -max_altitude) is dropped", (1e-09, 1000000.0))
+    imu_timeout_s: float = param(0.5, "s, IMU older than this: coast on the model", _POS)
+    dvl_timeout_s: float = param(1.0, "s, DVL older than this: dead reckon on model + rpm", _POS)
+    depth_timeout_s: float = param(1.0, "s, depth older than this: coast on the model", _POS)
+    max_abs_rate_rad_s: float = param(5.0, "rad/s, gyro values beyond are dropped", _POS)
+    max_abs_velocity_mps: float = param(5.0, "m/s, DVL components beyond are dropped", _POS)
+    max_depth_m: float = param(500.0, "m, depth beyond (or above -max_altitude) is dropped", _POS)
     min_depth_m: float = param(-5.0, "m, depth above this (negative = above water) is dropped", (-1000.0, 0.0))
-    max_gap_s: float = param(1.0, "s, longer time steps are split / clipped in prediction", (1e-09, 1000000.0))
-    coast_angle_growth: float = param(0.01, "rad/sqrt(s), attitude variance grows by this^2 per s while coasting", (1e-09, 1000000.0))
-    coast_rate_growth: float = param(0.02, "rad/s/sqrt(s), rate variance growth while coasting", (1e-09, 1000000.0))
-    coast_depth_growth: float = param(0.05, "m/sqrt(s), depth variance growth while the depth is silent", (1e-09, 1000000.0))
+    max_gap_s: float = param(1.0, "s, longer time steps are split / clipped in prediction", _POS)
+    coast_angle_growth: float = param(0.01, "rad/sqrt(s), attitude variance grows by this^2 per s while coasting", _POS)
+    coast_rate_growth: float = param(0.02, "rad/s/sqrt(s), rate variance growth while coasting", _POS)
+    coast_depth_growth: float = param(0.05, "m/sqrt(s), depth variance growth while the depth is silent", _POS)
 
     def __post_init__(self):
         for f in fields(self):
