@@ -152,3 +152,28 @@ def test_merge_and_nest_round_trip():
     assert base == {"a": 1, "g": {"x": 2.0, "y": [1, 2]}}
     assert schema.merge(base, {"g": {"x": 3.0}, "g.y": [3]}) == {"a": 1, "g": {"x": 3.0, "y": [3]}}
     assert base["g"]["x"] == 2.0                       # not modified
+
+
+def test_sensors_and_observer_share_one_declaration_of_the_pressure_model():
+    from lauv_msgs_py.core.pressure import PressureParams
+
+    shared = schema.table_of(PressureParams)
+    assert set(shared) == {"water_density", "atmospheric_pressure_pa"}
+    for k, entry in shared.items():
+        assert NP.table("lauv_sensors")[k] == NP.table("lauv_observer")[k] == entry
+    p = schema.build(PressureParams, {"water_density": 1025.0, "atmospheric_pressure_pa": 101000.0})
+    assert (p.rho, p.p_atm, p.g) == (1025.0, 101000.0, PressureParams().g)
+    with pytest.raises(ParameterError, match="water_density"):
+        schema.build(PressureParams, {"water_density": 3000.0})
+
+
+def test_control_gains_in_degrees_convert_exactly_and_name_the_parameter():
+    from lauv_control.core import config as C
+
+    d = C.axis_param_defaults("heading")
+    assert d["reference.rate_max_deg_s"] == 13.0 and d["pid.i_max_deg"] == 10.0
+    g = C.axis_gains_from("heading", d, math.radians(25.0))
+    assert g.reference.rate_max == math.radians(13.0)
+    assert C.depth_param_defaults()["depth.theta_max_deg"] == 15.0      # radians(15) back to 15.0
+    with pytest.raises(ParameterError, match=r"smc\.k"):
+        C.axis_gains_from("heading", {"smc.k": -1.0}, 0.4)
