@@ -36,23 +36,13 @@ from lauv_dynamics.core import sensors as S
 from lauv_dynamics.core.params import VehicleParams, vehicle_from_parameter
 from lauv_dynamics.core.simulator import SimulatorCore
 from lauv_msgs_py.core import frames, geodesy, lockstep as L, pressure, topics
+from lauv_msgs_py.core.schema import flatten as flat   # nested params-file form -> a.b names
 from lauv_msgs_py.core.geodesy import GeoOrigin
 from lauv_observer.core.batch import DEPTH, DVL, GPS, IMU, lockstep_batch
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import observer_params_from
 
 from .scenario import Scenario, event_step
-
-
-def flat(values: dict, prefix: str = "") -> dict:
-    """Nested parameter mappings (YAML form) -> flat ``a.b`` names (the nodes' parameter names)."""
-    out = {}
-    for k, v in values.items():
-        if isinstance(v, dict):
-            out.update(flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 _VEHICLES: dict = {}
