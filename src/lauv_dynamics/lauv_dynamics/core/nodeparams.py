@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from lauv_msgs_py.core import schema
+from lauv_msgs_py.core.geodesy import ORIGIN_PARAMS
 from lauv_msgs_py.core.pressure import PressureParams
 
 _BIG = 1.0e9
@@ -68,7 +69,6 @@ SENSORS_PARAMS = {
     "gyro_bias_offset_deg_s": (0.0, "constant gyro bias on each axis, deg/s (added to the random bias)",
                                (-1.0, 1.0), True),
     "dvl_scale_factor": (0.0, "DVL scale-factor error k: v_dvl = (1 + k) v", (-0.1, 0.1), True),
-    "origin_lat_deg": (41.185, "latitude of the NED origin, deg", (-89.0, 89.0), True),
-    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg", (-180.0, 180.0), True),
+    **ORIGIN_PARAMS,                                    # origin_lat_deg, origin_lon_deg
     **schema.table_of(PressureParams),                  # water_density, atmospheric_pressure_pa
 }

@@ -81,6 +81,16 @@ class GeoOrigin:
 
 DEFAULT_ORIGIN = GeoOrigin()
 
+#: the NED origin as node parameters (a :mod:`lauv_msgs_py.core.schema` table), ONE declaration
+#: for the sensors node (GPS fixes from the true position) and the observer (fixes to NED): both
+#: must use the same origin, read-only
+ORIGIN_PARAMS = {
+    "origin_lat_deg": (DEFAULT_ORIGIN.lat_deg, "latitude of the NED origin, deg north (the sensors "
+                       "node and the observer share it)", (-89.0, 89.0), True),
+    "origin_lon_deg": (DEFAULT_ORIGIN.lon_deg, "longitude of the NED origin, deg east (the sensors "
+                       "node and the observer share it)", (-180.0, 180.0), True),
+}
+
 
 def _last3(a, name) -> np.ndarray:
     arr = np.array(a, dtype=float)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from lauv_msgs_py.core import schema
+from lauv_msgs_py.core.geodesy import ORIGIN_PARAMS
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.stamps import StampGateParams
 
@@ -17,8 +18,7 @@ _BASE = ObserverParams()
 PARAMS = {
     "lockstep": (False, "one nav/odometry per imu message (the lockstep protocol, lauv_msgs_py.core.lockstep)", None, True),
     "nav_mode": ("gps", "gps: use GPS fixes at the surface; dead_reckoning: ignore them", None, False),
-    "origin_lat_deg": (41.185, "latitude of the NED origin, deg (as the sensors node)", (-89.9, 89.9), True),
-    "origin_lon_deg": (-8.706, "longitude of the NED origin, deg (as the sensors node)", (-180.0, 180.0), True),
+    **ORIGIN_PARAMS,                                    # origin_lat_deg, origin_lon_deg
     "vehicle_file": ("", "vehicle YAML of the observer's model ('' = config/lauv.yaml)", None, True),
     **schema.table_of(PressureParams),                  # water_density, atmospheric_pressure_pa
     "steering_poles": (list(_BASE.steering.poles), "Luenberger poles of the steering observer [v, r, psi, d_r], 1/s", None, False),
