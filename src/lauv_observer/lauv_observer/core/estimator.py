@@ -173,9 +173,10 @@ class Estimator:
         is ``t_end`` if given, else s.t + dt.
 
         The small models are integrated on Python floats (``rk4_step_floats`` of
-        ``smo.steering_f_floats`` / ``diving_f_floats``: the same operations as ``rk4_step`` of
-        ``steering_f`` / ``diving_f`` on arrays, so the same values); with adaptation the
-        steering model and its sensitivity stay on arrays.
+        ``smo.steering_f_floats`` / ``steering_f_adapt_floats`` / ``diving_f_floats`` and the roll
+        model: the same operations as ``rk4_step`` of ``steering_f`` / ``diving_f`` on arrays, so
+        the same values). With adaptation the sensitivity follows sens += dt (A sens + Phi), A
+        the steering linearisation, Phi ``smo.steering_regressor`` (explicit Euler).
         """
         p = self.p
         fins_l = act.actuator_step_floats(s.fins.tolist(), s.cmd.tolist(), dt, p)
@@ -185,33 +186,32 @@ class Estimator:
         u = u0 + dt * self._surge_dot(u0, fins_l[2], st0[0], st0[1], dv0[0], dv0[1])
         phi, theta = rl0[0], dv0[2]
         sphi, cphi = math.sin(phi), math.cos(phi)
-        gs = self.cfg.steering
-        if not gs.adapt:
-            steer = rk4_step_floats(smo.steering_f_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi,
-                                    max(math.cos(theta), 0.1), p)
-            steer[2] = wrap_angle(steer[2])
-            steer = np.array(steer)
-            dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
-                                            sphi, cphi, p))
-            roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
-            return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0, t_end)
-        # adaptation: the steering model with the adapted parameters, and its sensitivity
-        phi, theta = s.roll[0], s.dive[2]
-        th = np.zeros(2) if s.adapt is None else s.adapt
-        sens = np.zeros((len(s.steer), 2)) if s.sens is None else s.sens
-        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p, th)
-        A_s = smo.linear_model("steering", s.u, p, len(s.steer))[0]
-        sens = sens + dt * (A_s @ sens + smo.steering_regressor(s.steer, fins[0], s.u, p))
-        s = replace(s, adapt=th, sens=sens)
-        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
-        roll = rk4_step(self._roll_f, s.roll, dt)
+        cth = max(math.cos(theta), 0.1)
+        n_s = len(st0)
+        A_s = smo.linear_model("steering", u0, p, n_s)[0]
+        extra = {}
+        if not self.cfg.steering.adapt:
+            steer = rk4_step_floats(smo.steering_f_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi, cth, p)
+        else:
+            # adaptation: the steering model with the adapted parameters, and its sensitivity
+            th = np.zeros(2) if s.adapt is None else s.adapt
+            sens = np.zeros((n_s, 2)) if s.sens is None else s.sens
+            steer = rk4_step_floats(smo.steering_f_adapt_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi,
+                                    cth, p, th)
+            sens = sens + dt * (A_s @ sens + smo.steering_regressor_array(st0[1], fins_l[0], u0, p, n_s))
+            extra = {"adapt": th, "sens": sens}
         steer[2] = wrap_angle(steer[2])
-        return self._step_rest(s, dt, fins, u, steer, dive, roll, float(phi), float(theta), st0, dv0, t_end)
+        steer = np.array(steer)
+        dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
+                                        sphi, cphi, p))
+        roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
+        return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0, t_end, A_s, extra)
 
     def _step_rest(self, s: EstimatorState, dt: float, fins, u, steer, dive, roll, phi, theta,
-                   st0, dv0, t_end) -> EstimatorState:
+                   st0, dv0, t_end, A_s, extra) -> EstimatorState:
         """Navigation and covariance prediction of ``_step_model`` (st0, dv0: the old steer and
-        dive states as lists)."""
+        dive states as lists; A_s the steering linearisation at s.u; ``extra``: further fields
+        of the new state)."""
         p = self.p
         # horizontal velocity for navigation
         R = euler_to_rotation(phi, theta, st0[2])
@@ -224,21 +224,25 @@ class Estimator:
         Ps, Pd = self._covs(s)
         Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
-        Ps = smo.propagate_covariance_bounds(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering",
-                                             dt, Fb, self.cfg.steering.model_noise_time_s)
+        Ps = smo.propagate_covariance_bounds(Ps, A_s, "steering", dt, Fb, self.cfg.steering.model_noise_time_s)
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
         return replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
-                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd)
+                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd, **extra)
 
     def _adapted_rel(self, s: EstimatorState) -> tuple:
         """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
         and yaw damping, sqrt(3 P_adapt_ii) (the uniform +-rel prior has variance rel^2 / 3),
-        at most model_error_rel; (None, None) without adaptation."""
+        at most model_error_rel; (None, None) without adaptation (``smo.adapted_bounds`` on
+        floats: the same values)."""
         gs = self.cfg.steering
         if not gs.adapt or s.P_adapt is None:
             return None, None
-        d = smo.adapted_bounds(s.P_adapt, gs.model_error_rel)
-        return float(d[0]), float(d[1])
+        rel = float(gs.model_error_rel)
+        (p00, _), (_, p11) = s.P_adapt.tolist()
+        d0 = math.sqrt(3.0 * (p00 if p00 >= 0.0 or p00 != p00 else 0.0))
+        d1 = math.sqrt(3.0 * (p11 if p11 >= 0.0 or p11 != p11 else 0.0))
+        # np.minimum(rel, d): NaN propagates
+        return (d0 if d0 < rel or d0 != d0 else rel), (d1 if d1 < rel or d1 != d1 else rel)
 
     def _covs(self, s: EstimatorState):
         Ps = s.P_steer if s.P_steer is not None else smo.initial_covariance("steering", len(s.steer))
@@ -262,8 +266,9 @@ class Estimator:
             out = replace(out, coast_events=out.coast_events + 1)
         return self._guard(s, out)
 
-    def _guard(self, old: EstimatorState, new: EstimatorState) -> EstimatorState:
-        """``new`` if the sum of its arrays and u is finite, else ``old`` at new's time.
+    def _guard(self, old: EstimatorState, new: EstimatorState, keep: dict | None = None) -> EstimatorState:
+        """``new`` if the sum of its arrays and u is finite, else ``old`` at new's time (with the
+        fields ``keep`` of new).
 
         The sum of each array is remembered for the arrays of the last guarded state (state arrays
         are never mutated), so an array carried over unchanged is not summed again; the total is
@@ -279,7 +284,7 @@ class Estimator:
         total = sums[0] + sums[1] + sums[2] + sums[3] + sums[4] + sums[5] + new.u
         if math.isfinite(total):
             return new
-        return replace(old, t=new.t)
+        return replace(old, t=new.t) if keep is None else replace(old, t=new.t, **keep)
 
     # ---------------------------------------------------------------- events
     def command(self, s: EstimatorState, t: float, rudder=None, elevator=None, rpm=None) -> EstimatorState:
@@ -310,7 +315,8 @@ class Estimator:
         s = self.predict(s, t)
         if dt_meas <= 0.0:
             return self._drop(s, "imu_stamp")
-        e_psi = smo.steering_innovation(s.steer, e[2])
+        st_l = s.steer.tolist()
+        e0 = wrap_angle(float(e[2]) - st_l[2])           # smo.steering_innovation, on floats
         gs = self.cfg.steering
         e_filt = s.e_filt
         e_floor = 0.0
@@ -318,43 +324,49 @@ class Estimator:
                 if s.noise_var is None else s.noise_var)
         if gs.noise_tau_s > 0.0 and s.e_last is not None:
             b = dt_meas / (gs.noise_tau_s + dt_meas)
-            nvar = nvar + b * (0.5 * (float(e_psi[0]) - s.e_last) ** 2 - nvar)
+            nvar = nvar + b * (0.5 * (e0 - s.e_last) ** 2 - nvar)
         if gs.innovation_tau_s > 0.0:
             a = dt_meas / (gs.innovation_tau_s + dt_meas)
-            e_filt = e_filt + a * (float(e_psi[0]) - e_filt)
+            e_filt = e_filt + a * (e0 - e_filt)
             e_floor = gs.deadzone_sigma * math.sqrt(nvar * a / (2.0 - a))
-        s = replace(s, e_filt=e_filt, e_floor=e_floor, noise_var=nvar, e_last=float(e_psi[0]))
-        st, dv = self._designs(s)
+        st, dv = self._designs_at(st_l, s.dive.tolist(), s.fins.tolist(), s.u, e_filt, e_floor)
         z_meas = s.z_meas if self._fresh(s, s.t_depth, fl.depth_timeout_s) else None
-        steer = smo.correct(s.steer, e_psi, st, dt_meas)
+        steer = smo.correct(st_l, (e0,), st, dt_meas)
+        Ps, Pd = self._covs(s)
+        changes = {}
         if gs.adapt and s.sens is not None:
             # parameters are updated only in the quasi-sliding regime (|filtered innovation| inside
             # the boundary layer): a large innovation is a state transient (start-up, reaching
             # phase, IMU return), not parameter information
             Cs = smo.C_STEERING_AUG(len(steer))
             Pa = smo.initial_adapt_covariance(gs.model_error_rel) if s.P_adapt is None else s.P_adapt
-            R_e = Cs @ self._covs(s)[0] @ Cs.T + self.cfg.heading_noise_rad ** 2
+            R_e = Cs @ Ps @ Cs.T + self.cfg.heading_noise_rad ** 2
+            e_psi = np.array([e0])
             th, Pa, dx, sens = smo.adapt_step(s.adapt, Pa, s.sens, e_psi, smo.secant_gain(e_psi, st), Cs,
                                               R_e, gs.model_error_rel, gs.adapt_random_walk, dt_meas,
-                                              update=abs(s.e_filt) <= gs.boundary_layer[0])
+                                              update=abs(e_filt) <= gs.boundary_layer[0])
             steer = steer + dx
-            s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
+            changes = {"adapt": th, "sens": sens, "P_adapt": Pa}
         steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
-        dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
+        dv_l = s.dive.tolist()
+        dive = smo.correct(dv_l, [float(e[1]) - dv_l[2],
+                                  0.0 if z_meas is None else z_meas - dv_l[3]], dv, dt_meas)
         r0, r1, r2 = s.roll.tolist()
         ev = wrap_angle(float(e[0]) - r0)
         l0, l1, l2 = self._roll_L_floats
         roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev, r2 + dt_meas * l2 * ev])
         c = self.cfg
-        Ps, Pd = self._covs(s)
         Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)
         Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), self._R_dive, dt_meas,
                                     used=(True, z_meas is not None))
         if self.cfg.use_gyro and w is not None:
             roll[ROLL_P], dive[DIVE_Q], steer[STEER_R] = w
             Ps, Pd = _pin(Ps, 1, c.gyro_noise_rad_s ** 2), _pin(Pd, 1, c.gyro_noise_rad_s ** 2)
-        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd)
-        return self._guard(s, new)
+        changes.update(e_filt=e_filt, e_floor=e_floor, noise_var=nvar, e_last=e0)
+        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd,
+                      **changes)
+        # rejected: the innovation statistics and the adaptation step are kept (not the estimate)
+        return self._guard(s, new, changes)
 
     def depth(self, s: EstimatorState, t: float, z: float) -> EstimatorState:
         """Depth (m, down). If the IMU is silent, the depth alone corrects the diving observer."""
@@ -429,14 +441,18 @@ class Estimator:
     # ---------------------------------------------------------------- output
     def _designs(self, s: EstimatorState):
         """(steering, diving) SmoDesign at the current speed estimate (re-designed per 0.05 m/s)."""
+        return self._designs_at(s.steer.tolist(), s.dive.tolist(), s.fins.tolist(), s.u, s.e_filt, s.e_floor)
+
+    def _designs_at(self, st: list, dv: list, fins: list, u: float, e_filt: float, e_floor: float):
+        """``_designs`` of the state with steer ``st``, dive ``dv``, fins ``fins`` (lists), speed u
+        and the gain level's innovation e_filt and floor e_floor (rad)."""
         c, p = self.cfg, self.p
-        st, dv, fins = s.steer.tolist(), s.dive.tolist(), s.fins.tolist()
-        Fs = smo.steering_error_bound(st[0], st[1], s.u, fins[0], p, c.steering.model_error_rel)
-        Fd = smo.diving_error_bound(dv[0], dv[1], dv[2], s.u, fins[1], p, c.diving.model_error_rel)
-        lev = (max(0.0, abs(s.e_filt) - s.e_floor) / c.steering.innovation_layer[0]
+        Fs = smo.steering_error_bound(st[0], st[1], u, fins[0], p, c.steering.model_error_rel)
+        Fd = smo.diving_error_bound(dv[0], dv[1], dv[2], u, fins[1], p, c.diving.model_error_rel)
+        lev = (max(0.0, abs(e_filt) - e_floor) / c.steering.innovation_layer[0]
                if c.steering.innovation_tau_s > 0.0 else None)
-        return (smo.design_for_bound("steering", s.u, Fs, p, c.steering, lev),
-                smo.design_for_bound("diving", s.u, Fd, p, c.diving))
+        return (smo.design_for_bound("steering", u, Fs, p, c.steering, lev),
+                smo.design_for_bound("diving", u, Fd, p, c.diving))
 
     def mode(self, s: EstimatorState, fix_timeout_s: float = 3.0) -> str:
         """'gps' while fixes are being accepted, else 'dead_reckoning'."""

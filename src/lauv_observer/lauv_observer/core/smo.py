@@ -141,6 +141,13 @@ def _identity_lru(maxsize: int, by_id: tuple):
     return deco
 
 
+def _f64(a) -> np.ndarray:
+    """``np.asarray(a, dtype=float)``; a float64 array is returned as it is without the call."""
+    if type(a) is np.ndarray and a.dtype == np.float64:
+        return a
+    return np.asarray(a, dtype=float)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
@@ -515,6 +522,32 @@ def steering_regressor(x, rudder: float, u: float, p) -> np.ndarray:
     return out
 
 
+@_identity_lru(maxsize=16, by_id=(0,))
+def _steering_minv_n(p) -> tuple:
+    """(M^-1[0, 1], M^-1[1, 1]) of the steering mass matrix as floats (cached): the N column."""
+    minv = _steering_minv(p)
+    return float(minv[0, 1]), float(minv[1, 1])
+
+
+def steering_regressor_floats(r: float, rudder: float, u: float, g0: float, g1: float, p) -> tuple:
+    """The two non-zero rows of ``steering_regressor`` as floats (Phi_v0, Phi_v1, Phi_r0, Phi_r1),
+    given the fin accelerations (g0, g1) of ``reduced.steering_accel_floats`` at u: the same
+    products, so the same values."""
+    m01, m11 = _steering_minv_n(p)
+    nd = (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
+    return g0 * rudder, m01 * nd, g1 * rudder, m11 * nd
+
+
+def steering_regressor_array(r: float, rudder: float, u: float, p, n: int) -> np.ndarray:
+    """``steering_regressor`` (n, 2) built from ``steering_regressor_floats`` (the same values)."""
+    _, _, g0, g1 = reduced.steering_accel_floats(0.0, 0.0, u, p)
+    a, b, c, d = steering_regressor_floats(r, rudder, u, g0, g1, p)
+    return np.array(((a, b), (c, d)) + _ZERO_ROWS[:n - 2])
+
+
+_ZERO_ROWS = ((0.0, 0.0),) * 8
+
+
 def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p,
                adapt=None) -> np.ndarray:
     """Steering prediction [v_dot, r_dot, psi_dot] (m/s^2, rad/s^2, rad/s).
@@ -546,6 +579,22 @@ def steering_f_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: f
     if len(x) == 4:
         return [f0 + g0 * rudder, f1 + g1 * rudder + x[3], psi_dot, 0.0]
     return [f0 + g0 * rudder, f1 + g1 * rudder, psi_dot]
+
+
+def steering_f_adapt_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: float, cth: float,
+                            p, adapt: np.ndarray) -> list:
+    """``steering_f`` with adaptation on floats (x a sequence of 3 or 4 floats; sines and cosines
+    as in ``steering_f_floats``; ``adapt`` the (2,) float64 array theta): x_dot[:2] = f + g rudder
+    + Phi[:2] theta. The product Phi[:2] theta is the same (2, 2) @ (2,) matrix product as in
+    ``steering_f`` (its two-term sums are BLAS's), the rest the same IEEE operations on floats."""
+    r = x[1]
+    f0, f1, g0, g1 = reduced.steering_accel_floats(x[0], r, u, p)
+    a, b, c, d = steering_regressor_floats(r, rudder, u, g0, g1, p)
+    t0, t1 = (np.array(((a, b), (c, d))) @ adapt).tolist()
+    psi_dot = (q * sphi + r * cphi) / cth
+    if len(x) == 4:
+        return [f0 + g0 * rudder + t0, f1 + g1 * rudder + t1 + x[3], psi_dot, 0.0]
+    return [f0 + g0 * rudder + t0, f1 + g1 * rudder + t1, psi_dot]
 
 
 def diving_f_floats(x, elevator: float, u: float, v: float, r: float, sphi: float, cphi: float,
@@ -592,6 +641,10 @@ def diving_innovation(x, theta_meas: float | None, z_meas: float | None) -> np.n
 
 def secant_gain(e, d: SmoDesign) -> np.ndarray:
     """G (n, m) with G e = L e + K sat(e/Phi) for this innovation (the gain actually applied)."""
+    if d.phi.shape == (1,):
+        # one output: the ratio on floats (the same operations), one broadcast product
+        e0, ph = float(np.asarray(e, dtype=float).reshape(-1)[0]), float(d.phi[0])
+        return d.L + d.K * (1.0 / ph if abs(e0) < ph else abs(1.0 / (1.0 if e0 == 0.0 else e0)))
     e = np.asarray(e, dtype=float)
     ratio = np.where(np.abs(e) < d.phi, 1.0 / d.phi, np.abs(1.0 / np.where(e == 0.0, 1.0, e)))
     return d.L + d.K * ratio[None, :]
@@ -623,18 +676,19 @@ def adapt_step(theta, P_th, sens, e, G, C, R, bound: float, q_walk: float, dt: f
     the random walk of P). Returns (theta_new, P_new, dx, sens_new), dx = sens (theta_new -
     theta) the state step that goes with the parameter step. Inputs are not mutated.
     """
-    theta = np.asarray(theta, dtype=float)
-    sens = np.asarray(sens, dtype=float)
-    C = np.atleast_2d(C)
-    P_th = np.asarray(P_th, dtype=float)
+    theta, sens, P_th, G = _f64(theta), _f64(sens), _f64(P_th), _f64(G)
+    if type(C) is not np.ndarray or C.ndim != 2:
+        C = np.atleast_2d(C)
     H = C @ sens                                   # (m, p)
-    walk = (q_walk ** 2) * dt * np.eye(len(theta))
-    sens_new = sens - dt * (np.asarray(G, dtype=float) @ H)
+    walk = _eye(len(theta)) * ((q_walk ** 2) * dt)   # the same products as (q^2 dt) np.eye
+    sens_new = sens - dt * (G @ H)
     if not update:
         return theta.copy(), P_th + walk, np.zeros(sens.shape[0]), sens_new
     S = H @ P_th @ H.T + np.atleast_2d(R)
-    K = P_th @ H.T @ np.linalg.inv(S)
-    th = np.clip(theta + K @ np.asarray(e, dtype=float), -bound, bound)
+    # one output: the inverse of the 1 x 1 S is the division 1 / S (LAPACK computes the same)
+    K = P_th @ H.T @ (1.0 / S if S.shape == (1, 1) else np.linalg.inv(S))
+    # np.clip as minimum(maximum(.)) (the same values, NaN included), without its Python layer
+    th = np.minimum(np.maximum(theta + K @ _f64(e), -bound), bound)
     P_new = P_th - K @ H @ P_th + walk
     P_new = 0.5 * (P_new + P_new.T)
     dx = sens @ (th - theta)
