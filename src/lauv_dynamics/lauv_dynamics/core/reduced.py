@@ -130,6 +130,14 @@ def steering_accel_floats(v: float, r: float, u: float, p, added_mass_coriolis=N
 _COEF_CACHE: dict = {}
 
 
+def speed_coefficients(p, u: float, which: str, added_mass_coriolis=None) -> tuple:
+    """The speed-dependent coefficient tuple of ``steering_accel_floats`` (``which`` "s") or
+    ``diving_accel_floats`` ("d") at forward speed u (m/s), cached: for callers that evaluate the
+    accelerations many times at one speed with the same operations (the observer's RK4)."""
+    return _coefficients(p, u, _c_a(added_mass_coriolis), which)
+
+
+
 def _coefficients(p, u, c: float, which: str) -> tuple:
     """Speed-dependent coefficients of ``steering_accel_floats`` ("s") / ``diving_accel_floats``
     ("d") at (p, u, c_A), cached (params are frozen): each is the sub-expression of the

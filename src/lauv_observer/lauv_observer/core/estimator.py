@@ -191,19 +191,17 @@ class Estimator:
         A_s = smo.linear_model("steering", u0, p, n_s)[0]
         extra = {}
         if not self.cfg.steering.adapt:
-            steer = rk4_step_floats(smo.steering_f_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi, cth, p)
+            steer = smo.steering_rk4_floats(st0, dt, fins_l[0], u0, dv0[1], sphi, cphi, cth, p)
         else:
             # adaptation: the steering model with the adapted parameters, and its sensitivity
             th = np.zeros(2) if s.adapt is None else s.adapt
             sens = np.zeros((n_s, 2)) if s.sens is None else s.sens
-            steer = rk4_step_floats(smo.steering_f_adapt_floats, st0, dt, fins_l[0], u0, dv0[1], sphi, cphi,
-                                    cth, p, th)
+            steer = smo.steering_rk4_floats(st0, dt, fins_l[0], u0, dv0[1], sphi, cphi, cth, p, th)
             sens = sens + dt * (A_s @ sens + smo.steering_regressor_array(st0[1], fins_l[0], u0, p, n_s))
             extra = {"adapt": th, "sens": sens}
         steer[2] = wrap_angle(steer[2])
         steer = np.array(steer)
-        dive = np.array(rk4_step_floats(smo.diving_f_floats, dv0, dt, fins_l[1], u0, st0[0], st0[1],
-                                        sphi, cphi, p))
+        dive = np.array(smo.diving_rk4_floats(dv0, dt, fins_l[1], u0, st0[0], st0[1], sphi, cphi, p))
         roll = np.array(rk4_step_floats(self._roll_f_floats, rl0, dt))
         return self._step_rest(s, dt, fins, u, steer, dive, roll, phi, theta, st0, dv0, t_end, A_s, extra)
 

@@ -540,8 +540,8 @@ def steering_regressor_floats(r: float, rudder: float, u: float, g0: float, g1: 
 
 def steering_regressor_array(r: float, rudder: float, u: float, p, n: int) -> np.ndarray:
     """``steering_regressor`` (n, 2) built from ``steering_regressor_floats`` (the same values)."""
-    _, _, g0, g1 = reduced.steering_accel_floats(0.0, 0.0, u, p)
-    a, b, c, d = steering_regressor_floats(r, rudder, u, g0, g1, p)
+    k = reduced.speed_coefficients(p, u, "s")
+    a, b, c, d = steering_regressor_floats(r, rudder, u, k[15], k[16], p)
     return np.array(((a, b), (c, d)) + _ZERO_ROWS[:n - 2])
 
 
@@ -581,22 +581,6 @@ def steering_f_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: f
     return [f0 + g0 * rudder, f1 + g1 * rudder, psi_dot]
 
 
-def steering_f_adapt_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: float, cth: float,
-                            p, adapt: np.ndarray) -> list:
-    """``steering_f`` with adaptation on floats (x a sequence of 3 or 4 floats; sines and cosines
-    as in ``steering_f_floats``; ``adapt`` the (2,) float64 array theta): x_dot[:2] = f + g rudder
-    + Phi[:2] theta. The product Phi[:2] theta is the same (2, 2) @ (2,) matrix product as in
-    ``steering_f`` (its two-term sums are BLAS's), the rest the same IEEE operations on floats."""
-    r = x[1]
-    f0, f1, g0, g1 = reduced.steering_accel_floats(x[0], r, u, p)
-    a, b, c, d = steering_regressor_floats(r, rudder, u, g0, g1, p)
-    t0, t1 = (np.array(((a, b), (c, d))) @ adapt).tolist()
-    psi_dot = (q * sphi + r * cphi) / cth
-    if len(x) == 4:
-        return [f0 + g0 * rudder + t0, f1 + g1 * rudder + t1 + x[3], psi_dot, 0.0]
-    return [f0 + g0 * rudder + t0, f1 + g1 * rudder + t1, psi_dot]
-
-
 def diving_f_floats(x, elevator: float, u: float, v: float, r: float, sphi: float, cphi: float,
                     p) -> list:
     """``diving_f`` on floats (x a sequence of 4 or 5 floats; sin / cos of the held roll given);
@@ -626,6 +610,100 @@ def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) ->
         out[1] += x[4]
         out.append(0.0)
     return np.array(out)
+
+
+def steering_rk4_floats(x, dt: float, rudder: float, u: float, q: float, sphi: float, cphi: float,
+                        cth: float, p, adapt=None) -> list:
+    """One RK4 step of the steering model on floats: ``rk4_step_floats`` of ``steering_f_floats``
+    (``adapt`` None) or ``steering_f_adapt_floats`` (``adapt`` the (2,) array theta) with
+    ``reduced.steering_accel_floats`` written out and its speed coefficients fetched once (u is
+    held over the step). Every stage and the result are the same IEEE operations in the same
+    order, so the same values; x a sequence of 3 or 4 floats [v, r, psi(, d_r)], returns a list."""
+    (yv, yr, yc, nv, nr, nc, nx, Y_vv, Y_rr, N_vv, N_rr, a, b, c_, d, g0, g1) = \
+        reduced.speed_coefficients(p, u, "s")
+    gr0, gr1 = g0 * rudder, g1 * rudder
+    if adapt is not None:
+        m01, m11 = _steering_minv_n(p)
+        phi_buf = np.empty((2, 2))      # Phi[:2] of the stage (scratch: C order as in steering_f)
+        phi_buf[0, 0], phi_buf[1, 0] = gr0, gr1
+        dot = phi_buf.dot               # the matrix-vector product of ``@`` (BLAS gemv)
+    aug = len(x) == 4
+    h = float(dt)
+    h2 = 0.5 * h
+
+    def deriv(v, r, dr):
+        av, ar = abs(v), abs(r)
+        Y = yv * v + Y_vv * av * v + yr * r + Y_rr * ar * r - yc * r
+        N = nv * v + N_vv * av * v + nr * r + N_rr * ar * r + nc * v - nx * r
+        f0, f1 = a * Y + b * N, c_ * Y + d * N
+        if adapt is None:
+            a0, a1 = f0 + gr0, f1 + gr1
+        else:
+            # the regressor (``steering_regressor_floats``: nr = N_r + N_ur u) times theta
+            nd = nr * r + N_rr * ar * r
+            phi_buf[0, 1], phi_buf[1, 1] = m01 * nd, m11 * nd
+            t0, t1 = dot(adapt).tolist()
+            a0, a1 = f0 + gr0 + t0, f1 + gr1 + t1
+        if dr is not None:
+            a1 = a1 + dr
+        return a0, a1, (q * sphi + r * cphi) / cth
+
+    v0, r0, p0 = x[0], x[1], x[2]
+    d0 = x[3] if aug else None
+    d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_r (d_r_dot = 0)
+    d4 = d0 + h * 0.0 if aug else None
+    k1 = deriv(v0, r0, d0)
+    k2 = deriv(v0 + h2 * k1[0], r0 + h2 * k1[1], d2)
+    k3 = deriv(v0 + h2 * k2[0], r0 + h2 * k2[1], d2)
+    k4 = deriv(v0 + h * k3[0], r0 + h * k3[1], d4)
+    h6 = h / 6.0
+    out = [v0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+           r0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+           p0 + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])]
+    if aug:
+        out.append(d0 + h6 * (0.0 + 2.0 * 0.0 + 2.0 * 0.0 + 0.0))
+    return out
+
+
+def diving_rk4_floats(x, dt: float, elevator: float, u: float, v: float, r: float, sphi: float,
+                      cphi: float, p) -> list:
+    """One RK4 step of the diving model on floats: ``rk4_step_floats`` of ``diving_f_floats`` with
+    ``reduced.diving_accel_floats`` written out and its speed coefficients fetched once; the same
+    values. x a sequence of 4 or 5 floats [w, q, theta, z(, d_q)], returns a list."""
+    (zw, zq, zc, mzg, wb, mw, mq, mc, mx, zgW, xgW, Z_ww, Z_qq, M_ww, M_qq, a, b, c_, d, g0, g1) = \
+        reduced.speed_coefficients(p, u, "d")
+    ge0, ge1 = g0 * elevator, g1 * elevator
+    aug = len(x) == 5
+    h = float(dt)
+    h2 = 0.5 * h
+
+    def deriv(w, q, theta, dq):
+        ct, st = math.cos(theta), math.sin(theta)
+        aw, aq = abs(w), abs(q)
+        Z = zw * w + Z_ww * aw * w + zq * q + Z_qq * aq * q + zc * q + mzg * q * q + wb * ct
+        M = (mw * w + M_ww * aw * w + mq * q + M_qq * aq * q + mc * w - mzg * q * w - mx * q
+             - zgW * st - xgW * ct)
+        a1 = c_ * Z + d * M + ge1
+        if dq is not None:
+            a1 = a1 + dq
+        return a * Z + b * M + ge0, a1, q * cphi - r * sphi, -u * st + v * ct * sphi + w * ct * cphi
+
+    w0, q0, t0, z0 = x[0], x[1], x[2], x[3]
+    d0 = x[4] if aug else None
+    d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_q (d_q_dot = 0)
+    d4 = d0 + h * 0.0 if aug else None
+    k1 = deriv(w0, q0, t0, d0)
+    k2 = deriv(w0 + h2 * k1[0], q0 + h2 * k1[1], t0 + h2 * k1[2], d2)
+    k3 = deriv(w0 + h2 * k2[0], q0 + h2 * k2[1], t0 + h2 * k2[2], d2)
+    k4 = deriv(w0 + h * k3[0], q0 + h * k3[1], t0 + h * k3[2], d4)
+    h6 = h / 6.0
+    out = [w0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+           q0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+           t0 + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+           z0 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])]
+    if aug:
+        out.append(d0 + h6 * (0.0 + 2.0 * 0.0 + 2.0 * 0.0 + 0.0))
+    return out
 
 
 def steering_innovation(x, psi_meas: float) -> np.ndarray:
