@@ -13,27 +13,25 @@ import numpy as np
 
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core.integrator import rk4_step, rk4_step_floats
-from lauv_msgs_py.core.gnc import (DIVE_Q, DIVE_THETA, DIVE_W, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R,
-                                   STEER_V, euler_to_rotation, wrap_angle)
+from lauv_msgs_py.core.gnc import (DIVE_Q, ROLL_P, STEER_PSI, STEER_R,
+                                   euler_to_rotation, wrap_angle)
 from lauv_observer.core import navigation as navmod
 from lauv_observer.core import smo
 from lauv_observer.core.estimator import _SUM, Estimator, EstimatorState, _all_finite, _any_above, _pin
 from lauv_observer.core.records import replace
-
-_ = (DIVE_Q, DIVE_THETA, DIVE_W, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R, STEER_V, EstimatorState,
-     _all_finite, _any_above, _pin, act, rk4_step, rk4_step_floats, euler_to_rotation, wrap_angle, navmod, _SUM)
+from lauv_observer.core.smo import SmoDesign
 
 
 
 def _main_secant_gain(e, d: SmoDesign) -> np.ndarray:
-    """G (n, m) with G e = L e + K smo.sat(e/Phi) for this innovation (the gain actually applied)."""
+    """G (n, m) with G e = L e + K sat(e/Phi) for this innovation (the gain actually applied)."""
     e = np.asarray(e, dtype=float)
     ratio = np.where(np.abs(e) < d.phi, 1.0 / d.phi, np.abs(1.0 / np.where(e == 0.0, 1.0, e)))
     return d.L + d.K * ratio[None, :]
 
 
 def _main_adapt_step(theta, P_th, sens, e, G, C, R, bound: float, q_walk: float, dt: float,
-               update: bool = True):
+                     update: bool = True):
     """One recursive-least-squares step of the adaptive-observer parameters with projection.
 
     Innovation model e = C sens (theta - theta_hat) + n, cov(n) = R (Zhang 2002 adaptive

@@ -113,3 +113,39 @@ def test_fast_cycle_is_bit_identical_to_the_previous_cycle(truth, name):
     else:
         assert sf.adapt is None
     assert abs(float(sf.steer[2]) - float(truth.x[-1, 5])) < 0.05
+
+
+def test_rk4_steps_on_floats_equal_the_array_rk4_of_the_models():
+    """``smo.steering_rk4_floats`` / ``diving_rk4_floats`` against ``rk4_step`` of ``steering_f`` /
+    ``diving_f`` on arrays (the adaptive model included), byte for byte, on seeded states with and
+    without the disturbance states, signed zeros and exact zeros of the inputs included."""
+    from lauv_dynamics.core.integrator import rk4_step
+    from lauv_observer.core import smo
+
+    p = VehicleParams.default()
+    rng = np.random.default_rng(7)
+    for k in range(400):
+        u = float(rng.choice([0.0, 0.6, 1.2, 1.93, -0.2]))
+        rud, ele = (float(x) for x in rng.uniform(-0.4, 0.4, 2))
+        phi, theta = (float(x) for x in rng.normal(0.0, [0.1, 0.4]))
+        xs = rng.normal(0.0, [0.2, 0.1, 2.0, 0.01])
+        xd = rng.normal(0.0, [0.2, 0.1, 0.3, 10.0, 0.01])
+        if k % 7 == 0:
+            xs[0], xs[1], xd[4] = -0.0, 0.0, -0.0
+        th = rng.uniform(-0.2, 0.2, 2) if k % 3 else np.zeros(2)
+        sphi, cphi, cth = math.sin(phi), math.cos(phi), max(math.cos(theta), 0.1)
+        for n in (3, 4):
+            x = xs[:n]
+            ref = rk4_step(smo.steering_f, x, 0.02, rud, u, float(xd[1]), phi, theta, p)
+            new = smo.steering_rk4_floats(x.tolist(), 0.02, rud, u, float(xd[1]), sphi, cphi, cth, p)
+            _same(np.array(new), ref, f"steering n={n} k={k}")
+            ref = rk4_step(smo.steering_f, x, 0.02, rud, u, float(xd[1]), phi, theta, p, th)
+            new = smo.steering_rk4_floats(x.tolist(), 0.02, rud, u, float(xd[1]), sphi, cphi, cth, p, th)
+            _same(np.array(new), ref, f"adaptive steering n={n} k={k}")
+        for n in (4, 5):
+            x = xd[:n]
+            ref = rk4_step(smo.diving_f, x, 0.02, ele, u, float(xs[0]), float(xs[1]), phi, p)
+            new = smo.diving_rk4_floats(x.tolist(), 0.02, ele, u, float(xs[0]), float(xs[1]), sphi, cphi, p)
+            _same(np.array(new), ref, f"diving n={n} k={k}")
+        reg = smo.steering_regressor(xs, rud, u, p)
+        _same(smo.steering_regressor_array(float(xs[1]), rud, u, p, 4), reg, f"regressor k={k}")

@@ -4,6 +4,8 @@
 - one estimator cycle (20 ms model prediction + IMU sliding-mode correction + depth), us, and
   the same for the BASELINE observer of the issue (switching gain 0, Luenberger only) and for
   the low-pass-filtered heading derivative (wrapping the estimator); ratios against the SMO;
+- the same cycle without the steering adaptation (``steering_adapt`` false), and the ratio of
+  the default (adaptive) cycle to it;
 - a navigation-filter cycle (predict + GPS update), us;
 - the gain design of one speed bin (two pole placements per subsystem), ms;
 - the real-time factor of the estimator at 50 Hz (1 / (50 * cycle time)).
@@ -52,6 +54,8 @@ def run_benchmarks(quick: bool = False) -> dict:
     best = lambda f: min(f() for _ in range(3))  # noqa: E731  best of 3 against load
     t_smo = best(lambda: _cycle_time(Estimator(p, cfg), n))
     t_lue = best(lambda: _cycle_time(Estimator(p, cfg0), n))
+    cfg_na = replace(cfg, steering=replace(cfg.steering, adapt=False))
+    t_na = best(lambda: _cycle_time(Estimator(p, cfg_na), n))
     t_der = best(lambda: _cycle_time(DerivativeBaseline(Estimator(p, cfg), 0.3), n))
     npar = NavigationParams()
     s = nav.NavState.initial((0.0, 0.0), npar)
@@ -80,6 +84,8 @@ def run_benchmarks(quick: bool = False) -> dict:
         "estimator_cycle_us": t_smo * us,
         "estimator_cycle_luenberger_baseline_us": t_lue * us,
         "estimator_cycle_lpf_derivative_baseline_us": t_der * us,
+        "estimator_cycle_without_adaptation_us": t_na * us,
+        "adaptation_time_ratio": t_smo / t_na,
         "smo_vs_luenberger_time_ratio": t_smo / t_lue,
         "smo_vs_lpf_derivative_time_ratio": t_smo / t_der,
         "navigation_cycle_us": t_nav * us,

@@ -29,7 +29,7 @@ import numpy as np
 
 from lauv_dynamics.core import actuators as act
 from lauv_dynamics.core import thruster
-from lauv_dynamics.core.integrator import rk4_step, rk4_step_floats
+from lauv_dynamics.core.integrator import rk4_step_floats
 from lauv_msgs_py.core.gnc import (DIVE_Q, DIVE_THETA, DIVE_W, ROLL_P, ROLL_PHI, STEER_PSI, STEER_R,
                                    STEER_V, euler_to_rotation, wrap_angle)
 
@@ -172,11 +172,12 @@ class Estimator:
         """Open-loop model prediction over dt (s) with the latest commands; the new state's time
         is ``t_end`` if given, else s.t + dt.
 
-        The small models are integrated on Python floats (``rk4_step_floats`` of
-        ``smo.steering_f_floats`` / ``steering_f_adapt_floats`` / ``diving_f_floats`` and the roll
-        model: the same operations as ``rk4_step`` of ``steering_f`` / ``diving_f`` on arrays, so
-        the same values). With adaptation the sensitivity follows sens += dt (A sens + Phi), A
-        the steering linearisation, Phi ``smo.steering_regressor`` (explicit Euler).
+        The small models are integrated on Python floats (``smo.steering_rk4_floats`` with or
+        without the adapted parameters, ``smo.diving_rk4_floats``, ``rk4_step_floats`` of the roll
+        model: the same operations as ``rk4_step`` of ``steering_f`` / ``diving_f`` / ``_roll_f``
+        on arrays, so the same values). With adaptation the sensitivity follows
+        sens += dt (A sens + Phi), A the steering linearisation at s.u, Phi
+        ``smo.steering_regressor`` (explicit Euler).
         """
         p = self.p
         fins_l = act.actuator_step_floats(s.fins.tolist(), s.cmd.tolist(), dt, p)
