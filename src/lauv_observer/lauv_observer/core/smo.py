@@ -626,7 +626,6 @@ def steering_rk4_floats(x, dt: float, rudder: float, u: float, q: float, sphi: f
         m01, m11 = _steering_minv_n(p)
         phi_buf = np.empty((2, 2))      # Phi[:2] of the stage (scratch: C order as in steering_f)
         phi_buf[0, 0], phi_buf[1, 0] = gr0, gr1
-        dot = phi_buf.dot               # the matrix-vector product of ``@`` (BLAS gemv)
     aug = len(x) == 4
     h = float(dt)
     h2 = 0.5 * h
@@ -642,7 +641,7 @@ def steering_rk4_floats(x, dt: float, rudder: float, u: float, q: float, sphi: f
             # the regressor (``steering_regressor_floats``: nr = N_r + N_ur u) times theta
             nd = nr * r + N_rr * ar * r
             phi_buf[0, 1], phi_buf[1, 1] = m01 * nd, m11 * nd
-            t0, t1 = dot(adapt).tolist()
+            t0, t1 = (phi_buf @ adapt).tolist()     # the product of ``steering_f`` (BLAS gemv)
             a0, a1 = f0 + gr0 + t0, f1 + gr1 + t1
         if dr is not None:
             a1 = a1 + dr
