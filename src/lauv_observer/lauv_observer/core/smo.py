@@ -141,6 +141,13 @@ def _identity_lru(maxsize: int, by_id: tuple):
     return deco
 
 
+def _f64(a) -> np.ndarray:
+    """``np.asarray(a, dtype=float)``; a float64 array is returned as it is without the call."""
+    if type(a) is np.ndarray and a.dtype == np.float64:
+        return a
+    return np.asarray(a, dtype=float)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
@@ -515,6 +522,32 @@ def steering_regressor(x, rudder: float, u: float, p) -> np.ndarray:
     return out
 
 
+@_identity_lru(maxsize=16, by_id=(0,))
+def _steering_minv_n(p) -> tuple:
+    """(M^-1[0, 1], M^-1[1, 1]) of the steering mass matrix as floats (cached): the N column."""
+    minv = _steering_minv(p)
+    return float(minv[0, 1]), float(minv[1, 1])
+
+
+def steering_regressor_floats(r: float, rudder: float, u: float, g0: float, g1: float, p) -> tuple:
+    """The two non-zero rows of ``steering_regressor`` as floats (Phi_v0, Phi_v1, Phi_r0, Phi_r1),
+    given the fin accelerations (g0, g1) of ``reduced.steering_accel_floats`` at u: the same
+    products, so the same values."""
+    m01, m11 = _steering_minv_n(p)
+    nd = (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
+    return g0 * rudder, m01 * nd, g1 * rudder, m11 * nd
+
+
+def steering_regressor_array(r: float, rudder: float, u: float, p, n: int) -> np.ndarray:
+    """``steering_regressor`` (n, 2) built from ``steering_regressor_floats`` (the same values)."""
+    k = reduced.speed_coefficients(p, u, "s")
+    a, b, c, d = steering_regressor_floats(r, rudder, u, k[15], k[16], p)
+    return np.array(((a, b), (c, d)) + _ZERO_ROWS[:n - 2])
+
+
+_ZERO_ROWS = ((0.0, 0.0),) * 8
+
+
 def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p,
                adapt=None) -> np.ndarray:
     """Steering prediction [v_dot, r_dot, psi_dot] (m/s^2, rad/s^2, rad/s).
@@ -579,6 +612,99 @@ def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) ->
     return np.array(out)
 
 
+def steering_rk4_floats(x, dt: float, rudder: float, u: float, q: float, sphi: float, cphi: float,
+                        cth: float, p, adapt=None) -> list:
+    """One RK4 step of the steering model on floats: ``rk4_step_floats`` of ``steering_f_floats``
+    (``adapt`` None) or ``steering_f_adapt_floats`` (``adapt`` the (2,) array theta) with
+    ``reduced.steering_accel_floats`` written out and its speed coefficients fetched once (u is
+    held over the step). Every stage and the result are the same IEEE operations in the same
+    order, so the same values; x a sequence of 3 or 4 floats [v, r, psi(, d_r)], returns a list."""
+    (yv, yr, yc, nv, nr, nc, nx, Y_vv, Y_rr, N_vv, N_rr, a, b, c_, d, g0, g1) = \
+        reduced.speed_coefficients(p, u, "s")
+    gr0, gr1 = g0 * rudder, g1 * rudder
+    if adapt is not None:
+        m01, m11 = _steering_minv_n(p)
+        phi_buf = np.empty((2, 2))      # Phi[:2] of the stage (scratch: C order as in steering_f)
+        phi_buf[0, 0], phi_buf[1, 0] = gr0, gr1
+    aug = len(x) == 4
+    h = float(dt)
+    h2 = 0.5 * h
+
+    def deriv(v, r, dr):
+        av, ar = abs(v), abs(r)
+        Y = yv * v + Y_vv * av * v + yr * r + Y_rr * ar * r - yc * r
+        N = nv * v + N_vv * av * v + nr * r + N_rr * ar * r + nc * v - nx * r
+        f0, f1 = a * Y + b * N, c_ * Y + d * N
+        if adapt is None:
+            a0, a1 = f0 + gr0, f1 + gr1
+        else:
+            # the regressor (``steering_regressor_floats``: nr = N_r + N_ur u) times theta
+            nd = nr * r + N_rr * ar * r
+            phi_buf[0, 1], phi_buf[1, 1] = m01 * nd, m11 * nd
+            t0, t1 = (phi_buf @ adapt).tolist()     # the product of ``steering_f`` (BLAS gemv)
+            a0, a1 = f0 + gr0 + t0, f1 + gr1 + t1
+        if dr is not None:
+            a1 = a1 + dr
+        return a0, a1, (q * sphi + r * cphi) / cth
+
+    v0, r0, p0 = x[0], x[1], x[2]
+    d0 = x[3] if aug else None
+    d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_r (d_r_dot = 0)
+    d4 = d0 + h * 0.0 if aug else None
+    k1 = deriv(v0, r0, d0)
+    k2 = deriv(v0 + h2 * k1[0], r0 + h2 * k1[1], d2)
+    k3 = deriv(v0 + h2 * k2[0], r0 + h2 * k2[1], d2)
+    k4 = deriv(v0 + h * k3[0], r0 + h * k3[1], d4)
+    h6 = h / 6.0
+    out = [v0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+           r0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+           p0 + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])]
+    if aug:
+        out.append(d0 + h6 * (0.0 + 2.0 * 0.0 + 2.0 * 0.0 + 0.0))
+    return out
+
+
+def diving_rk4_floats(x, dt: float, elevator: float, u: float, v: float, r: float, sphi: float,
+                      cphi: float, p) -> list:
+    """One RK4 step of the diving model on floats: ``rk4_step_floats`` of ``diving_f_floats`` with
+    ``reduced.diving_accel_floats`` written out and its speed coefficients fetched once; the same
+    values. x a sequence of 4 or 5 floats [w, q, theta, z(, d_q)], returns a list."""
+    (zw, zq, zc, mzg, wb, mw, mq, mc, mx, zgW, xgW, Z_ww, Z_qq, M_ww, M_qq, a, b, c_, d, g0, g1) = \
+        reduced.speed_coefficients(p, u, "d")
+    ge0, ge1 = g0 * elevator, g1 * elevator
+    aug = len(x) == 5
+    h = float(dt)
+    h2 = 0.5 * h
+
+    def deriv(w, q, theta, dq):
+        ct, st = math.cos(theta), math.sin(theta)
+        aw, aq = abs(w), abs(q)
+        Z = zw * w + Z_ww * aw * w + zq * q + Z_qq * aq * q + zc * q + mzg * q * q + wb * ct
+        M = (mw * w + M_ww * aw * w + mq * q + M_qq * aq * q + mc * w - mzg * q * w - mx * q
+             - zgW * st - xgW * ct)
+        a1 = c_ * Z + d * M + ge1
+        if dq is not None:
+            a1 = a1 + dq
+        return a * Z + b * M + ge0, a1, q * cphi - r * sphi, -u * st + v * ct * sphi + w * ct * cphi
+
+    w0, q0, t0, z0 = x[0], x[1], x[2], x[3]
+    d0 = x[4] if aug else None
+    d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_q (d_q_dot = 0)
+    d4 = d0 + h * 0.0 if aug else None
+    k1 = deriv(w0, q0, t0, d0)
+    k2 = deriv(w0 + h2 * k1[0], q0 + h2 * k1[1], t0 + h2 * k1[2], d2)
+    k3 = deriv(w0 + h2 * k2[0], q0 + h2 * k2[1], t0 + h2 * k2[2], d2)
+    k4 = deriv(w0 + h * k3[0], q0 + h * k3[1], t0 + h * k3[2], d4)
+    h6 = h / 6.0
+    out = [w0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+           q0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+           t0 + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+           z0 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])]
+    if aug:
+        out.append(d0 + h6 * (0.0 + 2.0 * 0.0 + 2.0 * 0.0 + 0.0))
+    return out
+
+
 def steering_innovation(x, psi_meas: float) -> np.ndarray:
     """Heading innovation (1,), wrapped to [-pi, pi) so it is continuous across +-180 deg."""
     return np.array([wrap_angle(psi_meas - x[2])])
@@ -592,6 +718,10 @@ def diving_innovation(x, theta_meas: float | None, z_meas: float | None) -> np.n
 
 def secant_gain(e, d: SmoDesign) -> np.ndarray:
     """G (n, m) with G e = L e + K sat(e/Phi) for this innovation (the gain actually applied)."""
+    if d.phi.shape == (1,):
+        # one output: the ratio on floats (the same operations), one broadcast product
+        e0, ph = float(np.asarray(e, dtype=float).reshape(-1)[0]), float(d.phi[0])
+        return d.L + d.K * (1.0 / ph if abs(e0) < ph else abs(1.0 / (1.0 if e0 == 0.0 else e0)))
     e = np.asarray(e, dtype=float)
     ratio = np.where(np.abs(e) < d.phi, 1.0 / d.phi, np.abs(1.0 / np.where(e == 0.0, 1.0, e)))
     return d.L + d.K * ratio[None, :]
@@ -623,18 +753,19 @@ def adapt_step(theta, P_th, sens, e, G, C, R, bound: float, q_walk: float, dt: f
     the random walk of P). Returns (theta_new, P_new, dx, sens_new), dx = sens (theta_new -
     theta) the state step that goes with the parameter step. Inputs are not mutated.
     """
-    theta = np.asarray(theta, dtype=float)
-    sens = np.asarray(sens, dtype=float)
-    C = np.atleast_2d(C)
-    P_th = np.asarray(P_th, dtype=float)
+    theta, sens, P_th, G = _f64(theta), _f64(sens), _f64(P_th), _f64(G)
+    if type(C) is not np.ndarray or C.ndim != 2:
+        C = np.atleast_2d(C)
     H = C @ sens                                   # (m, p)
-    walk = (q_walk ** 2) * dt * np.eye(len(theta))
-    sens_new = sens - dt * (np.asarray(G, dtype=float) @ H)
+    walk = _eye(len(theta)) * ((q_walk ** 2) * dt)   # the same products as (q^2 dt) np.eye
+    sens_new = sens - dt * (G @ H)
     if not update:
         return theta.copy(), P_th + walk, np.zeros(sens.shape[0]), sens_new
     S = H @ P_th @ H.T + np.atleast_2d(R)
-    K = P_th @ H.T @ np.linalg.inv(S)
-    th = np.clip(theta + K @ np.asarray(e, dtype=float), -bound, bound)
+    # one output: the inverse of the 1 x 1 S is the division 1 / S (LAPACK computes the same)
+    K = P_th @ H.T @ (1.0 / S if S.shape == (1, 1) else np.linalg.inv(S))
+    # np.clip as minimum(maximum(.)) (the same values, NaN included), without its Python layer
+    th = np.minimum(np.maximum(theta + K @ _f64(e), -bound), bound)
     P_new = P_th - K @ H @ P_th + walk
     P_new = 0.5 * (P_new + P_new.T)
     dx = sens @ (th - theta)
