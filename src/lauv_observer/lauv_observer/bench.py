@@ -35,13 +35,13 @@ def _cycle_time(obs, n: int) -> float:
     s = obs.imu(s, 0.01, np.zeros(3))     # warm-up: gains of this speed bin designed here
     rng = np.random.default_rng(0)
     noise = rng.normal(0.0, 0.005, size=(n, 3))
-    t0 = time.perf_counter()
+    t0 = time.process_time()   # the loop's CPU: other work on a shared machine does not count
     for k in range(n):
         t = 0.02 * (k + 1)
         s = obs.depth(s, t, 5.0 + noise[k, 0])
         s = obs.imu(s, t, np.array([0.0, noise[k, 1], 0.3 * math.sin(0.1 * t) + noise[k, 2]]))
         obs.output(s)
-    return (time.perf_counter() - t0) / n
+    return (time.process_time() - t0) / n
 
 
 def run_benchmarks(quick: bool = False) -> dict:
