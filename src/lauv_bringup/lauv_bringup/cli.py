@@ -196,11 +196,7 @@ def _cmd_config(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="lauv", description="LAUV GNC: run scenarios of the ROS 2 node graph, "
-                "report, replay, benchmarks.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_run_parser(sub) -> None:
     r = sub.add_parser("run", help="run the whole node graph on a scenario")
     r.add_argument("scenario", nargs="?", help="scenario name (see `lauv scenarios`) or YAML path; "
                    "default: default")
@@ -226,6 +222,36 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_foxglove_arguments(r)
     r.set_defaults(func=_cmd_run)
+
+
+def _add_campaign_parser(sub) -> None:
+    c = sub.add_parser("campaign", help="every scenario x every law -> docs/results.md/.csv")
+    c.add_argument("--laws", nargs="+", choices=law_names(), default=list(law_names()))
+    c.add_argument("--scenarios", nargs="+", help="scenario names (default: all but default/ci_*)")
+    c.add_argument("--out", default="runs/campaign", help="run directories")
+    c.add_argument("--md", default="docs/results.md")
+    c.add_argument("--csv", default="docs/results.csv")
+    c.add_argument("--domain-id", type=domain_id, metavar="N")
+    c.add_argument("--resume", action="store_true",
+                   help="reuse runs whose DIR/report.json already exists")
+    c.add_argument("--seeds", type=int, help="Monte Carlo: seeds per scenario x law (plant, noise, "
+                   "current direction drawn per seed; docs/twin.md); without it the table campaign above")
+    c.add_argument("--workers", type=int, default=1, help="parallel runs (process pool; twin engine only)")
+    c.add_argument("--engine", choices=("twin", "graph"), default="twin",
+                   help="table and Monte Carlo: the in-process twin (default; docs/twin.md) or the node graph")
+    c.add_argument("--duration", type=float, help="override every scenario's duration, s")
+    dk = c.add_mutually_exclusive_group()
+    dk.add_argument("--dask-local", action="store_true", help="Monte Carlo on a local Dask cluster of --workers processes")
+    dk.add_argument("--dask", metavar="ADDRESS", help="Monte Carlo on an existing Dask scheduler (tcp://host:8786)")
+    c.set_defaults(func=_cmd_campaign)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="lauv", description="LAUV GNC: run scenarios of the ROS 2 node graph, "
+                "report, replay, benchmarks.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    _add_run_parser(sub)
 
     u = sub.add_parser("up", help="the graph in real time until Ctrl-C (the launch file's twin)")
     from lauv_bringup.up import add_arguments
@@ -266,25 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--domain-id", type=domain_id, metavar="N")
     b.set_defaults(func=_cmd_bench)
 
-    c = sub.add_parser("campaign", help="every scenario x every law -> docs/results.md/.csv")
-    c.add_argument("--laws", nargs="+", choices=law_names(), default=list(law_names()))
-    c.add_argument("--scenarios", nargs="+", help="scenario names (default: all but default/ci_*)")
-    c.add_argument("--out", default="runs/campaign", help="run directories")
-    c.add_argument("--md", default="docs/results.md")
-    c.add_argument("--csv", default="docs/results.csv")
-    c.add_argument("--domain-id", type=domain_id, metavar="N")
-    c.add_argument("--resume", action="store_true",
-                   help="reuse runs whose DIR/report.json already exists")
-    c.add_argument("--seeds", type=int, help="Monte Carlo: seeds per scenario x law (plant, noise, "
-                   "current direction drawn per seed; docs/twin.md); without it the table campaign above")
-    c.add_argument("--workers", type=int, default=1, help="parallel runs (process pool; twin engine only)")
-    c.add_argument("--engine", choices=("twin", "graph"), default="twin",
-                   help="table and Monte Carlo: the in-process twin (default; docs/twin.md) or the node graph")
-    c.add_argument("--duration", type=float, help="override every scenario's duration, s")
-    dk = c.add_mutually_exclusive_group()
-    dk.add_argument("--dask-local", action="store_true", help="Monte Carlo on a local Dask cluster of --workers processes")
-    dk.add_argument("--dask", metavar="ADDRESS", help="Monte Carlo on an existing Dask scheduler (tcp://host:8786)")
-    c.set_defaults(func=_cmd_campaign)
+    _add_campaign_parser(sub)
 
     cf = sub.add_parser("config", help="node parameters: `lauv config dump [NODE]` prints the effective "
                         "params file (defaults + config/<node>.yaml overrides)")
