@@ -124,12 +124,21 @@ class ObserverNode(Node):
             self.get_logger().info(f"{n} gain designs for 0-{WARM_UP_SPEED_MPS} m/s ready in "
                                    f"{time.monotonic() - t0:.1f} s ({cached} placements from "
                                    f"{self.placement_cache or 'no cache'})")
+        gate = schema.build(StampGateParams, v)
+        self._init_state(v, gate)
+        parameters.on_set_validated(self, PARAMS, self._validate_parameters, self._apply_parameters)
+        self._create_endpoints(gate)
+        self.get_logger().info(
+            f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
+
+    def _init_state(self, v: dict, gate) -> None:
+        """The node's state before the first message: no estimate, empty queues, zero counts,
+        one stamp gate per sensor topic."""
         self.state = None            # EstimatorState, created at the first valid IMU sample
         self.queue = []              # lockstep: (stamp, order, arrival, handler, msg) to apply
         self.first_depth = 0.0       # m, latest depth received before the first IMU
         self.counts = {"imu": 0, "nav": 0, "bad_msg": 0, "command_waits_expired": 0,
                        "stamp_resets": 0, "clock_offset": 0, "gps_resets": 0}
-        gate = schema.build(StampGateParams, v)
         # IMU: forward jumps held until confirmed; the other topics may be silent for long
         # (GPS under water), their time base is checked against the estimate's (off_base)
         other = replace(gate, max_jump_s=math.inf)
@@ -149,8 +158,9 @@ class ObserverNode(Node):
         self.depth_stamp = -math.inf  # lockstep: stamp of the newest depth message queued
         self.command_wait_s = 2.0    # s (wall), then the estimate goes on without it
         self.mode = None             # 'gps' while fixes are accepted, else 'dead_reckoning' (logged)
-        parameters.on_set_validated(self, PARAMS, self._validate_parameters, self._apply_parameters)
 
+    def _create_endpoints(self, gate) -> None:
+        """Publisher, subscriptions, the lockstep guard and the clock-jump callback."""
         stream = qos_profile(topics.QOS_STREAM)
         sensors = sensor_qos(self.lockstep)
         act = qos_profile(topics.QOS_ACTUATOR)
@@ -169,8 +179,6 @@ class ObserverNode(Node):
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-int(gate.future_tolerance_s * 1e9) - 1),
                           on_clock_change=True), post_callback=self._on_clock_jump)
-        self.get_logger().info(
-            f"observer up: lockstep={self.lockstep} nav_mode={self.nav_mode} use_gyro={self.cfg.use_gyro}")
 
     # ------------------------------------------------------------------ parameters
     def _values(self) -> dict:
