@@ -134,6 +134,7 @@ class Twin:
 
     # ------------------------------------------------------------------ the run
     def run(self) -> TwinSeries:
+        """Every period of the run in the graph's lockstep order (module doc)."""
         n = self.end_step + 1
         T_ns = self.period_ns
         truth = np.empty((n, 12))
@@ -144,134 +145,171 @@ class Twin:
         navcov = np.empty((n, 6, 6))
         t_nav = np.empty(n)
         acts = np.empty((n, 3))
-        rows = {"heading": [], "pitch": [], "speed": []}
-        sps = {t: [] for t in topics.SETPOINT_TOPICS}
-        counts = {"gps": 0, "dvl": 0}
-        est, state, first_depth, queue = self.est, None, 0.0, []
-        h_sp, h_has = None, False
-        p_mode, p_sp = None, 0.0
-        v_sp = 0.0
-        prev_stamp = {k: None for k in self.periods}
-        rpm_prev = None
-        fin_h = self.h_ctrl
-        ref = self.reference
-        rt_x, rt_body, rt_euler = (frames.eta_nu_round_trip_floats, frames.body_round_trip_floats,
-                                   frames.euler_round_trip_floats)
-        step_period = self.sim.step_period_reference if ref else self.sim.step_period
+        rs = _RunState(self.periods)
+        step_period = self.sim.step_period_reference if self.reference else self.sim.step_period
         for k in range(n):
-            t_ns = k * T_ns
-            # setpoints of period k (logged at t_{k-1}), applied before nav k
-            for e in self.events.get(k, ()):
-                sps[e.topic].append((max(0, k - 1) * T_ns / 1e9, float(e.value)))
-                if e.topic == topics.SETPOINT_HEADING:
-                    if setpoints.check(e.topic, e.value, self.vh) is None:
-                        h_sp, h_has = cstep.heading_setpoint(e.value), True
-                elif e.topic in (topics.SETPOINT_DEPTH, topics.SETPOINT_PITCH):
-                    if setpoints.check(e.topic, e.value, self.vp) is None:
-                        mode = "depth" if e.topic == topics.SETPOINT_DEPTH else "pitch"
-                        p_mode, p_sp = cstep.pitch_setpoint(self.p_ctrl, p_mode, mode, e.value)
-                elif setpoints.check(e.topic, e.value, self.vv) is None:
-                    v_sp = float(e.value)
+            self._setpoints(k, rs)
             # 1. truth k on the wire
             x = self.sim.state.x
             truth_raw[k] = x
-            if ref:
-                eta_w, nu_w = wire_eta_nu(x[:6], x[6:])
-                xw = np.concatenate([eta_w, nu_w])
-            else:
-                xw = np.array(rt_x(x.tolist()))
+            xw = self._wire_state(x)
             truth[k] = xw
-            # 2. sensors
-            smp = self.suite.step(t_ns, xw)
-            t = t_ns / 1e9
-            if smp.gps is not None:
-                counts["gps"] += 1
-                lla = geodesy.ned_to_geodetic(smp.gps[0], self.s_origin)
-                if self.o_nav_mode == "gps":
-                    queue.append((t, GPS, len(queue), geodesy.geodetic_to_ned(lla, self.o_origin)[:2]))
-            if smp.dvl is not None:
-                counts["dvl"] += 1
-                v, _, valid = smp.dvl
-                if valid:
-                    queue.append((t, DVL, len(queue), frames.flu_to_frd(frames.frd_to_flu(v)) if ref
-                                  else np.array(rt_body(v.tolist()))))
-            z = pressure.depth_from_pressure(pressure.pressure_from_depth(smp.depth[0], self.s_press), self.o_press)
-            queue.append((t, DEPTH, len(queue), z))
-            euler, omega = smp.imu[0], smp.imu[1]
-            if ref:
-                euler_w = frames.enu_quat_to_ned_euler(frames.ned_euler_to_enu_quat(euler))
-                omega_w = frames.flu_to_frd(frames.frd_to_flu(omega))
-            else:
-                euler_w = np.array(rt_euler(*euler.tolist()))
-                omega_w = np.array(rt_body(omega.tolist()))
-            queue.append((t, IMU, len(queue), (euler_w, omega_w)))
-            # 3. observer batch of IMU k
-            batch, queue = lockstep_batch(queue)
-            for tm, order, _, val in batch:
-                if order == DEPTH:
-                    if state is None:
-                        if math.isfinite(val):
-                            first_depth = val
-                        continue
-                    state = est.depth(state, tm, val)
-                elif order == IMU:
-                    if state is None:
-                        if not np.all(np.isfinite(val[0])):
-                            continue
-                        state = est.initial(t=tm, eta=np.array([0.0, 0.0, first_depth, *val[0]]))
-                    state = est.imu(state, tm, val[0], val[1])
-                elif state is not None:
-                    state = est.dvl(state, tm, val) if order == DVL else est.gps(state, tm, val)
-            queue = [(e[0], e[1], i, e[3]) for i, e in enumerate(queue)]
-            eta, nu, pose, _ = est.output(state)
-            nav_ns = int(round(state.t * 1e9))
+            # 2. sensors, 3. the observer's batch of IMU k
+            self._sense(k * T_ns, xw, rs)
+            eta, nu, pose = self._estimate(rs)
+            nav_ns = int(round(rs.state.t * 1e9))
             nav_raw[k, :6], nav_raw[k, 6:], cov_raw[k] = eta, nu, pose
-            if ref:
-                xn = np.concatenate(wire_eta_nu(eta, nu))
-                navcov[k] = frames.pose_covariance_enu_to_ned(frames.pose_covariance_ned_to_enu(pose))
-            else:
-                xn = np.array(rt_x(eta.tolist() + nu.tolist()))
-                navcov[k] = frames.pose_covariance_round_trip(pose)
+            xn, navcov[k] = self._wire_nav(eta, nu, pose)
             nav[k] = xn
             t_nav[k] = nav_ns / 1e9
-            stamp = nav_ns / 1e9
-            # 4. controllers on nav k
-            dt = cstep.period_dt(prev_stamp[L.HEADING_CONTROLLER], stamp, self.periods[L.HEADING_CONTROLLER])
-            prev_stamp[L.HEADING_CONTROLLER] = stamp
-            rud, h_sp = cstep.heading_command(fin_h, h_sp, xn, dt, cstep.water_speed(self.h_surge, rpm_prev, dt))
-            rud = float(rud)
-            mode_h = internals.HEADING_MODES["tracking" if h_has else "none"]
-            rows["heading"].append(internals.pack("heading", internals.attitude_values(
-                fin_h, stamp, h_sp, xn, rud, mode_h)))
-            dt = cstep.period_dt(prev_stamp[L.PITCH_CONTROLLER], stamp, self.periods[L.PITCH_CONTROLLER])
-            prev_stamp[L.PITCH_CONTROLLER] = stamp
-            ele = float(cstep.pitch_command(self.p_ctrl, p_mode, p_sp, xn, dt,
-                                            cstep.water_speed(self.p_surge, rpm_prev, dt)))
-            if p_mode is None:
-                pv = {"stamp_s": stamp, "mode": internals.PITCH_MODES[None], "command": ele,
-                      **internals.law_values(self.p_ctrl.pitch.law)}
-            else:
-                pv = internals.pitch_values(self.p_ctrl, stamp, p_mode, p_sp, xn, ele)
-            rows["pitch"].append(internals.pack("pitch", pv))
-            dt = cstep.period_dt(prev_stamp[L.SPEED_CONTROLLER], stamp, self.periods[L.SPEED_CONTROLLER])
-            prev_stamp[L.SPEED_CONTROLLER] = stamp
-            rpm = float(self.v_ctrl.update(xn, v_sp, dt))
-            rows["speed"].append(internals.pack("speed", internals.speed_values(self.v_ctrl, stamp, v_sp, xn, rpm)))
-            cmd = (rud, ele, rpm)
+            # 4. controllers on nav k; their commands reach the observer and the simulator
+            cmd = self._control(rs, xn, nav_ns / 1e9)
             acts[k] = cmd
-            rpm_prev = rpm
-            # commands k reach the observer (at the estimate's time) and the simulator
-            for i, c in enumerate(cmd):
-                args = [None, None, None]
-                args[i] = c
-                state = est.command(state, state.t, *args)
             if k == self.end_step:
                 break
             step_period(k, np.array([self.sim.saturate(i, c)[0] for i, c in enumerate(cmd)]))
         t_truth = np.arange(n) * T_ns / 1e9
         counts = {topics.TRUTH_ODOMETRY: n, topics.SENSOR_IMU: n, topics.SENSOR_DEPTH: n,
-                  topics.SENSOR_DVL: counts["dvl"], topics.SENSOR_GPS: counts["gps"], topics.NAV_ODOMETRY: n,
+                  topics.SENSOR_DVL: rs.counts["dvl"], topics.SENSOR_GPS: rs.counts["gps"], topics.NAV_ODOMETRY: n,
                   **{a: n for a in topics.ACTUATOR_TOPICS}, **{c: n for c in topics.CONTROL_STATE_TOPICS},
-                  **{s: len(v) for s, v in sps.items()}, "/clock": n}
-        return TwinSeries(t_truth, truth, t_nav, nav, navcov, t_truth.copy(), acts, rows, truth_raw, nav_raw,
-                          cov_raw, sps, counts)
+                  **{s: len(v) for s, v in rs.sps.items()}, "/clock": n}
+        return TwinSeries(t_truth, truth, t_nav, nav, navcov, t_truth.copy(), acts, rs.rows, truth_raw, nav_raw,
+                          cov_raw, rs.sps, counts)
+
+    def _setpoints(self, k: int, rs: "_RunState") -> None:
+        """The setpoint events of period k (logged at t_{k-1}), applied before nav k."""
+        T_ns = self.period_ns
+        for e in self.events.get(k, ()):
+            rs.sps[e.topic].append((max(0, k - 1) * T_ns / 1e9, float(e.value)))
+            if e.topic == topics.SETPOINT_HEADING:
+                if setpoints.check(e.topic, e.value, self.vh) is None:
+                    rs.h_sp, rs.h_has = cstep.heading_setpoint(e.value), True
+            elif e.topic in (topics.SETPOINT_DEPTH, topics.SETPOINT_PITCH):
+                if setpoints.check(e.topic, e.value, self.vp) is None:
+                    mode = "depth" if e.topic == topics.SETPOINT_DEPTH else "pitch"
+                    rs.p_mode, rs.p_sp = cstep.pitch_setpoint(self.p_ctrl, rs.p_mode, mode, e.value)
+            elif setpoints.check(e.topic, e.value, self.vv) is None:
+                rs.v_sp = float(e.value)
+
+    def _wire_state(self, x) -> np.ndarray:
+        """x (12,) NED/FRD after the ENU/FLU round trip of the truth message."""
+        if self.reference:
+            eta_w, nu_w = wire_eta_nu(x[:6], x[6:])
+            return np.concatenate([eta_w, nu_w])
+        return np.array(frames.eta_nu_round_trip_floats(x.tolist()))
+
+    def _wire_nav(self, eta, nu, pose) -> tuple[np.ndarray, np.ndarray]:
+        """The estimate and its pose covariance after the round trip of nav/odometry."""
+        if self.reference:
+            xn = np.concatenate(wire_eta_nu(eta, nu))
+            return xn, frames.pose_covariance_enu_to_ned(frames.pose_covariance_ned_to_enu(pose))
+        return (np.array(frames.eta_nu_round_trip_floats(eta.tolist() + nu.tolist())),
+                frames.pose_covariance_round_trip(pose))
+
+    def _sense(self, t_ns: int, xw, rs: "_RunState") -> None:
+        """The sensor suite on truth k; its messages, converted as on the wire, queued for the
+        observer (GPS through geodetic, depth through pressure, IMU and DVL through ENU/FLU)."""
+        ref = self.reference
+        smp = self.suite.step(t_ns, xw)
+        t = t_ns / 1e9
+        queue = rs.queue
+        if smp.gps is not None:
+            rs.counts["gps"] += 1
+            lla = geodesy.ned_to_geodetic(smp.gps[0], self.s_origin)
+            if self.o_nav_mode == "gps":
+                queue.append((t, GPS, len(queue), geodesy.geodetic_to_ned(lla, self.o_origin)[:2]))
+        if smp.dvl is not None:
+            rs.counts["dvl"] += 1
+            v, _, valid = smp.dvl
+            if valid:
+                queue.append((t, DVL, len(queue), frames.flu_to_frd(frames.frd_to_flu(v)) if ref
+                              else np.array(frames.body_round_trip_floats(v.tolist()))))
+        z = pressure.depth_from_pressure(pressure.pressure_from_depth(smp.depth[0], self.s_press), self.o_press)
+        queue.append((t, DEPTH, len(queue), z))
+        euler, omega = smp.imu[0], smp.imu[1]
+        if ref:
+            euler_w = frames.enu_quat_to_ned_euler(frames.ned_euler_to_enu_quat(euler))
+            omega_w = frames.flu_to_frd(frames.frd_to_flu(omega))
+        else:
+            euler_w = np.array(frames.euler_round_trip_floats(*euler.tolist()))
+            omega_w = np.array(frames.body_round_trip_floats(omega.tolist()))
+        queue.append((t, IMU, len(queue), (euler_w, omega_w)))
+
+    def _estimate(self, rs: "_RunState"):
+        """The observer's batch of IMU k in lockstep order; its output (eta, nu, pose covariance)."""
+        est = self.est
+        batch, queue = lockstep_batch(rs.queue)
+        state = rs.state
+        for tm, order, _, val in batch:
+            if order == DEPTH:
+                if state is None:
+                    if math.isfinite(val):
+                        rs.first_depth = val
+                    continue
+                state = est.depth(state, tm, val)
+            elif order == IMU:
+                if state is None:
+                    if not np.all(np.isfinite(val[0])):
+                        continue
+                    state = est.initial(t=tm, eta=np.array([0.0, 0.0, rs.first_depth, *val[0]]))
+                state = est.imu(state, tm, val[0], val[1])
+            elif state is not None:
+                state = est.dvl(state, tm, val) if order == DVL else est.gps(state, tm, val)
+        rs.state = state
+        rs.queue = [(e[0], e[1], i, e[3]) for i, e in enumerate(queue)]
+        eta, nu, pose, _ = est.output(state)
+        return eta, nu, pose
+
+    def _control(self, rs: "_RunState", xn, stamp: float) -> tuple[float, float, float]:
+        """The three controllers on nav k (internals rows as on control/<axis>/state); commands
+        k applied to the observer at the estimate's time."""
+        prev, periods = rs.prev_stamp, self.periods
+        dt = cstep.period_dt(prev[L.HEADING_CONTROLLER], stamp, periods[L.HEADING_CONTROLLER])
+        prev[L.HEADING_CONTROLLER] = stamp
+        rud, rs.h_sp = cstep.heading_command(self.h_ctrl, rs.h_sp, xn, dt,
+                                             cstep.water_speed(self.h_surge, rs.rpm_prev, dt))
+        rud = float(rud)
+        mode_h = internals.HEADING_MODES["tracking" if rs.h_has else "none"]
+        rs.rows["heading"].append(internals.pack("heading", internals.attitude_values(
+            self.h_ctrl, stamp, rs.h_sp, xn, rud, mode_h)))
+        dt = cstep.period_dt(prev[L.PITCH_CONTROLLER], stamp, periods[L.PITCH_CONTROLLER])
+        prev[L.PITCH_CONTROLLER] = stamp
+        ele = float(cstep.pitch_command(self.p_ctrl, rs.p_mode, rs.p_sp, xn, dt,
+                                        cstep.water_speed(self.p_surge, rs.rpm_prev, dt)))
+        if rs.p_mode is None:
+            pv = {"stamp_s": stamp, "mode": internals.PITCH_MODES[None], "command": ele,
+                  **internals.law_values(self.p_ctrl.pitch.law)}
+        else:
+            pv = internals.pitch_values(self.p_ctrl, stamp, rs.p_mode, rs.p_sp, xn, ele)
+        rs.rows["pitch"].append(internals.pack("pitch", pv))
+        dt = cstep.period_dt(prev[L.SPEED_CONTROLLER], stamp, periods[L.SPEED_CONTROLLER])
+        prev[L.SPEED_CONTROLLER] = stamp
+        rpm = float(self.v_ctrl.update(xn, rs.v_sp, dt))
+        rs.rows["speed"].append(internals.pack("speed", internals.speed_values(self.v_ctrl, stamp, rs.v_sp, xn, rpm)))
+        cmd = (rud, ele, rpm)
+        rs.rpm_prev = rpm
+        state = rs.state
+        for i, c in enumerate(cmd):
+            args = [None, None, None]
+            args[i] = c
+            state = self.est.command(state, state.t, *args)
+        rs.state = state
+        return cmd
+
+
+class _RunState:
+    """What one run of the twin carries from period to period: the observer's queue and state,
+    the controllers' setpoints and previous stamps, the recorded setpoints and internals rows."""
+
+    def __init__(self, periods: dict):
+        self.queue: list = []
+        self.state = None
+        self.first_depth = 0.0
+        self.h_sp, self.h_has = None, False
+        self.p_mode, self.p_sp = None, 0.0
+        self.v_sp = 0.0
+        self.prev_stamp = {k: None for k in periods}
+        self.rpm_prev = None
+        self.counts = {"gps": 0, "dvl": 0}
+        self.sps: dict = {t: [] for t in topics.SETPOINT_TOPICS}
+        self.rows: dict = {"heading": [], "pitch": [], "speed": []}
