@@ -22,6 +22,7 @@ lauv_heading_controller:
       zeta: 1.0
       rate_max_deg_s: 13.0
       accel_max_deg_s2: 6.0
+      governor_bandwidth: 3.0  # 1/s, rudder saturated along the turn: no spin-up, x_d rate pulled to r (0 = off)
     smc:
       lam: 1.0
       lam_i: 0.2

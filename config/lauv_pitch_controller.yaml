@@ -18,6 +18,7 @@ lauv_pitch_controller:
       zeta: 1.0
       rate_max_deg_s: 10.0
       accel_max_deg_s2: 20.0
+      governor_bandwidth: 0.0  # 1/s, saturation governor of the reference (core/reference.py), off for pitch
     smc:
       lam: 1.0
       lam_i: 0.2

@@ -24,7 +24,16 @@ model's Nomoto constants are K = 1.0 (rad/s per rad) and T = T1 + T2 - T3 = 0.66
   fin step accel_max / |b| (2.3 deg), which bounds the rudder total variation a turn adds;
 - omega = 1.5 rad/s, zeta = 1: no overshoot of x_d; the linear tail below
   2 zeta rate_max / omega = 17 deg closes with the double pole at -omega, so x_d itself
-  reaches 2 % of a 90 deg step about 8.7 s after it.
+  reaches 2 % of a 90 deg step about 8.7 s after it;
+- governor_bandwidth = 2 zeta omega = 3 1/s (reference.py): these limits hold at the design
+  speed, but the full-rudder turn rate falls roughly as u^2 (at 1.0 m/s through the water the
+  nominal plant turns at most 12.4 deg/s, at 0.88 m/s 9.7 deg/s, below rate_max), and a
+  horizontal current moves the speed through the water away from the speed over ground that
+  the speed loop holds. While the rudder saturates along the turn the reference stops
+  spinning up and its rate is pulled to the measured yaw rate at the filter's own rate-loop
+  bandwidth 2 zeta omega, so x_d stays within |x_d_dot - r| / (2 zeta omega) of where it was at
+  the onset instead of running away; the same element for every law.
+The pitch reference keeps the plain filter (governor_bandwidth 0).
 PID: tuned so its nominal 90 deg heading settling time is within 10 % of SMC's (tests).
 """
 from __future__ import annotations
@@ -37,10 +46,10 @@ from .reference import ReferenceGains
 
 
 def default_heading_gains() -> AxisGains:
-    """Heading gains: reference 13 deg/s, 6 deg/s^2 from the turn authority (module doc)."""
+    """Heading gains: reference 13 deg/s, 6 deg/s^2 from the turn authority, saturation governor (module doc)."""
     return AxisGains(
         reference=ReferenceGains(omega=1.5, zeta=1.0, rate_max=math.radians(13.0),
-                                 accel_max=math.radians(6.0)),
+                                 accel_max=math.radians(6.0), governor_bandwidth=3.0),
         laws={"pid": PidGains(kp_angle=0.8, ki_angle=0.0, kp_rate=3.0, ki_rate=2.0)},
     )
 
