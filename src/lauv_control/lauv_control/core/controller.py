@@ -3,10 +3,9 @@
 - ``AttitudeController(axis, gains, params, law)``: ``update(x, setpoint_rad, dt) -> fin``;
   the setpoint (heading: any real, wrapped) goes through the reference filter, whose output
   the law (one of ``law_names()``) tracks; the filter's saturation governor gets the measured
-  rate and, if the previous command was at the fin limit, the direction sgn(b * fin) in which
-  it accelerates the axis (b: the fin effectiveness of the law's nominal model), the same for
-  every law. ``set_law(name)`` switches at run time (the new law
-  starts from a reset state; the reference continues).
+  rate and the previous command's fin use sgn(b) fin / fin_max (b: the fin effectiveness of the
+  law's nominal model, fin_max: the law's fin limit), the same for every law. ``set_law(name)``
+  switches at run time (the new law starts from a reset state; the reference continues).
 - ``PitchDepthController``: mode ``"depth"`` (depth setpoint, m, -> DepthLoop -> pitch
   reference limited to +/-15 deg) or ``"pitch"`` (direct pitch setpoint, rad); same laws.
 ``AxisGains`` bundles every registered law's gains for one axis, so switching laws needs no reload.
@@ -73,7 +72,7 @@ class AttitudeController:
         self.filter = ReferenceFilter(gains.reference, angle=(axis == HEADING))
         self.law = make_law(law, axis, gains, params)
         self.ref = RefSample(0.0)
-        self.push = 0.0     # sgn(b * fin) of the last command if at the fin limit, else 0
+        self.fin_use = 0.0  # sgn(b) fin / fin_max of the last command (reference governor)
 
     @property
     def law_name(self) -> str:
@@ -89,7 +88,7 @@ class AttitudeController:
         """Forget the reference (restarts from the measured angle) and the law state."""
         self.filter = ReferenceFilter(self.gains.reference, angle=(self.axis == HEADING))
         self.law.reset()
-        self.push = 0.0
+        self.fin_use = 0.0
 
     def set_water_speed(self, u_mps) -> None:
         """Surge speed through the water (m/s, from speed.SurgeModel) for the model; None = measured."""
@@ -100,13 +99,11 @@ class AttitudeController:
             i = X_PSI if self.axis == HEADING else X_THETA
             self.filter.reset(float(x[i]))
         m = self.law.model
-        self.ref = self.filter.update(setpoint, dt, m.rate(x), self.push)
+        self.ref = self.filter.update(setpoint, dt, m.rate(x), self.fin_use)
         cmd = self.law.update(x, self.ref, dt)
-        self.push = 0.0
         fin_max = getattr(self.law.gains, "fin_max", None)
-        if fin_max is not None and abs(cmd) >= fin_max:
-            b = m.accel(x)[1]
-            self.push = 1.0 if b * cmd > 0.0 else -1.0 if b * cmd < 0.0 else 0.0
+        if fin_max and self.filter.gains.governor_bandwidth > 0.0:
+            self.fin_use = (1.0 if m.accel(x)[1] > 0.0 else -1.0) * cmd / fin_max
         return cmd
 
 

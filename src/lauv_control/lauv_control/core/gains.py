@@ -25,14 +25,15 @@ model's Nomoto constants are K = 1.0 (rad/s per rad) and T = T1 + T2 - T3 = 0.66
 - omega = 1.5 rad/s, zeta = 1: no overshoot of x_d; the linear tail below
   2 zeta rate_max / omega = 17 deg closes with the double pole at -omega, so x_d itself
   reaches 2 % of a 90 deg step about 8.7 s after it;
-- governor_bandwidth = 2 zeta omega = 3 1/s (reference.py): these limits hold at the design
+- governor_bandwidth g = 2 zeta omega = 3 1/s (reference.py): these limits hold at the design
   speed, but the full-rudder turn rate falls roughly as u^2 (at 1.0 m/s through the water the
-  nominal plant turns at most 12.4 deg/s, at 0.88 m/s 9.7 deg/s, below rate_max), and a
+  nominal plant turns at most 12.4 deg/s, at 0.88 m/s 9.7 deg/s, both below rate_max), and a
   horizontal current moves the speed through the water away from the speed over ground that
-  the speed loop holds. While the rudder saturates along the turn the reference stops
-  spinning up and its rate is pulled to the measured yaw rate at the filter's own rate-loop
-  bandwidth 2 zeta omega, so x_d stays within |x_d_dot - r| / (2 zeta omega) of where it was at
-  the onset instead of running away; the same element for every law.
+  the speed loop holds. While the rudder is at its limit along the turn the governor stops the
+  reference's spin-up within 1/g = 0.33 s and pulls its rate to the measured yaw rate with the
+  filter's own rate-loop bandwidth 2 zeta omega; the cap moves at the jerk g accel_max
+  = 18 deg/s^3, i.e. at most 0.36 deg/s^2 per 50 Hz period, a fin change of
+  0.36 / |b| deg (0.14 deg at 1.2 m/s) in the equivalent control; the same for every law.
 The pitch reference keeps the plain filter (governor_bandwidth 0).
 PID: tuned so its nominal 90 deg heading settling time is within 10 % of SMC's (tests).
 """

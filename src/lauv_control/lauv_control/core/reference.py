@@ -10,27 +10,32 @@ It shapes setpoint steps into a smooth (x_d, x_d_dot, x_d_ddot) that the laws tr
 heading rate is limited to at most 30 deg/s (PARAMETERS.md; the default limits are derived
 from what the rudder can turn at 1.2 m/s, gains.py).
 
-Saturation governor (``governor_bandwidth`` = g > 0; a reference governor in the sense of
-Fossen 2021 sec. 12.1, saturating elements driven by the actuator state): the fin authority
-scales with the square of the speed through the water, so a reference whose limits hold at
-the design speed asks a slower vehicle (or a weaker plant) for a turn it cannot make; x_d
-would then run away from the vehicle and the laws would track a trajectory that no fin
-angle can follow. The owner passes, with each update, the measured rate y_dot and
-``push`` = sgn(b * fin) of the previous command if the fin was at its limit (0 otherwise;
-b = the fin effectiveness of the rate equation): the direction in which the saturated fin
-accelerates the axis. While the fin is saturated pushing along the reference's motion
-(push = sgn(x_d_dot) = sigma), the reference may not spin up and its rate is pulled
-towards the measured one:
-    a_g     = clip(g (y_dot - x_d_dot), +/-accel_max)
-    sigma x_d_ddot = min(sigma a_nom, 0, sigma a_g)
-otherwise x_d_ddot = a_nom. So while saturated, |x_d_dot| does not grow, and if it exceeds
-|y_dot| it decays towards it as a first-order lag of time constant 1/g (as fast as
-accel_max allows): the lead of x_d over the measured angle stays bounded by its value at
-the onset plus |x_d_dot - y_dot| / g at the onset (for a slowly varying y_dot), instead of
-growing as the integral of the rate deficit. Deceleration (sigma a_nom < 0) is never held
-back, so the approach to the setpoint and the absence of overshoot of x_d are those of the
-plain filter. Off the limit the filter is the plain one: a vehicle that can follow never
-sees the governor. Explicit state (x_d, x_d_dot); ``update`` returns a RefSample.
+Saturation governor (``governor_bandwidth`` g > 0, 0 = off; a reference model with a
+saturating element driven by the actuator, Fossen 2021 ch. 12): limits chosen for the design
+speed ask a slower vehicle or a weaker plant (the fin authority scales with the square of the
+speed through the water) for a turn it cannot make; x_d would then run away from the vehicle
+and every law would track a trajectory that no fin angle can follow. The owner passes with
+each update the measured rate y_dot and the fin use of the previous command,
+``fin_use`` = sgn(b) fin / fin_max in [-1, 1] (b: the fin effectiveness of the rate equation,
+so fin_use = +1 is the full fin accelerating the axis positively). With sigma = sgn(x_d_dot),
+the filter keeps a spin-up cap c (rad/s^2, along sigma) and moves it at the bounded jerk
+j = g accel_max:
+    fin at its limit along the motion (sigma fin_use >= 1):  c <- max(min(0, sigma a_g), c - j dt)
+    otherwise:                                              c <- min(accel_max, c + j dt)
+    a_g = clip(g (y_dot - x_d_dot), +/-accel_max),   x_d_ddot = sigma min(sigma a_nom, c)
+So within 1/g s of the fin reaching its limit the reference stops spinning up, and from
+then on while the fin stays there its rate is pulled down to the measured one as a first-order
+lag of time constant 1/g: the lead of x_d over the vehicle stays of the order of what it was
+at the onset plus |x_d_dot - y_dot| / g, instead of growing as the integral of the rate
+deficit. The fin then stays at its limit while the vehicle turns as fast as it can (the turn
+is as fast as without the governor). Every change of c is a ramp, never a step: the
+equivalent control of a law that feeds x_d_ddot forward (a fin step x_d_ddot / b otherwise)
+stays continuous, so the fin does not cycle between its limit and the value one step lower.
+Deceleration (sigma a_nom < c) is never held back, so the approach to the setpoint and
+the absence of overshoot of x_d are those of the plain filter; with c = accel_max (the fin
+inside its limit for accel_max / j s) the filter is the plain one, and a vehicle that can
+follow never meets the governor. Explicit state (x_d, x_d_dot, c); ``update`` returns a
+RefSample.
 """
 from __future__ import annotations
 
@@ -54,7 +59,7 @@ class ReferenceGains:
     zeta: float = 1.0                           # -, damping ratio
     rate_max: float = math.radians(10.0)        # rad/s, reference rate limit
     accel_max: float = math.radians(5.0)        # rad/s^2, reference acceleration limit
-    governor_bandwidth: float = 0.0             # 1/s, pull of x_d_dot to the measured rate while the fin saturates (0 = off)
+    governor_bandwidth: float = 0.0             # 1/s, saturation governor g (0 = off)
 
     def __post_init__(self):
         check_finite(self)
@@ -72,7 +77,8 @@ class ReferenceFilter:
         self.angle = angle
         self.x = None       # rad, filtered reference (None until reset)
         self.v = 0.0        # rad/s
-        self.held = False   # the governor held the reference back in the last update
+        self.spin_cap = gains.accel_max   # rad/s^2, governor cap c on the spin-up acceleration
+        self.held = False   # the cap limited the last update's acceleration
 
     @property
     def initialised(self) -> bool:
@@ -82,13 +88,14 @@ class ReferenceFilter:
         """Start from ``value`` (usually the measured angle) with ``rate``."""
         self.x = wrap_angle(value) if self.angle else float(value)
         self.v = clip(float(rate), self.gains.rate_max)
+        self.spin_cap = self.gains.accel_max
         self.held = False
 
-    def update(self, setpoint: float, dt: float, rate: float | None = None, push: float = 0.0) -> RefSample:
+    def update(self, setpoint: float, dt: float, rate: float | None = None, fin_use: float = 0.0) -> RefSample:
         """Advance by dt (s) toward ``setpoint``; returns the new (value, rate, accel).
 
-        ``rate``: the measured rate (rad/s) and ``push``: sgn(b * fin) of the previous command
-        if it was at the fin limit, else 0 (module doc); the governor acts only with both."""
+        ``rate``: the measured rate (rad/s), ``fin_use``: sgn(b) fin / fin_max of the previous
+        command (module doc); without ``rate`` (or with g = 0) the plain filter."""
         g = self.gains
         if self.x is None:
             self.reset(setpoint)
@@ -98,12 +105,19 @@ class ReferenceFilter:
         v_cmd = clip(g.omega / (2.0 * g.zeta) * e, g.rate_max)
         a = clip(2.0 * g.zeta * g.omega * (v_cmd - self.v), g.accel_max)
         self.held = False
-        if g.governor_bandwidth > 0.0 and rate is not None and push != 0.0 and push * self.v > 0.0:
+        if g.governor_bandwidth > 0.0 and rate is not None and self.v != 0.0:
             sigma = 1.0 if self.v > 0.0 else -1.0
-            a_g = clip(g.governor_bandwidth * (float(rate) - self.v), g.accel_max)
-            a_held = sigma * min(sigma * a, 0.0, sigma * a_g)
-            self.held = a_held != a
-            a = a_held
+            jerk_dt = g.governor_bandwidth * g.accel_max * dt
+            if sigma * float(fin_use) >= 1.0 - 1e-9:
+                a_g = clip(g.governor_bandwidth * (float(rate) - self.v), g.accel_max)
+                self.spin_cap = max(min(0.0, sigma * a_g), self.spin_cap - jerk_dt)
+            else:
+                self.spin_cap = min(g.accel_max, self.spin_cap + jerk_dt)
+            if sigma * a > self.spin_cap:
+                a = sigma * self.spin_cap
+                self.held = True
+        else:
+            self.spin_cap = g.accel_max
         self.v = clip(self.v + a * dt, g.rate_max)
         x = self.x + self.v * dt
         self.x = wrap_angle(x) if self.angle else x
