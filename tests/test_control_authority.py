@@ -6,7 +6,8 @@
    the nominal reduced model (steady state at zero rate and angle held, full fin).
 2. Heading reference filter derived from the turn authority: a 90 deg step settles (2 %) in
    <= 9 s nominal and <= 11 s under condition 4, overshoot <= 2 %, rudder total variation
-   <= 1.5 x the PID's in the same run.
+   <= 1.5 x the PID's in the same run; also on the two +/-20 % plants of the Monte Carlo seeds
+   1-10 that turn slowest at full rudder (with their Monte Carlo current direction).
 
 Condition 4 is the one of the shipped ``*_all`` scenarios (config/scenarios, realised by
 lauv_bringup.core.scenario.condition_parameters): plant coefficients perturbed by
@@ -22,6 +23,7 @@ import pytest
 from scipy.optimize import brentq, fsolve
 
 from lauv_bringup.core.scenario import list_scenarios
+from lauv_bringup.montecarlo import draw_current_direction
 from lauv_control.core import closedloop as CL
 from lauv_control.core import metrics as M
 from lauv_control.core.common import AxisModel, adapt_disturbance
@@ -181,9 +183,14 @@ def _cond4():
     return sc.conditions, sc.seed
 
 
-def _env4():
+def _env4(mc_seed: int | None = None):
+    """(plant, env) of condition 4: the scenario's seed, or, with ``mc_seed`` i, the Monte Carlo
+    draw of seed i (plant from seed i, current direction ``draw_current_direction(i)``)."""
     c, seed = _cond4()
-    vc = current_ned(c.current_speed_m_s, R(c.current_direction_deg))
+    direction = c.current_direction_deg
+    if mc_seed is not None:
+        seed, direction = mc_seed, draw_current_direction(mc_seed)
+    vc = current_ned(c.current_speed_m_s, R(direction))
     amp, period = c.disturbance_n_m, c.disturbance_period_s
 
     def env(t):
@@ -192,16 +199,28 @@ def _env4():
     return perturb(P, c.uncertainty, np.random.default_rng(seed)), env
 
 
+def weakest_turn_seeds(n: int = 2, seeds=range(1, 11)) -> list:
+    """The ``n`` Monte Carlo seeds whose +/-20 % plant has the lowest full-rudder turn rate
+    at 1.2 m/s (the worst cases for a turn at the reference's rate limit)."""
+    c, _ = _cond4()
+    rate = {i: abs(steady_turn(FIN, perturb(P, c.uncertainty, np.random.default_rng(i)))[1]) for i in seeds}
+    return sorted(seeds, key=rate.get)[:n]
+
+
 STEP = ((0.0, 0.0), (5.0, R(90.0)))
 _STEP: dict = {}
 
 
-def _step(law: str, cond: int):
-    key = (law, cond)
+def _step(law: str, cond, heading_gains=None):
+    """Metrics of the 90 deg step: cond 1 (nominal), 4 (the scenario's seed) or ("mc", i)."""
+    key = (law, cond, heading_gains)
     if key not in _STEP:
-        pp, env = (P, None) if cond == 1 else _env4()
+        if cond == 1:
+            pp, env = P, None
+        else:
+            pp, env = _env4(cond[1] if isinstance(cond, tuple) else None)
         cur = env(0.0).current_ned if env else None
-        res = CL.run(30.0, pp, P, law, heading=STEP, depth=((0.0, 2.0),), env=env,
+        res = CL.run(30.0, pp, P, law, heading=STEP, depth=((0.0, 2.0),), env=env, heading_gains=heading_gains,
                      state=CL.initial_state(pp, depth_m=2.0, current=cur))
         t, r, y = res.t, res.heading_sp, res.x[:, 5]
         _STEP[key] = dict(ts=M.settling_times(t, r, y, angle=True)[0],
@@ -219,5 +238,20 @@ def test_90_deg_step_settling_overshoot_and_rudder_activity(law, cond, ts_max):
           f"overshoot {m['os']:.2f} %, rudder TV {m['tv']:.4f} rad/s = {m['tv'] / pid['tv']:.2f} x PID, "
           f"saturated {m['sat']:.1f} %")
     assert m["ts"] <= ts_max
+    assert m["os"] <= 2.0
+    assert m["tv"] <= 1.5 * pid["tv"]
+
+
+@pytest.mark.parametrize("rank", [0, 1])
+@pytest.mark.parametrize("law", SM_LAWS)
+def test_90_deg_step_on_the_weakest_plants_of_the_monte_carlo(law, rank):
+    """Condition 4 with the two +/-20 % plants of seeds 1-10 that turn slowest at full rudder
+    (and their Monte Carlo current direction): settles in <= 11 s, overshoot <= 2 %, rudder TV
+    <= 1.5 x the PID's."""
+    seed = weakest_turn_seeds()[rank]
+    m, pid = _step(law, ("mc", seed)), _step("pid", ("mc", seed))
+    print(f"\n{law} condition 4 seed {seed}: 90 deg step settles in {m['ts']:.2f} s (PID {pid['ts']:.2f}), "
+          f"overshoot {m['os']:.2f} %, rudder TV {m['tv'] / pid['tv']:.2f} x PID, saturated {m['sat']:.1f} %")
+    assert m["ts"] <= 11.0
     assert m["os"] <= 2.0
     assert m["tv"] <= 1.5 * pid["tv"]

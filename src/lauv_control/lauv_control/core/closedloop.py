@@ -33,7 +33,8 @@ def schedule_value(schedule, t: float):
 
 @dataclass
 class Result:
-    """Samples at the control rate: t (K,), x (K, 12), cmd (K, 3), references (K,)."""
+    """Samples at the control rate: t (K,), x (K, 12), cmd (K, 3), references (K,), the heading
+    reference sample the law tracked (K, 3)."""
 
     t: np.ndarray
     x: np.ndarray
@@ -43,6 +44,7 @@ class Result:
     depth_sp: np.ndarray       # depth setpoint (depth mode) or NaN
     theta_ref: np.ndarray      # pitch reference fed to the pitch law
     surface: np.ndarray = field(default_factory=lambda: np.zeros(0))   # heading law surface s
+    heading_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # (K, 3) x_d, rate, accel
     laws: dict = field(default_factory=dict)   # "heading" / "pitch": the law objects at the end
 
 
@@ -94,6 +96,7 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
     D = np.full(K, np.nan)
     TH = np.zeros(K)
     S = np.zeros(K)
+    XD = np.zeros((K, 3))
     h = dt_control / substeps
     env_const = None if callable(env) else (env or Environment.calm())
     for k in range(K):
@@ -118,8 +121,9 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
         rpm_prev = rpm
         T[k], X[k], C[k], H[k], TH[k] = t, x, cmd, hs, pc.theta_ref
         S[k] = getattr(hc.law, "s", math.nan)
+        XD[k] = hc.ref.value, hc.ref.rate, hc.ref.accel
         if k == n:
             break
         envs = [env(t + i * h) for i in range(substeps)] if env_const is None else [env_const] * substeps
         state = plant.step_held(state, cmd, h, plant_params, envs)   # = plant.step per substep
-    return Result(T, X, C, H, P, D, TH, S, laws={"heading": hc.law, "pitch": pc.pitch.law})
+    return Result(T, X, C, H, P, D, TH, S, XD, laws={"heading": hc.law, "pitch": pc.pitch.law})
