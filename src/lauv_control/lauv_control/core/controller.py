@@ -2,8 +2,10 @@
 
 - ``AttitudeController(axis, gains, params, law)``: ``update(x, setpoint_rad, dt) -> fin``;
   the setpoint (heading: any real, wrapped) goes through the reference filter, whose output
-  the law (one of ``law_names()``) tracks. ``set_law(name)`` switches at run time (the new law
-  starts from a reset state; the reference continues).
+  the law (one of ``law_names()``) tracks; the filter's saturation governor gets the measured
+  rate and the previous command's fin use sgn(b) fin / fin_max (b: the fin effectiveness of the
+  law's nominal model, fin_max: the law's fin limit), the same for every law. ``set_law(name)``
+  switches at run time (the new law starts from a reset state; the reference continues).
 - ``PitchDepthController``: mode ``"depth"`` (depth setpoint, m, -> DepthLoop -> pitch
   reference limited to +/-15 deg) or ``"pitch"`` (direct pitch setpoint, rad); same laws.
 ``AxisGains`` bundles every registered law's gains for one axis, so switching laws needs no reload.
@@ -70,6 +72,7 @@ class AttitudeController:
         self.filter = ReferenceFilter(gains.reference, angle=(axis == HEADING))
         self.law = make_law(law, axis, gains, params)
         self.ref = RefSample(0.0)
+        self.fin_use = 0.0  # sgn(b) fin / fin_max of the last command (reference governor)
 
     @property
     def law_name(self) -> str:
@@ -85,6 +88,7 @@ class AttitudeController:
         """Forget the reference (restarts from the measured angle) and the law state."""
         self.filter = ReferenceFilter(self.gains.reference, angle=(self.axis == HEADING))
         self.law.reset()
+        self.fin_use = 0.0
 
     def set_water_speed(self, u_mps) -> None:
         """Surge speed through the water (m/s, from speed.SurgeModel) for the model; None = measured."""
@@ -94,8 +98,13 @@ class AttitudeController:
         if not self.filter.initialised:
             i = X_PSI if self.axis == HEADING else X_THETA
             self.filter.reset(float(x[i]))
-        self.ref = self.filter.update(setpoint, dt)
-        return self.law.update(x, self.ref, dt)
+        m = self.law.model
+        self.ref = self.filter.update(setpoint, dt, m.rate(x), self.fin_use)
+        cmd = self.law.update(x, self.ref, dt)
+        fin_max = getattr(self.law.gains, "fin_max", None)
+        if fin_max and self.filter.gains.governor_bandwidth > 0.0:
+            self.fin_use = (1.0 if m.accel(x)[1] > 0.0 else -1.0) * cmd / fin_max
+        return cmd
 
 
 class PitchDepthController:
