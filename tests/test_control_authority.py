@@ -1,5 +1,6 @@
-"""Issue 17, control: what the vehicle's fin authority allows, on the in-process closed loop
-(lauv_control.core.closedloop, plant core, TRUE-state feedback).
+"""Control: what the vehicle's fin authority allows, on the in-process closed loop
+(lauv_control.core.closedloop, plant core, TRUE-state feedback; the model figures from
+lauv_control.core.authority).
 
 1. Disturbance margin: a constant yaw (pitch) moment up to 90 % of the one that saturates the
    rudder (elevator) in steady state is held by every sliding-mode law; the moment comes from
@@ -20,15 +21,14 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq, fsolve
 
 from lauv_bringup.core.scenario import list_scenarios
 from lauv_bringup.montecarlo import draw_current_direction
 from lauv_control.core import closedloop as CL
+from lauv_control.core.authority import nomoto, saturating_moment, steady_turn, turn_rudder
 from lauv_control.core import metrics as M
 from lauv_control.core.common import AxisModel, adapt_disturbance
 from lauv_control.core.gains import default_heading_gains
-from lauv_dynamics.core import reduced
 from lauv_dynamics.core.current import current_ned
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.params import VehicleParams
@@ -38,62 +38,13 @@ pytestmark = pytest.mark.unit
 
 P = VehicleParams.default()
 FIN = P.fin_max_rad
-U = 1.2
 SM_LAWS = ("smc", "mss", "dsc")
 R = math.radians
 
 
 # --- model figures --------------------------------------------------------------------------
 
-def holding_moment(axis: str, fin: float, p=P, u: float = U) -> float:
-    """Constant moment (N m, FRD N or M) that ``fin`` (rad) balances in steady state with the
-    rate and the angle at zero: the force row of M acc = 0 fixes the sway/heave, the moment row
-    gives the moment (reduced model, nonlinear damping included)."""
-    if axis == "heading":
-        mass, acc = reduced.steering_mass(p), lambda v: reduced.steering_accel(v, 0.0, u, p)
-    else:
-        mass, acc = reduced.diving_mass(p), lambda w: reduced.diving_accel(w, 0.0, 0.0, u, p)
-
-    def forces(vel):
-        f, g = acc(vel)
-        return mass @ (f + g * fin)
-
-    vel = brentq(lambda v: forces(v)[0], -2.0, 2.0)
-    return float(-forces(vel)[1])
-
-
-def saturating_moment(axis: str) -> float:
-    """The holding moment of full fin in the direction where it is smaller (signed, N m)."""
-    return min((holding_moment(axis, s * FIN) for s in (1.0, -1.0)), key=abs)
-
-
-def steady_turn(rudder: float, p=P, u: float = U):
-    """(v m/s, r rad/s) of the steady turn with ``rudder`` (reduced steering model)."""
-    def res(z):
-        f, g = reduced.steering_accel(z[0], z[1], u, p)
-        return f + g * rudder
-    v, r = fsolve(res, [0.1 * np.sign(rudder), -0.3 * np.sign(rudder)])
-    return float(v), float(r)
-
-
-def turn_rudder(r: float, p=P, u: float = U) -> float:
-    """Rudder (rad) of the steady turn at yaw rate r (rad/s)."""
-    def res(z):
-        f, g = reduced.steering_accel(z[0], r, u, p)
-        return f + g * z[1]
-    return float(fsolve(res, [0.0, -r])[1])
-
-
-def nomoto(p=P, u: float = U):
-    """First-order Nomoto K (rad/s per rad) and T = T1 + T2 - T3 (s) of the linear model."""
-    A, B = reduced.steering_linear(p, u).A, reduced.steering_linear(p, u).B
-    a11, a12, a21, a22 = A[0, 0], A[0, 1], A[1, 0], A[1, 1]
-    den0 = a11 * a22 - a12 * a21
-    num0 = a21 * B[0] - a11 * B[1]
-    return num0 / den0, -(a11 + a22) / den0 - B[1] / num0
-
-
-def test_model_figures_of_the_issue():
+def test_model_figures():
     """Full rudder turns the nominal plant at 17.4 deg/s at 1.2 m/s; it holds ~3.9 N m of yaw."""
     _, r = steady_turn(FIN)
     assert abs(math.degrees(r)) == pytest.approx(17.4, abs=0.05)
