@@ -43,7 +43,7 @@ def test_source_commit_outside_a_checkout_is_none(tmp_path):
 
 
 @pytest.mark.unit
-def test_the_issue17_keys_have_columns_and_their_own_markdown_table(tmp_path):
+def test_the_tracking_keys_have_columns_and_their_own_markdown_table(tmp_path):
     """Tracking x_d, steady state from the first step and the step disturbance come from the report
     (docs/metrics.md), in the CSV row and under the block's table; rows without them are left out."""
     rep = {"scenario": "heading_moment_step", "law": "pid", "nav": "gps", "engine": "twin",
@@ -65,7 +65,7 @@ def test_the_issue17_keys_have_columns_and_their_own_markdown_table(tmp_path):
     assert "engine twin: the in-process twin" in text and "tests/test_twin_equivalence.py" in text
     extra = text.split("### heading: tracking x_d")[1].split("##")[0]
     assert "| heading_moment_step | pid | 0.25 | 0.75 | 0.5 | 0.125 | 4.5 | 2.25 | - |" in extra
-    assert "heading_nominal" not in extra               # no issue-17 key in that report
+    assert "heading_nominal" not in extra               # no tracking key in that report
     assert "| heading_moment_step | pid | 0.938 | - | - | - |" in text.split("### observer: NEES")[1]
     with open(cs) as f:
         got = list(csv.DictReader(f))

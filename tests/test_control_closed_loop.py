@@ -1,4 +1,4 @@
-"""Closed-loop must-shows of issue 4 on the plant core (lauv_dynamics.core.plant), true-state
+"""Closed-loop figures of the control laws on the plant core (lauv_dynamics.core.plant), true-state
 feedback, seeded: SMC, MSS, DSC (and the PID baseline) at 1.2 m/s.
 
 Conditions (docs/design.md): 1 nominal; 2 plant coefficients perturbed +/-20 % (uncertainty.perturb,

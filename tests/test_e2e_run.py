@@ -1,6 +1,6 @@
 """End to end: `lauv run` of the whole graph (seven node processes) on the short CI scenarios.
 
-- each law (observer in the loop) meets the nominal heading and depth limits of issue 4;
+- each law (observer in the loop) meets the nominal heading and depth limits;
 - a dead-reckoning run (no GPS fix ever) keeps its position error small;
 - the same scenario + law + seed twice gives identical report numbers (1e-9);
 - a node killed mid-run fails the run at once, one line naming it, nothing left running.

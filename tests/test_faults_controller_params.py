@@ -1,4 +1,4 @@
-"""faults: the controller start attacks of issue 20 (wrong type, not a number, a law given as a
+"""faults: the controller start attacks (wrong type, not a number, a law given as a
 number, out of range, a gain that is not a number): each one line naming the key, exit 2, no
 traceback (they were a 25-line rclpy traceback and exit 1)."""
 from __future__ import annotations

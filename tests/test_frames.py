@@ -1,4 +1,4 @@
-"""core.frames: known answers (issue 2), independent checks against scipy, property-based round
+"""core.frames: known answers, independent checks against scipy, property-based round
 trips over the whole attitude range away from the pitch singularity, and bad input."""
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """ros tier: lauv_simulator + lauv_sensors + lauv_observer as processes; nav/odometry tracks
-truth/odometry on a short submerged turning run (default noise): the issue-5 figures in
+truth/odometry on a short submerged turning run (default noise): the accuracy bounds in
 lockstep (deterministic, independent of machine load), loose figures free-running in real time.
 
 The test process plays the controllers: it publishes constant actuator commands (1.2 m/s rpm,
@@ -104,7 +104,7 @@ def test_nav_tracks_truth_free_running(processes, rclpy_context):
           f"{pitch:.3f} deg, depth RMS {depth:.3f} m, position drift RMS {pos:.2f} m (start offset "
           f"{offset:.2f} m), nav at {rate_hz:.1f} Hz of ROS time")
     # free-running real time: figures depend on the machine load (IMU messages lost while the
-    # observer is behind); the issue's figures are asserted in the lockstep test below, which
+    # observer is behind); the bounds are asserted in the lockstep test below, which
     # does not depend on load
     # (measured: idle machine yaw 0.11 deg, yaw rate 0.11-0.14 deg/s, pitch 0.05 deg RMS; load
     # average 9 on 2 cores yaw 0.21 deg, yaw rate 0.25 deg/s, pitch 0.31 deg; at load 11-14 the

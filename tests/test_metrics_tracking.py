@@ -1,4 +1,4 @@
-"""Issue 17 metrics, internals layout, scenario schema additions and sensor error terms, on
+"""The tracking and disturbance metrics, internals layout, scenario schema additions and sensor error terms, on
 synthetic series with hand-computed answers (docs/metrics.md)."""
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.unit
 DT = 0.02
 
 
-# ------------------------------------------------------------------ settling time (issue 19)
+# ------------------------------------------------------------------ settling time
 def _ramp_into_band(t_end: float, t_enter: float):
     """Step 0 -> 1 at t = 0; y = 0 (outside the 2 % band) until t_enter, then exactly 1."""
     t = np.arange(0.0, t_end + DT / 2, DT)
