@@ -52,13 +52,14 @@ lauv_observer:
                                     # so the current stays observable along the body x axis)
     surge_coupling: true            # surge model with the turn's Coriolis speed loss (m - Y_vdot) v r - (m - Z_wdot) w q
 
-    # nav/odometry covariance: heading, pitch, q, r and depth variances are PROPAGATED by the
-    # observer (linear error dynamics, grow while coasting); these 1-sigma floors are added.
+    # nav/odometry covariance: heading, roll, pitch, q, r and depth variances are PROPAGATED by the
+    # observer (linear error dynamics, grow while coasting; roll, pitch and depth plus the squared
+    # bias of their innovations, low-passed over steering_innovation_tau_s); these 1-sigma floors are added.
     heading_sigma_deg: 0.02
-    pitch_sigma_deg: 0.02           # also roll (roll: floor + AHRS noise + coast growth)
+    pitch_sigma_deg: 0.02           # also roll (roll: floor + propagated roll variance + coast growth)
     rate_sigma_deg_s: 0.02
     velocity_sigma_mps: 0.05        # u, v, w: this sigma plus the current-estimate variance
-    depth_sigma_m: 0.05
+    depth_sigma_m: 0.005            # floor; the pressure-sensor noise (depth_noise_m) is in the propagated variance
     # Measurement noise (R) of the covariance propagation; MUST equal the sensors node's.
     heading_noise_deg: 0.5          # deg, AHRS yaw
     pitch_noise_deg: 0.1            # deg, AHRS roll/pitch
@@ -70,18 +71,19 @@ lauv_observer:
     gps_gate_m: 25.0                # m: a fix further than this ...
     gps_chi2_gate: 13.82            # ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) is rejected
     gps_reset_count: 5              # consecutive mutually consistent rejected fixes that reset the position
-    dvl_sigma_mps: 0.02             # m/s per axis
+    dvl_sigma_mps: 0.01             # m/s per axis; MUST equal the sensors node's dvl_sigma_m_s
     model_velocity_sigma_mps: 0.05  # m/s, water-velocity error of the model + rpm (no DVL)
     model_velocity_tau_s: 20.0      # s, its correlation time
     current_random_walk: 0.002      # m/s/sqrt(s)
     current_max_mps: 3.0            # m/s
-    initial_position_sigma_m: 0.1   # m, 1-sigma of the INITIAL position, which is the NED origin (origin_lat/lon_deg):
-                                    # the launch point, where the simulator starts the vehicle (initial_north/east_m
+    initial_position_sigma_m: 0.01  # m, 1-sigma of the INITIAL position, which is the NED origin (origin_lat/lon_deg):
+                                    # the launch point, where the simulator starts the vehicle exactly (initial_north/east_m
                                     # 0). It is how well that point is known, not an unknown start: a prior much wider
                                     # than the real error gives the first fix after a dive a gain ~1 (the estimate jumps
                                     # to that fix's GPS noise). A start away from the origin needs a wider value here.
     initial_current_sigma_mps: 0.5  # m/s
-    attitude_sigma_rad: 0.005       # rad, heading error that inflates the dead-reckoning noise
+    attitude_sigma_rad: 0.005       # rad, heading error of the dead-reckoning noise when no propagated heading
+                                    # variance is given (the estimator gives its own, with 1/min|steering_poles|)
 
     # Bad data and sensor time-outs.
     imu_timeout_s: 0.5              # s: IMU older than this -> coast on the model

@@ -89,7 +89,7 @@ def _ref_correct_covariance(P, d, C, R, dt, used=None):
     return M @ P @ M.T + dt * dt * G @ R @ G.T
 
 
-def _ref_nav_predict(state, v, dt, p, over_ground):
+def _ref_nav_predict(state, v, dt, p, over_ground, heading_var, heading_tau_s):
     F = np.eye(4)
     if not over_ground:
         F[:2, 2:] = dt * np.eye(2)
@@ -97,7 +97,7 @@ def _ref_nav_predict(state, v, dt, p, over_ground):
     s[:2] = s[:2] + np.asarray(v, dtype=float) * dt
     speed = float(np.hypot(v[0], v[1]))
     q_vel = p.dvl_sigma_mps ** 2 * 0.2 if over_ground else p.model_velocity_sigma_mps ** 2 * p.model_velocity_tau_s
-    qp = (q_vel + (speed * p.attitude_sigma_rad) ** 2 * p.model_velocity_tau_s) * dt
+    qp = (q_vel + 2.0 * speed ** 2 * heading_var * heading_tau_s) * dt
     qc = p.current_random_walk ** 2 * dt
     P = F @ state.P @ F.T + np.diag([qp, qp, qc, qc])
     return s, 0.5 * (P + P.T)
@@ -117,19 +117,22 @@ class _ReferenceEstimator(Estimator):
         roll = rk4_step(self._roll_f, s.roll, dt)
         steer[2] = wrap_angle(steer[2])
         R = euler_to_rotation(phi, theta, s.steer[2])
+        Ps, Pd = self._covs(s)
+        hv = self.cfg.heading_sigma_rad ** 2 + Ps[2, 2]
+        tau = 1.0 / min(abs(v) for v in self.cfg.steering.poles)
         if s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s):
-            ns, nP = _ref_nav_predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, True)
+            ns, nP = _ref_nav_predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, True, hv, tau)
         else:
             v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
-            ns, nP = _ref_nav_predict(s.nav, v_w[:2], dt, self.cfg.navigation, False)
-        Ps, Pd = self._covs(s)
+            ns, nP = _ref_nav_predict(s.nav, v_w[:2], dt, self.cfg.navigation, False, hv, tau)
         Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p, self.cfg.steering.model_error_rel)
         q = np.zeros(len(steer))
         q[:2] = self.cfg.steering.model_noise_time_s * np.asarray(Fb) ** 2
         Ps = _ref_propagate(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt, q)
         Pd = _ref_propagate(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
+        Pr = _ref_propagate(self._roll_cov(s), self._roll_A, "roll", dt)
         return dc_replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
-                          roll=roll, nav=dc_replace(s.nav, s=ns, P=nP), P_steer=Ps, P_dive=Pd)
+                          roll=roll, nav=dc_replace(s.nav, s=ns, P=nP), P_steer=Ps, P_dive=Pd, P_roll=Pr)
 
 
 # ------------------------------------------------------------------ tests
@@ -235,7 +238,7 @@ def test_estimator_matches_the_array_reference_on_a_seeded_run(p):
             (sf, of), (sr, orf) = out
             for a, b in zip(of, orf):
                 _close(a, b)
-            for name in ("steer", "dive", "roll", "fins", "P_steer", "P_dive"):
+            for name in ("steer", "dive", "roll", "fins", "P_steer", "P_dive", "P_roll"):
                 _close(getattr(sf, name), getattr(sr, name))
             _close(sf.nav.P, sr.nav.P)
             assert sf.u == pytest.approx(sr.u, rel=RTOL, abs=ATOL) and sf.t == sr.t

@@ -68,6 +68,9 @@ class EstimatorState:
     e_filt: float = 0.0                     # rad, low-passed heading innovation (gain level)
     P_steer: np.ndarray | None = None       # error covariance of steer (None: initial)
     P_dive: np.ndarray | None = None        # error covariance of dive (None: initial)
+    P_roll: np.ndarray | None = None        # error covariance of roll (None: initial)
+    innov_filt: tuple = (0.0, 0.0, 0.0)     # rad, rad, m: low-passed roll, pitch, depth innovations
+    bias_var: tuple = (0.0, 0.0, 0.0)       # rad^2, rad^2, m^2: their squared bias beyond noise
     adapt: np.ndarray | None = None         # (2,) adapted relative errors (rudder effectiveness, yaw damping)
     sens: np.ndarray | None = None          # (n, 2) sensitivity d steer / d adapt
     P_adapt: np.ndarray | None = None       # (2, 2) covariance of adapt
@@ -108,10 +111,15 @@ class Estimator:
         m_roll = p.Ixx - p.K_pdot
         A = np.array([[0.0, 1.0, 0.0], [-p.z_g * p.W / m_roll, p.K_p / m_roll, 1.0], [0.0, 0.0, 0.0]])
         self._roll_L = smo.luenberger_gain(A, np.array([[1.0, 0.0, 0.0]]), self.cfg.roll_poles)[:, 0]
+        A.setflags(write=False)
+        self._roll_A = A            # the error dynamics of the roll covariance
         self._roll_L_floats = tuple(self._roll_L.tolist())
         self._design_cache: dict = {}
         self._guard_memo = None     # (arrays, their sums) of the last state ``_guard`` looked at
         c = self.cfg
+        # s, correlation time of the heading error in the dead-reckoning noise: the slowest
+        # time constant of the steering observer's error dynamics, 1 / min |pole|
+        self._heading_tau_s = 1.0 / min(abs(float(v)) for v in c.steering.poles)
         # measurement-noise covariances of the corrections (constant: the config is frozen)
         self._R_heading = np.array([[c.heading_noise_rad ** 2]])
         self._R_dive = np.diag([c.pitch_noise_rad ** 2, c.depth_noise_m ** 2])
@@ -216,19 +224,23 @@ class Estimator:
         # horizontal velocity for navigation
         R = euler_to_rotation(phi, theta, st0[2])
         dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
+        Ps, Pd = self._covs(s)
+        var_psi = self.cfg.heading_sigma_rad ** 2 + float(Ps[STEER_PSI, STEER_PSI])
         if dvl_ok:
-            nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
+            nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True,
+                                 heading_var=var_psi, heading_tau_s=self._heading_tau_s)
         else:
             v_w = R @ np.array([s.u, st0[0], dv0[0]])
-            nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
-        Ps, Pd = self._covs(s)
+            nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False,
+                                 heading_var=var_psi, heading_tau_s=self._heading_tau_s)
         Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
         Ps = smo.propagate_covariance_bounds(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering",
                                              dt, Fb, self.cfg.steering.model_noise_time_s)
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
+        Pr = smo.propagate_covariance(self._roll_cov(s), self._roll_A, "roll", dt)
         return replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
-                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd)
+                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd, P_roll=Pr)
 
     def _adapted_rel(self, s: EstimatorState) -> tuple:
         """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
@@ -244,6 +256,37 @@ class Estimator:
         Ps = s.P_steer if s.P_steer is not None else smo.initial_covariance("steering", len(s.steer))
         Pd = s.P_dive if s.P_dive is not None else smo.initial_covariance("diving", len(s.dive))
         return Ps, Pd
+
+    def _roll_cov(self, s: EstimatorState) -> np.ndarray:
+        """Error covariance (3, 3) of roll [phi, p, d] (rad, rad/s, rad/s^2); initial if None."""
+        return s.P_roll if s.P_roll is not None else smo.initial_covariance("roll", 3)
+
+    def _roll_correct_cov(self, P: np.ndarray, dt: float) -> np.ndarray:
+        """Roll error covariance after one AHRS roll sample: the fixed-gain injection
+        x <- x + dt L (phi_meas - phi), phi_meas = phi + n, var(n) = pitch_noise_rad^2, so
+        P <- M P M^T + dt^2 L L^T var(n), M = I - dt L C, C = [1, 0, 0]."""
+        L = self._roll_L
+        M = np.eye(3) - dt * np.outer(L, (1.0, 0.0, 0.0))
+        return M @ P @ M.T + (dt * dt * self.cfg.pitch_noise_rad ** 2) * np.outer(L, L)
+
+    def _innovation_bias(self, s: EstimatorState, innov, S, dt: float) -> tuple:
+        """(low-passed innovations, squared bias beyond noise) of roll, pitch and depth.
+
+        An innovation is nu = y - C x_hat = -(x - x_hat)_C + n: its mean is minus the bias of
+        the estimate, which the propagated covariance (white process noise of a model taken
+        as exact) does not hold. The mean is the first-order low pass b <- b + a (nu - b),
+        a = dt / (tau + dt), tau = ``steering.innovation_tau_s``; from noise alone (innovation
+        variance S = P + R, white) E[b^2] = S a / (2 - a), so the bias variance is
+        max(0, b^2 - S a / (2 - a)) (rad^2, rad^2, m^2), added to the reported variances.
+        tau = 0: no bias term.
+        """
+        tau = self.cfg.steering.innovation_tau_s
+        if not tau > 0.0:
+            return s.innov_filt, s.bias_var
+        a = dt / (tau + dt)
+        k = a / (2.0 - a)
+        filt = tuple(b + a * (float(v) - b) for b, v in zip(s.innov_filt, innov))
+        return filt, tuple(max(0.0, b * b - k * float(si)) for b, si in zip(filt, S))
 
     def predict(self, s: EstimatorState, t: float) -> EstimatorState:
         """Model prediction from s.t to t in steps of at most 0.02 s (no-op if t <= s.t).
@@ -340,20 +383,29 @@ class Estimator:
             steer = steer + dx
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
-        dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
+        e_dv = smo.diving_innovation(s.dive, e[1], z_meas)
+        dive = smo.correct(s.dive, e_dv, dv, dt_meas)
         r0, r1, r2 = s.roll.tolist()
         ev = wrap_angle(float(e[0]) - r0)
         l0, l1, l2 = self._roll_L_floats
         roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev, r2 + dt_meas * l2 * ev])
         c = self.cfg
         Ps, Pd = self._covs(s)
+        Pr = self._roll_cov(s)
+        filt, bias_var = self._innovation_bias(
+            s, (ev, float(e_dv[0]), float(e_dv[1])),
+            (Pr[0, 0] + c.pitch_noise_rad ** 2, Pd[2, 2] + c.pitch_noise_rad ** 2,
+             Pd[3, 3] + c.depth_noise_m ** 2), dt_meas)
         Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)
         Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), self._R_dive, dt_meas,
                                     used=(True, z_meas is not None))
+        Pr = self._roll_correct_cov(Pr, dt_meas)
         if self.cfg.use_gyro and w is not None:
             roll[ROLL_P], dive[DIVE_Q], steer[STEER_R] = w
             Ps, Pd = _pin(Ps, 1, c.gyro_noise_rad_s ** 2), _pin(Pd, 1, c.gyro_noise_rad_s ** 2)
-        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd)
+            Pr = _pin(Pr, 1, c.gyro_noise_rad_s ** 2)
+        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd,
+                      P_roll=Pr, innov_filt=filt, bias_var=bias_var)
         return self._guard(s, new)
 
     def depth(self, s: EstimatorState, t: float, z: float) -> EstimatorState:
@@ -449,7 +501,11 @@ class Estimator:
         rotated into the body frame. Pitch, heading, q, r and depth variances are the propagated
         error covariances of the observers (``smo.propagate_covariance`` / ``correct_covariance``:
         they grow while coasting and shrink when data returns) plus the configured floors
-        ``*_sigma``; roll and p use the floor plus the ``coast_*_growth`` random walk.
+        ``*_sigma``; roll likewise (the roll observer's covariance: ``PROCESS_NOISE["roll"]``,
+        the AHRS roll noise ``pitch_noise_rad``) plus the ``coast_angle_growth`` random walk
+        after ``imu_timeout_s``; p uses the floor plus the ``coast_rate_growth`` random walk.
+        Roll, pitch and depth add the squared bias of their innovations (``_innovation_bias``:
+        the model error the white process noise does not describe, e.g. the surface).
         """
         c = self.cfg
         fl = c.faults
@@ -464,10 +520,12 @@ class Estimator:
         NP = s.nav.P
         pose = np.zeros((6, 6))
         pose[:2, :2] = NP[:2, :2]
-        pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3]
+        bv = s.bias_var
+        pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3] + bv[2]
         att_var = fl.coast_angle_growth ** 2 * t_imu
-        pose[3, 3] = c.pitch_sigma_rad ** 2 + c.pitch_noise_rad ** 2 + att_var
-        pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2]
+        Pr = self._roll_cov(s)
+        pose[3, 3] = c.pitch_sigma_rad ** 2 + Pr[0, 0] + att_var + bv[0]
+        pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2] + bv[1]
         pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
         twist = np.zeros((6, 6))
         cur_var = (float(NP[2, 2]) + float(NP[3, 3])) / 2.0     # the trace of the current block

@@ -81,11 +81,21 @@ def _transition(dt: float, over_ground: bool) -> np.ndarray:
 
 
 def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
-            over_ground: bool) -> NavState:
+            over_ground: bool, heading_var: float | None = None,
+            heading_tau_s: float | None = None) -> NavState:
     """Propagate by ``dt`` (s) with horizontal velocity ``v_ned`` (2,), m/s.
 
     ``over_ground``: True when ``v_ned`` is a ground velocity (DVL), False when it is the model's
     water-relative velocity (then the current estimate is added and its uncertainty integrated).
+
+    Position process noise per axis, m^2/s: q_p = q_vel + q_att, with
+    q_vel = dvl_sigma^2 T_dvl (DVL white noise held over its period T_dvl = 0.2 s) or
+    model_velocity_sigma^2 tau_model (the model's water-velocity error, correlated over tau_model);
+    q_att = 2 |v|^2 sigma_psi^2 tau_psi: a heading error of variance sigma_psi^2 (rad^2), first
+    order Markov with correlation time tau_psi (s), turns the velocity; its cross-track rate
+    |v| delta_psi integrates to a random walk of that intensity. sigma_psi^2 = ``heading_var``
+    and tau_psi = ``heading_tau_s`` when given (the estimator's propagated heading variance and
+    its observer's slowest time constant), else attitude_sigma_rad^2 and tau_model / 2.
     """
     if dt <= 0.0:
         return state
@@ -99,7 +109,9 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
         q_vel = p.dvl_sigma_mps ** 2 * 0.2   # DVL white noise integrated at ~5 Hz
     else:
         q_vel = p.model_velocity_sigma_mps ** 2 * p.model_velocity_tau_s
-    q_att = (speed * p.attitude_sigma_rad) ** 2 * p.model_velocity_tau_s
+    var_psi = p.attitude_sigma_rad ** 2 if heading_var is None else float(heading_var)
+    tau_psi = 0.5 * p.model_velocity_tau_s if heading_tau_s is None else float(heading_tau_s)
+    q_att = 2.0 * speed * speed * var_psi * tau_psi
     qp = (q_vel + q_att) * dt
     qc = p.current_random_walk ** 2 * dt
     Q = _I4 * np.array([qp, qp, qc, qc])     # = np.diag (the zeros are +0.0), without its Python layer

@@ -109,14 +109,14 @@ class NavigationParams:
     gps_gate_m: float = 25.0                 # m, fixes further than this from the estimate ...
     gps_chi2_gate: float = 13.82             # -, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected
     gps_reset_count: int = 5                 # -, consecutive consistent rejected fixes that force a reset
-    dvl_sigma_mps: float = 0.02              # m/s, 1-sigma DVL velocity error per axis
+    dvl_sigma_mps: float = 0.01              # m/s, 1-sigma DVL velocity error per axis
     model_velocity_sigma_mps: float = 0.05   # m/s, 1-sigma water-velocity error of the model + rpm
     model_velocity_tau_s: float = 20.0       # s, correlation time of that error (process noise = sigma^2 tau)
     current_random_walk: float = 0.002       # m/s/sqrt(s), random walk of the water current
     current_max_mps: float = 3.0             # m/s, current estimates beyond this are clipped
-    initial_position_sigma_m: float = 0.1    # m, 1-sigma of the initial position = the launch point (NED origin)
+    initial_position_sigma_m: float = 0.01   # m, 1-sigma of the initial position = the launch point (NED origin)
     initial_current_sigma_mps: float = 0.5   # m/s, 1-sigma of the initial (zero) current
-    attitude_sigma_rad: float = 0.005        # rad, heading error used to inflate dead-reckoning noise
+    attitude_sigma_rad: float = 0.005        # rad, heading error of the dead-reckoning noise without a propagated one
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -186,7 +186,7 @@ class ObserverParams:
     pitch_sigma_rad: float = math.radians(0.02)    # rad, floor added to the pitch (and roll) variance
     rate_sigma_rad_s: float = math.radians(0.02)   # rad/s, floor added to the p, q, r variances
     velocity_sigma_mps: float = 0.05              # m/s, reported 1-sigma of u, v, w
-    depth_sigma_m: float = 0.05                   # m, floor added to the propagated depth variance
+    depth_sigma_m: float = 0.005                  # m, floor added to the propagated depth variance
     heading_noise_rad: float = math.radians(0.5)  # rad, AHRS heading noise (R of the covariance)
     pitch_noise_rad: float = math.radians(0.1)    # rad, AHRS roll/pitch noise
     depth_noise_m: float = 0.02                   # m, depth-sensor noise

@@ -660,14 +660,17 @@ def correct(x, e, d: SmoDesign, dt: float) -> np.ndarray:
 #: diving [w, q, theta, z, d_q]: the model error the observer leaves, as a random walk
 #: (steering: a floor; its sway and yaw-rate noise is mostly the state-dependent model-error
 #: term, ``model_error_noise``)
-PROCESS_NOISE = {"steering": (0.0005, 2e-4, 1e-4, 0.001), "diving": (0.005, 2e-4, 1e-4, 0.002, 0.001)}
+#: and roll [phi, p, d] (the floors of the steering yaw channel [psi, r, d_r])
+PROCESS_NOISE = {"steering": (0.0005, 2e-4, 1e-4, 0.001), "diving": (0.005, 2e-4, 1e-4, 0.002, 0.001),
+                 "roll": (1e-4, 2e-4, 0.001)}
 #: initial 1-sigma of the estimate errors (same order)
-INITIAL_SIGMA = {"steering": (0.2, 0.05, 0.05, 0.1), "diving": (0.2, 0.05, 0.05, 0.5, 0.1)}
+INITIAL_SIGMA = {"steering": (0.2, 0.05, 0.05, 0.1), "diving": (0.2, 0.05, 0.05, 0.5, 0.1),
+                 "roll": (0.05, 0.05, 0.1)}
 
 
 def _trim(kind: str, table: dict, n: int) -> np.ndarray:
     full = np.asarray(table[kind], dtype=float)
-    m = 3 if kind == "steering" else 4
+    m = {"steering": 3, "diving": 4}.get(kind, len(full))
     return full if n == len(full) else full[:m]
 
 
