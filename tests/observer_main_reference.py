@@ -1,5 +1,7 @@
 """The observer's estimator cycle as it was before its float fast paths (commit a2e9b4d of
-``lauv_observer.core.estimator`` / ``smo``): the reference of tests/test_observer_fast_cycle.py.
+``lauv_observer.core.estimator`` / ``smo``, with the covariance terms added since: the roll
+covariance, the innovation bias, the dead-reckoning heading noise): the reference of
+tests/test_observer_fast_cycle.py.
 
 ``MainEstimator`` is ``Estimator`` with the methods the fast paths replaced restored verbatim
 (array RK4 of the adaptive steering model, array adaptation law, ...); the smo functions whose
@@ -112,19 +114,23 @@ class MainEstimator(Estimator):
         # horizontal velocity for navigation
         R = euler_to_rotation(phi, theta, st0[2])
         dvl_ok = s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s)
+        Ps, Pd = self._covs(s)
+        var_psi = self.cfg.heading_sigma_rad ** 2 + float(Ps[STEER_PSI, STEER_PSI])
         if dvl_ok:
-            nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True)
+            nav = navmod.predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, over_ground=True,
+                                 heading_var=var_psi, heading_tau_s=self._heading_tau_s)
         else:
             v_w = R @ np.array([s.u, st0[0], dv0[0]])
-            nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False)
-        Ps, Pd = self._covs(s)
+            nav = navmod.predict(s.nav, v_w[:2], dt, self.cfg.navigation, over_ground=False,
+                                 heading_var=var_psi, heading_tau_s=self._heading_tau_s)
         Fb = smo.steering_error_bounds(st0[0], st0[1], s.u, float(s.fins[0]), p,
                                        self.cfg.steering.model_error_rel, *self._adapted_rel(s))
         Ps = smo.propagate_covariance_bounds(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering",
                                              dt, Fb, self.cfg.steering.model_noise_time_s)
         Pd = smo.propagate_covariance(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
+        Pr = smo.propagate_covariance(self._roll_cov(s), self._roll_A, "roll", dt)
         return replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
-                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd)
+                       roll=roll, nav=nav, P_steer=Ps, P_dive=Pd, P_roll=Pr)
 
     def _adapted_rel(self, s: EstimatorState) -> tuple:
         """(rel_fin, rel_damp): remaining relative uncertainty of the adapted rudder effectiveness
@@ -201,20 +207,29 @@ class MainEstimator(Estimator):
             steer = steer + dx
             s = replace(s, adapt=th, sens=sens, P_adapt=Pa)
         steer[STEER_PSI] = wrap_angle(steer[STEER_PSI])
-        dive = smo.correct(s.dive, smo.diving_innovation(s.dive, e[1], z_meas), dv, dt_meas)
+        e_dv = smo.diving_innovation(s.dive, e[1], z_meas)
+        dive = smo.correct(s.dive, e_dv, dv, dt_meas)
         r0, r1, r2 = s.roll.tolist()
         ev = wrap_angle(float(e[0]) - r0)
         l0, l1, l2 = self._roll_L_floats
         roll = np.array([r0 + dt_meas * l0 * ev, r1 + dt_meas * l1 * ev, r2 + dt_meas * l2 * ev])
         c = self.cfg
         Ps, Pd = self._covs(s)
+        Pr = self._roll_cov(s)
+        filt, bias_var = self._innovation_bias(
+            s, (ev, float(e_dv[0]), float(e_dv[1])),
+            (Pr[0, 0] + c.pitch_noise_rad ** 2, Pd[2, 2] + c.pitch_noise_rad ** 2,
+             Pd[3, 3] + c.depth_noise_m ** 2), dt_meas)
         Ps = smo.correct_covariance(Ps, st, smo.C_STEERING_AUG(len(steer)), self._R_heading, dt_meas)
         Pd = smo.correct_covariance(Pd, dv, smo.C_DIVING_AUG(len(dive)), self._R_dive, dt_meas,
                                     used=(True, z_meas is not None))
+        Pr = self._roll_correct_cov(Pr, dt_meas)
         if self.cfg.use_gyro and w is not None:
             roll[ROLL_P], dive[DIVE_Q], steer[STEER_R] = w
             Ps, Pd = _pin(Ps, 1, c.gyro_noise_rad_s ** 2), _pin(Pd, 1, c.gyro_noise_rad_s ** 2)
-        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd)
+            Pr = _pin(Pr, 1, c.gyro_noise_rad_s ** 2)
+        new = replace(s, steer=steer, dive=dive, roll=roll, t_imu=float(t), gyro=w, P_steer=Ps, P_dive=Pd,
+                      P_roll=Pr, innov_filt=filt, bias_var=bias_var)
         return self._guard(s, new)
 
     def _designs(self, s: EstimatorState):

@@ -116,16 +116,17 @@ class NavigationParams:
     gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", _POS)
     gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", _POS)
     gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
-    dvl_sigma_mps: float = param(0.02, "m/s, 1-sigma DVL velocity error per axis", _POS)
+    dvl_sigma_mps: float = param(0.01, "m/s, 1-sigma DVL velocity error per axis (the sensors' DVL noise)", _POS)
     model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", _POS)
     model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", _POS)
     current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", _POS)
     current_max_mps: float = param(3.0, "m/s, current estimates beyond this are clipped", _POS)
-    initial_position_sigma_m: float = param(0.1, "m, 1-sigma of the initial position = the launch point (NED "
+    initial_position_sigma_m: float = param(0.01, "m, 1-sigma of the initial position = the launch point (NED "
                                             "origin): how well that point is known, not an unknown start (a "
                                             "start away from the origin needs a wider value)", _POS)
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
-    attitude_sigma_rad: float = param(0.005, "rad, heading error used to inflate dead-reckoning noise", _POS)
+    attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
+                                      "propagated heading variance is given", _POS)
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -200,7 +201,7 @@ class ObserverParams:
                                     (1e-6, 90.0), name="rate_sigma_deg_s", deg=True)
     velocity_sigma_mps: float = param(0.05, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
                                       (1e-6, 10.0))
-    depth_sigma_m: float = param(0.05, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0))
+    depth_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0))
     heading_noise_rad: float = param(0.5, "AHRS heading noise 1-sigma assumed by the covariance propagation (R), "
                                      "deg (as the sensors node)", (1e-6, 90.0), name="heading_noise_deg", deg=True)
     pitch_noise_rad: float = param(0.1, "AHRS roll/pitch noise 1-sigma (R), deg (as the sensors node)",
