@@ -11,7 +11,6 @@ of both states (arrays as bytes, floats by their hex, counters) and every output
 from __future__ import annotations
 
 import math
-from dataclasses import fields
 from dataclasses import replace as dc_replace
 
 import numpy as np
@@ -22,32 +21,10 @@ from lauv_dynamics.core.params import VehicleParams
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import ObserverParams
 
+from bitsame import same as _same
 from observer_main_reference import MainEstimator
 
 pytestmark = pytest.mark.unit
-
-
-def _same(a, b, where=""):
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        assert a.dtype == b.dtype and a.shape == b.shape, where
-        assert a.tobytes() == b.tobytes(), (where, a, b)
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            _same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, (list, tuple)):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _same(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) and isinstance(b, float):
-        assert a.hex() == b.hex() or (math.isnan(a) and math.isnan(b)), (where, a, b)
-    elif hasattr(a, "__dataclass_fields__"):
-        assert type(a) is type(b), where
-        for f in fields(a):
-            _same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
-    else:
-        assert a == b, (where, a, b)
 
 
 @pytest.fixture(scope="module")

@@ -17,28 +17,11 @@ from lauv_bringup.twinrun import run_data, twin_params
 from lauv_dynamics.core.plant import NonFiniteStateError
 from lauv_dynamics.core.simulator import SimulatorCore
 from lauv_dynamics.core.params import VehicleParams
+
+from bitsame import same as _same
 from lauv_msgs_py.core import lockstep as L
 
 pytestmark = pytest.mark.unit
-
-
-def _same(a, b, where=""):
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        a, b = np.asarray(a), np.asarray(b)
-        assert a.dtype == b.dtype and a.shape == b.shape, where
-        assert a.tobytes() == b.tobytes(), where
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            _same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, (list, tuple)):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _same(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) and isinstance(b, float):
-        assert a.hex() == b.hex() or (math.isnan(a) and math.isnan(b)), (where, a, b)
-    else:
-        assert a == b, (where, a, b)
 
 
 @pytest.mark.parametrize("name, seconds", [("heading_all", 8.0), ("ci_dead_reckoning", 6.0)])
