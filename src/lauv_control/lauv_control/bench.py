@@ -57,18 +57,18 @@ def run_benchmarks(quick: bool = False) -> dict:
     out["depth_controller_update_us"] = _time_us(lambda: pc.update(x, "depth", 10.0, 0.02), n)
     out["reduced_steering_accel_us"] = _time_us(lambda: reduced.steering_accel(0.05, 0.02, 1.2, p), n)
     sim_s = 10.0 if quick else 60.0
-    walls = []
+    cpu = []
     for _ in range(3):   # the first run cold (lazy designs and caches), the best of the others warm
         t0 = time.process_time()   # CPU of this (single-threaded) loop: a shared machine's
         CL.run(sim_s, p, p, "smc", heading=((0.0, 0.0), (1.0, math.radians(90.0))), depth=((0.0, 5.0),),
                state=CL.initial_state(p, depth_m=5.0))
-        walls.append(time.process_time() - t0)   # other work does not count
-    wall = min(walls[1:])
-    out["closed_loop_sim_s_per_wall_s"] = sim_s / wall
-    period_us = wall / (sim_s / 0.02) * 1e6
+        cpu.append(time.process_time() - t0)   # other work does not count
+    warm = min(cpu[1:])
+    out["closed_loop_sim_s_per_cpu_s"] = sim_s / warm
+    period_us = warm / (sim_s / 0.02) * 1e6
     ctrl_us = out["heading_controller_update_us"] + out["depth_controller_update_us"]
     out["closed_loop_period_us"] = period_us
-    out["closed_loop_period_us_cold"] = walls[0] / (sim_s / 0.02) * 1e6
+    out["closed_loop_period_us_cold"] = cpu[0] / (sim_s / 0.02) * 1e6
     out["controller_share_of_period"] = min(1.0, ctrl_us / period_us)
     return out
 
