@@ -216,6 +216,40 @@ def test_report_without_internals_or_disturbance_gives_nulls():
     assert h["rms_error_deg"] > 0
 
 
+def test_report_depth_inner_pitch_tracking():
+    """Depth block: the pitch law's tracking of its x_d in depth mode only (mode 1), against the
+    true pitch; direct-pitch samples (mode 2) are left out."""
+    from lauv_bringup import report as R
+    from lauv_bringup.report import RunData, Series
+    from lauv_control.core.internals import PITCH_MODES
+
+    t = np.arange(0.0, 40.0 + 1e-9, DT)
+    theta = 0.1 * np.sin(0.3 * t)
+    xd = theta + np.where(t < 20.0, 0.002, 0.004)     # x_d leads the true pitch by 2 then 4 mrad
+    mode = np.where(t < 30.0, PITCH_MODES["depth"], PITCH_MODES["pitch"])
+    xd = np.where(mode == PITCH_MODES["pitch"], theta + 0.5, xd)    # excluded: direct pitch
+    eta = np.zeros((t.size, 6))
+    eta[:, 2] = 2.0
+    eta[:, 4] = theta
+    d = RunData()
+    d.truth_eta = Series(t, eta)
+    d.truth_nu = Series(t, np.zeros((t.size, 6)))
+    d.setpoints = {"heading": Series(np.zeros(0), np.zeros(0)), "pitch": Series(np.zeros(0), np.zeros(0)),
+                   "depth": Series(np.array([0.0]), np.array([2.0])), "speed": Series(np.zeros(0), np.zeros(0))}
+    d.actuators = {}
+    d.internals = {"pitch": {"stamp_s": t, "x_d": xd, "mode": mode.astype(float),
+                             "depth_setpoint": np.where(mode == PITCH_MODES["depth"], 2.0, np.nan)}}
+    dep = R.compute_report(d)["depth"]
+    sel = mode == PITCH_MODES["depth"]
+    e = (xd - theta)[sel]
+    assert dep["pitch_tracking_rms_error_deg"] == pytest.approx(math.degrees(math.sqrt(np.mean(e ** 2))), rel=1e-9)
+    assert dep["pitch_tracking_max_abs_error_deg"] == pytest.approx(math.degrees(0.004), rel=1e-6)
+    assert dep["tracking_rms_error_m"] == pytest.approx(0.0, abs=1e-12)
+    d.internals = {}
+    dep = R.compute_report(d)["depth"]
+    assert dep["pitch_tracking_rms_error_deg"] is None and dep["pitch_tracking_max_abs_error_deg"] is None
+
+
 def test_report_observer_nees():
     from lauv_bringup import report as R
 

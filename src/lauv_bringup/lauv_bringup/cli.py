@@ -229,8 +229,10 @@ def _add_campaign_parser(sub) -> None:
     c.add_argument("--laws", nargs="+", choices=law_names(), default=list(law_names()))
     c.add_argument("--scenarios", nargs="+", help="scenario names (default: all but default/ci_*)")
     c.add_argument("--out", default="runs/campaign", help="run directories")
-    c.add_argument("--md", default="docs/results.md")
-    c.add_argument("--csv", default="docs/results.csv")
+    c.add_argument("--md", default="docs/results.md",
+                   help="table campaign's Markdown (with --seeds: OUT/summary.md instead)")
+    c.add_argument("--csv", default="docs/results.csv",
+                   help="table campaign's CSV (with --seeds: OUT/summary.csv instead)")
     c.add_argument("--domain-id", type=domain_id, metavar="N")
     c.add_argument("--resume", action="store_true",
                    help="reuse runs whose DIR/report.json already exists")

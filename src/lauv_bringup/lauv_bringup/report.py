@@ -232,7 +232,8 @@ def _none_if_inf(x):
 
 def _reference_trajectory(data: RunData, name: str):
     """(stamps, x_d) of an axis from the controller internals, or None: heading x_d; pitch x_d
-    in direct pitch mode; depth the depth setpoint in depth mode (no reference filter)."""
+    in direct pitch mode; depth the depth setpoint in depth mode (no reference filter);
+    ``pitch_in_depth`` the pitch law's x_d in depth mode (the inner loop of the depth axis)."""
     from lauv_control.core.internals import PITCH_MODES
 
     src = data.internals.get("heading" if name == "heading" else "pitch") or {}
@@ -242,8 +243,9 @@ def _reference_trajectory(data: RunData, name: str):
     if name == "heading":
         sel = src.get("mode", np.ones_like(t)) > 0
         v = src["x_d"]
-    elif name == "pitch":
-        sel = src.get("mode", np.zeros_like(t)) == PITCH_MODES["pitch"]
+    elif name in ("pitch", "pitch_in_depth"):
+        mode = "pitch" if name == "pitch" else "depth"
+        sel = src.get("mode", np.zeros_like(t)) == PITCH_MODES[mode]
         v = src["x_d"]
     else:
         sel = src.get("mode", np.zeros_like(t)) == PITCH_MODES["depth"]
@@ -306,6 +308,8 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
             out["tracking_rms"] = M.rms_error(ti, xd, yi, angle) * scale
             out["tracking_max"] = M.max_abs_error(ti, xd, yi, angle) * scale
             err_t, err = ti, M.error(xd, yi, angle)
+    if name == "depth":
+        out.update(_inner_pitch_tracking(data, t[0], t[-1]))
     # step disturbance
     if str(data.simulator.get("disturbance_kind", "none")) == "step":
         t_on = float(data.simulator.get("disturbance_start_s", 0.0))
@@ -323,6 +327,26 @@ def _axis(data: RunData, name: str, window, y_col: int, angle: bool, scale: floa
             out["tv"] = M.total_variation_rate(a.t[m], a.v[m])
             out["sat"] = M.saturation_pct(a.v[m], data.fin_limit_rad)
     return out
+
+
+def _inner_pitch_tracking(data: RunData, t0: float, t1: float) -> dict:
+    """Depth axis: the pitch law's tracking of its own x_d (theta_ref of the depth loop through
+    the pitch reference filter) in depth mode within [t0, t1], deg; None without internals.
+    The depth loop (shared by every law) sets the depth response; this is what the law does."""
+    from lauv_control.core import metrics as M
+
+    out = {"inner_rms": None, "inner_max": None}
+    traj = _reference_trajectory(data, "pitch_in_depth")
+    if traj is None:
+        return out
+    ti, xd = traj
+    m = (ti >= t0) & (ti <= t1)
+    if np.count_nonzero(m) < 2:
+        return out
+    ti, xd = ti[m], xd[m]
+    yi = _truth_at(data, 4, ti, False)
+    deg = math.degrees(1.0)
+    return {"inner_rms": M.rms_error(ti, xd, yi) * deg, "inner_max": M.max_abs_error(ti, xd, yi) * deg}
 
 
 def _extra(block: dict, unit: str) -> dict:
@@ -470,7 +494,9 @@ def compute_report(data: RunData) -> dict:
         "depth": None if d is None else {
             "rms_error_m": d["rms_error"], "max_abs_error_m": d["max_abs_error"],
             "overshoot_m": d["overshoot"], "settling_time_s": d["settling_time_s"],
-            "steady_state_error_m": d["steady_state_error"], **_extra(d, "m")},
+            "steady_state_error_m": d["steady_state_error"], **_extra(d, "m"),
+            "pitch_tracking_rms_error_deg": d["inner_rms"],
+            "pitch_tracking_max_abs_error_deg": d["inner_max"]},
         "observer": _observer(data),
         **_diagnostics_summary(data),
         "timing": {
