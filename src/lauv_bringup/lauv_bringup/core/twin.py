@@ -19,11 +19,19 @@ period k, t_k = k T (integer ns, T = round(1e9 / control_rate_hz)):
 The run ends after the commands answering truth N = round(duration / T).
 Series as the recorder logs them: truth/nav by stamp, actuators at t_k, setpoint events of period
 n >= 1 at t_{n-1} (published after the commands of period n-1, before /clock n), at 0 for n = 0.
+
+That order is :func:`lockstep`, the one closed loop of the project: the twin composes it from the
+nodes' cores; ``lauv_control.core.closedloop`` (three controllers on the true state) and
+``lauv_observer.core.closed_loop`` (a PD on the true state, several observers) compose it from
+their own stages. Composition options of :class:`Twin`: ``feedback="truth"`` (controllers on
+the decoded truth k instead of nav k; the observer still runs and receives the commands) and
+``observer`` (factory of the estimator, e.g. a baseline of ``lauv_observer.core.baselines``).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
@@ -91,6 +99,50 @@ class TwinSeries:
     counts: dict = field(default_factory=dict)   # topic -> messages the graph would publish
 
 
+FEEDBACKS = ("estimate", "truth")
+
+
+@dataclass
+class Stages:
+    """The stages of one lockstep period k (see :func:`lockstep`); each records what it wants.
+
+    ``truth(k) -> x`` the plant state of period k; ``sense(k, x)`` the sensors on it;
+    ``estimate(k) -> nav`` the observer's output of period k; ``control(k, feedback) -> cmd``
+    the commands answering period k; ``step(k, cmd)`` period k integrated (x_k -> x_{k+1});
+    ``setpoints(k)`` the setpoint events applied before period k's control.
+    """
+
+    truth: Callable[[int], Any]
+    control: Callable[[int, Any], Any]
+    step: Callable[[int, Any], None]
+    sense: Callable[[int, Any], None] | None = None
+    estimate: Callable[[int], Any] | None = None
+    setpoints: Callable[[int], None] | None = None
+
+
+def lockstep(end_step: int, st: Stages, feedback: str = "estimate", last: str = "command") -> None:
+    """Periods k = 0 .. end_step in the graph's order: setpoints, truth, sense, estimate, control
+    (on the estimate, or on the truth with ``feedback="truth"``), step. The run ends after the
+    commands answering truth ``end_step`` (``last="command"``) or after its estimate
+    (``last="estimate"``: no control in the last period)."""
+    if feedback not in FEEDBACKS:
+        raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
+    truth_fb = feedback == "truth"
+    for k in range(end_step + 1):
+        if st.setpoints is not None:
+            st.setpoints(k)
+        x = st.truth(k)
+        if st.sense is not None:
+            st.sense(k, x)
+        nav = st.estimate(k) if st.estimate is not None else None
+        if k == end_step and last == "estimate":
+            return
+        cmd = st.control(k, x if truth_fb else nav)
+        if k == end_step:
+            return
+        st.step(k, cmd)
+
+
 class Twin:
     """The graph of one run: ``Twin(params, scenario).run()`` -> :class:`TwinSeries`.
 
@@ -99,11 +151,18 @@ class Twin:
     validation per call) and the plant through ``SimulatorCore.step_period_reference``, instead of
     their float paths (``frames.*_round_trip_floats``, ``step_period``); the same bits either way
     (tests/test_twin_fast.py).
+    ``feedback``: "estimate" (the graph: controllers on nav k) or "truth" (on the decoded truth k,
+    stamped t_k). ``observer``: ``observer(vehicle, observer_params)`` -> an Estimator-like object
+    (``initial``/``imu``/``depth``/``dvl``/``gps``/``command``/``output``); default ``Estimator``.
     """
 
-    def __init__(self, params: dict, scenario: Scenario, reference: bool = False):
+    def __init__(self, params: dict, scenario: Scenario, reference: bool = False,
+                 feedback: str = "estimate", observer: Callable | None = None):
+        if feedback not in FEEDBACKS:
+            raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
         self.sc = scenario
         self.reference = bool(reference)
+        self.feedback = feedback
         vs = flat(params[L.SIMULATOR])
         self.sim = SimulatorCore(vs, _vehicle(vs))
         self.period_ns = self.sim.period_ns
@@ -112,7 +171,7 @@ class Twin:
         self.s_origin = GeoOrigin(lat_deg=vn["origin_lat_deg"], lon_deg=vn["origin_lon_deg"], alt_m=0.0)
         self.s_press = pressure.PressureParams(rho=vn["water_density"], p_atm=vn["atmospheric_pressure_pa"])
         vo = flat(params[L.OBSERVER])
-        self.est = Estimator(_vehicle(vo), _observer_params(vo))
+        self.est = (observer or Estimator)(_vehicle(vo), _observer_params(vo))
         self.o_nav_mode = vo["nav_mode"]
         self.o_origin = GeoOrigin(lat_deg=vo["origin_lat_deg"], lon_deg=vo["origin_lon_deg"])
         self.o_press = pressure.PressureParams(rho=vo["water_density"], p_atm=vo["atmospheric_pressure_pa"])
@@ -134,7 +193,7 @@ class Twin:
 
     # ------------------------------------------------------------------ the run
     def run(self) -> TwinSeries:
-        """Every period of the run in the graph's lockstep order (module doc)."""
+        """Every period of the run in the graph's lockstep order (module doc, :func:`lockstep`)."""
         n = self.end_step + 1
         T_ns = self.period_ns
         truth = np.empty((n, 12))
@@ -147,27 +206,33 @@ class Twin:
         acts = np.empty((n, 3))
         rs = _RunState(self.periods)
         step_period = self.sim.step_period_reference if self.reference else self.sim.step_period
-        for k in range(n):
-            self._setpoints(k, rs)
-            # 1. truth k on the wire
+
+        def truth_k(k):   # 1. truth k on the wire
             x = self.sim.state.x
             truth_raw[k] = x
-            xw = self._wire_state(x)
-            truth[k] = xw
-            # 2. sensors, 3. the observer's batch of IMU k
-            self._sense(k * T_ns, xw, rs)
+            truth[k] = xw = self._wire_state(x)
+            return xw
+
+        def estimate_k(k):   # 3. the observer's batch of IMU k
             eta, nu, pose = self._estimate(rs)
             nav_ns = int(round(rs.state.t * 1e9))
             nav_raw[k, :6], nav_raw[k, 6:], cov_raw[k] = eta, nu, pose
             xn, navcov[k] = self._wire_nav(eta, nu, pose)
             nav[k] = xn
-            t_nav[k] = nav_ns / 1e9
-            # 4. controllers on nav k; their commands reach the observer and the simulator
-            cmd = self._control(rs, xn, nav_ns / 1e9)
-            acts[k] = cmd
-            if k == self.end_step:
-                break
+            t_nav[k] = rs.nav_stamp = nav_ns / 1e9
+            return xn
+
+        def control_k(k, fb):   # 4. controllers on nav k (or truth k); commands to observer and simulator
+            acts[k] = cmd = self._control(rs, fb, rs.nav_stamp if self.feedback == "estimate" else k * T_ns / 1e9)
+            return cmd
+
+        def step_k(k, cmd):   # 5. the simulator: commands saturated, period k integrated
             step_period(k, np.array([self.sim.saturate(i, c)[0] for i, c in enumerate(cmd)]))
+
+        lockstep(self.end_step, Stages(truth=truth_k, control=control_k, step=step_k,
+                                       sense=lambda k, xw: self._sense(k * T_ns, xw, rs),   # 2. sensors
+                                       estimate=estimate_k, setpoints=lambda k: self._setpoints(k, rs)),
+                 feedback=self.feedback)
         t_truth = np.arange(n) * T_ns / 1e9
         counts = {topics.TRUTH_ODOMETRY: n, topics.SENSOR_IMU: n, topics.SENSOR_DEPTH: n,
                   topics.SENSOR_DVL: rs.counts["dvl"], topics.SENSOR_GPS: rs.counts["gps"], topics.NAV_ODOMETRY: n,
@@ -310,6 +375,7 @@ class _RunState:
         self.v_sp = 0.0
         self.prev_stamp = {k: None for k in periods}
         self.rpm_prev = None
+        self.nav_stamp = 0.0
         self.counts = {"gps": 0, "dvl": 0}
         self.sps: dict = {t: [] for t in topics.SETPOINT_TOPICS}
         self.rows: dict = {"heading": [], "pitch": [], "speed": []}

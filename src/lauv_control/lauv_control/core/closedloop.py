@@ -1,8 +1,11 @@
 """In-process closed loop: the three controllers on the plant core (lauv_dynamics.core.plant).
 
-Used by the tests and the benchmarks: feedback from the TRUE state (no observer), control at
+A composition of the twin's loop (``lauv_bringup.core.twin.lockstep``, ``feedback="truth"``, no
+sensors, no observer), used by the tests and the benchmarks: feedback from the TRUE state, control at
 1/dt_control (default 50 Hz) with ``substeps`` physics steps per control period (default 2,
-i.e. 100 Hz RK4). Setpoint schedules are piecewise-constant lists of (t_start_s, value).
+i.e. 100 Hz RK4). Setpoint schedules are piecewise-constant lists of (t_start_s, value),
+evaluated every period (the heading value is not wrapped); the per-period controller calls are
+the nodes' (``core.step``).
 The environment may be a function of time (slowly varying disturbance).
 """
 from __future__ import annotations
@@ -12,11 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lauv_bringup.core.twin import Stages, lockstep
 from lauv_dynamics.core import plant
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.thruster import steady_rpm
 from lauv_msgs_py.core.gnc import X_D, X_PSI, X_U, X_V, X_W
 
+from . import step as cstep
 from .controller import AttitudeController, AxisGains, PitchDepthController
 from .depth import DepthGains
 from .speed import SpeedController, SpeedGains, SurgeModel
@@ -82,7 +87,6 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
     sc = SpeedController(speed_gains or SpeedGains(), ctrl_params)
     state = state or initial_state(plant_params)
     surge = SurgeModel(ctrl_params)
-    rpm_prev = float(state.actuators[2])
     heading = heading or ((0.0, float(state.x[X_PSI])),)
     if pitch is None and depth is None:
         depth = ((0.0, float(state.x[X_D])),)
@@ -99,31 +103,32 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
     XD = np.zeros((K, 3))
     h = dt_control / substeps
     env_const = None if callable(env) else (env or Environment.calm())
-    for k in range(K):
+    box = {"state": state, "rpm_prev": float(state.actuators[2])}
+
+    def control(k, x):
         t = k * dt_control
-        x = state.x
-        if water_speed_model:
-            uw = surge.update(rpm_prev, dt_control)
-            hc.set_water_speed(uw)
-            pc.set_water_speed(uw)
+        uw = cstep.water_speed(surge, box["rpm_prev"], dt_control) if water_speed_model else None
         hs = schedule_value(heading, t)
         if pitch is not None:
-            ps = schedule_value(pitch, t)
-            el = pc.update(x, "pitch", ps, dt_control)
-            P[k] = ps
+            mode, sp = "pitch", schedule_value(pitch, t)
+            P[k] = sp
         else:
-            ds = schedule_value(depth, t)
-            el = pc.update(x, "depth", ds, dt_control)
-            D[k] = ds
-        ru = hc.update(x, hs, dt_control)
+            mode, sp = "depth", schedule_value(depth, t)
+            D[k] = sp
+        el = cstep.pitch_command(pc, mode, sp, x, dt_control, uw)
+        ru, _ = cstep.heading_command(hc, hs, x, dt_control, uw)
         rpm = sc.update(x, schedule_value(speed, t), dt_control)
         cmd = [ru, el, rpm]
-        rpm_prev = rpm
+        box["rpm_prev"] = rpm
         T[k], X[k], C[k], H[k], TH[k] = t, x, cmd, hs, pc.theta_ref
         S[k] = getattr(hc.law, "s", math.nan)
         XD[k] = hc.ref.value, hc.ref.rate, hc.ref.accel
-        if k == n:
-            break
+        return cmd
+
+    def step(k, cmd):
+        t = k * dt_control
         envs = [env(t + i * h) for i in range(substeps)] if env_const is None else [env_const] * substeps
-        state = plant.step_held(state, cmd, h, plant_params, envs)   # = plant.step per substep
+        box["state"] = plant.step_held(box["state"], cmd, h, plant_params, envs)   # = plant.step per substep
+
+    lockstep(n, Stages(truth=lambda k: box["state"].x, control=control, step=step), feedback="truth")
     return Result(T, X, C, H, P, D, TH, S, XD, laws={"heading": hc.law, "pitch": pc.pitch.law})

@@ -3,6 +3,10 @@
 The vehicle is steered by a simple PD on the TRUE state (so the observer is assessed on its
 own, independently of the control laws); the estimators receive the sensor samples and the
 applied commands, exactly as the node would. Everything seeded; NED/FRD, SI.
+The loop is the twin's (``lauv_bringup.core.twin.lockstep``, ``feedback="truth"``): period k senses
+the true state x_k at t_k (from k = 1; the sensors node's ``SensorSuite``), updates the observers,
+then the PD commands k reach the observers at t_k and the plant integrates period k; the run ends
+after the estimate of truth n = round(duration / dt).
 """
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from lauv_bringup.core.twin import Stages, lockstep
 from lauv_dynamics.core import plant as plantmod
 from lauv_dynamics.core import sensors
 from lauv_dynamics.core import thruster
@@ -122,53 +127,73 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
     ``record_cov``: also keep the reported variances, ``extra['var'][name]`` (K, 6) =
     [pose psi, twist r, pose theta, twist q, pose z, pose roll] (rad^2, (rad/s)^2, m^2).
     """
-    state = plantmod.PlantState(x=np.zeros(12) if x0 is None else np.asarray(x0, dtype=float))
+    box = {"state": plantmod.PlantState(x=np.zeros(12) if x0 is None else np.asarray(x0, dtype=float))}
     n = int(round(duration_s / dt))
     T = np.empty(n)
     X = np.empty((n, 12))
     est_out = {k: np.empty((n, 12)) for k in estimators}
     states = {k: s0 for k, (_, s0) in estimators.items()}
     var_out = {k: np.empty((n, 6)) for k in estimators} if record_cov else {}
-    for k in range(n):
+
+    def sense_k(k, x):   # truth k (k >= 1) -> samples of t_k, row k - 1
+        if k == 0:
+            return
+        t1 = k * dt
+        samples = sense(t1, x, rng)
+        box["samples"] = hooks(k - 1, t1, samples) if hooks is not None else samples
+        T[k - 1] = t1
+        X[k - 1] = x
+
+    def estimate_k(k):
+        if k == 0:
+            return
+        _update_observers(estimators, states, k * dt, box["samples"], k - 1, est_out, var_out)
+
+    def control_k(k, x):
         t = k * dt
         psi_ref, pitch_ref = schedule.refs(t)
-        rudder, elevator = pd_on_truth(state.x, psi_ref, pitch_ref, p_plant)
+        rudder, elevator = pd_on_truth(x, psi_ref, pitch_ref, p_plant)
         speed = speed_mps if schedule.speed is None else schedule._at(schedule.speed, t)
-        if schedule.surface_speed is not None and state.x[2] < 0.5:
+        if schedule.surface_speed is not None and x[2] < 0.5:
             speed = min(speed, schedule.surface_speed)
         rpm = float(thruster.steady_rpm(speed, p_plant))
-        cmd = np.array([rudder, elevator, rpm])
         for name, (obs, _) in estimators.items():
             states[name] = obs.command(states[name], t, rudder, elevator, rpm)
+        return np.array([rudder, elevator, rpm])
+
+    def step_k(k, cmd):
         for _ in range(substeps):
-            state = plantmod.step(state, cmd, dt / substeps, p_plant, env)
-        t1 = (k + 1) * dt
-        samples = sense(t1, state.x, rng)
-        if hooks is not None:
-            samples = hooks(k, t1, samples)
-        for name, (obs, _) in estimators.items():
-            s = states[name]
-            if "gps" in samples:
-                s = obs.gps(s, t1, samples["gps"])
-            if "dvl" in samples:
-                s = obs.dvl(s, t1, samples["dvl"])
-            if "depth" in samples:
-                s = obs.depth(s, t1, samples["depth"])
-            if "imu" in samples:
-                s = obs.imu(s, t1, *samples["imu"])
-            else:
-                s = obs.predict(s, t1)
-            states[name] = s
-            eta, nu, pose, twist = obs.output(s)
-            est_out[name][k] = np.concatenate([eta, nu])
-            if record_cov:
-                var_out[name][k] = (pose[5, 5], twist[5, 5], pose[4, 4], twist[4, 4], pose[2, 2], pose[3, 3])
-        T[k] = t1
-        X[k] = state.x
+            box["state"] = plantmod.step(box["state"], cmd, dt / substeps, p_plant, env)
+
+    lockstep(n, Stages(truth=lambda k: box["state"].x, control=control_k, step=step_k, sense=sense_k,
+                       estimate=estimate_k), feedback="truth", last="estimate")
     extra = {"final_states": states}
     if record_cov:
         extra["var"] = var_out
     return Run(t=T, truth=X, est=est_out, extra=extra)
+
+
+def _update_observers(estimators: dict, states: dict, t1: float, samples: dict, row: int,
+                      est_out: dict, var_out: dict) -> None:
+    """Every observer's events of one sample set at t1 (gps, dvl, depth, then imu or a
+    prediction); its output into ``est_out[name][row]`` (and the variances into ``var_out``)."""
+    for name, (obs, _) in estimators.items():
+        s = states[name]
+        if "gps" in samples:
+            s = obs.gps(s, t1, samples["gps"])
+        if "dvl" in samples:
+            s = obs.dvl(s, t1, samples["dvl"])
+        if "depth" in samples:
+            s = obs.depth(s, t1, samples["depth"])
+        if "imu" in samples:
+            s = obs.imu(s, t1, *samples["imu"])
+        else:
+            s = obs.predict(s, t1)
+        states[name] = s
+        eta, nu, pose, twist = obs.output(s)
+        est_out[name][row] = np.concatenate([eta, nu])
+        if name in var_out:
+            var_out[name][row] = (pose[5, 5], twist[5, 5], pose[4, 4], twist[4, 4], pose[2, 2], pose[3, 3])
 
 
 def rms_errors(run: Run, name: str, t_from: float = 0.0) -> dict:

@@ -2,8 +2,9 @@
 
 ``python -m lauv_observer.core.decision --seeds 50 --uncertainty 0.2 --out DIR [--workers K]``
 
-Method (in-process harness, ``closed_loop.simulate``; the twin campaign ``lauv campaign`` runs one
-observer per run, from the node's parameters, so the baselines are not available there):
+Method (``closed_loop.simulate``, a composition of the twin's loop ``lauv_bringup.core.twin
+.lockstep`` with a PD on the true state; ``twin_runs`` runs the same observers on the graph's twin
+instead, one run per observer, ``Twin(feedback="truth", observer=twin_observer(name))``):
 
 - plant of seed i: ``uncertainty.perturb(P, uncertainty, default_rng(i))``, the same draw as the
   simulator's with seed i (the campaign's plant of seed i); sensor noise: the sensors node's suite
@@ -44,7 +45,7 @@ import json
 import os
 import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +55,7 @@ from lauv_dynamics.core.params import VehicleParams
 from lauv_dynamics.core.uncertainty import perturb, perturbation_factors
 
 from . import closed_loop as cl
-from .baselines import DerivativeBaseline
+from .baselines import DerivativeBaseline, DerivativeState
 from .estimator import Estimator
 from .params import ObserverParams
 
@@ -111,6 +112,62 @@ def build_estimators(observers, x0, p_nominal: VehicleParams, base: ObserverPara
         else:
             raise ValueError(f"unknown observer {name!r}; known: {', '.join(OBSERVERS)}")
         out[name] = (obs, obs.initial(eta=x0[:6], u=SPEED_MPS))
+    return out
+
+
+@dataclass(frozen=True)
+class _TimedDerivativeState(DerivativeState):
+    """A DerivativeState that carries the estimate's time ``t`` (s, of its inner Estimator state),
+    as the twin reads it from an observer's state."""
+
+    @property
+    def t(self) -> float:
+        return self.inner.t
+
+
+class _TwinDerivativeBaseline(DerivativeBaseline):
+    """``DerivativeBaseline`` whose states are :class:`_TimedDerivativeState` (same arithmetic)."""
+
+    def initial(self, *a, **kw) -> _TimedDerivativeState:
+        return _TimedDerivativeState(inner=self.inner.initial(*a, **kw))
+
+    def imu(self, s, t, euler, rates=None):
+        return _TimedDerivativeState(**vars(super().imu(s, t, euler, rates)))
+
+
+#: the twin composition of ``twin_runs``: heading schedule 0/90/-45/180 deg, 2 m deep, +-20 % plant
+TWIN_SCENARIO = "heading_uncertainty"
+
+
+def twin_observer(name: str):
+    """``Twin(observer=...)`` factory of observer ``name`` (``OBSERVERS``): the variant of
+    ``observer_configs`` built on the observer node's vehicle and ObserverParams."""
+    if name not in OBSERVERS:
+        raise ValueError(f"unknown observer {name!r}; known: {', '.join(OBSERVERS)}")
+
+    def make(vehicle, params: ObserverParams):
+        cfgs = observer_configs(params)
+        if name == "lpf_derivative":
+            return _TwinDerivativeBaseline(Estimator(vehicle, cfgs["smo"]), LPF_TAU_S)
+        return Estimator(vehicle, cfgs[name])
+    return make
+
+
+def twin_runs(seed: int, observers=OBSERVERS, scenario: str = TWIN_SCENARIO, duration_s: float = 95.0) -> dict:
+    """name -> ``closed_loop.Run`` (decoded truth, nav) of observer ``name`` on the twin of
+    ``scenario`` with ``seed`` (the simulator's plant draw and the sensors' noise of that seed): the
+    scenario's three controllers on the TRUE state (``feedback="truth"``), so every observer sees
+    the same plant, trajectory and sensor samples."""
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.core.twin import Twin
+    from lauv_bringup.twinrun import twin_params
+
+    sc = load_scenario(scenario).with_changes(seed=int(seed), duration_s=float(duration_s))
+    params = twin_params(sc)
+    out = {}
+    for name in observers:
+        s = Twin(params, sc, feedback="truth", observer=twin_observer(name)).run()
+        out[name] = cl.Run(t=s.t_nav, truth=s.truth, est={name: s.nav})
     return out
 
 
