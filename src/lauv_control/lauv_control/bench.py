@@ -4,8 +4,8 @@
 - one ``update`` of each heading law (smc, mss, dsc, pid) and of the depth+pitch controller,
   us (median of 7 repeats), with the ratio to the BASELINE, the model-free PID;
 - one nominal reduced-model evaluation (``reduced.steering_accel``), us;
-- the in-process closed loop (``core.closedloop.run``: three controllers + plant core at 50 Hz
-  control / 100 Hz physics): simulated seconds per CPU second and the period, warm (best of two
+- the in-process closed loop (``core.closedloop.run``, the twin's ``lockstep`` with the three
+  controllers on the true state + plant core at 50 Hz control / 100 Hz physics): simulated seconds per CPU second and the period, warm (best of two
   runs after a first, cold one, also reported), and the share of a control period spent in the
   three controllers.
 """
