@@ -153,7 +153,8 @@ class Twin:
     (tests/test_twin_fast.py).
     ``feedback``: "estimate" (the graph: controllers on nav k) or "truth" (on the decoded truth k,
     stamped t_k). ``observer``: ``observer(vehicle, observer_params)`` -> an Estimator-like object
-    (``initial``/``imu``/``depth``/``dvl``/``gps``/``command``/``output``); default ``Estimator``.
+    (``initial``/``imu``/``depth``/``dvl``/``gps``/``command``/``output``, states carrying the
+    estimate's time ``t`` in s); default ``Estimator``.
     """
 
     def __init__(self, params: dict, scenario: Scenario, reference: bool = False,
