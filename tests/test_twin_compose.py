@@ -1,4 +1,4 @@
-"""The one closed loop (``lauv_bringup.core.twin.lockstep``) and its compositions: the order of the
+"""The one closed loop (``lauv_msgs_py.core.lockstep.run_periods``) and its compositions: the order of the
 stages, the twin's ``feedback`` and ``observer`` options, the observer harness
 (``lauv_observer.core.closed_loop.simulate``) as a composition (event order seen by an observer),
 and the observer decision's observers on the twin (``decision.twin_runs``)."""
@@ -11,7 +11,8 @@ import pytest
 
 from bitsame import same as _same
 from lauv_bringup.core.scenario import load_scenario
-from lauv_bringup.core.twin import Stages, Twin, lockstep
+from lauv_bringup.core.twin import Twin
+from lauv_msgs_py.core.lockstep import Stages, run_periods
 from lauv_bringup.twinrun import twin_params
 from lauv_control.core import internals
 from lauv_dynamics.core.params import VehicleParams
@@ -34,7 +35,7 @@ def _recording_stages(log):
 @pytest.mark.parametrize("feedback, last", [("estimate", "command"), ("truth", "command"), ("truth", "estimate")])
 def test_lockstep_runs_the_stages_in_the_graph_order(feedback, last):
     log = []
-    lockstep(2, _recording_stages(log), feedback=feedback, last=last)
+    run_periods(2, _recording_stages(log), feedback=feedback, last=last)
     fb = (lambda k: f"x{k}") if feedback == "truth" else (lambda k: f"nav{k}")
     want = []
     for k in range(3):
@@ -49,7 +50,7 @@ def test_lockstep_runs_the_stages_in_the_graph_order(feedback, last):
 
 def test_unknown_feedback_is_refused():
     with pytest.raises(ValueError, match="feedback 'nav'"):
-        lockstep(1, _recording_stages([]), feedback="nav")
+        run_periods(1, _recording_stages([]), feedback="nav")
     sc = load_scenario("ci_dead_reckoning").with_changes(duration_s=1.0)
     with pytest.raises(ValueError, match="feedback 'nav'"):
         Twin(twin_params(sc), sc, feedback="nav")

@@ -20,7 +20,7 @@ The run ends after the commands answering truth N = round(duration / T).
 Series as the recorder logs them: truth/nav by stamp, actuators at t_k, setpoint events of period
 n >= 1 at t_{n-1} (published after the commands of period n-1, before /clock n), at 0 for n = 0.
 
-That order is :func:`lockstep`, the one closed loop of the project: the twin composes it from the
+That order is ``lauv_msgs_py.core.lockstep.run_periods``, the one closed loop of the project: the twin composes it from the
 nodes' cores; ``lauv_control.core.closedloop`` (three controllers on the true state) and
 ``lauv_observer.core.closed_loop`` (a PD on the true state, several observers) compose it from
 their own stages. Composition options of :class:`Twin`: ``feedback="truth"`` (controllers on
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 
@@ -99,50 +99,6 @@ class TwinSeries:
     counts: dict = field(default_factory=dict)   # topic -> messages the graph would publish
 
 
-FEEDBACKS = ("estimate", "truth")
-
-
-@dataclass
-class Stages:
-    """The stages of one lockstep period k (see :func:`lockstep`); each records what it wants.
-
-    ``truth(k) -> x`` the plant state of period k; ``sense(k, x)`` the sensors on it;
-    ``estimate(k) -> nav`` the observer's output of period k; ``control(k, feedback) -> cmd``
-    the commands answering period k; ``step(k, cmd)`` period k integrated (x_k -> x_{k+1});
-    ``setpoints(k)`` the setpoint events applied before period k's control.
-    """
-
-    truth: Callable[[int], Any]
-    control: Callable[[int, Any], Any]
-    step: Callable[[int, Any], None]
-    sense: Callable[[int, Any], None] | None = None
-    estimate: Callable[[int], Any] | None = None
-    setpoints: Callable[[int], None] | None = None
-
-
-def lockstep(end_step: int, st: Stages, feedback: str = "estimate", last: str = "command") -> None:
-    """Periods k = 0 .. end_step in the graph's order: setpoints, truth, sense, estimate, control
-    (on the estimate, or on the truth with ``feedback="truth"``), step. The run ends after the
-    commands answering truth ``end_step`` (``last="command"``) or after its estimate
-    (``last="estimate"``: no control in the last period)."""
-    if feedback not in FEEDBACKS:
-        raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
-    truth_fb = feedback == "truth"
-    for k in range(end_step + 1):
-        if st.setpoints is not None:
-            st.setpoints(k)
-        x = st.truth(k)
-        if st.sense is not None:
-            st.sense(k, x)
-        nav = st.estimate(k) if st.estimate is not None else None
-        if k == end_step and last == "estimate":
-            return
-        cmd = st.control(k, x if truth_fb else nav)
-        if k == end_step:
-            return
-        st.step(k, cmd)
-
-
 class Twin:
     """The graph of one run: ``Twin(params, scenario).run()`` -> :class:`TwinSeries`.
 
@@ -159,8 +115,8 @@ class Twin:
 
     def __init__(self, params: dict, scenario: Scenario, reference: bool = False,
                  feedback: str = "estimate", observer: Callable | None = None):
-        if feedback not in FEEDBACKS:
-            raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
+        if feedback not in L.FEEDBACKS:
+            raise ValueError(f"feedback {feedback!r}: one of {', '.join(L.FEEDBACKS)}")
         self.sc = scenario
         self.reference = bool(reference)
         self.feedback = feedback
@@ -194,7 +150,7 @@ class Twin:
 
     # ------------------------------------------------------------------ the run
     def run(self) -> TwinSeries:
-        """Every period of the run in the graph's lockstep order (module doc, :func:`lockstep`)."""
+        """Every period of the run in the graph's lockstep order (module doc, ``run_periods``)."""
         n = self.end_step + 1
         T_ns = self.period_ns
         truth = np.empty((n, 12))
@@ -230,7 +186,7 @@ class Twin:
         def step_k(k, cmd):   # 5. the simulator: commands saturated, period k integrated
             step_period(k, np.array([self.sim.saturate(i, c)[0] for i, c in enumerate(cmd)]))
 
-        lockstep(self.end_step, Stages(truth=truth_k, control=control_k, step=step_k,
+        L.run_periods(self.end_step, L.Stages(truth=truth_k, control=control_k, step=step_k,
                                        sense=lambda k, xw: self._sense(k * T_ns, xw, rs),   # 2. sensors
                                        estimate=estimate_k, setpoints=lambda k: self._setpoints(k, rs)),
                  feedback=self.feedback)

@@ -1,6 +1,6 @@
 """In-process closed loop: the three controllers on the plant core (lauv_dynamics.core.plant).
 
-A composition of the twin's loop (``lauv_bringup.core.twin.lockstep``, ``feedback="truth"``, no
+A composition of the twin's loop (``lauv_msgs_py.core.lockstep.run_periods``, ``feedback="truth"``, no
 sensors, no observer), used by the tests and the benchmarks: feedback from the TRUE state, control at
 1/dt_control (default 50 Hz) with ``substeps`` physics steps per control period (default 2,
 i.e. 100 Hz RK4). Setpoint schedules are piecewise-constant lists of (t_start_s, value),
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lauv_bringup.core.twin import Stages, lockstep
+from lauv_msgs_py.core.lockstep import Stages, run_periods
 from lauv_dynamics.core import plant
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.thruster import steady_rpm
@@ -130,5 +130,5 @@ def run(duration_s: float, plant_params, ctrl_params, law: str = "smc",
         envs = [env(t + i * h) for i in range(substeps)] if env_const is None else [env_const] * substeps
         box["state"] = plant.step_held(box["state"], cmd, h, plant_params, envs)   # = plant.step per substep
 
-    lockstep(n, Stages(truth=lambda k: box["state"].x, control=control, step=step), feedback="truth")
+    run_periods(n, Stages(truth=lambda k: box["state"].x, control=control, step=step), feedback="truth")
     return Result(T, X, C, H, P, D, TH, S, XD, laws={"heading": hc.law, "pitch": pc.pitch.law})

@@ -8,6 +8,9 @@ runner -> simulator) with data >= k, then integrates period k. The runner acks u
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any, Callable
+
 from .topics import QosSpec
 
 # --- node names (= executables), in start order ------------------------------------------------
@@ -30,3 +33,48 @@ ACK_TOPIC = "lockstep/ack"
 QOS_ACK = QosSpec(reliable=True, transient_local=False, depth=10)
 #: periods the simulator may run ahead of the runner between setpoint events
 ACK_WINDOW = 4
+
+
+# --- the period order, for in-process compositions (lauv_bringup.core.twin and the harnesses) ---
+FEEDBACKS = ("estimate", "truth")
+
+
+@dataclass
+class Stages:
+    """The stages of one lockstep period k (see :func:`run_periods`); each records what it wants.
+
+    ``truth(k) -> x`` the plant state of period k; ``sense(k, x)`` the sensors on it;
+    ``estimate(k) -> nav`` the observer's output of period k; ``control(k, feedback) -> cmd``
+    the commands answering period k; ``step(k, cmd)`` period k integrated (x_k -> x_{k+1});
+    ``setpoints(k)`` the setpoint events applied before period k's control.
+    """
+
+    truth: Callable[[int], Any]
+    control: Callable[[int, Any], Any]
+    step: Callable[[int, Any], None]
+    sense: Callable[[int, Any], None] | None = None
+    estimate: Callable[[int], Any] | None = None
+    setpoints: Callable[[int], None] | None = None
+
+
+def run_periods(end_step: int, st: Stages, feedback: str = "estimate", last: str = "command") -> None:
+    """Periods k = 0 .. end_step in the graph's order: setpoints, truth, sense, estimate, control
+    (on the estimate, or on the truth with ``feedback="truth"``), step. The run ends after the
+    commands answering truth ``end_step`` (``last="command"``) or after its estimate
+    (``last="estimate"``: no control in the last period)."""
+    if feedback not in FEEDBACKS:
+        raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
+    truth_fb = feedback == "truth"
+    for k in range(end_step + 1):
+        if st.setpoints is not None:
+            st.setpoints(k)
+        x = st.truth(k)
+        if st.sense is not None:
+            st.sense(k, x)
+        nav = st.estimate(k) if st.estimate is not None else None
+        if k == end_step and last == "estimate":
+            return
+        cmd = st.control(k, x if truth_fb else nav)
+        if k == end_step:
+            return
+        st.step(k, cmd)

@@ -3,7 +3,7 @@
 The vehicle is steered by a simple PD on the TRUE state (so the observer is assessed on its
 own, independently of the control laws); the estimators receive the sensor samples and the
 applied commands, exactly as the node would. Everything seeded; NED/FRD, SI.
-The loop is the twin's (``lauv_bringup.core.twin.lockstep``, ``feedback="truth"``): period k senses
+The loop is the twin's (``lauv_msgs_py.core.lockstep.run_periods``, ``feedback="truth"``): period k senses
 the true state x_k at t_k (from k = 1; the sensors node's ``SensorSuite``), updates the observers,
 then the PD commands k reach the observers at t_k and the plant integrates period k; the run ends
 after the estimate of truth n = round(duration / dt).
@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from lauv_bringup.core.twin import Stages, lockstep
+from lauv_msgs_py.core.lockstep import Stages, run_periods
 from lauv_dynamics.core import plant as plantmod
 from lauv_dynamics.core import sensors
 from lauv_dynamics.core import thruster
@@ -165,7 +165,7 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
         for _ in range(substeps):
             box["state"] = plantmod.step(box["state"], cmd, dt / substeps, p_plant, env)
 
-    lockstep(n, Stages(truth=lambda k: box["state"].x, control=control_k, step=step_k, sense=sense_k,
+    run_periods(n, Stages(truth=lambda k: box["state"].x, control=control_k, step=step_k, sense=sense_k,
                        estimate=estimate_k), feedback="truth", last="estimate")
     extra = {"final_states": states}
     if record_cov:
