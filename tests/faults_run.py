@@ -24,10 +24,10 @@ description: "faults: short lockstep run (heading and depth step at 1 s)"
 duration_s: {duration}
 nav: gps
 seed: 3
-initial: {{depth_m: 0.0, heading_deg: 0.0, surge_m_s: 1.2}}
-conditions: {{uncertainty: 0.0, current_speed_m_s: 0.0, sensor_noise: false, disturbance_n_m: 0.0}}
+initial: {{depth_m: 0.0, heading_deg: 0.0, surge_mps: 1.2}}
+conditions: {{uncertainty: 0.0, current_speed_mps: 0.0, sensor_noise: false, disturbance_n_m: 0.0}}
 schedule:
-  - {{t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}}
+  - {{t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0, depth_m: 0.0}}
   - {{t_s: 1.0, heading_deg: 30.0, depth_m: 2.0}}
 overrides: {{lauv_simulator: {{lockstep_timeout_s: {timeout}}}}}
 """

@@ -141,7 +141,7 @@ def _env4(mc_seed: int | None = None):
     direction = c.current_direction_deg
     if mc_seed is not None:
         seed, direction = mc_seed, draw_current_direction(mc_seed)
-    vc = current_ned(c.current_speed_m_s, R(direction))
+    vc = current_ned(c.current_speed_mps, R(direction))
     amp, period = c.disturbance_n_m, c.disturbance_period_s
 
     def env(t):

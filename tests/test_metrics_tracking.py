@@ -250,7 +250,7 @@ def test_sine_schedule(tmp_path):
         duration_s: 20.0
         control_rate_hz: 10.0
         schedule:
-          - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0}
+          - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0}
           - {t_s: 2.0, heading_sine: {offset: 10.0, amplitude: 30.0, period_s: 8.0, end_s: 12.0}}
           - {t_s: 12.0, heading_deg: 45.0}
     """)
@@ -282,7 +282,7 @@ def test_sine_schedule_errors(tmp_path, entry, key):
             description: bad
             duration_s: 20.0
             schedule:
-              - {{t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0}}
+              - {{t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0}}
               - {entry}
         """)
     assert exc.value.key == key
@@ -296,7 +296,7 @@ def test_sine_clashing_setpoint_rejected(tmp_path):
             description: clash
             duration_s: 20.0
             schedule:
-              - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0}
+              - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0}
               - {t_s: 2.0, heading_sine: {amplitude: 5.0, period_s: 5.0, end_s: 10.0}}
               - {t_s: 5.0, heading_deg: 90.0}
         """)

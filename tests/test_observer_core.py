@@ -108,7 +108,7 @@ def test_from_mapping_switching_level_and_noise_settings():
         "steering_model_error_rel": 0.3, "steering_switching_margin_rad_s2": 0.02,
         "steering_max_level": 2.0, "steering_innovation_tau_s": 1.0, "steering_innovation_layer_deg": 0.2,
         "diving_model_error_rel": 0.1, "diving_switching_margin_rad_s2": 0.05, "diving_max_level": 0.5,
-        "heading_noise_deg": 1.0, "pitch_noise_deg": 0.2, "depth_noise_m": 0.03, "gyro_noise_deg_s": 0.1})
+        "yaw_sigma_deg": 1.0, "attitude_sigma_deg": 0.2, "depth_sigma_m": 0.03, "gyro_sigma_deg_s": 0.1})
     st, dv = cfg.steering, cfg.diving
     assert (st.model_error_rel, st.switching_margin, st.max_level, st.innovation_tau_s) == (0.3, 0.02, 2.0, 1.0)
     assert st.innovation_layer[0] == pytest.approx(math.radians(0.2))
@@ -125,7 +125,7 @@ def test_from_mapping_switching_level_and_noise_settings():
     ("steering_model_error_rel", -0.1), ("diving_model_error_rel", 11.0),
     ("steering_switching_margin_rad_s2", -1.0), ("diving_max_level", 5.0),
     ("steering_innovation_tau_s", -0.5), ("steering_innovation_layer_deg", 0.0), ("steering_model_noise_time_s", -1.0),
-    ("heading_noise_deg", 0.0), ("gyro_noise_deg_s", float("nan")), ("depth_noise_m", -0.01),
+    ("yaw_sigma_deg", 0.0), ("gyro_sigma_deg_s", float("nan")), ("depth_sigma_m", -0.01),
     ("diving_boundary_layer_depth_m", 0.0), ("steering_switching_scale", "x"),
 ])
 def test_from_mapping_bad_value_names_the_node_parameter(key, value):

@@ -34,7 +34,7 @@ def test_bad_parameter_at_start_exits_2(ros_env):
 @pytest.mark.parametrize("arg,key", [
     ("steering_model_error_rel:=-0.5", "steering_model_error_rel"),      # outside the ROS range
     ("steering_innovation_layer_deg:=0.0", "steering_innovation_layer_deg"),
-    ("gyro_noise_deg_s:=-1.0", "gyro_noise_deg_s"),
+    ("gyro_sigma_deg_s:=-1.0", "gyro_sigma_deg_s"),
 ])
 def test_bad_new_setting_at_start_exits_2(ros_env, arg, key):
     cmd = [str(BIN / "lauv_observer"), "--ros-args", "-p", arg]

@@ -26,7 +26,7 @@ def short(tmp_path):
         description: fake graph test
         duration_s: 3.0
         schedule:
-          - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
+          - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0, depth_m: 0.0}
           - {t_s: 1.0, heading_deg: 90.0}
     """))
     return load_scenario(str(p))

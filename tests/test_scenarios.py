@@ -30,12 +30,12 @@ def test_every_shipped_scenario_loads():
 def test_conditions_of_design():
     sc = {s.name: s for s in S.list_scenarios()}
     nom, unc, cur, al = (sc[f"heading_{c}"].conditions for c in CONDITIONS)
-    assert (nom.uncertainty, nom.current_speed_m_s, nom.sensor_noise, nom.disturbance_n_m) == (0, 0, False, 0)
-    assert unc.uncertainty == pytest.approx(0.2) and unc.current_speed_m_s == 0
-    assert cur.current_speed_m_s == pytest.approx(0.5) and cur.uncertainty == 0
+    assert (nom.uncertainty, nom.current_speed_mps, nom.sensor_noise, nom.disturbance_n_m) == (0, 0, False, 0)
+    assert unc.uncertainty == pytest.approx(0.2) and unc.current_speed_mps == 0
+    assert cur.current_speed_mps == pytest.approx(0.5) and cur.uncertainty == 0
     # the current crosses the initial (northward) track
     assert abs(math.sin(math.radians(cur.current_direction_deg))) == pytest.approx(1.0)
-    assert al.uncertainty == pytest.approx(0.2) and al.current_speed_m_s == pytest.approx(0.5)
+    assert al.uncertainty == pytest.approx(0.2) and al.current_speed_mps == pytest.approx(0.5)
     assert al.sensor_noise and al.disturbance_n_m > 0
     assert sc["estimation_dr_nominal"].nav == "dead_reckoning"
     assert sc["estimation_gps_nominal"].nav == "gps"
@@ -68,7 +68,7 @@ GOOD = """
     description: test
     duration_s: 10.0
     schedule:
-      - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0}
+      - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0}
       - {t_s: 2.0, heading_deg: 90.0}
 """
 
@@ -98,8 +98,8 @@ def test_user_file_and_schedule(tmp_path):
     ("duration_s: 5\nseed: 1.5\nschedule: [{t_s: 0, heading_deg: 1}]\n", "seed"),
     ("duration_s: 5\nconditions: {uncertainty: 2.0}\nschedule: [{t_s: 0, heading_deg: 1}]\n",
      "conditions.uncertainty"),
-    ("duration_s: 5\nconditions: {curent_speed_m_s: 0.5}\nschedule: [{t_s: 0, heading_deg: 1}]\n",
-     "conditions.curent_speed_m_s"),
+    ("duration_s: 5\nconditions: {curent_speed_mps: 0.5}\nschedule: [{t_s: 0, heading_deg: 1}]\n",
+     "conditions.curent_speed_mps"),
     ("duration_s: 5\nconditions: {sensor_noise: maybe}\nschedule: [{t_s: 0, heading_deg: 1}]\n",
      "conditions.sensor_noise"),
     ("duration_s: 5\ninitial: {depth: 3}\nschedule: [{t_s: 0, heading_deg: 1}]\n", "initial.depth"),

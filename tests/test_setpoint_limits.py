@@ -41,7 +41,7 @@ def _write(tmp_path, text):
     ("depth_m: 10000", "schedule[1].depth_m", "max_depth_m"),
     ("heading_deg: 1.0e+300", "schedule[1].heading_deg", "heading_max_abs_deg"),
     ("pitch_deg: 20", "schedule[1].pitch_deg", "pitch_max_deg"),
-    ("speed_m_s: 2.5", "schedule[1].speed_m_s", "max_speed_mps"),
+    ("speed_mps: 2.5", "schedule[1].speed_mps", "max_speed_mps"),
 ])
 def test_scenario_rejected_at_load_with_the_nodes_limits(tmp_path, entry, key, param):
     p = _write(tmp_path, f"duration_s: 5\nschedule: [{{t_s: 0, heading_deg: 1}}, {{t_s: 1, {entry}}}]\n")

@@ -32,7 +32,7 @@ def test_suite_first_sample_has_no_bias_step_and_zero_acceleration():
     out = a.step(0, np.zeros(12))
     np.testing.assert_array_equal(a.bias, bias0)
     f = S.specific_force(np.zeros(12), np.zeros(3))
-    assert np.abs(out.imu[2] - f).max() < 5 * sp.accel_sigma_m_s2
+    assert np.abs(out.imu[2] - f).max() < 5 * sp.accel_sigma_mps2
 
 
 def test_twin_is_deterministic_and_follows_the_schedule():

@@ -162,7 +162,7 @@ def _ref_imu_measure(x, nu_dot_lin, bias, t, params, rng, g=9.81):
     euler[2] = wrap_angle(euler[2] + params.yaw_bias_rad)
     sg = k * params.gyro_sigma_rad_s
     omega = x[9:12] + np.asarray(bias, dtype=float) + params.gyro_bias_offset_rad_s + sg * S._n(rng, 3)
-    sa = k * params.accel_sigma_m_s2
+    sa = k * params.accel_sigma_mps2
     phi, theta = x[3], x[4]
     f = (np.asarray(nu_dot_lin, dtype=float) + np.cross(x[9:12], x[6:9])) - g * np.array(
         [-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi)])
@@ -174,7 +174,7 @@ def _ref_imu_measure(x, nu_dot_lin, bias, t, params, rng, g=9.81):
 def _ref_dvl_measure(x, params, rng):
     from lauv_dynamics.core import sensors as S
 
-    s = params.noise_scale * params.dvl_sigma_m_s
+    s = params.noise_scale * params.dvl_sigma_mps
     v = (1.0 + params.dvl_scale_factor) * np.asarray(x, dtype=float)[6:9] + s * S._n(rng, 3)
     return v, np.eye(3) * s * s, S.dvl_valid(x, params)
 

@@ -5,9 +5,9 @@ description: "default: heading 0/90/-45 deg and depth 0/5 m at 1.2 m/s, observer
 duration_s: 55.0
 nav: gps
 seed: 1
-initial: {depth_m: 0.0, heading_deg: 0.0, surge_m_s: 1.2}
-conditions: {uncertainty: 0.0, current_speed_m_s: 0.0, sensor_noise: true, disturbance_n_m: 0.0}
+initial: {depth_m: 0.0, heading_deg: 0.0, surge_mps: 1.2}
+conditions: {uncertainty: 0.0, current_speed_mps: 0.0, sensor_noise: true, disturbance_n_m: 0.0}
 schedule:
-  - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
+  - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0, depth_m: 0.0}
   - {t_s: 2.0, heading_deg: 90.0, depth_m: 5.0}
   - {t_s: 32.0, heading_deg: -45.0}

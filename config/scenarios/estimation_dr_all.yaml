@@ -2,5 +2,5 @@
 # slowly varying disturbance moment (0.3 N m, 60 s period) together.
 extends: estimation_dr_nominal
 description: "estimation submerged (10 m) by dead reckoning, heading steps; all: uncertainty, current, noise, disturbance"
-conditions: {uncertainty: 0.2, current_speed_m_s: 0.5, current_direction_deg: 90.0,
+conditions: {uncertainty: 0.2, current_speed_mps: 0.5, current_direction_deg: 90.0,
              sensor_noise: true, disturbance_n_m: 0.3, disturbance_period_s: 60.0}

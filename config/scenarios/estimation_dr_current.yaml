@@ -2,4 +2,4 @@
 # the initial northward track.
 extends: estimation_dr_nominal
 description: "estimation submerged (10 m) by dead reckoning, heading steps; 0.5 m/s cross current"
-conditions: {current_speed_m_s: 0.5, current_direction_deg: 90.0}
+conditions: {current_speed_mps: 0.5, current_direction_deg: 90.0}

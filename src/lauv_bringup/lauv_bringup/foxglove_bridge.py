@@ -8,7 +8,7 @@ there lists them). It is its own process and no node waits for it (lockstep need
 runner's ack), so a slow or absent client cannot slow the graph; the SDK's server drops the
 oldest messages for a client that falls behind. The server binds 127.0.0.1 only.
 
-Parameters: :data:`lauv_bringup.core.nodeparams.FOXGLOVE_PARAMS` (defaults :data:`lauv_bringup.core.liveview.DEFAULTS`); a bad
+Parameters: :data:`lauv_bringup.core.nodeparams.FOXGLOVE_PARAMS` (the fields of :class:`lauv_bringup.core.liveview.BridgeConfig`); a bad
 value or a port already in use stops the node with one line naming the key, exit 2. The URL is
 logged at start (``foxglove live view on ws://127.0.0.1:PORT``; with ``port`` 0, the port the
 system chose).

@@ -7,7 +7,7 @@ Runs: every scenario x law x seed i = 1..N, on the in-process twin by default (`
   (none if 0), and the random disturbance/current processes, if any, from that seed;
 - sensor noise: the sensors' seed = i + 1000 (the scenario convention), the noise of every sensor;
 - current direction: uniform in [0, 360) deg (``default_rng([i, 0xC0])``), when the scenario has a
-  current (``conditions.current_speed_m_s`` > 0); otherwise unchanged.
+  current (``conditions.current_speed_mps`` > 0); otherwise unchanged.
 Each finished run is one JSON file ``OUT/runs/<scenario>__<law>__s<i>.json`` (its flattened
 metrics): a repeated campaign skips runs whose file exists (resumable). Workers: a
 ``concurrent.futures`` process pool (``--workers K``), or Dask distributed (``--dask-local``: a
@@ -57,7 +57,7 @@ def job_scenario(job: Job):
     from lauv_bringup.core.scenario import load_scenario
 
     sc = load_scenario(job.scenario).with_changes(law=job.law, seed=job.seed, duration_s=job.duration_s)
-    if sc.conditions.current_speed_m_s > 0.0:
+    if sc.conditions.current_speed_mps > 0.0:
         sc = dataclasses.replace(sc, conditions=dataclasses.replace(
             sc.conditions, current_direction_deg=draw_current_direction(job.seed)))
     return sc

@@ -40,10 +40,12 @@ from lauv_msgs_py.core.topics import CLOCK, SENSOR_TOPICS, TOPIC_TABLE, TRUTH_OD
 from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.qos import sensor_qos_spec
 
-from lauv_bringup.core.nodeparams import RECORDER_DEFAULTS as DEFAULTS, RECORDER_PARAMS as PARAMS
+from lauv_bringup.core.nodeparams import RECORDER_PARAMS as PARAMS, RecorderParams
 
 NODE_NAME = lockstep.RECORDER
 _IGNORED = ("/rosout", "/parameter_events")
+#: the parameter defaults (lauv_bringup.core.nodeparams.RecorderParams)
+_D = RecorderParams()
 
 
 
@@ -51,16 +53,16 @@ _IGNORED = ("/rosout", "/parameter_events")
 class RecorderConfig:
     """Recorder settings (the node's parameters)."""
 
-    output: str = DEFAULTS["output"]                   # path of the MCAP file written
+    output: str = _D.output                   # path of the MCAP file written
     extra_topics: tuple = ()                           # more topics (names or globs), relative or absolute
-    record_all: bool = DEFAULTS["record_all"]          # also every topic under the node namespace
-    compression: str = DEFAULTS["compression"]         # zstd | lz4 | none
-    chunk_size: int = DEFAULTS["chunk_size"]           # bytes (uncompressed) per chunk
-    max_chunk_age_s: float = DEFAULTS["max_chunk_age_s"]  # s wall, a chunk is closed after this
-    queue_depth: int = DEFAULTS["queue_depth"]         # messages, subscription history depth
-    discovery_period_s: float = DEFAULTS["discovery_period_s"]  # s, graph poll for extras
+    record_all: bool = _D.record_all            # also every topic under the node namespace
+    compression: str = _D.compression           # zstd | lz4 | none
+    chunk_size: int = _D.chunk_size             # bytes (uncompressed) per chunk
+    max_chunk_age_s: float = _D.max_chunk_age_s    # s wall, a chunk is closed after this
+    queue_depth: int = _D.queue_depth           # messages, subscription history depth
+    discovery_period_s: float = _D.discovery_period_s    # s, graph poll for extras
     metadata: dict = field(default_factory=dict)       # {record: {key: value}} written at start
-    lockstep: bool = DEFAULTS["lockstep"]              # sensors/* reliable (lockstep) or best effort
+    lockstep: bool = _D.lockstep                # sensors/* reliable (lockstep) or best effort
 
     def __post_init__(self):
         if not self.output:

@@ -38,7 +38,10 @@ from lauv_msgs_py.parameters import declare_table
 from lauv_msgs_py.core import msgdef
 from lauv_msgs_py.core.errors import ParameterError
 
-from lauv_bringup.core.nodeparams import REPLAY_PARAMS as PARAMS
+from lauv_bringup.core.nodeparams import REPLAY_PARAMS as PARAMS, ReplayParams
+
+#: the parameter defaults (lauv_bringup.core.nodeparams.ReplayParams)
+_D = ReplayParams()
 
 NODE_NAME = "lauv_replay"
 CLOCK_TOPIC = "/clock"
@@ -123,15 +126,15 @@ class ReplayConfig:
     """Replay settings (the node's parameters / the CLI options)."""
 
     input: str                       # MCAP file
-    rate: float = 1.0                # playback speed factor (> 0)
-    loop: bool = False               # start again at the end
-    start_offset_s: float = 0.0      # s of the recording skipped
-    clock: bool = False              # publish /clock from the log times
+    rate: float = _D.rate            # playback speed factor (> 0)
+    loop: bool = _D.loop             # start again at the end
+    start_offset_s: float = _D.start_offset_s  # s of the recording skipped
+    clock: bool = _D.clock           # publish /clock from the log times
     topics: tuple = ()               # filters (names or globs)
     remap: tuple = ()                # (from, to) pairs
-    wait_for_subscribers_s: float = 0.0  # s wall to wait for a subscriber on every topic
+    wait_for_subscribers_s: float = _D.wait_for_subscribers_s  # s wall to wait for a subscriber on every topic
     consumers: tuple = ()            # node names waited for instead of any subscriber
-    partial: bool = False            # accept a truncated recording
+    partial: bool = _D.partial       # accept a truncated recording
 
     def __post_init__(self):
         if not self.input:

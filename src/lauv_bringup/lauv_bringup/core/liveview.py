@@ -27,8 +27,9 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
-from lauv_msgs_py.core import frames, topics
+from lauv_msgs_py.core import frames, schema, topics
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.schema import param
 
 #: the only address the server binds: the live view is never reachable from another machine
 HOST = "127.0.0.1"
@@ -39,18 +40,6 @@ WORLD_FRAME = topics.FRAME_WORLD
 #: older name ``foxglove.websocket.v1`` of the same JSON/binary protocol is not accepted by it
 SUBPROTOCOL = "foxglove.sdk.v1"
 
-#: parameter -> default (the lauv_foxglove node table: lauv_bringup.core.nodeparams.FOXGLOVE_PARAMS)
-DEFAULTS = {
-    "port": DEFAULT_PORT,
-    "max_rate_hz": 25.0,
-    "track_spacing_s": 0.5,
-    "track_max_poses": 5000,
-    "track_rate_hz": 2.0,
-    "truth_frame": "base_link",
-    "nav_frame": "base_link_nav",
-    "diagnostics_topic": "/diagnostics",
-}
-
 #: topics passed through as they are (relative names, under the namespace), with their types
 PASSTHROUGH = tuple((t, ty) for t, ty, _ in topics.TOPIC_TABLE if t not in (topics.CLOCK, topics.DIAGNOSTICS))
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
@@ -58,16 +47,18 @@ DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 
 @dataclass(frozen=True)
 class BridgeConfig:
-    """``lauv_foxglove`` settings (its parameters), validated in ``__post_init__``."""
+    """``lauv_foxglove`` settings: its parameters (all read-only), validated in ``__post_init__``."""
 
-    port: int = DEFAULTS["port"]                         # TCP port on 127.0.0.1; 0 = any free one
-    max_rate_hz: float = DEFAULTS["max_rate_hz"]         # per topic, wall clock; 0 = every message
-    track_spacing_s: float = DEFAULTS["track_spacing_s"] # message-time s between track poses
-    track_max_poses: int = DEFAULTS["track_max_poses"]   # oldest poses dropped beyond this
-    track_rate_hz: float = DEFAULTS["track_rate_hz"]     # track messages per wall s
-    truth_frame: str = DEFAULTS["truth_frame"]           # child frame of the true pose
-    nav_frame: str = DEFAULTS["nav_frame"]               # child frame of the estimate
-    diagnostics_topic: str = DEFAULTS["diagnostics_topic"]  # DiagnosticArray topic ("" = none)
+    port: int = param(DEFAULT_PORT, "TCP port on 127.0.0.1 (0 = any free port, logged)", read_only=True)
+    max_rate_hz: float = param(25.0, "largest rate per stream, messages per wall-clock s (0 = every message)",
+                               read_only=True)
+    track_spacing_s: float = param(0.5, "message time between two poses of a track, s", read_only=True)
+    track_max_poses: int = param(5000, "poses kept per track (the oldest are dropped)", read_only=True)
+    track_rate_hz: float = param(2.0, "track messages per wall-clock s", read_only=True)
+    truth_frame: str = param("base_link", "child frame of odom for the simulator's true pose", read_only=True)
+    nav_frame: str = param("base_link_nav", "child frame of odom for the observer's estimate", read_only=True)
+    diagnostics_topic: str = param("/diagnostics", "diagnostic_msgs/DiagnosticArray topic passed through "
+                                   "('' = none)", read_only=True)
 
     def __post_init__(self):
         if isinstance(self.port, bool) or not isinstance(self.port, int) or not 0 <= self.port <= 65535:
@@ -86,6 +77,10 @@ class BridgeConfig:
                 raise ParameterError(key, name, f"must be a frame name other than '{WORLD_FRAME}'")
         if self.truth_frame == self.nav_frame:
             raise ParameterError("nav_frame", self.nav_frame, "must differ from truth_frame")
+
+
+#: parameter -> default (the lauv_foxglove node table: the BridgeConfig fields)
+DEFAULTS = schema.defaults(schema.table_of(BridgeConfig))
 
 
 def _fqn(topic: str, ns: str) -> str:

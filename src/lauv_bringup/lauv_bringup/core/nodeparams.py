@@ -1,5 +1,6 @@
-"""Every node's parameter table (pure; format :mod:`lauv_msgs_py.core.schema`): the tables of
-the recorder, replay and live-view nodes, and :func:`table` / :func:`effective` for any node
+"""Every node's parameter table (pure; format :mod:`lauv_msgs_py.core.schema`): the recorder's and
+the replay's parameters (typed frozen dataclasses, :func:`lauv_msgs_py.core.schema.param` fields),
+the tables of the recorder, replay and live-view nodes built from them, and :func:`table` / :func:`effective` for any node
 (what ``lauv config dump`` prints and the launch layers start from).
 
 ``config/<node>.yaml`` holds OVERRIDES only; a node's effective parameters are its table's
@@ -9,84 +10,62 @@ defaults with that file laid on them (:func:`effective`;
 from __future__ import annotations
 
 import importlib
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from lauv_msgs_py.core import diagnostics as D
 from lauv_msgs_py.core import lockstep as L
 from lauv_msgs_py.core import schema
+from lauv_msgs_py.core.schema import param
 
 from . import liveview as LV
 
-RECORDER_DEFAULTS = {
-    "output": "run.mcap",
-    "extra_topics": "",
-    "record_all": False,
-    "compression": "zstd",
-    "chunk_size": 32768,
-    "max_chunk_age_s": 0.1,
-    "queue_depth": 1000,
-    "discovery_period_s": 0.5,
-    "metadata_file": "",
-    "metadata_json": "",
-    "lockstep": False,
-}
+@dataclass(frozen=True)
+class RecorderParams:
+    """The lauv_recorder node's parameters (all read-only; ``lauv_bringup.recorder.RecorderConfig``
+    is what the node builds from them)."""
 
-#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-_RECORDER_DESCRIPTIONS = {
-    "output": ("MCAP file written", None),
-    "extra_topics": ("more topics to record: names or globs separated by spaces or commas", None),
-    "record_all": ("also record every topic under the node namespace", None),
-    "compression": ("chunk compression: zstd, lz4 or none", None),
-    "chunk_size": ("uncompressed bytes per chunk", (1024, 64 * 2**20)),
-    "max_chunk_age_s": ("s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss", (0.01, 60.0)),
-    "queue_depth": ("subscription history depth, messages", (1, 100000)),
-    "discovery_period_s": ("s, graph poll period for extra topics", (0.05, 60.0)),
-    "lockstep": ("lockstep run: sensors/* subscribed reliable like every topic; false: best effort, so a "
-                 "best-effort (sensor-data QoS) driver is recorded too", None),
-    "metadata_file": ("JSON/YAML file {record: {key: value}} stored as MCAP metadata at start", None),
-    "metadata_json": ("JSON string {record: {key: value}} stored as MCAP metadata at start", None),
-}
-RECORDER_PARAMS = {k: (RECORDER_DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _RECORDER_DESCRIPTIONS.items()}
+    output: str = param("run.mcap", "MCAP file written", read_only=True)
+    extra_topics: str = param("", "more topics to record: names or globs separated by spaces or commas",
+                              read_only=True)
+    record_all: bool = param(False, "also record every topic under the node namespace", read_only=True)
+    compression: str = param("zstd", "chunk compression: zstd, lz4 or none", read_only=True)
+    chunk_size: int = param(32768, "uncompressed bytes per chunk", (1024, 64 * 2**20), read_only=True)
+    max_chunk_age_s: float = param(0.1, "s (wall): a chunk is closed and flushed after this, bounding SIGKILL loss",
+                                   (0.01, 60.0), read_only=True)
+    queue_depth: int = param(1000, "subscription history depth, messages", (1, 100000), read_only=True)
+    discovery_period_s: float = param(0.5, "s, graph poll period for extra topics", (0.05, 60.0), read_only=True)
+    lockstep: bool = param(False, "lockstep run: sensors/* subscribed reliable like every topic; false: best "
+                           "effort, so a best-effort (sensor-data QoS) driver is recorded too", read_only=True)
+    metadata_file: str = param("", "JSON/YAML file {record: {key: value}} stored as MCAP metadata at start",
+                               read_only=True)
+    metadata_json: str = param("", "JSON string {record: {key: value}} stored as MCAP metadata at start",
+                               read_only=True)
 
-REPLAY_DEFAULTS = {
-    "input": "",
-    "rate": 1.0,
-    "loop": False,
-    "start_offset_s": 0.0,
-    "clock": False,
-    "topics": "",
-    "remap": "",
-    "wait_for_subscribers_s": 0.0,
-    "consumers": "",
-    "partial": False,
-}
-#: name -> (default, description, (lo, hi) or None, read_only): lauv_msgs_py.parameters
-_REPLAY_DESCRIPTIONS = {
-    "input": ("MCAP file to replay", None),
-    "rate": ("playback speed factor", (0.001, 1000.0)),
-    "loop": ("start again at the end", None),
-    "start_offset_s": ("s of the recording skipped", None),
-    "clock": ("publish /clock from the recording's log times", None),
-    "topics": ("only these topics: names or globs, space/comma separated", None),
-    "remap": ("from:=to pairs, space/comma separated", None),
-    "wait_for_subscribers_s": ("s (wall) to wait for a subscriber on every replayed topic before starting", None),
-    "consumers": ("node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
-                  "waits for, instead of any subscriber", None),
-    "partial": ("accept a truncated recording", None),
-}
-REPLAY_PARAMS = {k: (REPLAY_DEFAULTS[k], desc, rng, True) for k, (desc, rng) in _REPLAY_DESCRIPTIONS.items()}
 
-_FOXGLOVE_DESCRIPTIONS = {"port": "TCP port on 127.0.0.1 (0 = any free port, logged)",
-        "max_rate_hz": "largest rate per stream, messages per wall-clock s (0 = every message)",
-        "track_spacing_s": "message time between two poses of a track, s",
-        "track_max_poses": "poses kept per track (the oldest are dropped)",
-        "track_rate_hz": "track messages per wall-clock s",
-        "truth_frame": "child frame of odom for the simulator's true pose",
-        "nav_frame": "child frame of odom for the observer's estimate",
-        "diagnostics_topic": "diagnostic_msgs/DiagnosticArray topic passed through ('' = none)"}
+@dataclass(frozen=True)
+class ReplayParams:
+    """The lauv_replay node's parameters (all read-only; ``lauv_bringup.replay.ReplayConfig`` is
+    what the node builds from them)."""
 
+    input: str = param("", "MCAP file to replay", read_only=True)
+    rate: float = param(1.0, "playback speed factor", (0.001, 1000.0), read_only=True)
+    loop: bool = param(False, "start again at the end", read_only=True)
+    start_offset_s: float = param(0.0, "s of the recording skipped", read_only=True)
+    clock: bool = param(False, "publish /clock from the recording's log times", read_only=True)
+    topics: str = param("", "only these topics: names or globs, space/comma separated", read_only=True)
+    remap: str = param("", "from:=to pairs, space/comma separated", read_only=True)
+    wait_for_subscribers_s: float = param(0.0, "s (wall) to wait for a subscriber on every replayed topic before "
+                                          "starting", read_only=True)
+    consumers: str = param("", "node names (name or /ns/name, space/comma separated) that wait_for_subscribers_s "
+                           "waits for, instead of any subscriber", read_only=True)
+    partial: bool = param(False, "accept a truncated recording", read_only=True)
+
+
+RECORDER_PARAMS = schema.table_of(RecorderParams)
+REPLAY_PARAMS = schema.table_of(ReplayParams)
 #: live-view node parameters (lauv_bringup.core.liveview.BridgeConfig)
-FOXGLOVE_PARAMS = {k: (v, _FOXGLOVE_DESCRIPTIONS[k], None, True) for k, v in LV.DEFAULTS.items()}
+FOXGLOVE_PARAMS = schema.table_of(LV.BridgeConfig)
 
 FOXGLOVE = "lauv_foxglove"
 REPLAY = "lauv_replay"

@@ -9,10 +9,10 @@ A scenario file (``config/scenarios/<name>.yaml`` or any user path) is a mapping
     law: smc                      # smc | mss | dsc | pid (the default of `lauv run --law`)
     seed: 1                       # seeds plant uncertainty, sensor noise, disturbance
     control_rate_hz: 50.0         # lockstep period = 1 / control_rate_hz
-    initial: {depth_m: 0.0, heading_deg: 0.0, surge_m_s: 0.0}
+    initial: {depth_m: 0.0, heading_deg: 0.0, surge_mps: 0.0}
     conditions:
       uncertainty: 0.0            # relative plant-coefficient perturbation (0.2 = +/-20 %)
-      current_speed_m_s: 0.0      # constant, irrotational ocean current speed
+      current_speed_mps: 0.0      # constant, irrotational ocean current speed
       current_direction_deg: 90.0 # compass direction the current flows TOWARDS
       sensor_noise: false         # sensor noise on/off
       disturbance_n_m: 0.0        # amplitude of the yaw/pitch disturbance moment (N m)
@@ -24,7 +24,7 @@ A scenario file (``config/scenarios/<name>.yaml`` or any user path) is a mapping
       gyro_bias_deg_s: 0.0        # constant gyro bias on each axis, deg/s (added to the random one)
       dvl_scale_factor: 0.0       # DVL velocity scale-factor error (0.005 = +0.5 %)
     schedule:                     # setpoints, published when simulated time reaches t_s
-      - {t_s: 0.0, speed_m_s: 1.2, heading_deg: 0.0, depth_m: 0.0}
+      - {t_s: 0.0, speed_mps: 1.2, heading_deg: 0.0, depth_m: 0.0}
       - {t_s: 5.0, heading_deg: 90.0}
       - {t_s: 35.0, heading_sine: {offset: 90.0, amplitude: 30.0, period_s: 30.0, end_s: 95.0}}
     overrides:                    # raw parameters per node, applied last
@@ -59,12 +59,12 @@ SETPOINT_KEYS = {
     "heading_deg": (topics.SETPOINT_HEADING, math.pi / 180.0),
     "pitch_deg": (topics.SETPOINT_PITCH, math.pi / 180.0),
     "depth_m": (topics.SETPOINT_DEPTH, 1.0),
-    "speed_m_s": (topics.SETPOINT_SPEED, 1.0),
+    "speed_mps": (topics.SETPOINT_SPEED, 1.0),
 }
 _TOP_KEYS = ("description", "extends", "duration_s", "nav", "law", "seed", "control_rate_hz",
              "initial", "conditions", "schedule", "overrides")
-_INITIAL_KEYS = ("depth_m", "heading_deg", "surge_m_s", "north_m", "east_m")
-_CONDITION_KEYS = ("uncertainty", "current_speed_m_s", "current_direction_deg", "sensor_noise",
+_INITIAL_KEYS = ("depth_m", "heading_deg", "surge_mps", "north_m", "east_m")
+_CONDITION_KEYS = ("uncertainty", "current_speed_mps", "current_direction_deg", "sensor_noise",
                    "disturbance_n_m", "disturbance_period_s", "disturbance_kind",
                    "disturbance_start_s", "disturbance_axes", "ahrs_yaw_bias_deg",
                    "gyro_bias_deg_s", "dvl_scale_factor")
@@ -93,7 +93,7 @@ class InitialState:
 
     depth_m: float = 0.0      # m, positive down
     heading_deg: float = 0.0  # deg, compass
-    surge_m_s: float = 0.0    # m/s, body x
+    surge_mps: float = 0.0    # m/s, body x
     north_m: float = 0.0      # m
     east_m: float = 0.0       # m
 
@@ -103,7 +103,7 @@ class Conditions:
     """The docs/design.md test conditions: uncertainty, current, sensor noise, disturbance."""
 
     uncertainty: float = 0.0            # 1, relative perturbation amplitude of plant coefficients
-    current_speed_m_s: float = 0.0      # m/s
+    current_speed_mps: float = 0.0      # m/s
     current_direction_deg: float = 90.0  # deg, compass direction the current flows towards
     sensor_noise: bool = False          # sensor noise on/off
     disturbance_n_m: float = 0.0        # N m, amplitude of the slowly varying moment
@@ -118,8 +118,8 @@ class Conditions:
     def __post_init__(self):
         if not 0.0 <= self.uncertainty <= 0.9:
             raise ParameterError("conditions.uncertainty", self.uncertainty, "must be in [0, 0.9]")
-        if not 0.0 <= self.current_speed_m_s <= 3.0:
-            raise ParameterError("conditions.current_speed_m_s", self.current_speed_m_s,
+        if not 0.0 <= self.current_speed_mps <= 3.0:
+            raise ParameterError("conditions.current_speed_mps", self.current_speed_mps,
                                  "must be in [0, 3] m/s")
         if self.disturbance_n_m < 0.0:
             raise ParameterError("conditions.disturbance_n_m", self.disturbance_n_m, "must be >= 0")
@@ -554,7 +554,7 @@ def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
         "control_rate_hz": float(sc.control_rate_hz),
         "seed": int(sc.seed),
         "uncertainty": float(c.uncertainty),
-        "current_speed_mps": float(c.current_speed_m_s),
+        "current_speed_mps": float(c.current_speed_mps),
         "current_direction_deg": float(c.current_direction_deg),
         "disturbance_kind": c.disturbance_kind if amp > 0.0 else "none",
         "disturbance_amplitude": [0.0, 0.0, 0.0, 0.0, m_amp, n_amp],
@@ -563,7 +563,7 @@ def condition_parameters(sc: Scenario) -> dict[str, dict[str, Any]]:
         "start_at_surface": ini.depth_m == 0.0,
         "initial_depth_m": float(ini.depth_m),
         "initial_heading_deg": float(ini.heading_deg),
-        "initial_surge_mps": float(ini.surge_m_s),
+        "initial_surge_mps": float(ini.surge_mps),
         "initial_north_m": float(ini.north_m),
         "initial_east_m": float(ini.east_m),
     }

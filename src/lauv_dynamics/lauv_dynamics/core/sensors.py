@@ -28,12 +28,15 @@ Rates: IMU and depth at every truth message; DVL and GPS decimated by stamp (``d
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.gnc import wrap_angle
+from lauv_msgs_py.core.schema import param
+from lauv_msgs_py.core.sensornoise import SensorNoise
 
 NAV_MODES = ("gps", "dead_reckoning")
 
@@ -54,33 +57,50 @@ def _check_nonneg(obj):
         object.__setattr__(obj, f.name, float(v))
 
 
+#: the noise figures the observer assumes too: one declaration (lauv_msgs_py.core.sensornoise)
+_NOISE = SensorNoise()
+
+
 @dataclass(frozen=True)
 class SensorParams:
-    """Noise levels, rates and validity ranges of the suite (SI, radians)."""
+    """Noise levels, rates and validity ranges of the suite (SI, radians). The fields with a
+    :func:`~lauv_msgs_py.core.schema.param` entry are lauv_sensors node parameters (``_deg``
+    names in degrees); the noise figures shared with the observer are declared in
+    :class:`lauv_msgs_py.core.sensornoise.SensorNoise` (its parameter names in the comments)."""
 
-    noise_scale: float = 1.0                    # -, multiplies every noise std (0 = exact)
-    attitude_sigma_rad: float = math.radians(0.1)   # rad, roll/pitch AHRS noise
-    yaw_sigma_rad: float = math.radians(0.5)        # rad, yaw AHRS noise
-    gyro_sigma_rad_s: float = math.radians(0.05)    # rad/s, rate white noise
-    gyro_bias_sigma0_rad_s: float = math.radians(0.01)   # rad/s, initial bias std
-    gyro_bias_walk_rad_s_sqrt_s: float = math.radians(0.001)  # rad/s/sqrt(s), bias random walk
-    accel_sigma_m_s2: float = 0.02              # m/s^2, accelerometer white noise
-    depth_sigma_m: float = 0.02                 # m, pressure-sensor depth noise
-    dvl_rate_hz: float = 5.0                    # Hz
-    dvl_sigma_m_s: float = 0.01                 # m/s, per axis
-    dvl_bottom_depth_m: float = 50.0            # m, flat bottom depth
-    dvl_min_altitude_m: float = 0.3             # m
-    dvl_max_altitude_m: float = 80.0            # m
+    noise_scale: float = param(1.0, "multiplies every noise std (0 = exact sensors, zero covariances)",
+                               (0.0, 100.0), read_only=True)
+    attitude_sigma_rad: float = _NOISE.attitude_sigma_rad    # rad, roll/pitch AHRS noise (attitude_sigma_deg)
+    yaw_sigma_rad: float = _NOISE.yaw_sigma_rad              # rad, yaw AHRS noise (yaw_sigma_deg)
+    gyro_sigma_rad_s: float = _NOISE.gyro_sigma_rad_s        # rad/s, rate white noise (gyro_sigma_deg_s)
+    gyro_bias_sigma0_rad_s: float = param(0.01, "initial gyro bias std, deg/s", (0.0, 90.0), read_only=True,
+                                          name="gyro_bias_sigma0_deg_s", deg=True)
+    gyro_bias_walk_rad_s_sqrt_s: float = param(0.001, "gyro bias random walk, deg/s/sqrt(s)", (0.0, 10.0),
+                                               read_only=True, name="gyro_bias_walk_deg_s_sqrt_s", deg=True)
+    accel_sigma_mps2: float = param(0.02, "accelerometer white noise std, m/s^2", (0.0, 100.0), read_only=True)
+    depth_sigma_m: float = _NOISE.depth_sigma_m              # m, pressure-sensor depth noise (depth_sigma_m)
+    dvl_rate_hz: float = param(5.0, "DVL rate, Hz (decimated by truth stamp)", (0.01, 1000.0), read_only=True)
+    dvl_sigma_mps: float = _NOISE.dvl_sigma_mps              # m/s, per axis (dvl_sigma_mps)
+    dvl_bottom_depth_m: float = param(50.0, "flat sea-bottom depth, m", (0.0, 12000.0), read_only=True)
+    dvl_min_altitude_m: float = param(0.3, "DVL minimum altitude for bottom lock, m", (0.0, 1000.0),
+                                      read_only=True)
+    dvl_max_altitude_m: float = param(80.0, "DVL maximum altitude for bottom lock, m", (0.0, 10000.0),
+                                      read_only=True)
     dvl_min_depth_m: float = 0.0                # m, transducer must be below this depth
-    gps_rate_hz: float = 1.0                    # Hz
-    gps_sigma_m: float = 1.5                    # m, horizontal per axis
-    gps_vertical_sigma_m: float = 3.0           # m
-    gps_antenna_max_depth_m: float = 0.2        # m, CB depth below which the antenna is wet
-    gps_fix_delay_s: float = 5.0                # s, time to the first fix after surfacing
-    nav_mode: str = "gps"                       # gps | dead_reckoning
-    yaw_bias_rad: float = 0.0                   # rad, constant AHRS heading bias
-    gyro_bias_offset_rad_s: float = 0.0         # rad/s, constant gyro bias added on each axis
-    dvl_scale_factor: float = 0.0               # 1, DVL scale-factor error: v_dvl = (1 + k) v
+    gps_rate_hz: float = param(1.0, "GPS rate while fixed, Hz (decimated by truth stamp)", (0.01, 100.0),
+                               read_only=True)
+    gps_sigma_m: float = _NOISE.gps_sigma_m                  # m, horizontal per axis (gps_sigma_m)
+    gps_vertical_sigma_m: float = param(3.0, "GPS vertical noise std, m", (0.0, 1000.0), read_only=True)
+    gps_antenna_max_depth_m: float = param(0.2, "antenna above water while the CB depth is below this, m",
+                                           (-1.0, 10.0), read_only=True)
+    gps_fix_delay_s: float = param(5.0, "time from surfacing to the first fix, s", (0.0, 3600.0), read_only=True)
+    nav_mode: str = param("gps", "gps | dead_reckoning (no GPS fix is ever published)", read_only=True)
+    yaw_bias_rad: float = param(0.0, "constant AHRS heading bias, deg (not in the covariance)", (-10.0, 10.0),
+                                read_only=True, name="yaw_bias_deg", deg=True)
+    gyro_bias_offset_rad_s: float = param(0.0, "constant gyro bias on each axis, deg/s (added to the random bias)",
+                                          (-1.0, 1.0), read_only=True, name="gyro_bias_offset_deg_s", deg=True)
+    dvl_scale_factor: float = param(0.0, "DVL scale-factor error k: v_dvl = (1 + k) v", (-0.1, 0.1),
+                                    read_only=True)
 
     def __post_init__(self):
         if self.nav_mode not in NAV_MODES:
@@ -166,7 +186,7 @@ def imu_measure(x, nu_dot_lin, bias, t: float, params: SensorParams, rng, g: flo
     n = _n3(rng)
     omega = np.array([((xs[9] + b0) + off) + sg * n[0], ((xs[10] + b1) + off) + sg * n[1],
                       ((xs[11] + b2) + off) + sg * n[2]])
-    sa = k * params.accel_sigma_m_s2
+    sa = k * params.accel_sigma_mps2
     f0, f1, f2 = specific_force(x, nu_dot_lin, g).tolist()
     n = _n3(rng)
     accel = np.array([f0 + sa * n[0], f1 + sa * n[1], f2 + sa * n[2]])
@@ -191,7 +211,7 @@ def dvl_valid(x, params: SensorParams) -> bool:
 def dvl_measure(x, params: SensorParams, rng):
     """(velocity over ground FRD (3,), cov (3, 3), valid) of the DVL: (1 + scale) nu[:3] + sigma n
     (per element on floats, the same operations)."""
-    s = params.noise_scale * params.dvl_sigma_m_s
+    s = params.noise_scale * params.dvl_sigma_mps
     f = 1.0 + params.dvl_scale_factor
     u, v, w = np.asarray(x, dtype=float)[6:9].tolist()
     n = _n3(rng)
@@ -227,24 +247,17 @@ def gps_measure(x, params: SensorParams, rng):
     return pos, np.diag(sig ** 2)
 
 
-_D = math.pi / 180.0
+#: the SensorParams fields declared by SensorNoise (the same field names)
+_NOISE_FIELDS = ("attitude_sigma_rad", "yaw_sigma_rad", "gyro_sigma_rad_s", "depth_sigma_m", "dvl_sigma_mps",
+                 "gps_sigma_m")
 
 
 def sensor_params_from(v: dict) -> SensorParams:
-    """SensorParams from the lauv_sensors node's parameter values (degrees -> radians)."""
-    return SensorParams(
-        noise_scale=v["noise_scale"] if v["noise"] else 0.0, attitude_sigma_rad=v["attitude_sigma_deg"] * _D,
-        yaw_sigma_rad=v["yaw_sigma_deg"] * _D, gyro_sigma_rad_s=v["gyro_sigma_deg_s"] * _D,
-        gyro_bias_sigma0_rad_s=v["gyro_bias_sigma0_deg_s"] * _D,
-        gyro_bias_walk_rad_s_sqrt_s=v["gyro_bias_walk_deg_s_sqrt_s"] * _D,
-        accel_sigma_m_s2=v["accel_sigma_m_s2"], depth_sigma_m=v["depth_sigma_m"],
-        dvl_rate_hz=v["dvl_rate_hz"], dvl_sigma_m_s=v["dvl_sigma_m_s"],
-        dvl_bottom_depth_m=v["dvl_bottom_depth_m"], dvl_min_altitude_m=v["dvl_min_altitude_m"],
-        dvl_max_altitude_m=v["dvl_max_altitude_m"], gps_rate_hz=v["gps_rate_hz"],
-        gps_sigma_m=v["gps_sigma_m"], gps_vertical_sigma_m=v["gps_vertical_sigma_m"],
-        gps_antenna_max_depth_m=v["gps_antenna_max_depth_m"], gps_fix_delay_s=v["gps_fix_delay_s"],
-        nav_mode=v["nav_mode"], yaw_bias_rad=v["yaw_bias_deg"] * _D,
-        gyro_bias_offset_rad_s=v["gyro_bias_offset_deg_s"] * _D, dvl_scale_factor=v["dvl_scale_factor"])
+    """SensorParams from the lauv_sensors node's parameter values (degrees -> radians; a
+    ParameterError names the parameter); ``noise`` false sets ``noise_scale`` to 0."""
+    noise = schema.build(SensorNoise, v)
+    sp = schema.build(SensorParams, v, **{k: getattr(noise, k) for k in _NOISE_FIELDS})
+    return sp if v.get("noise", True) else replace(sp, noise_scale=0.0)
 
 
 @dataclass

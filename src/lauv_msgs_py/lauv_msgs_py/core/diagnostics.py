@@ -73,9 +73,9 @@ class DiagnosticsParams:
     rate_error_fraction: float = param(0.5, "|rate - expected| / expected above this: ERROR", read_only=True)
     expected_rate_hz: float = param(50.0, "Hz, the graph's control rate: the expected rate of the streams that "
                                     "run once per period", read_only=True)
-    innovation_warn_ratio: float = param(3.0, "RMS heading innovation / heading_noise_deg over a status period "
+    innovation_warn_ratio: float = param(3.0, "RMS heading innovation / yaw_sigma_deg over a status period "
                                          "above this: WARN", read_only=True)
-    innovation_error_ratio: float = param(10.0, "RMS heading innovation / heading_noise_deg above this: ERROR",
+    innovation_error_ratio: float = param(10.0, "RMS heading innovation / yaw_sigma_deg above this: ERROR",
                                           read_only=True)
     saturation_warn_fraction: float = param(0.5, "fraction of the period's commands at the actuator limit above "
                                             "this: WARN", read_only=True)

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConversionError, ParameterError
+from .schema import param, table_of
 
 WGS84_A = 6378137.0                 # semi-major axis, m
 WGS84_F = 1.0 / 298.257223563       # flattening
@@ -81,15 +82,19 @@ class GeoOrigin:
 
 DEFAULT_ORIGIN = GeoOrigin()
 
-#: the NED origin as node parameters (a :mod:`lauv_msgs_py.core.schema` table), ONE declaration
-#: for the sensors node (GPS fixes from the true position) and the observer (fixes to NED): both
-#: must use the same origin, read-only
-ORIGIN_PARAMS = {
-    "origin_lat_deg": (DEFAULT_ORIGIN.lat_deg, "latitude of the NED origin, deg north (the sensors "
-                       "node and the observer share it)", (-89.0, 89.0), True),
-    "origin_lon_deg": (DEFAULT_ORIGIN.lon_deg, "longitude of the NED origin, deg east (the sensors "
-                       "node and the observer share it)", (-180.0, 180.0), True),
-}
+@dataclass(frozen=True)
+class OriginParams:
+    """The NED origin as node parameters, ONE declaration for the sensors node (GPS fixes from
+    the true position) and the observer (fixes to NED): both must use the same origin, read-only."""
+
+    origin_lat_deg: float = param(DEFAULT_ORIGIN.lat_deg, "latitude of the NED origin, deg north (the sensors "
+                                  "node and the observer share it)", (-89.0, 89.0), read_only=True)
+    origin_lon_deg: float = param(DEFAULT_ORIGIN.lon_deg, "longitude of the NED origin, deg east (the sensors "
+                                  "node and the observer share it)", (-180.0, 180.0), read_only=True)
+
+
+#: the table of :class:`OriginParams` (:mod:`lauv_msgs_py.core.schema`)
+ORIGIN_PARAMS = table_of(OriginParams)
 
 
 def _last3(a, name) -> np.ndarray:

@@ -534,7 +534,7 @@ class Estimator:
         pose = np.zeros((6, 6))
         pose[:2, :2] = NP[:2, :2]
         bv = s.bias_var
-        pose[2, 2] = c.depth_sigma_m ** 2 + Pd[3, 3] + bv[2]
+        pose[2, 2] = c.depth_floor_sigma_m ** 2 + Pd[3, 3] + bv[2]
         att_var = fl.coast_angle_growth ** 2 * t_imu
         Pr = self._roll_cov(s)
         pose[3, 3] = c.pitch_sigma_rad ** 2 + Pr[0, 0] + att_var + bv[0]

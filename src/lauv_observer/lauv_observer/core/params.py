@@ -14,6 +14,17 @@ import numpy as np
 from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.schema import param
+from lauv_msgs_py.core.sensornoise import SensorNoise
+
+#: the sensor noise figures, declared once for the sensors node and the observer (SensorNoise)
+_NOISE = SensorNoise()
+#: ObserverParams field -> (SensorNoise field, its node parameter)
+_R_FIELDS = {"heading_noise_rad": ("yaw_sigma_rad", "yaw_sigma_deg"),
+             "pitch_noise_rad": ("attitude_sigma_rad", "attitude_sigma_deg"),
+             "depth_noise_m": ("depth_sigma_m", "depth_sigma_m"),
+             "gyro_noise_rad_s": ("gyro_sigma_rad_s", "gyro_sigma_deg_s")}
+#: NavigationParams field -> (SensorNoise field, its node parameter)
+_NAV_FIELDS = {"gps_sigma_m": ("gps_sigma_m", "gps_sigma_m"), "dvl_sigma_mps": ("dvl_sigma_mps", "dvl_sigma_mps")}
 
 
 def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
@@ -112,11 +123,11 @@ _POS = (1e-9, 1e6)
 class NavigationParams:
     """Horizontal navigation filter (position north/east and water current north/east)."""
 
-    gps_sigma_m: float = param(1.5, "m, 1-sigma horizontal GPS error per axis", _POS)
+    gps_sigma_m: float = _NOISE.gps_sigma_m  # m, 1-sigma horizontal GPS error per axis (parameter: SensorNoise)
     gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", _POS)
     gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", _POS)
     gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
-    dvl_sigma_mps: float = param(0.01, "m/s, 1-sigma DVL velocity error per axis (the sensors' DVL noise)", _POS)
+    dvl_sigma_mps: float = _NOISE.dvl_sigma_mps  # m/s, 1-sigma DVL velocity error per axis (SensorNoise)
     model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", _POS)
     model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", _POS)
     current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", _POS)
@@ -125,8 +136,9 @@ class NavigationParams:
                                             "origin): how well that point is known, not an unknown start (a "
                                             "start away from the origin needs a wider value)", _POS)
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
-    attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
-                                      "propagated heading variance is given", _POS)
+    dr_heading_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
+                                        "propagated heading variance is given (the observer's assumption, not "
+                                        "the AHRS noise yaw_sigma_deg)", _POS)
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -201,14 +213,15 @@ class ObserverParams:
                                     (1e-6, 90.0), name="rate_sigma_deg_s", deg=True)
     velocity_sigma_mps: float = param(0.05, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
                                       (1e-6, 10.0))
-    depth_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0))
-    heading_noise_rad: float = param(0.5, "AHRS heading noise 1-sigma assumed by the covariance propagation (R), "
-                                     "deg (as the sensors node)", (1e-6, 90.0), name="heading_noise_deg", deg=True)
-    pitch_noise_rad: float = param(0.1, "AHRS roll/pitch noise 1-sigma (R), deg (as the sensors node)",
-                                   (1e-6, 90.0), name="pitch_noise_deg", deg=True)
-    depth_noise_m: float = param(0.02, "depth-sensor noise 1-sigma (R), m (as the sensors node)", (1e-6, 100.0))
-    gyro_noise_rad_s: float = param(0.05, "gyro noise 1-sigma, the r/q variance with use_gyro, deg/s "
-                                    "(as the sensors node)", (1e-6, 90.0), name="gyro_noise_deg_s", deg=True)
+    depth_floor_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance (the "
+                                       "observer's own, not the sensor noise depth_sigma_m), m", (1e-6, 100.0))
+    # the sensor noise assumed by the covariance propagation (R): declared once for the sensors node
+    # and the observer (lauv_msgs_py.core.sensornoise.SensorNoise; parameter names in the comments)
+    heading_noise_rad: float = _NOISE.yaw_sigma_rad        # rad, AHRS heading noise (yaw_sigma_deg)
+    pitch_noise_rad: float = _NOISE.attitude_sigma_rad     # rad, AHRS roll/pitch noise (attitude_sigma_deg)
+    depth_noise_m: float = _NOISE.depth_sigma_m            # m, depth-sensor noise (depth_sigma_m)
+    gyro_noise_rad_s: float = _NOISE.gyro_sigma_rad_s      # rad/s, gyro noise; r/q variance with use_gyro
+                                                           #   (gyro_sigma_deg_s)
 
     def __post_init__(self):
         for key in ("use_gyro", "surge_coupling"):
@@ -217,7 +230,7 @@ class ObserverParams:
         object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 3))
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
-                    "velocity_sigma_mps", "depth_sigma_m", "heading_noise_rad", "pitch_noise_rad",
+                    "velocity_sigma_mps", "depth_floor_sigma_m", "heading_noise_rad", "pitch_noise_rad",
                     "depth_noise_m", "gyro_noise_rad_s"):
             object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
         if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:
@@ -279,8 +292,16 @@ class ObserverParams:
         st = gains("steering_", base.steering, (("steering_boundary_layer_deg", True),))
         dv = gains("diving_", base.diving, (("diving_boundary_layer_pitch_deg", True),
                                             ("diving_boundary_layer_depth_m", False)))
-        return schema.build(cls, m, steering=st, diving=dv, navigation=schema.build(NavigationParams, m),
-                            faults=schema.build(FaultParams, m))
+        noise = schema.build(SensorNoise, m)
+        try:       # the assumed noise must be > 0 (the sensors' may be 0): an error names its parameter
+            nav = schema.build(NavigationParams, m, **{f: getattr(noise, n) for f, (n, _) in _NAV_FIELDS.items()})
+            return schema.build(cls, m, steering=st, diving=dv, navigation=nav, faults=schema.build(FaultParams, m),
+                                **{f: getattr(noise, n) for f, (n, _) in _R_FIELDS.items()})
+        except ParameterError as e:
+            if e.key not in _R_FIELDS and e.key not in _NAV_FIELDS:
+                raise
+            key = {**_R_FIELDS, **_NAV_FIELDS}[e.key][1]
+            raise ParameterError(key, m.get(key, e.value), e.reason) from None
 
 
 #: lauv_observer node parameters that are not ObserverParams fields
