@@ -177,3 +177,34 @@ def test_control_gains_in_degrees_convert_exactly_and_name_the_parameter():
     assert C.depth_param_defaults()["depth.theta_max_deg"] == 15.0      # radians(15) back to 15.0
     with pytest.raises(ParameterError, match=r"smc\.k"):
         C.axis_gains_from("heading", {"smc.k": -1.0}, 0.4)
+
+
+def test_sensor_noise_is_one_declaration_for_the_sensors_and_the_observer():
+    """The noise figures (lauv_msgs_py.core.sensornoise): the same names, defaults, descriptions
+    and ranges in both nodes (read-only in the sensors only), and the same values in both cores;
+    a 0 is an exact sensor in the sensors node and refused (naming the key) by the observer."""
+    from lauv_dynamics.core.sensors import SensorParams, sensor_params_from
+    from lauv_msgs_py.core.sensornoise import SensorNoise
+    from lauv_observer.core.params import ObserverParams
+
+    shared = schema.table_of(SensorNoise)
+    assert sorted(shared) == ["attitude_sigma_deg", "depth_sigma_m", "dvl_sigma_mps", "gps_sigma_m",
+                              "gyro_sigma_deg_s", "yaw_sigma_deg"]
+    sens, obs = NP.table("lauv_sensors"), NP.table("lauv_observer")
+    for k, (default, desc, rng, _) in shared.items():
+        assert sens[k][:3] == obs[k][:3] == (default, desc, rng), k
+        assert (sens[k][3], obs[k][3]) == (True, False), k
+    assert "depth_floor_sigma_m" in obs and "depth_floor_sigma_m" not in sens
+    s, o = SensorParams(), ObserverParams()
+    assert (s.yaw_sigma_rad, s.attitude_sigma_rad, s.gyro_sigma_rad_s, s.depth_sigma_m) == \
+        (o.heading_noise_rad, o.pitch_noise_rad, o.gyro_noise_rad_s, o.depth_noise_m) == \
+        (math.radians(0.5), math.radians(0.1), math.radians(0.05), 0.02)
+    assert (s.gps_sigma_m, s.dvl_sigma_mps) == (o.navigation.gps_sigma_m, o.navigation.dvl_sigma_mps) == (1.5, 0.01)
+    assert o.depth_floor_sigma_m == 0.005
+    assert sensor_params_from({"yaw_sigma_deg": 2.0}).yaw_sigma_rad == math.radians(2.0)
+    assert ObserverParams.from_mapping({"yaw_sigma_deg": 2.0}).heading_noise_rad == math.radians(2.0)
+    assert sensor_params_from({"depth_sigma_m": 0.0}).depth_sigma_m == 0.0
+    for key in ("depth_sigma_m", "gps_sigma_m"):
+        with pytest.raises(ParameterError) as ei:
+            ObserverParams.from_mapping({key: 0.0})
+        assert ei.value.key == key

@@ -2,8 +2,8 @@
 their parameter entries (:func:`lauv_msgs_py.core.schema.param`), and the tables built from them
 (format :mod:`lauv_msgs_py.core.schema`).
 
-lauv_sensors: its switches (:class:`SensorsSwitches`), the suite (:class:`lauv_dynamics.core.sensors.SensorParams`),
-the noise figures shared with the observer (:class:`lauv_msgs_py.core.sensornoise.SensorNoise`), the
+lauv_sensors: its switches (:class:`SensorsSwitches`), the suite (:class:`lauv_dynamics.core.sensors.SensorParams`,
+with the noise figures shared with the observer, :class:`lauv_msgs_py.core.sensornoise.SensorNoise`), the
 NED origin (:class:`lauv_msgs_py.core.geodesy.OriginParams`) and the pressure model
 (:class:`lauv_msgs_py.core.pressure.PressureParams`), the last three shared with the observer.
 """
@@ -15,7 +15,6 @@ from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.geodesy import ORIGIN_PARAMS
 from lauv_msgs_py.core.pressure import PressureParams
 from lauv_msgs_py.core.schema import param
-from lauv_msgs_py.core.sensornoise import noise_table
 
 from .sensors import SensorParams
 
@@ -94,7 +93,6 @@ SIMULATOR_PARAMS = schema.table_of(SimulatorNodeParams)
 SENSORS_PARAMS = {
     **schema.table_of(SensorsSwitches),
     **schema.table_of(SensorParams),
-    **noise_table(read_only=True),                      # attitude/yaw/gyro/depth/dvl/gps sigmas (observer too)
     **ORIGIN_PARAMS,                                    # origin_lat_deg, origin_lon_deg
     **schema.table_of(PressureParams),                  # water_density, atmospheric_pressure_pa
 }

@@ -36,7 +36,7 @@ from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.gnc import wrap_angle
 from lauv_msgs_py.core.schema import param
-from lauv_msgs_py.core.sensornoise import SensorNoise
+from lauv_msgs_py.core.sensornoise import noise_field
 
 NAV_MODES = ("gps", "dead_reckoning")
 
@@ -57,30 +57,26 @@ def _check_nonneg(obj):
         object.__setattr__(obj, f.name, float(v))
 
 
-#: the noise figures the observer assumes too: one declaration (lauv_msgs_py.core.sensornoise)
-_NOISE = SensorNoise()
-
-
 @dataclass(frozen=True)
 class SensorParams:
     """Noise levels, rates and validity ranges of the suite (SI, radians). The fields with a
     :func:`~lauv_msgs_py.core.schema.param` entry are lauv_sensors node parameters (``_deg``
     names in degrees); the noise figures shared with the observer are declared in
-    :class:`lauv_msgs_py.core.sensornoise.SensorNoise` (its parameter names in the comments)."""
+    :class:`lauv_msgs_py.core.sensornoise.SensorNoise` (parameter names in the comments)."""
 
     noise_scale: float = param(1.0, "multiplies every noise std (0 = exact sensors, zero covariances)",
                                (0.0, 100.0), read_only=True)
-    attitude_sigma_rad: float = _NOISE.attitude_sigma_rad    # rad, roll/pitch AHRS noise (attitude_sigma_deg)
-    yaw_sigma_rad: float = _NOISE.yaw_sigma_rad              # rad, yaw AHRS noise (yaw_sigma_deg)
-    gyro_sigma_rad_s: float = _NOISE.gyro_sigma_rad_s        # rad/s, rate white noise (gyro_sigma_deg_s)
+    attitude_sigma_rad: float = noise_field("attitude_sigma_rad", read_only=True)  # attitude_sigma_deg
+    yaw_sigma_rad: float = noise_field("yaw_sigma_rad", read_only=True)  # yaw_sigma_deg
+    gyro_sigma_rad_s: float = noise_field("gyro_sigma_rad_s", read_only=True)  # gyro_sigma_deg_s
     gyro_bias_sigma0_rad_s: float = param(0.01, "initial gyro bias std, deg/s", (0.0, 90.0), read_only=True,
                                           name="gyro_bias_sigma0_deg_s", deg=True)
     gyro_bias_walk_rad_s_sqrt_s: float = param(0.001, "gyro bias random walk, deg/s/sqrt(s)", (0.0, 10.0),
                                                read_only=True, name="gyro_bias_walk_deg_s_sqrt_s", deg=True)
     accel_sigma_mps2: float = param(0.02, "accelerometer white noise std, m/s^2", (0.0, 100.0), read_only=True)
-    depth_sigma_m: float = _NOISE.depth_sigma_m              # m, pressure-sensor depth noise (depth_sigma_m)
+    depth_sigma_m: float = noise_field("depth_sigma_m", read_only=True)
     dvl_rate_hz: float = param(5.0, "DVL rate, Hz (decimated by truth stamp)", (0.01, 1000.0), read_only=True)
-    dvl_sigma_mps: float = _NOISE.dvl_sigma_mps              # m/s, per axis (dvl_sigma_mps)
+    dvl_sigma_mps: float = noise_field("dvl_sigma_mps", read_only=True)
     dvl_bottom_depth_m: float = param(50.0, "flat sea-bottom depth, m", (0.0, 12000.0), read_only=True)
     dvl_min_altitude_m: float = param(0.3, "DVL minimum altitude for bottom lock, m", (0.0, 1000.0),
                                       read_only=True)
@@ -89,7 +85,7 @@ class SensorParams:
     dvl_min_depth_m: float = 0.0                # m, transducer must be below this depth
     gps_rate_hz: float = param(1.0, "GPS rate while fixed, Hz (decimated by truth stamp)", (0.01, 100.0),
                                read_only=True)
-    gps_sigma_m: float = _NOISE.gps_sigma_m                  # m, horizontal per axis (gps_sigma_m)
+    gps_sigma_m: float = noise_field("gps_sigma_m", read_only=True)
     gps_vertical_sigma_m: float = param(3.0, "GPS vertical noise std, m", (0.0, 1000.0), read_only=True)
     gps_antenna_max_depth_m: float = param(0.2, "antenna above water while the CB depth is below this, m",
                                            (-1.0, 10.0), read_only=True)
@@ -247,16 +243,10 @@ def gps_measure(x, params: SensorParams, rng):
     return pos, np.diag(sig ** 2)
 
 
-#: the SensorParams fields declared by SensorNoise (the same field names)
-_NOISE_FIELDS = ("attitude_sigma_rad", "yaw_sigma_rad", "gyro_sigma_rad_s", "depth_sigma_m", "dvl_sigma_mps",
-                 "gps_sigma_m")
-
-
 def sensor_params_from(v: dict) -> SensorParams:
     """SensorParams from the lauv_sensors node's parameter values (degrees -> radians; a
     ParameterError names the parameter); ``noise`` false sets ``noise_scale`` to 0."""
-    noise = schema.build(SensorNoise, v)
-    sp = schema.build(SensorParams, v, **{k: getattr(noise, k) for k in _NOISE_FIELDS})
+    sp = schema.build(SensorParams, v)
     return sp if v.get("noise", True) else replace(sp, noise_scale=0.0)
 
 

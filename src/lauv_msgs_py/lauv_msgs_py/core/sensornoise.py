@@ -3,28 +3,28 @@
 The lauv_sensors node adds white noise of these standard deviations to its measurements (the
 TRUE noise); the lauv_observer node assumes them (R of its covariance propagation, the GPS and
 DVL weights of its navigation filter). Both nodes declare them from :class:`SensorNoise`, so they
-have the same names, units, ranges and defaults; ``config/lauv_sensors.yaml`` and
+have the same names, units, ranges and defaults (:func:`noise_field` puts one of them in a node's
+parameter dataclass); ``config/lauv_sensors.yaml`` and
 ``config/lauv_observer.yaml`` may still override each node's values separately (e.g. an observer
 that assumes a noisier AHRS than the simulated one). SI fields, radians; the parameters of the
 angles are in degrees (:func:`lauv_msgs_py.core.schema.param`).
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
-
-import numpy as np
+import dataclasses
+from dataclasses import dataclass
 
 from . import schema
-from .errors import ParameterError
 from .schema import param
 
-__all__ = ["SensorNoise", "noise_table"]
+__all__ = ["SensorNoise", "noise_field"]
 
 
 @dataclass(frozen=True)
 class SensorNoise:
-    """1-sigma white-noise figures of the AHRS, gyro, pressure sensor, DVL and GPS (>= 0)."""
+    """1-sigma white-noise figures of the AHRS, gyro, pressure sensor, DVL and GPS: the declaration
+    (the nodes' dataclasses hold and validate the values: >= 0 in ``SensorParams``, > 0 in the
+    observer's ``ObserverParams`` / ``NavigationParams``)."""
 
     attitude_sigma_rad: float = param(0.1, "AHRS roll/pitch noise std, deg (the sensors' noise; the observer's R)",
                                       (0.0, 90.0), name="attitude_sigma_deg", deg=True)
@@ -39,17 +39,13 @@ class SensorNoise:
     gps_sigma_m: float = param(1.5, "GPS horizontal noise std per axis, m (the sensors' noise; the "
                                "observer's GPS weight)", (0.0, 1000.0))
 
-    def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or not math.isfinite(v) or v < 0.0:
-                raise ParameterError(f.name, v, "must be a finite number >= 0")
-            object.__setattr__(self, f.name, float(v))
 
-
-def noise_table(read_only: bool) -> dict:
-    """The parameter table of :class:`SensorNoise` (:func:`lauv_msgs_py.core.schema.table_of`),
-    every entry ``read_only`` as the declaring node needs (the sensors fix their noise at start,
-    the observer takes changes at run time)."""
-    return {k: (d, desc, rng, bool(read_only)) for k, (d, desc, rng, _) in schema.table_of(SensorNoise).items()}
+def noise_field(name: str, *, read_only: bool):
+    """A dataclass field for the :class:`SensorNoise` field ``name`` in a node's own parameter
+    dataclass: the same parameter entry (name, default, unit, description, range), ``read_only``
+    as the declaring node needs (the sensors fix their noise at start, the observer takes changes
+    at run time)."""
+    f = SensorNoise.__dataclass_fields__[name]
+    entry = dict(f.metadata[schema.META], read_only=bool(read_only))
+    entry["name"] = entry["name"] or name          # the parameter keeps its name under any field name
+    return dataclasses.field(default=f.default, metadata={schema.META: entry})

@@ -1,8 +1,7 @@
 """The observer node's parameter table (pure; format :mod:`lauv_msgs_py.core.schema`): the
 entries of the dataclasses with :func:`lauv_msgs_py.core.schema.param` fields come from them
-(:mod:`lauv_observer.core.params`, :class:`lauv_msgs_py.core.stamps.StampGateParams`, and, shared
-with the sensors node, :class:`lauv_msgs_py.core.pressure.PressureParams`, the origin and the noise
-figures :class:`lauv_msgs_py.core.sensornoise.SensorNoise`); the sliding-mode
+(:mod:`lauv_observer.core.params`, :class:`lauv_msgs_py.core.stamps.StampGateParams`,
+:class:`lauv_msgs_py.core.pressure.PressureParams`, shared with the sensors node); the sliding-mode
 gains (two parameters per tuple field, per observer) and the node's own are written here."""
 from __future__ import annotations
 
@@ -11,7 +10,6 @@ import math
 from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.geodesy import ORIGIN_PARAMS
 from lauv_msgs_py.core.pressure import PressureParams
-from lauv_msgs_py.core.sensornoise import noise_table
 from lauv_msgs_py.core.stamps import StampGateParams
 
 from .params import FaultParams, NavigationParams, ObserverParams
@@ -48,7 +46,7 @@ PARAMS = {
                                 "heading innovation minus this many of its noise standard deviations, - (0 = none)",
                                 (0.0, 100.0), False),
     "steering_noise_tau_s": (_BASE.steering.noise_tau_s, "averaging time of the online heading-noise estimate "
-                             "(from innovation differences) for that dead zone, s (0 = yaw_sigma_deg)",
+                             "(from innovation differences) for that dead zone, s (0 = heading_noise_deg)",
                              (0.0, 1e4), False),
     "steering_adapt": (_BASE.steering.adapt, "adapt the rudder effectiveness and the yaw damping (recursive "
                        "least squares, projected onto +-steering_model_error_rel)", None, False),
@@ -64,8 +62,6 @@ PARAMS = {
 PARAMS.update(schema.table_of(ObserverParams))
 PARAMS.update(schema.table_of(NavigationParams))
 PARAMS.update(schema.table_of(FaultParams))
-# the assumed sensor noise: the sensors node's declaration (lauv_msgs_py.core.sensornoise), changeable at run time
-PARAMS.update(noise_table(read_only=False))
 
 # stamp gates (lauv_msgs_py.core.stamps.StampGateParams fields)
 PARAMS.update(schema.table_of(StampGateParams))

@@ -14,17 +14,7 @@ import numpy as np
 from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.schema import param
-from lauv_msgs_py.core.sensornoise import SensorNoise
-
-#: the sensor noise figures, declared once for the sensors node and the observer (SensorNoise)
-_NOISE = SensorNoise()
-#: ObserverParams field -> (SensorNoise field, its node parameter)
-_R_FIELDS = {"heading_noise_rad": ("yaw_sigma_rad", "yaw_sigma_deg"),
-             "pitch_noise_rad": ("attitude_sigma_rad", "attitude_sigma_deg"),
-             "depth_noise_m": ("depth_sigma_m", "depth_sigma_m"),
-             "gyro_noise_rad_s": ("gyro_sigma_rad_s", "gyro_sigma_deg_s")}
-#: NavigationParams field -> (SensorNoise field, its node parameter)
-_NAV_FIELDS = {"gps_sigma_m": ("gps_sigma_m", "gps_sigma_m"), "dvl_sigma_mps": ("dvl_sigma_mps", "dvl_sigma_mps")}
+from lauv_msgs_py.core.sensornoise import noise_field
 
 
 def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
@@ -123,11 +113,11 @@ _POS = (1e-9, 1e6)
 class NavigationParams:
     """Horizontal navigation filter (position north/east and water current north/east)."""
 
-    gps_sigma_m: float = _NOISE.gps_sigma_m  # m, 1-sigma horizontal GPS error per axis (parameter: SensorNoise)
+    gps_sigma_m: float = noise_field("gps_sigma_m", read_only=False)      # m, the sensors' declaration
     gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", _POS)
     gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", _POS)
     gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
-    dvl_sigma_mps: float = _NOISE.dvl_sigma_mps  # m/s, 1-sigma DVL velocity error per axis (SensorNoise)
+    dvl_sigma_mps: float = noise_field("dvl_sigma_mps", read_only=False)  # m/s, the sensors' declaration
     model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", _POS)
     model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", _POS)
     current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", _POS)
@@ -136,9 +126,8 @@ class NavigationParams:
                                             "origin): how well that point is known, not an unknown start (a "
                                             "start away from the origin needs a wider value)", _POS)
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
-    dr_heading_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
-                                        "propagated heading variance is given (the observer's assumption, not "
-                                        "the AHRS noise yaw_sigma_deg)", _POS)
+    attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
+                                      "propagated heading variance is given", _POS)
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -215,13 +204,13 @@ class ObserverParams:
                                       (1e-6, 10.0))
     depth_floor_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance (the "
                                        "observer's own, not the sensor noise depth_sigma_m), m", (1e-6, 100.0))
-    # the sensor noise assumed by the covariance propagation (R): declared once for the sensors node
-    # and the observer (lauv_msgs_py.core.sensornoise.SensorNoise; parameter names in the comments)
-    heading_noise_rad: float = _NOISE.yaw_sigma_rad        # rad, AHRS heading noise (yaw_sigma_deg)
-    pitch_noise_rad: float = _NOISE.attitude_sigma_rad     # rad, AHRS roll/pitch noise (attitude_sigma_deg)
-    depth_noise_m: float = _NOISE.depth_sigma_m            # m, depth-sensor noise (depth_sigma_m)
-    gyro_noise_rad_s: float = _NOISE.gyro_sigma_rad_s      # rad/s, gyro noise; r/q variance with use_gyro
-                                                           #   (gyro_sigma_deg_s)
+    # the sensor noise assumed by the propagation (R): the sensors node's declaration
+    # (lauv_msgs_py.core.sensornoise; parameters yaw_sigma_deg, attitude_sigma_deg, depth_sigma_m,
+    # gyro_sigma_deg_s; each must be > 0 here)
+    heading_noise_rad: float = noise_field("yaw_sigma_rad", read_only=False)
+    pitch_noise_rad: float = noise_field("attitude_sigma_rad", read_only=False)
+    depth_noise_m: float = noise_field("depth_sigma_m", read_only=False)
+    gyro_noise_rad_s: float = noise_field("gyro_sigma_rad_s", read_only=False)   # r/q variance with use_gyro
 
     def __post_init__(self):
         for key in ("use_gyro", "surge_coupling"):
@@ -292,16 +281,8 @@ class ObserverParams:
         st = gains("steering_", base.steering, (("steering_boundary_layer_deg", True),))
         dv = gains("diving_", base.diving, (("diving_boundary_layer_pitch_deg", True),
                                             ("diving_boundary_layer_depth_m", False)))
-        noise = schema.build(SensorNoise, m)
-        try:       # the assumed noise must be > 0 (the sensors' may be 0): an error names its parameter
-            nav = schema.build(NavigationParams, m, **{f: getattr(noise, n) for f, (n, _) in _NAV_FIELDS.items()})
-            return schema.build(cls, m, steering=st, diving=dv, navigation=nav, faults=schema.build(FaultParams, m),
-                                **{f: getattr(noise, n) for f, (n, _) in _R_FIELDS.items()})
-        except ParameterError as e:
-            if e.key not in _R_FIELDS and e.key not in _NAV_FIELDS:
-                raise
-            key = {**_R_FIELDS, **_NAV_FIELDS}[e.key][1]
-            raise ParameterError(key, m.get(key, e.value), e.reason) from None
+        return schema.build(cls, m, steering=st, diving=dv, navigation=schema.build(NavigationParams, m),
+                            faults=schema.build(FaultParams, m))
 
 
 #: lauv_observer node parameters that are not ObserverParams fields
