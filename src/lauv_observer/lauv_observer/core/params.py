@@ -14,6 +14,7 @@ import numpy as np
 from lauv_msgs_py.core import schema
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.schema import param
+from lauv_msgs_py.core.sensornoise import noise_field
 
 
 def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
@@ -112,11 +113,11 @@ _POS = (1e-9, 1e6)
 class NavigationParams:
     """Horizontal navigation filter (position north/east and water current north/east)."""
 
-    gps_sigma_m: float = param(1.5, "m, 1-sigma horizontal GPS error per axis", _POS)
+    gps_sigma_m: float = noise_field("gps_sigma_m", read_only=False)      # m, the sensors' declaration
     gps_gate_m: float = param(25.0, "m, fixes further than this from the estimate ... (GPS jump gate)", _POS)
     gps_chi2_gate: float = param(13.82, "-, ... AND beyond this Mahalanobis d^2 (2 dof, 99.9 %) are rejected", _POS)
     gps_reset_count: int = param(5, "-, consecutive consistent rejected fixes that reset the position", (1, 1000))
-    dvl_sigma_mps: float = param(0.01, "m/s, 1-sigma DVL velocity error per axis (the sensors' DVL noise)", _POS)
+    dvl_sigma_mps: float = noise_field("dvl_sigma_mps", read_only=False)  # m/s, the sensors' declaration
     model_velocity_sigma_mps: float = param(0.05, "m/s, 1-sigma water-velocity error of the model + rpm", _POS)
     model_velocity_tau_s: float = param(20.0, "s, correlation time of that error (process noise = sigma^2 tau)", _POS)
     current_random_walk: float = param(0.002, "m/s/sqrt(s), random walk of the water current", _POS)
@@ -201,14 +202,15 @@ class ObserverParams:
                                     (1e-6, 90.0), name="rate_sigma_deg_s", deg=True)
     velocity_sigma_mps: float = param(0.05, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
                                       (1e-6, 10.0))
-    depth_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance, m", (1e-6, 100.0))
-    heading_noise_rad: float = param(0.5, "AHRS heading noise 1-sigma assumed by the covariance propagation (R), "
-                                     "deg (as the sensors node)", (1e-6, 90.0), name="heading_noise_deg", deg=True)
-    pitch_noise_rad: float = param(0.1, "AHRS roll/pitch noise 1-sigma (R), deg (as the sensors node)",
-                                   (1e-6, 90.0), name="pitch_noise_deg", deg=True)
-    depth_noise_m: float = param(0.02, "depth-sensor noise 1-sigma (R), m (as the sensors node)", (1e-6, 100.0))
-    gyro_noise_rad_s: float = param(0.05, "gyro noise 1-sigma, the r/q variance with use_gyro, deg/s "
-                                    "(as the sensors node)", (1e-6, 90.0), name="gyro_noise_deg_s", deg=True)
+    depth_floor_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance (the "
+                                       "observer's own, not the sensor noise depth_sigma_m), m", (1e-6, 100.0))
+    # the sensor noise assumed by the propagation (R): the sensors node's declaration
+    # (lauv_msgs_py.core.sensornoise; parameters yaw_sigma_deg, attitude_sigma_deg, depth_sigma_m,
+    # gyro_sigma_deg_s; each must be > 0 here)
+    heading_noise_rad: float = noise_field("yaw_sigma_rad", read_only=False)
+    pitch_noise_rad: float = noise_field("attitude_sigma_rad", read_only=False)
+    depth_noise_m: float = noise_field("depth_sigma_m", read_only=False)
+    gyro_noise_rad_s: float = noise_field("gyro_sigma_rad_s", read_only=False)   # r/q variance with use_gyro
 
     def __post_init__(self):
         for key in ("use_gyro", "surge_coupling"):
@@ -217,7 +219,7 @@ class ObserverParams:
         object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 3))
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
-                    "velocity_sigma_mps", "depth_sigma_m", "heading_noise_rad", "pitch_noise_rad",
+                    "velocity_sigma_mps", "depth_floor_sigma_m", "heading_noise_rad", "pitch_noise_rad",
                     "depth_noise_m", "gyro_noise_rad_s"):
             object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
         if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:
