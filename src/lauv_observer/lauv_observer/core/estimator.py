@@ -518,7 +518,9 @@ class Estimator:
         the AHRS roll noise ``pitch_noise_rad``) plus the ``coast_angle_growth`` random walk
         after ``imu_timeout_s``; p uses the floor plus the ``coast_rate_growth`` random walk.
         Roll, pitch and depth add the squared bias of their innovations (``_innovation_bias``:
-        the model error the white process noise does not describe, e.g. the surface).
+        the model error the white process noise does not describe, e.g. the surface). With a
+        considered AHRS heading bias (``navigation``), yaw adds its variance and the yaw-position
+        covariance is ``navigation.position_yaw_cov``.
         """
         c = self.cfg
         fl = c.faults
@@ -540,6 +542,9 @@ class Estimator:
         pose[3, 3] = c.pitch_sigma_rad ** 2 + Pr[0, 0] + att_var + bv[0]
         pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2] + bv[1]
         pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
+        if s.nav.P_bb is not None:   # the considered AHRS heading bias is in the yaw error (navigation.py)
+            pose[5, 5] += s.nav.heading_bias_var
+            pose[:2, 5] = pose[5, :2] = navmod.position_yaw_cov(s.nav)
         twist = np.zeros((6, 6))
         cur_var = (float(NP[2, 2]) + float(NP[3, 3])) / 2.0     # the trace of the current block
         twist[0, 0] = twist[1, 1] = twist[2, 2] = c.velocity_sigma_mps ** 2 + cur_var

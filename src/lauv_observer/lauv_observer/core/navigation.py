@@ -13,6 +13,29 @@ observable through successive fixes (cross-covariance of p and c). The covarianc
 dead reckoning (velocity noise, heading error times speed, current uncertainty) and shrinks at a fix.
 Fixes are gated (distance AND chi-square on the innovation); ``gps_reset_count`` consecutive
 rejected fixes that agree with each other force a reset (the estimate, not the GPS, was wrong).
+
+Consider states (Schmidt-Kalman filter; Schmidt 1966, Simon 2006 "Optimal State Estimation"
+sec. 7.5, Groves 2013 ch. 3; the Kalman filter itself: Fossen 2021 ch. 13): the AHRS heading bias
+b_psi (rad) and the DVL scale-factor error k (-), b = [b_psi, k], random constants of prior
+covariance P_bb = diag(heading_bias_sigma^2, dvl_scale_sigma^2) (``NavigationParams``; both 0:
+not modelled, the 4-state filter above exactly). The filter turns the body velocity by the
+AHRS heading psi + b_psi and the DVL measures (1 + k) v, so its velocity is, to first order in b,
+v_hat = v + b_psi J v + k v (J = [[0, -1], [1, 0]], a +90 deg turn), and the true kinematics are
+
+    p_dot = v_hat - b_psi J v_hat - k v_hat
+
+so the error e = s - s_hat (truth minus estimate) obeys e_{k+1} = F e_k + G b + w with
+G[:2] = -dt [J v, v] (over ground; water-relative velocity: -dt [J v, 0], no DVL scale in it).
+b is not estimated (a surface leg with 1 Hz GPS of 1.5 m observes b_psi only to a few tenths of
+a degree after minutes, and the yaw estimate would need it too); only its effect is carried:
+
+    P_xx' = F P_xx F^T + F P_xb G^T + G P_xb^T F^T + G P_bb G^T + Q
+    P_xb' = F P_xb + G P_bb,     P_bb' = P_bb
+
+On a straight leg of length L the cross-track sigma grows as L sigma_b (a random walk cannot do
+that), and a fix after it shrinks P_xb with P_xx. A measurement z = H x + H_b b + v is used with
+the Schmidt gain K = (P_xx H^T + P_xb H_b^T) S^-1, S = H P_xx H^T + H P_xb H_b^T + H_b P_xb^T H^T
++ H_b P_bb H_b^T + R, and the covariance of that gain (``_schmidt``).
 """
 from __future__ import annotations
 
@@ -39,6 +62,13 @@ class NavState:
     rejected_streak: tuple = ()   # recent rejected fixes (each (2,) NED), for the reset rule
     position_resets: int = 0      # resets by the gps_reset_count rule
     last_reset_jump_m: float = 0.0  # m, horizontal jump of the position at the latest reset
+    P_xb: np.ndarray | None = None  # (4, 2) cross-covariance of s with b = [b_psi, k] (None: b not modelled)
+    P_bb: np.ndarray | None = None  # (2, 2) covariance of b (rad^2, -), constant
+
+    @property
+    def heading_bias_var(self) -> float:
+        """Variance of the considered AHRS heading bias, rad^2 (0 when not modelled)."""
+        return 0.0 if self.P_bb is None else float(self.P_bb[0, 0])
 
     @property
     def position(self) -> np.ndarray:
@@ -58,7 +88,10 @@ class NavState:
         p = params or NavigationParams()
         s = np.array([position_ne[0], position_ne[1], 0.0, 0.0], dtype=float)
         P = np.diag([p.initial_position_sigma_m ** 2] * 2 + [p.initial_current_sigma_mps ** 2] * 2)
-        return cls(s=s, P=P)
+        if p.heading_bias_sigma_rad == 0.0 and p.dvl_scale_sigma == 0.0:
+            return cls(s=s, P=P)
+        return cls(s=s, P=P, P_xb=np.zeros((4, 2)),
+                   P_bb=np.diag([p.heading_bias_sigma_rad ** 2, p.dvl_scale_sigma ** 2]))
 
 
 _F_CACHE: dict = {}
@@ -96,6 +129,7 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     |v| delta_psi integrates to a random walk of that intensity. sigma_psi^2 = ``heading_var``
     and tau_psi = ``heading_tau_s`` when given (the estimator's propagated heading variance and
     its observer's slowest time constant), else attitude_sigma_rad^2 and tau_model / 2.
+    With the consider states (``P_xb`` not None) their effect G b is added (module docstring).
     """
     if dt <= 0.0:
         return state
@@ -116,7 +150,65 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     qc = p.current_random_walk ** 2 * dt
     Q = _I4 * np.array([qp, qp, qc, qc])     # = np.diag (the zeros are +0.0), without its Python layer
     P = F @ state.P @ F.T + Q
-    return replace(state, s=s, P=0.5 * (P + P.T))
+    if state.P_xb is None:
+        return replace(state, s=s, P=0.5 * (P + P.T))
+    # consider states b = [b_psi, k] (module docstring): e' = F e + G b
+    G = consider_input(v0, v1, dt, over_ground)
+    FPxb = F @ state.P_xb
+    GPbb = G @ state.P_bb
+    P = P + FPxb @ G.T + G @ FPxb.T + GPbb @ G.T
+    return replace(state, s=s, P=0.5 * (P + P.T), P_xb=FPxb + GPbb)
+
+
+def position_yaw_cov(state: NavState) -> np.ndarray:
+    """Covariance (2,) of the position error with the yaw error (both estimate minus truth; the
+    yaw estimate follows the AHRS, so its error holds + b_psi): -P_xb[:2, 0] (rad m); zeros when
+    b is not modelled."""
+    return np.zeros(2) if state.P_xb is None else -state.P_xb[:2, 0]
+
+
+def consider_input(v0: float, v1: float, dt: float, over_ground: bool) -> np.ndarray:
+    """G (4, 2): how b = [b_psi, k] enters the error (truth minus estimate) of one
+    dead-reckoning step of ``dt`` (s) with horizontal NED velocity (v0, v1) m/s: -dt [J v, v]
+    in the position rows (J v = [-v1, v0], the velocity turned by +90 deg); no DVL scale in a
+    water-relative velocity."""
+    G = np.zeros((4, 2))
+    G[0, 0], G[1, 0] = v1 * dt, -v0 * dt
+    if over_ground:
+        G[0, 1], G[1, 1] = -v0 * dt, -v1 * dt
+    return G
+
+
+def _schmidt(state: NavState, H: np.ndarray, Hb: np.ndarray | None, z: np.ndarray, R: np.ndarray,
+             p: NavigationParams):
+    """Schmidt-Kalman update of (s, P, P_xb) with z = H s + Hb b + v, v ~ N(0, R) (module
+    docstring; Hb None: b not in z). The covariance is that of the (suboptimal for b, b not
+    updated) gain K, in Joseph form: with A = I - K H,
+    P_xx' = A P_xx A^T + K (R + Hb P_bb Hb^T) K^T - A P_xb Hb^T K^T - K Hb P_xb^T A^T,
+    P_xb' = A P_xb - K Hb P_bb."""
+    Pxx, Pxb, Pbb = state.P, state.P_xb, state.P_bb
+    y = z - H @ state.s
+    PHt = Pxx @ H.T
+    if Hb is None:
+        S = H @ PHt + R
+        K = PHt @ np.linalg.inv(S)
+        A = np.eye(4) - K @ H
+        P = A @ Pxx @ A.T + K @ R @ K.T
+        Pxb_new = A @ Pxb
+    else:
+        C = Pxb @ Hb.T                                   # cov(e_x, Hb b)
+        S = H @ PHt + H @ C + C.T @ H.T + Hb @ Pbb @ Hb.T + R
+        K = (PHt + C) @ np.linalg.inv(S)
+        A = np.eye(4) - K @ H
+        AC = A @ C @ K.T
+        P = A @ Pxx @ A.T + K @ (R + Hb @ Pbb @ Hb.T) @ K.T - AC - AC.T
+        Pxb_new = A @ Pxb - K @ Hb @ Pbb
+    s = state.s + K @ y
+    c = s[2:]
+    n = float(np.hypot(c[0], c[1]))
+    if n > p.current_max_mps:
+        s[2:] = c * (p.current_max_mps / n)
+    return s, 0.5 * (P + P.T), Pxb_new
 
 
 def _kalman(state: NavState, H: np.ndarray, z: np.ndarray, R: np.ndarray, p: NavigationParams):
@@ -161,12 +253,20 @@ def update_gps(state: NavState, fix_ne, p: NavigationParams) -> tuple[NavState, 
             P[:2, :] = 0.0
             P[:, :2] = 0.0
             P[:2, :2] = p.gps_sigma_m ** 2 * _I2
-            return replace(state, s=s, P=P, rejected_streak=(),
+            extra = {}
+            if state.P_xb is not None:
+                extra["P_xb"] = state.P_xb.copy()
+                extra["P_xb"][:2, :] = 0.0
+            return replace(state, s=s, P=P, rejected_streak=(), **extra,
                            fixes_rejected=state.fixes_rejected + 1,
                            position_resets=state.position_resets + 1,
                            last_reset_jump_m=float(np.hypot(*(z - state.s[:2])))), True
         return replace(state, rejected_streak=streak, fixes_rejected=state.fixes_rejected + 1), False
     H = np.hstack([_I2, np.zeros((2, 2))])
+    if state.P_xb is not None:
+        s, P, Pxb = _schmidt(state, H, None, z, p.gps_sigma_m ** 2 * _I2, p)
+        return replace(state, s=s, P=P, P_xb=Pxb, rejected_streak=(),
+                       fixes_accepted=state.fixes_accepted + 1), True
     s, P = _kalman(state, H, z, p.gps_sigma_m ** 2 * _I2, p)
     return replace(state, s=s, P=P, rejected_streak=(), fixes_accepted=state.fixes_accepted + 1), True
 
@@ -177,10 +277,17 @@ def update_current(state: NavState, v_ground_ned, v_water_ned, p: NavigationPara
 
     The measurement noise is the model's water-velocity error, correlated over
     ``model_velocity_tau_s``; with samples every ``dt`` its variance is scaled by tau/dt so a
-    stream of samples is not over-trusted.
+    stream of samples is not over-trusted. With the consider states, z's error also holds
+    b_psi J (v_g - v_w) + k v_g (both velocities turned by the biased heading, the ground one
+    scaled by the DVL): H_b = [J (v_g - v_w), v_g].
     """
-    z = np.asarray(v_ground_ned, dtype=float) - np.asarray(v_water_ned, dtype=float)
+    vg = np.asarray(v_ground_ned, dtype=float)
+    z = vg - np.asarray(v_water_ned, dtype=float)
     sig2 = (p.model_velocity_sigma_mps ** 2 + p.dvl_sigma_mps ** 2) * max(1.0, p.model_velocity_tau_s / max(dt, 1e-3))
     H = np.hstack([np.zeros((2, 2)), _I2])
+    if state.P_xb is not None:
+        Hb = np.array([[-z[1], vg[0]], [z[0], vg[1]]])
+        s, P, Pxb = _schmidt(state, H, Hb, z, sig2 * _I2, p)
+        return replace(state, s=s, P=P, P_xb=Pxb)
     s, P = _kalman(state, H, z, sig2 * _I2, p)
     return replace(state, s=s, P=P)

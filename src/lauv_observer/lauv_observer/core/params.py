@@ -106,6 +106,8 @@ class SmoGains:
 
 #: node parameter range of the navigation sigmas and the fault gates
 _POS = (1e-9, 1e6)
+#: NavigationParams consider sigmas (>= 0) and their upper limits in the field's unit
+_CONSIDER_FIELDS = {"heading_bias_sigma_rad": math.radians(10.0) * (1.0 + 1e-12), "dvl_scale_sigma": 0.2}
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,14 @@ class NavigationParams:
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
     attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
                                       "propagated heading variance is given", _POS)
+    # consider (Schmidt) parameters of the navigation filter (navigation.py): 0 = not modelled
+    heading_bias_sigma_rad: float = param(0.0, "1-sigma of the AHRS heading bias b_psi (a random constant) "
+                                          "the navigation filter considers: it turns the dead-reckoned "
+                                          "velocity and biases the yaw estimate, deg (0 = not modelled)",
+                                          (0.0, 10.0), name="heading_bias_sigma_deg", deg=True)
+    dvl_scale_sigma: float = param(0.0, "-, 1-sigma of the DVL scale-factor error k (v_dvl = (1 + k) v, a "
+                                   "random constant) the navigation filter considers (0 = not modelled)",
+                                   (0.0, 0.2))
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
@@ -135,6 +145,9 @@ class NavigationParams:
             if f.name == "gps_reset_count":
                 if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                     raise ParameterError(f.name, v, "must be an integer >= 1")
+                continue
+            if f.name in _CONSIDER_FIELDS:
+                object.__setattr__(self, f.name, _number(f.name, v, 0.0, _CONSIDER_FIELDS[f.name]))
                 continue
             object.__setattr__(self, f.name, _number(f.name, v, hi=1e6, **pos))
 
