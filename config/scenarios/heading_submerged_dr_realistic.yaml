@@ -17,7 +17,9 @@ extends: heading_all
 description: "heading steps 0/90/-45/180 deg, 2 m deep, dead reckoning; all + AHRS/gyro bias, DVL scale"
 nav: dead_reckoning
 conditions: {ahrs_yaw_bias_deg: 0.75, gyro_bias_deg_s: 0.02, dvl_scale_factor: 0.005}
-# The observer's navigation filter considers these errors (consider states, navigation.py) with
-# the sensors' values as its 1-sigma priors: heading bias 0.75 deg, DVL scale factor 0.005.
+# The observer's navigation filter models these errors as bias states (navigation.py) with the
+# sensors' values as its 1-sigma priors: heading bias 0.75 deg, DVL scale factor 0.005; a
+# correlation time of 200 s (Gauss-Markov) keeps it from taking the heading observer's slow
+# turn errors for bias information and becoming overconfident at the surface.
 overrides:
-  lauv_observer: {heading_bias_sigma_deg: 0.75, dvl_scale_sigma: 0.005}
+  lauv_observer: {heading_bias_sigma_deg: 0.75, dvl_scale_sigma: 0.005, bias_correlation_time_s: 200.0}

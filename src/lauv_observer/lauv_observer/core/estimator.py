@@ -518,14 +518,18 @@ class Estimator:
         the AHRS roll noise ``pitch_noise_rad``) plus the ``coast_angle_growth`` random walk
         after ``imu_timeout_s``; p uses the floor plus the ``coast_rate_growth`` random walk.
         Roll, pitch and depth add the squared bias of their innovations (``_innovation_bias``:
-        the model error the white process noise does not describe, e.g. the surface). With a
-        considered AHRS heading bias (``navigation``), yaw adds its variance and the yaw-position
-        covariance is ``navigation.position_yaw_cov``.
+        the model error the white process noise does not describe, e.g. the surface). With the
+        navigation filter's AHRS heading-bias state (``navigation``), yaw is the AHRS-tracked
+        heading minus its estimate b_psi_hat, its variance adds that estimate's error variance
+        and the yaw-position covariance is ``navigation.position_yaw_cov``.
         """
         c = self.cfg
         fl = c.faults
         st, dv, rl, ns = s.steer.tolist(), s.dive.tolist(), s.roll.tolist(), s.nav.s.tolist()
         phi, theta, psi = rl[0], dv[2], st[2]
+        b_psi = s.nav.heading_bias
+        if b_psi != 0.0:   # the AHRS heading minus its estimated bias (navigation.py)
+            psi = wrap_angle(psi - b_psi)
         eta = np.array([ns[0], ns[1], dv[3], phi, theta, psi])
         R = euler_to_rotation(phi, theta, psi)
         cb = s.nav.current_body(R).tolist()
@@ -542,7 +546,7 @@ class Estimator:
         pose[3, 3] = c.pitch_sigma_rad ** 2 + Pr[0, 0] + att_var + bv[0]
         pose[4, 4] = c.pitch_sigma_rad ** 2 + Pd[2, 2] + bv[1]
         pose[5, 5] = c.heading_sigma_rad ** 2 + Ps[2, 2]
-        if s.nav.P_bb is not None:   # the considered AHRS heading bias is in the yaw error (navigation.py)
+        if s.nav.P_bb is not None:   # the AHRS heading-bias estimate's error is in the yaw error (navigation.py)
             pose[5, 5] += s.nav.heading_bias_var
             pose[:2, 5] = pose[5, :2] = navmod.position_yaw_cov(s.nav)
         twist = np.zeros((6, 6))

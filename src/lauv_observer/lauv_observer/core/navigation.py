@@ -14,31 +14,34 @@ dead reckoning (velocity noise, heading error times speed, current uncertainty) 
 Fixes are gated (distance AND chi-square on the innovation); ``gps_reset_count`` consecutive
 rejected fixes that agree with each other force a reset (the estimate, not the GPS, was wrong).
 
-Consider states (Schmidt-Kalman filter; Schmidt 1966, Simon 2006 "Optimal State Estimation"
-sec. 7.5, Groves 2013 ch. 3; the Kalman filter itself: Fossen 2021 ch. 13): the AHRS heading bias
-b_psi (rad) and the DVL scale-factor error k (-), b = [b_psi, k], random constants of prior
-covariance P_bb = diag(heading_bias_sigma^2, dvl_scale_sigma^2) (``NavigationParams``; both 0:
-not modelled, the 4-state filter above exactly). The filter turns the body velocity by the
-AHRS heading psi + b_psi and the DVL measures (1 + k) v, so its velocity is, to first order in b,
-v_hat = v + b_psi J v + k v (J = [[0, -1], [1, 0]], a +90 deg turn), and the true kinematics are
-
-    p_dot = v_hat - b_psi J v_hat - k v_hat
-
-so the error e = s - s_hat (truth minus estimate) obeys e_{k+1} = F e_k + G b + w with
+Bias states (aided navigation with sensor-bias states: Fossen 2021 ch. 13 (the Kalman filter,
+aided INS), Groves 2013 ch. 3 (the Schmidt-Kalman filter) and
+Farrell 2008 ch. 4 (Gauss-Markov bias models)): the AHRS heading bias b_psi (rad) and the DVL
+scale-factor error k (-), b = [b_psi, k], of prior covariance
+P_b0 = diag(heading_bias_sigma^2, dvl_scale_sigma^2) (``NavigationParams``; both sigmas 0: not
+modelled, the 4-state filter above exactly). The filter turns the body velocity by the AHRS
+heading psi + b_psi and the DVL measures (1 + k) v, so its velocity is, to first order in b,
+v_m = v + b_psi J v + k v (J = [[0, -1], [1, 0]], a +90 deg turn); the position is propagated with
+the corrected velocity v_m - b_psi_hat J v_m - k_hat v_m, and the error e = s - s_hat (truth
+minus estimate) obeys e_{k+1} = F e_k + G b~_k + w, b~ = b - b_hat, with
 G[:2] = -dt [J v, v] (over ground; water-relative velocity: -dt [J v, 0], no DVL scale in it).
-b is not estimated (a surface leg with 1 Hz GPS of 1.5 m observes b_psi only to a few tenths of
-a degree after minutes, and the yaw estimate would need it too); only its effect is carried:
+b is a first-order Gauss-Markov process b_{k+1} = phi b_k + w_b, phi = exp(-dt / tau),
+var(w_b) = (1 - phi^2) P_b0 (tau = ``bias_correlation_time_s``; 0: random constants, phi = 1):
 
     P_xx' = F P_xx F^T + F P_xb G^T + G P_xb^T F^T + G P_bb G^T + Q
-    P_xb' = F P_xb + G P_bb,     P_bb' = P_bb
+    P_xb' = (F P_xb + G P_bb) phi,     P_bb' = phi^2 P_bb + (1 - phi^2) P_b0,     b_hat' = phi b_hat
 
-On a straight leg of length L the cross-track sigma grows as L sigma_b (a random walk cannot do
-that), and a fix after it shrinks P_xb with P_xx. A measurement z = H x + H_b b + v is used with
-the Schmidt gain K = (P_xx H^T + P_xb H_b^T) S^-1, S = H P_xx H^T + H P_xb H_b^T + H_b P_xb^T H^T
-+ H_b P_bb H_b^T + R, and the covariance of that gain (``_schmidt``).
+On a straight leg of length L (tau = 0) the cross-track sigma grows as L sigma_b (a random walk
+cannot do that). A measurement z = H s + H_b b + v is used on the joint covariance
+[[P, P_xb], [P_xb^T, P_bb]] (``_bias_update``): GPS fixes (H_b = 0) estimate b through P_xb,
+which the heading changes of a surface leg make observable; the DVL current pseudo-measurement (H_b =
+[J (v_g - v_w), v_g]) treats b as a consider (Schmidt) parameter: its gain's b rows are 0, as its
+model-velocity error, correlated over 20 s, would otherwise be taken as information on b. The
+estimator's yaw output is the AHRS-tracked heading minus b_psi_hat, its variance plus P_bb[0, 0].
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,12 +65,18 @@ class NavState:
     rejected_streak: tuple = ()   # recent rejected fixes (each (2,) NED), for the reset rule
     position_resets: int = 0      # resets by the gps_reset_count rule
     last_reset_jump_m: float = 0.0  # m, horizontal jump of the position at the latest reset
-    P_xb: np.ndarray | None = None  # (4, 2) cross-covariance of s with b = [b_psi, k] (None: b not modelled)
-    P_bb: np.ndarray | None = None  # (2, 2) covariance of b (rad^2, -), constant
+    b: np.ndarray | None = None     # (2,) estimate of b = [b_psi rad, k -] (None: b not modelled)
+    P_xb: np.ndarray | None = None  # (4, 2) cross-covariance of the errors of s and b
+    P_bb: np.ndarray | None = None  # (2, 2) error covariance of b (rad^2, -)
+
+    @property
+    def heading_bias(self) -> float:
+        """Estimated AHRS heading bias b_psi, rad (0 when not modelled)."""
+        return 0.0 if self.b is None else float(self.b[0])
 
     @property
     def heading_bias_var(self) -> float:
-        """Variance of the considered AHRS heading bias, rad^2 (0 when not modelled)."""
+        """Error variance of the AHRS heading bias estimate, rad^2 (0 when not modelled)."""
         return 0.0 if self.P_bb is None else float(self.P_bb[0, 0])
 
     @property
@@ -90,8 +99,7 @@ class NavState:
         P = np.diag([p.initial_position_sigma_m ** 2] * 2 + [p.initial_current_sigma_mps ** 2] * 2)
         if p.heading_bias_sigma_rad == 0.0 and p.dvl_scale_sigma == 0.0:
             return cls(s=s, P=P)
-        return cls(s=s, P=P, P_xb=np.zeros((4, 2)),
-                   P_bb=np.diag([p.heading_bias_sigma_rad ** 2, p.dvl_scale_sigma ** 2]))
+        return cls(s=s, P=P, b=np.zeros(2), P_xb=np.zeros((4, 2)), P_bb=_prior_bb(p))
 
 
 _F_CACHE: dict = {}
@@ -129,7 +137,8 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     |v| delta_psi integrates to a random walk of that intensity. sigma_psi^2 = ``heading_var``
     and tau_psi = ``heading_tau_s`` when given (the estimator's propagated heading variance and
     its observer's slowest time constant), else attitude_sigma_rad^2 and tau_model / 2.
-    With the consider states (``P_xb`` not None) their effect G b is added (module docstring).
+    With the bias states (``P_xb`` not None) the velocity is corrected by b_hat and G b~ is
+    carried in the covariance (module docstring).
     """
     if dt <= 0.0:
         return state
@@ -152,22 +161,37 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     P = F @ state.P @ F.T + Q
     if state.P_xb is None:
         return replace(state, s=s, P=0.5 * (P + P.T))
-    # consider states b = [b_psi, k] (module docstring): e' = F e + G b
-    G = consider_input(v0, v1, dt, over_ground)
+    # bias states b = [b_psi, k] (module docstring): the velocity corrected by b_hat,
+    # v - b_psi J v - k v, and the error e' = F e + G b~
+    b_psi, k = state.b.tolist()
+    k = k if over_ground else 0.0
+    s[0] = float(s[0]) + (b_psi * v1 - k * v0) * dt
+    s[1] = float(s[1]) + (-b_psi * v0 - k * v1) * dt
+    G = bias_input(v0, v1, dt, over_ground)
     FPxb = F @ state.P_xb
     GPbb = G @ state.P_bb
     P = P + FPxb @ G.T + G @ FPxb.T + GPbb @ G.T
+    if p.bias_correlation_time_s > 0.0:
+        # first-order Gauss-Markov b: b' = phi b + w, phi = exp(-dt / tau), var(w) = (1 - phi^2) P_b0
+        phi = math.exp(-dt / p.bias_correlation_time_s)
+        Pbb = phi * phi * state.P_bb + (1.0 - phi * phi) * _prior_bb(p)
+        return replace(state, s=s, P=0.5 * (P + P.T), P_xb=(FPxb + GPbb) * phi, P_bb=Pbb, b=state.b * phi)
     return replace(state, s=s, P=0.5 * (P + P.T), P_xb=FPxb + GPbb)
+
+
+def _prior_bb(p: NavigationParams) -> np.ndarray:
+    """P_b0 = diag(heading_bias_sigma^2, dvl_scale_sigma^2): the prior (and stationary) covariance of b."""
+    return np.diag([p.heading_bias_sigma_rad ** 2, p.dvl_scale_sigma ** 2])
 
 
 def position_yaw_cov(state: NavState) -> np.ndarray:
     """Covariance (2,) of the position error with the yaw error (both estimate minus truth; the
-    yaw estimate follows the AHRS, so its error holds + b_psi): -P_xb[:2, 0] (rad m); zeros when
-    b is not modelled."""
+    yaw output is the AHRS-tracked heading minus b_psi_hat, so its error holds b_psi - b_psi_hat):
+    -P_xb[:2, 0] (rad m); zeros when b is not modelled."""
     return np.zeros(2) if state.P_xb is None else -state.P_xb[:2, 0]
 
 
-def consider_input(v0: float, v1: float, dt: float, over_ground: bool) -> np.ndarray:
+def bias_input(v0: float, v1: float, dt: float, over_ground: bool) -> np.ndarray:
     """G (4, 2): how b = [b_psi, k] enters the error (truth minus estimate) of one
     dead-reckoning step of ``dt`` (s) with horizontal NED velocity (v0, v1) m/s: -dt [J v, v]
     in the position rows (J v = [-v1, v0], the velocity turned by +90 deg); no DVL scale in a
@@ -179,36 +203,33 @@ def consider_input(v0: float, v1: float, dt: float, over_ground: bool) -> np.nda
     return G
 
 
-def _schmidt(state: NavState, H: np.ndarray, Hb: np.ndarray | None, z: np.ndarray, R: np.ndarray,
-             p: NavigationParams):
-    """Schmidt-Kalman update of (s, P, P_xb) with z = H s + Hb b + v, v ~ N(0, R) (module
-    docstring; Hb None: b not in z). The covariance is that of the (suboptimal for b, b not
-    updated) gain K, in Joseph form: with A = I - K H,
-    P_xx' = A P_xx A^T + K (R + Hb P_bb Hb^T) K^T - A P_xb Hb^T K^T - K Hb P_xb^T A^T,
-    P_xb' = A P_xb - K Hb P_bb."""
-    Pxx, Pxb, Pbb = state.P, state.P_xb, state.P_bb
-    y = z - H @ state.s
-    PHt = Pxx @ H.T
-    if Hb is None:
-        S = H @ PHt + R
-        K = PHt @ np.linalg.inv(S)
-        A = np.eye(4) - K @ H
-        P = A @ Pxx @ A.T + K @ R @ K.T
-        Pxb_new = A @ Pxb
-    else:
-        C = Pxb @ Hb.T                                   # cov(e_x, Hb b)
-        S = H @ PHt + H @ C + C.T @ H.T + Hb @ Pbb @ Hb.T + R
-        K = (PHt + C) @ np.linalg.inv(S)
-        A = np.eye(4) - K @ H
-        AC = A @ C @ K.T
-        P = A @ Pxx @ A.T + K @ (R + Hb @ Pbb @ Hb.T) @ K.T - AC - AC.T
-        Pxb_new = A @ Pxb - K @ Hb @ Pbb
-    s = state.s + K @ y
+def _bias_update(state: NavState, H: np.ndarray, Hb: np.ndarray | None, z: np.ndarray, R: np.ndarray,
+                 p: NavigationParams, estimate_b: bool) -> NavState:
+    """Kalman update of the state [s, b] with z = H s + Hb b + v, v ~ N(0, R) (module docstring;
+    Hb None: b not in z), on the joint covariance [[P, P_xb], [P_xb^T, P_bb]] in Joseph form
+    P' = A P A^T + K R K^T, A = I - K [H, Hb], K = P [H, Hb]^T S^-1 (Fossen 2021 ch. 13), the
+    prediction H s + Hb b_hat. ``estimate_b`` False: the Schmidt filter, the b rows of K set to
+    0 (b and P_bb unchanged, the s rows of K and the covariance that of this gain)."""
+    Hb = np.zeros((H.shape[0], 2)) if Hb is None else Hb
+    Pf = np.block([[state.P, state.P_xb], [state.P_xb.T, state.P_bb]])
+    Hf = np.hstack([H, Hb])
+    y = z - H @ state.s - Hb @ state.b
+    PHt = Pf @ Hf.T
+    K = PHt @ np.linalg.inv(Hf @ PHt + R)
+    if not estimate_b:
+        K[4:, :] = 0.0
+    A = np.eye(6) - K @ Hf
+    Pf = A @ Pf @ A.T + K @ R @ K.T
+    Pf = 0.5 * (Pf + Pf.T)
+    dx = K @ y
+    s = state.s + dx[:4]
     c = s[2:]
     n = float(np.hypot(c[0], c[1]))
     if n > p.current_max_mps:
         s[2:] = c * (p.current_max_mps / n)
-    return s, 0.5 * (P + P.T), Pxb_new
+    b = state.b + dx[4:] if estimate_b else state.b
+    return replace(state, s=s, P=Pf[:4, :4], P_xb=Pf[:4, 4:],
+                   P_bb=Pf[4:, 4:] if estimate_b else state.P_bb, b=b)
 
 
 def _kalman(state: NavState, H: np.ndarray, z: np.ndarray, R: np.ndarray, p: NavigationParams):
@@ -263,10 +284,9 @@ def update_gps(state: NavState, fix_ne, p: NavigationParams) -> tuple[NavState, 
                            last_reset_jump_m=float(np.hypot(*(z - state.s[:2])))), True
         return replace(state, rejected_streak=streak, fixes_rejected=state.fixes_rejected + 1), False
     H = np.hstack([_I2, np.zeros((2, 2))])
-    if state.P_xb is not None:
-        s, P, Pxb = _schmidt(state, H, None, z, p.gps_sigma_m ** 2 * _I2, p)
-        return replace(state, s=s, P=P, P_xb=Pxb, rejected_streak=(),
-                       fixes_accepted=state.fixes_accepted + 1), True
+    if state.P_xb is not None:   # the fixes estimate b (module docstring)
+        new = _bias_update(state, H, None, z, p.gps_sigma_m ** 2 * _I2, p, estimate_b=True)
+        return replace(new, rejected_streak=(), fixes_accepted=state.fixes_accepted + 1), True
     s, P = _kalman(state, H, z, p.gps_sigma_m ** 2 * _I2, p)
     return replace(state, s=s, P=P, rejected_streak=(), fixes_accepted=state.fixes_accepted + 1), True
 
@@ -277,7 +297,7 @@ def update_current(state: NavState, v_ground_ned, v_water_ned, p: NavigationPara
 
     The measurement noise is the model's water-velocity error, correlated over
     ``model_velocity_tau_s``; with samples every ``dt`` its variance is scaled by tau/dt so a
-    stream of samples is not over-trusted. With the consider states, z's error also holds
+    stream of samples is not over-trusted. With the bias states, z's error also holds
     b_psi J (v_g - v_w) + k v_g (both velocities turned by the biased heading, the ground one
     scaled by the DVL): H_b = [J (v_g - v_w), v_g].
     """
@@ -287,7 +307,6 @@ def update_current(state: NavState, v_ground_ned, v_water_ned, p: NavigationPara
     H = np.hstack([np.zeros((2, 2)), _I2])
     if state.P_xb is not None:
         Hb = np.array([[-z[1], vg[0]], [z[0], vg[1]]])
-        s, P, Pxb = _schmidt(state, H, Hb, z, sig2 * _I2, p)
-        return replace(state, s=s, P=P, P_xb=Pxb)
+        return _bias_update(state, H, Hb, z, sig2 * _I2, p, estimate_b=False)
     s, P = _kalman(state, H, z, sig2 * _I2, p)
     return replace(state, s=s, P=P)

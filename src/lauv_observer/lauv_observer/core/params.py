@@ -106,8 +106,9 @@ class SmoGains:
 
 #: node parameter range of the navigation sigmas and the fault gates
 _POS = (1e-9, 1e6)
-#: NavigationParams consider sigmas (>= 0) and their upper limits in the field's unit
-_CONSIDER_FIELDS = {"heading_bias_sigma_rad": math.radians(10.0) * (1.0 + 1e-12), "dvl_scale_sigma": 0.2}
+#: NavigationParams bias-state fields (>= 0, 0 allowed) and their upper limits in the field's unit
+_CONSIDER_FIELDS = {"heading_bias_sigma_rad": math.radians(10.0) * (1.0 + 1e-12), "dvl_scale_sigma": 0.2,
+                    "bias_correlation_time_s": 1e6}
 
 
 @dataclass(frozen=True)
@@ -129,14 +130,18 @@ class NavigationParams:
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
     attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
                                       "propagated heading variance is given", _POS)
-    # consider (Schmidt) parameters of the navigation filter (navigation.py): 0 = not modelled
-    heading_bias_sigma_rad: float = param(0.0, "1-sigma of the AHRS heading bias b_psi (a random constant) "
-                                          "the navigation filter considers: it turns the dead-reckoned "
-                                          "velocity and biases the yaw estimate, deg (0 = not modelled)",
+    # bias states of the navigation filter (navigation.py): sigmas 0 = not modelled
+    heading_bias_sigma_rad: float = param(0.0, "1-sigma of the AHRS heading bias b_psi, a state of the "
+                                          "navigation filter (prior; estimated from GPS fixes): it turns the "
+                                          "dead-reckoned velocity and the yaw, deg (0 = not modelled)",
                                           (0.0, 10.0), name="heading_bias_sigma_deg", deg=True)
-    dvl_scale_sigma: float = param(0.0, "-, 1-sigma of the DVL scale-factor error k (v_dvl = (1 + k) v, a "
-                                   "random constant) the navigation filter considers (0 = not modelled)",
+    dvl_scale_sigma: float = param(0.0, "-, 1-sigma of the DVL scale-factor error k (v_dvl = (1 + k) v), a "
+                                   "state of the navigation filter (prior; estimated from GPS fixes) (0 = not modelled)",
                                    (0.0, 0.2))
+    bias_correlation_time_s: float = param(0.0, "s, correlation time of those biases, modelled as first-order "
+                                           "Gauss-Markov processes of the sigmas above (an AHRS heading error "
+                                           "changes with the heading and the vehicle's currents) (0 = random "
+                                           "constants)", (0.0, 1e6))
 
     def __post_init__(self):
         pos = dict(lo=0.0, lo_open=True)
