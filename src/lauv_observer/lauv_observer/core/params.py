@@ -107,7 +107,7 @@ class SmoGains:
 #: node parameter range of the navigation sigmas and the fault gates
 _POS = (1e-9, 1e6)
 #: NavigationParams bias-state fields (>= 0, 0 allowed) and their upper limits in the field's unit
-_CONSIDER_FIELDS = {"heading_bias_sigma_rad": math.radians(10.0) * (1.0 + 1e-12), "dvl_scale_sigma": 0.2,
+_BIAS_FIELDS = {"heading_bias_sigma_rad": math.radians(10.0) * (1.0 + 1e-12), "dvl_scale_sigma": 0.2,
                     "bias_correlation_time_s": 1e6}
 
 
@@ -151,8 +151,8 @@ class NavigationParams:
                 if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                     raise ParameterError(f.name, v, "must be an integer >= 1")
                 continue
-            if f.name in _CONSIDER_FIELDS:
-                object.__setattr__(self, f.name, _number(f.name, v, 0.0, _CONSIDER_FIELDS[f.name]))
+            if f.name in _BIAS_FIELDS:
+                object.__setattr__(self, f.name, _number(f.name, v, 0.0, _BIAS_FIELDS[f.name]))
                 continue
             object.__setattr__(self, f.name, _number(f.name, v, hi=1e6, **pos))
 
