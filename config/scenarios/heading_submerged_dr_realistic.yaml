@@ -3,8 +3,8 @@
 # runs at 2 m with the GPS antenna wet, so its rows equal estimation_dr_all's; this pair differs
 # from every other scenario by the sensor errors, and from each other by the GPS fixes.)
 # The default suite has no AHRS heading bias, no constant gyro bias beyond the 0.01 deg/s random
-# one and no DVL scale error, so its dead-reckoning drift is optimistic. Values (deterministic,
-# unknown to the observer, not in the sensor covariances):
+# one and no DVL scale error, so its dead-reckoning drift is optimistic. Values (deterministic;
+# not in the sensor covariances; the observer's bias priors below):
 # - ahrs_yaw_bias_deg 0.75: a residual heading error after magnetic calibration; MEMS AHRS
 #   datasheets give about 0.5-1 deg RMS heading in a clean magnetic field (e.g. the Xsens MTi
 #   series, about 1 deg), and the vehicle's own motor and battery currents add to it.
@@ -17,3 +17,9 @@ extends: heading_all
 description: "heading steps 0/90/-45/180 deg, 2 m deep, dead reckoning; all + AHRS/gyro bias, DVL scale"
 nav: dead_reckoning
 conditions: {ahrs_yaw_bias_deg: 0.75, gyro_bias_deg_s: 0.02, dvl_scale_factor: 0.005}
+# The observer's navigation filter models these errors as bias states (navigation.py) with the
+# sensors' values as its 1-sigma priors: heading bias 0.75 deg, DVL scale factor 0.005; a
+# correlation time of 200 s (Gauss-Markov) keeps it from taking the heading observer's slow
+# turn errors for bias information and becoming overconfident at the surface.
+overrides:
+  lauv_observer: {heading_bias_sigma_deg: 0.75, dvl_scale_sigma: 0.005, bias_correlation_time_s: 200.0}
