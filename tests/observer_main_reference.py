@@ -20,8 +20,10 @@ from lauv_msgs_py.core.gnc import (DIVE_Q, ROLL_P, STEER_PSI, STEER_R,
 from lauv_observer.core import navigation as navmod
 from lauv_observer.core import smo
 from lauv_observer.core.estimator import _SUM, Estimator, EstimatorState, _all_finite, _any_above, _pin
-from lauv_observer.core.records import replace
 from lauv_observer.core.smo import SmoDesign
+
+# the reference reads and writes the state under its former flat names (tests/estimator_flat.py)
+from estimator_flat import replace
 
 
 

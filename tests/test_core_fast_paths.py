@@ -109,30 +109,33 @@ class _ReferenceEstimator(Estimator):
 
     def _step_model(self, s, dt, t_end=None):
         p = self.p
-        fins = act.actuator_step(s.fins, s.cmd, dt, p)
-        u = s.u + dt * self._surge_dot(s.u, fins[2], s.steer[0], s.steer[1], s.dive[0], s.dive[1])
-        phi, theta = s.roll[0], s.dive[2]
-        steer = rk4_step(smo.steering_f, s.steer, dt, fins[0], s.u, s.dive[1], phi, theta, p)
-        dive = rk4_step(smo.diving_f, s.dive, dt, fins[1], s.u, s.steer[0], s.steer[1], phi, p)
-        roll = rk4_step(self._roll_f, s.roll, dt)
+        a, st, dv = s.actuators, s.steering.x, s.diving.x
+        fins = act.actuator_step(a.fins, a.cmd, dt, p)
+        u = a.u + dt * self._surge_dot(a.u, fins[2], st[0], st[1], dv[0], dv[1])
+        phi, theta = s.rolling.x[0], dv[2]
+        steer = rk4_step(smo.steering_f, st, dt, fins[0], a.u, dv[1], phi, theta, p)
+        dive = rk4_step(smo.diving_f, dv, dt, fins[1], a.u, st[0], st[1], phi, p)
+        roll = rk4_step(self._roll_f, s.rolling.x, dt)
         steer[2] = wrap_angle(steer[2])
-        R = euler_to_rotation(phi, theta, s.steer[2])
+        R = euler_to_rotation(phi, theta, st[2])
         Ps, Pd = self._covs(s)
         hv = self.cfg.heading_sigma_rad ** 2 + Ps[2, 2]
         tau = 1.0 / min(abs(v) for v in self.cfg.steering.poles)
-        if s.v_dvl is not None and self._fresh(s, s.t_dvl, self.cfg.faults.dvl_timeout_s):
-            ns, nP = _ref_nav_predict(s.nav, (R @ s.v_dvl)[:2], dt, self.cfg.navigation, True, hv, tau)
+        sn = s.sensors
+        if sn.v_dvl is not None and self._fresh(s, sn.t_dvl, self.cfg.faults.dvl_timeout_s):
+            ns, nP = _ref_nav_predict(s.nav, (R @ sn.v_dvl)[:2], dt, self.cfg.navigation, True, hv, tau)
         else:
-            v_w = R @ np.array([s.u, s.steer[0], s.dive[0]])
+            v_w = R @ np.array([a.u, st[0], dv[0]])
             ns, nP = _ref_nav_predict(s.nav, v_w[:2], dt, self.cfg.navigation, False, hv, tau)
-        Fb = smo.steering_error_bounds(s.steer[0], s.steer[1], s.u, s.fins[0], p, self.cfg.steering.model_error_rel)
+        Fb = smo.steering_error_bounds(st[0], st[1], a.u, a.fins[0], p, self.cfg.steering.model_error_rel)
         q = np.zeros(len(steer))
         q[:2] = self.cfg.steering.model_noise_time_s * np.asarray(Fb) ** 2
-        Ps = _ref_propagate(Ps, smo.linear_model("steering", s.u, p, len(steer))[0], "steering", dt, q)
-        Pd = _ref_propagate(Pd, smo.linear_model("diving", s.u, p, len(dive))[0], "diving", dt)
+        Ps = _ref_propagate(Ps, smo.linear_model("steering", a.u, p, len(steer))[0], "steering", dt, q)
+        Pd = _ref_propagate(Pd, smo.linear_model("diving", a.u, p, len(dive))[0], "diving", dt)
         Pr = _ref_propagate(self._roll_cov(s), self._roll_A, "roll", dt)
-        return dc_replace(s, t=s.t + dt if t_end is None else t_end, fins=fins, u=u, steer=steer, dive=dive,
-                          roll=roll, nav=dc_replace(s.nav, s=ns, P=nP), P_steer=Ps, P_dive=Pd, P_roll=Pr)
+        return dc_replace(s, t=s.t + dt if t_end is None else t_end, actuators=dc_replace(a, fins=fins, u=u),
+                          steering=dc_replace(s.steering, x=steer, P=Ps), diving=dc_replace(s.diving, x=dive, P=Pd),
+                          rolling=dc_replace(s.rolling, x=roll, P=Pr), nav=dc_replace(s.nav, s=ns, P=nP))
 
 
 # ------------------------------------------------------------------ tests
@@ -238,10 +241,12 @@ def test_estimator_matches_the_array_reference_on_a_seeded_run(p):
             (sf, of), (sr, orf) = out
             for a, b in zip(of, orf):
                 _close(a, b)
-            for name in ("steer", "dive", "roll", "fins", "P_steer", "P_dive", "P_roll"):
-                _close(getattr(sf, name), getattr(sr, name))
+            for name in ("steering", "diving", "rolling"):
+                _close(getattr(sf, name).x, getattr(sr, name).x)
+                _close(getattr(sf, name).P, getattr(sr, name).P)
+            _close(sf.actuators.fins, sr.actuators.fins)
             _close(sf.nav.P, sr.nav.P)
-            assert sf.u == pytest.approx(sr.u, rel=RTOL, abs=ATOL) and sf.t == sr.t
+            assert sf.actuators.u == pytest.approx(sr.actuators.u, rel=RTOL, abs=ATOL) and sf.t == sr.t
 
 
 def test_plant_step_matches_the_generic_array_rk4(p):

@@ -163,7 +163,7 @@ def test_imu_dropout_2_s_survived_with_growing_covariance():
     assert yaw_err[recovered].max() < 1.0 and rate_err[recovered].max() < 1.0
     assert v_end > 1.5 * v_before
     assert var[-1] < v_end
-    assert rec.last.coast_events == 1
+    assert rec.last.health.coast_events == 1
 
 
 def test_nan_and_out_of_range_inputs_never_produce_nan():
@@ -191,7 +191,7 @@ def test_nan_and_out_of_range_inputs_never_produce_nan():
 
     run, rec = _surface_run(30.0, hooks, sched=cl.heading_schedule(step_s=10.0))
     assert np.all(np.isfinite(run.est["est"]))
-    d = rec.last.dropped
+    d = rec.last.health.dropped
     print(f"\nbad samples injected {bad}, dropped {d}")
     for k, n in bad.items():
         assert d[k] == n, k
@@ -202,7 +202,7 @@ def test_nan_and_out_of_range_inputs_never_produce_nan():
         s = E.command(s, s.t + 0.02, rudder=v, elevator=0.0, rpm=1000.0)
         s = E.imu(s, s.t + 0.02, np.array([0.0, 0.0, 0.1]))
     eta, nu, pose, twist = E.output(s)
-    assert s.dropped["command"] == 2
+    assert s.health.dropped["command"] == 2
     assert all(np.all(np.isfinite(a)) for a in (eta, nu, pose, twist))
 
 

@@ -28,6 +28,7 @@ import pytest
 from lauv_dynamics.core import reduced, sensors
 from lauv_dynamics.core.model import Environment
 from lauv_dynamics.core.params import VehicleParams
+from lauv_msgs_py.core.gnc import STEER_PSI, STEER_R
 from lauv_observer.core import closed_loop as cl
 from lauv_observer.core import decision
 from lauv_observer.core.baselines import DerivativeBaseline
@@ -87,7 +88,7 @@ def _run(scenario: str, schedule: str, with_baselines: bool = False, seed: int =
     err_r = run.est["smo"][m, 11] - run.truth[m, 11]
     out["smo"]["yaw_rate_var_ratio"] = float(np.mean(run.extra["var"]["smo"][m, 1]) / np.mean(err_r ** 2))
     fin = run.extra["final_states"]["smo"]
-    adapt = {"theta": fin.adapt, "sigma": np.sqrt(np.diag(fin.P_adapt)), "true": _effective_errors(plant)}
+    adapt = {"theta": fin.steering.adapt, "sigma": np.sqrt(np.diag(fin.steering.P_adapt)), "true": _effective_errors(plant)}
     return out, adapt
 
 
@@ -140,10 +141,10 @@ def test_convergence_from_20_deg_and_5_deg_s_error_noise_free(turn):
     sched = cl.Schedule(heading=((0.0, math.radians(90.0)),)) if turn else cl.Schedule()
     E = Estimator(P, CFG)
     s0 = E.initial(eta=x0[:6], u=1.2)
-    steer = s0.steer.copy()
-    steer[2] += math.radians(20.0)
-    steer[1] += math.radians(5.0)
-    s0 = replace(s0, steer=steer)
+    steer = s0.steering.x.copy()
+    steer[STEER_PSI] += math.radians(20.0)
+    steer[STEER_R] += math.radians(5.0)
+    s0 = replace(s0, steering=replace(s0.steering, x=steer))
     rng = np.random.default_rng(0)
     suite = cl.SensorSuite(sensors.SensorParams(noise_scale=0.0), rng)
     run = cl.simulate(P, sched, 20.0, {"smo": (E, s0)}, suite, rng, x0=x0,

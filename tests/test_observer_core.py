@@ -1,5 +1,6 @@
 """Sliding-mode observer core: observability, gains, switching term, parameters (no simulation)."""
 import math
+from dataclasses import replace as dc_replace
 
 import numpy as np
 import pytest
@@ -7,8 +8,9 @@ import pytest
 from lauv_dynamics.core import reduced
 from lauv_dynamics.core.params import VehicleParams
 from lauv_msgs_py.core.errors import ParameterError
+from lauv_msgs_py.core.gnc import STEER_PSI
 from lauv_observer.core import smo
-from lauv_observer.core.params import ObserverParams, SmoGains
+from lauv_observer.core.params import ObserverParams, SteeringGains
 
 pytestmark = pytest.mark.unit
 
@@ -61,7 +63,7 @@ def test_switching_term_is_bounded_and_zero_scale_is_luenberger():
     np.testing.assert_allclose(sw, d.K[:, 0])          # saturated: exactly K outside the layer
     tiny = np.array([1e-4])
     np.testing.assert_allclose(smo.injection(tiny, d), (d.L + d.K / d.phi) @ tiny)
-    g0 = SmoGains(CFG.steering.poles, CFG.steering.sliding_poles, CFG.steering.boundary_layer, 0.0)
+    g0 = dc_replace(CFG.steering, switching_scale=0.0)
     d0 = smo.design_at("steering", 1.2, P, g0)
     np.testing.assert_array_equal(d0.K, 0.0)
 
@@ -82,25 +84,29 @@ def test_correct_returns_new_array():
 
 
 @pytest.mark.parametrize("kw,key", [
-    (dict(poles=(-1.0, 2.0, -3.0, -4.0)), "poles"),
-    (dict(poles=(-1.0, -1.0, -3.0, -4.0)), "poles"),
-    (dict(boundary_layer=(0.0,)), "boundary_layer"),
+    (dict(pole_2=2.0), "pole_2"),
+    (dict(pole_2=-1.0), "pole_2"),                       # = pole_1: not distinct
+    (dict(sliding_pole_3=0.0), "sliding_pole_3"),
+    (dict(boundary_layer_rad=0.0), "boundary_layer_rad"),
     (dict(switching_scale=-1.0), "switching_scale"),
 ])
 def test_bad_gains_raise_named_parameter_error(kw, key):
-    base = dict(poles=(-1.0, -2.0, -3.0, -4.0), sliding_poles=(-2.0, -3.0, -4.0, -5.0),
-                boundary_layer=(0.01,))
+    base = dict(pole_1=-1.0, pole_2=-2.0, pole_3=-3.0, pole_4=-4.0, boundary_layer_rad=0.01)
     base.update(kw)
     with pytest.raises(ParameterError, match=key):
-        SmoGains(**base)
+        SteeringGains(**base)
 
 
-def test_from_mapping_converts_degrees_and_rejects_wrong_order():
-    cfg = ObserverParams.from_mapping({"steering_boundary_layer_deg": 1.0, "heading_sigma_deg": 2.0})
-    assert cfg.steering.boundary_layer[0] == pytest.approx(math.radians(1.0))
+def test_from_mapping_converts_degrees_and_names_the_bad_pole():
+    cfg = ObserverParams.from_mapping({"steering_boundary_layer_deg": 1.0, "heading_sigma_deg": 2.0,
+                                       "diving_pole_5": -7, "roll_pole_2": -9.0})
+    assert cfg.steering.boundary_layer == (math.radians(1.0),)
     assert cfg.heading_sigma_rad == pytest.approx(math.radians(2.0))
-    with pytest.raises(ParameterError, match="steering_poles"):
-        ObserverParams.from_mapping({"steering_poles": [-1.0, -2.0], "steering_sliding_poles": [-3.0, -4.0]})
+    assert cfg.diving.poles == (-0.8, -2.0, -3.0, -4.0, -7.0) and cfg.roll_poles == (-6.0, -9.0, -8.0)
+    for key, value in (("steering_pole_3", -1.2), ("diving_sliding_pole_1", 0.5), ("roll_pole_3", -6.0)):
+        with pytest.raises(ParameterError) as ei:
+            ObserverParams.from_mapping({key: value})
+        assert ei.value.key == key
 
 
 def test_from_mapping_switching_level_and_noise_settings():
@@ -240,7 +246,8 @@ def test_imu_not_newer_than_the_last_is_counted_not_applied():
     s = est.imu(s, 10.02, [0.0, 0.0, 0.3])
     s1 = est.imu(s, 10.02, [0.0, 0.0, 0.9])                # same stamp
     s2 = est.imu(s1, 10.0, [0.0, 0.0, 0.9])                # older
-    assert s2.dropped["imu_stamp"] == 2 and s2.dropped["imu"] == 0
-    assert np.array_equal(s2.steer, s.steer) and s2.t == s.t == 10.02 and s2.t_imu == 10.02
+    assert s2.health.dropped["imu_stamp"] == 2 and s2.health.dropped["imu"] == 0
+    assert np.array_equal(s2.steering.x, s.steering.x) and s2.t == s.t == 10.02 and s2.sensors.t_imu == 10.02
     s3 = est.imu(s2, 10.04, [0.0, 0.0, 0.9])
-    assert s3.t_imu == 10.04 and s3.steer[2] > s.steer[2] and s3.dropped["imu_stamp"] == 2
+    assert (s3.sensors.t_imu == 10.04 and s3.steering.x[STEER_PSI] > s.steering.x[STEER_PSI]
+            and s3.health.dropped["imu_stamp"] == 2)

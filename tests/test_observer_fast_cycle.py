@@ -18,10 +18,12 @@ import pytest
 
 from lauv_control.core import closedloop as CL
 from lauv_dynamics.core.params import VehicleParams
+from lauv_msgs_py.core.gnc import STEER_PSI, X_PSI
 from lauv_observer.core.estimator import Estimator
 from lauv_observer.core.params import ObserverParams
 
 from bitsame import same as _same
+from estimator_flat import flat, nested
 from observer_main_reference import MainEstimator
 
 pytestmark = pytest.mark.unit
@@ -50,7 +52,7 @@ def test_fast_cycle_is_bit_identical_to_the_previous_cycle(truth, name):
     fast, ref = Estimator(p, cfg), MainEstimator(p, cfg)
     rng = np.random.default_rng(15)
     sf = fast.initial(eta=truth.x[0, :6], u=1.0)
-    sr = ref.initial(eta=truth.x[0, :6], u=1.0)
+    sr = flat(ref.initial(eta=truth.x[0, :6], u=1.0))     # the reference works on the flat names
     counts = {"adapt_updates": 0}
     for k in range(1, len(truth.t)):
         t, x = float(truth.t[k]), truth.x[k]
@@ -76,20 +78,20 @@ def test_fast_cycle_is_bit_identical_to_the_previous_cycle(truth, name):
         for ev, args in events:
             sf = getattr(fast, ev)(sf, *args)
             sr = getattr(ref, ev)(sr, *args)
-            _same(sf, sr, f"{name} k={k} {ev}")
+            _same(sf, nested(sr), f"{name} k={k} {ev}")
         _same(fast.output(sf), ref.output(sr), f"{name} k={k} output")
-        if sf.adapt is not None and np.any(sf.adapt != 0.0):
+        if sf.steering.adapt is not None and np.any(sf.steering.adapt != 0.0):
             counts["adapt_updates"] += 1
     # the run exercised what it claims: rejections of every kind, GPS resets, the adaptation
-    d = sf.dropped
+    d = sf.health.dropped
     assert d["imu"] == (2 if cfg.use_gyro else 1) and d["imu_stamp"] == 1 and d["depth"] == 4 and d["dvl"] == 1
     assert sf.nav.fixes_rejected >= 2 and sf.nav.position_resets >= 1 and sf.nav.fixes_accepted > 20
-    assert sf.coast_events == 1
+    assert sf.health.coast_events == 1
     if cfg.steering.adapt:
-        assert counts["adapt_updates"] > 100 and np.max(np.abs(sf.adapt)) > 1e-3
+        assert counts["adapt_updates"] > 100 and np.max(np.abs(sf.steering.adapt)) > 1e-3
     else:
-        assert sf.adapt is None
-    assert abs(float(sf.steer[2]) - float(truth.x[-1, 5])) < 0.05
+        assert sf.steering.adapt is None
+    assert abs(float(sf.steering.x[STEER_PSI]) - float(truth.x[-1, X_PSI])) < 0.05
 
 
 def test_rk4_steps_on_floats_equal_the_array_rk4_of_the_models():

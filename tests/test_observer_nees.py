@@ -30,7 +30,7 @@ from lauv_bringup.twinrun import run_twin
 from lauv_control.core import metrics as M
 from lauv_dynamics.core.params import vehicle_from_parameter
 from lauv_observer.core import smo
-from lauv_observer.core.estimator import Estimator
+from lauv_observer.core.estimator import Estimator, InnovationBias
 from lauv_observer.core.params import ObserverParams
 from lauv_observer.core.records import replace
 
@@ -76,7 +76,7 @@ def test_roll_covariance_converges_to_the_lyapunov_solution_of_the_roll_observer
     Phi = M_ @ F
     W = M_ @ np.diag(q) @ M_.T + dt * dt * cfg.pitch_noise_rad ** 2 * np.outer(est._roll_L, est._roll_L)
     P_ss = sla.solve_discrete_lyapunov(Phi, W)
-    np.testing.assert_allclose(s.P_roll, P_ss, rtol=1e-6, atol=1e-14)
+    np.testing.assert_allclose(s.rolling.P, P_ss, rtol=1e-6, atol=1e-14)
     # the filtered roll is known better than one AHRS sample: the reported variance is below r
     assert P_ss[0, 0] < 0.5 * cfg.pitch_noise_rad ** 2
     pose = est.output(s)[2]
@@ -94,7 +94,7 @@ def test_innovation_bias_is_zero_for_white_innovations_and_the_squared_bias_othe
     for _ in range(5000):
         innov = [b + math.sqrt(v) * rng.standard_normal() for b, v in zip(bias, S)]
         filt, bv = est._innovation_bias(s, innov, S, dt)
-        s = replace(s, innov_filt=filt, bias_var=bv)
+        s = replace(s, innovation=InnovationBias(filt, bv))
         bv_hist.append(bv)
     bv = np.array(bv_hist[500:])
     # white: the excess over the noise level is a small fraction of the innovation variance

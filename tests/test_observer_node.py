@@ -25,10 +25,10 @@ def test_declared_parameters_equal_config_dump(rclpy_context):
 
 
 def test_bad_parameter_at_start_exits_2(ros_env):
-    cmd = [str(BIN / "lauv_observer"), "--ros-args", "-p", "steering_poles:=[1.0, -2.0, -3.0, -4.0]"]
+    cmd = [str(BIN / "lauv_observer"), "--ros-args", "-p", "steering_pole_1:=0.0"]
     r = subprocess.run(cmd, env=ros_env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2, r.stderr
-    assert "steering_poles" in r.stderr
+    assert "steering_pole_1" in r.stderr
 
 
 @pytest.mark.parametrize("arg,key", [
@@ -50,8 +50,8 @@ def test_runtime_parameter_change_validated(rclpy_context):
 
     node = ObserverNode(context=rclpy_context)
     try:
-        bad = node.set_parameters([Parameter("steering_sliding_poles", value=[-1.0, 0.5, -2.0, -3.0])])
-        assert not bad[0].successful and "poles" in bad[0].reason
+        bad = node.set_parameters([Parameter("steering_sliding_pole_2", value=-2.0)])   # = sliding_pole_1
+        assert not bad[0].successful and "steering_sliding_pole_2" in bad[0].reason and "distinct" in bad[0].reason
         bad = node.set_parameters([Parameter("nav_mode", value="sonar")])
         assert not bad[0].successful and "nav_mode" in bad[0].reason
         ok = node.set_parameters([Parameter("steering_switching_scale", value=0.0)])
@@ -120,7 +120,7 @@ def test_lockstep_one_nav_per_imu_with_its_stamp(rclpy_context):
         for m in got[n:]:
             e2, n2, p2, t2 = conv.eta_nu_from_odometry(m)
             assert all(np.all(np.isfinite(a)) for a in (e2, n2, p2, t2))
-        assert node.state.dropped["imu"] == 3 and node.state.dropped["depth"] == 3
+        assert node.state.health.dropped["imu"] == 3 and node.state.health.dropped["depth"] == 3
         got = got[:n]
         eta, nu, pose, twist = conv.eta_nu_from_odometry(got[-1])
         assert eta[2] > 0.0                      # depth correction applied (started at 0 m)
@@ -160,10 +160,11 @@ def test_lockstep_estimate_does_not_depend_on_dvl_imu_arrival_order(rclpy_contex
                 if dvl is not None and i == 1:
                     dvl_in(dvl)
         a, b = (n.state for n in nodes)
-        assert a.t_dvl == b.t_dvl == pytest.approx(0.7) and a.t_imu == b.t_imu
-        for name in ("steer", "dive", "roll", "fins"):
-            assert np.array_equal(getattr(a, name), getattr(b, name)), name
-        assert a.u == b.u and np.array_equal(a.nav.s, b.nav.s) and np.array_equal(a.nav.P, b.nav.P)
+        assert a.sensors.t_dvl == b.sensors.t_dvl == pytest.approx(0.7) and a.sensors.t_imu == b.sensors.t_imu
+        for name in ("steering", "diving", "rolling"):
+            assert np.array_equal(getattr(a, name).x, getattr(b, name).x), name
+        assert np.array_equal(a.actuators.fins, b.actuators.fins)
+        assert a.actuators.u == b.actuators.u and np.array_equal(a.nav.s, b.nav.s) and np.array_equal(a.nav.P, b.nav.P)
     finally:
         for n in nodes:
             n.destroy_node()

@@ -175,7 +175,7 @@ def test_future_and_wall_stamps_rejected_estimate_keeps_going(rig_factory, use_s
     psi_meas = 0.2 + rate * (st[-1] - t0)
     assert _heading(after[-1]) - _heading(rig.nav[nav_before - 1]) > math.radians(15.0)
     assert abs(_heading(after[-1]) - psi_meas) < math.radians(1.0)
-    assert rig.node.state.dropped["imu_stamp"] == 0
+    assert rig.node.state.health.dropped["imu_stamp"] == 0
     assert rig.node.counts["stamp_resets"] == 0
     s = rig.node.summary()
     assert "stamps rejected {'imu': {" in s and "time base resets 0" in s

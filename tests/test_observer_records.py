@@ -25,11 +25,15 @@ def _same(a, b) -> bool:
 
 def test_replace_equals_dataclasses_replace_on_the_state_records():
     s = Estimator(VehicleParams.default()).initial(eta=np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3]), u=1.0)
-    changes = {"t": 2.5, "u": 1.25, "steer": np.array([0.1, 0.2, 0.3, 0.4]), "coast_events": 3}
+    steering = replace(s.steering, x=np.array([0.1, 0.2, 0.3, 0.4]))
+    assert _same(steering, dataclasses.replace(s.steering, x=np.array([0.1, 0.2, 0.3, 0.4])))
+    changes = {"t": 2.5, "actuators": replace(s.actuators, u=1.25), "steering": steering,
+               "health": replace(s.health, coast_events=3)}
     new = replace(s, **changes)
     assert _same(new, dataclasses.replace(s, **changes))
-    assert new is not s and s.t == 0.0 and s.u == 1.0            # the old record is untouched
-    assert new.nav is s.nav and new.dropped is s.dropped          # unchanged fields shared, as dataclasses does
+    assert new is not s and s.t == 0.0 and s.actuators.u == 1.0   # the old record is untouched
+    assert new.nav is s.nav and new.sensors is s.sensors          # unchanged fields shared, as dataclasses does
+    assert new.health.dropped is s.health.dropped
     ns = nav.NavState.initial((4.0, 5.0))
     assert _same(replace(ns, fixes_accepted=7), dataclasses.replace(ns, fixes_accepted=7))
     with pytest.raises(dataclasses.FrozenInstanceError):

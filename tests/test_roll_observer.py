@@ -47,8 +47,11 @@ def test_roll_in_a_turn_like_profile_stays_within_a_fraction_of_a_degree():
     assert np.max(np.abs(err[25:])) < 0.4
 
 
-def test_roll_poles_need_three_values():
+def test_roll_poles_are_negative_and_distinct():
     from lauv_msgs_py.core.errors import ParameterError
 
-    with pytest.raises(ParameterError, match="roll_poles"):
-        ObserverParams(roll_poles=(-3.0, -4.0))
+    assert ObserverParams(roll_pole_2=-3.0).roll_poles == (-6.0, -3.0, -8.0)
+    with pytest.raises(ParameterError, match="roll_pole_2"):
+        ObserverParams(roll_pole_2=0.5)
+    with pytest.raises(ParameterError, match="roll_pole_3"):
+        ObserverParams(roll_pole_3=-6.0)

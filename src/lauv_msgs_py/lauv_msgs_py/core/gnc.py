@@ -5,8 +5,9 @@ Conventions (Fossen 2021, ch. 2; docs/frames.md): earth frame NED, body frame FR
 angles Theta = (phi, theta, psi) (roll, pitch, yaw, rad). The 6-DOF state is
 x = [eta, nu] (12,), eta = [n, e, d, phi, theta, psi] (m, rad), nu = [u, v, w, p, q, r]
 (m/s, rad/s, FRD). The reduced models (``lauv_dynamics.core.reduced``, Healey & Lienard 1993)
-use steer = [v, r, psi] and dive = [w, q, theta, z]; the observer appends a disturbance to
-each and keeps roll = [phi, p].
+use steer = [v, r, psi] and dive = [w, q, theta, z]; the observer appends a disturbance
+acceleration to each (steer = [v, r, psi, d_r], dive = [w, q, theta, z, d_q]) and keeps
+roll = [phi, p, d].
 """
 from __future__ import annotations
 
@@ -23,8 +24,10 @@ POS = slice(0, 3)        # eta[POS] = (n, e, d)
 ATT = slice(3, 6)        # eta[ATT] = (phi, theta, psi); also nu[ATT] = (p, q, r)
 LIN = slice(0, 3)        # nu[LIN] = (u, v, w)
 # indices into the reduced states
-STEER_V, STEER_R, STEER_PSI = range(3)                   # steer = [v, r, psi]
-DIVE_W, DIVE_Q, DIVE_THETA, DIVE_Z = range(4)            # dive = [w, q, theta, z]
+STEER_V, STEER_R, STEER_PSI = range(3)                   # steer = [v, r, psi] (m/s, rad/s, rad)
+STEER_D = 3                                              # the observer's yaw disturbance d_r (rad/s^2)
+DIVE_W, DIVE_Q, DIVE_THETA, DIVE_Z = range(4)            # dive = [w, q, theta, z] (m/s, rad/s, rad, m)
+DIVE_D = 4                                               # the observer's pitch disturbance d_q (rad/s^2)
 ROLL_PHI, ROLL_P, ROLL_D = range(3)                      # roll = [phi, p, d] (the observer's roll state)
 
 

@@ -16,7 +16,7 @@ from lauv_dynamics.core import plant as plantmod
 from lauv_dynamics.core import sensors
 from lauv_dynamics.core import thruster
 from lauv_dynamics.core.model import Environment
-from lauv_msgs_py.core.gnc import wrap_angle
+from lauv_msgs_py.core.gnc import X_D, wrap_angle
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ def simulate(p_plant, schedule: Schedule, duration_s: float, estimators: dict,
         psi_ref, pitch_ref = schedule.refs(t)
         rudder, elevator = pd_on_truth(state.x, psi_ref, pitch_ref, p_plant)
         speed = speed_mps if schedule.speed is None else schedule._at(schedule.speed, t)
-        if schedule.surface_speed is not None and state.x[2] < 0.5:
+        if schedule.surface_speed is not None and state.x[X_D] < 0.5:
             speed = min(speed, schedule.surface_speed)
         rpm = float(thruster.steady_rpm(speed, p_plant))
         cmd = np.array([rudder, elevator, rpm])

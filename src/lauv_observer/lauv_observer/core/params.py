@@ -7,7 +7,7 @@ keys converted to radians there and only there); the fields marked with
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -29,79 +29,162 @@ def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf,
     return v
 
 
-def _poles(key: str, value, n: int) -> tuple[float, ...]:
-    try:
-        seq = tuple(value)
-    except TypeError:
-        raise ParameterError(key, value, f"must be a list of {n} numbers") from None
-    if len(seq) != n:
-        raise ParameterError(key, value, f"must have {n} entries")
-    out = tuple(_number(key, v) for v in seq)
-    if any(p >= 0.0 for p in out):
-        raise ParameterError(key, value, "observer poles must be negative real numbers, 1/s")
-    if len(set(out)) != n:
-        raise ParameterError(key, value, "poles must be distinct (pole placement)")
-    return out
+def _poles(keys: tuple, values: tuple) -> tuple[float, ...]:
+    """The poles ``values`` (node parameters ``keys``) as floats: negative real and distinct
+    (pole placement); a ParameterError names the offending key."""
+    out = []
+    for key, v in zip(keys, values):
+        x = _number(key, v)
+        if x >= 0.0:
+            raise ParameterError(key, v, "observer poles must be negative real numbers, 1/s")
+        if x in out:
+            raise ParameterError(key, v, "poles must be distinct (pole placement)")
+        out.append(x)
+    return tuple(out)
+
+
+#: node parameter range of an observer pole, 1/s
+_POLE = (-1e3, -1e-3)
+
+
+def _pole(default: float, kind: str, i: int, sliding: bool) -> float:
+    """The :func:`param` field of pole i (1-based) of observer ``kind``."""
+    what = ("pole %d inside the boundary layer, eig(A - (L + K/Phi) C) (fixes the switching gain "
+            "K = Phi (L_s - L); level s of the gain family moves pole_%d towards it)" % (i, i) if sliding
+            else "Luenberger pole %d, eig(A - L C) (distinct from the others)" % i)
+    return param(default, f"{what} of the {kind} observer, 1/s", _POLE)
 
 
 @dataclass(frozen=True)
 class SmoGains:
-    """Gains of one sliding-mode observer subsystem (Slotine, Hedrick & Misawa 1987).
+    """The gains shared by the sliding-mode observers (Slotine, Hedrick & Misawa 1987):
+    ``SteeringGains`` and ``DivingGains`` add their poles and boundary layers.
 
-    ``poles`` place the Luenberger gain L (eig(A - L C) = poles); ``sliding_poles`` the total
-    linear gain inside the boundary layer, L + K/Phi, which fixes the switching gain
+    The poles place the Luenberger gain L (eig(A - L C) = ``poles``); the sliding poles the
+    total linear gain inside the boundary layer, L + K/Phi, which fixes the switching gain
     K = switching_scale * Phi (L_sliding - L). switching_scale = 0 gives the plain Luenberger
-    observer (the baseline). One pole per state: steering 4 = [v, r, psi, d_r] (3 without the
-    disturbance state), diving 5 = [w, q, theta, z, d_q] (or 4).
+    observer (the baseline). Node parameters: the field's name after ``steering_`` / ``diving_``.
     """
 
-    poles: tuple             # 1/s, eigenvalues of A - L C (negative, distinct), one per state
-    sliding_poles: tuple     # 1/s, eigenvalues of A - (L + K/Phi) C inside the boundary layer
-    boundary_layer: tuple    # output units (rad, m), boundary layer half-width Phi per output
-    switching_scale: float = 1.0  # -, multiplies K; 0 switches the sliding term off
-    model_error_rel: float = 0.2  # -, relative bound on the model coefficients (F of the K rule)
-    switching_margin: float = 0.01  # rad/s^2, eta of K_rate >= F + eta
-    max_level: float = 3.0        # -, largest level s of the gain family (pole_path)
-    innovation_tau_s: float = 0.5  # s, low-pass of the innovation that selects the level (0 = off)
-    innovation_layer: tuple = ()   # output units, |e_filtered| giving level 1 (() = boundary_layer)
-    model_noise_time_s: float = 1e-3  # s, T of the model-error process noise F^2 T (covariance; steering only)
-    deadzone_sigma: float = 0.0     # -, dead zone of the gain level: |e_filtered| minus this many of its noise std
-    noise_tau_s: float = 0.0        # s, averaging time of the online heading-noise estimate (0 = configured sigma)
-    adapt: bool = False             # -, adapt rudder effectiveness and yaw damping (least squares, projected
-                                    #    onto +-model_error_rel; steering only)
-    adapt_random_walk: float = 0.0  # 1/sqrt(s), random walk of the adapted relative parameters
+    switching_scale: float = param(1.0, "switching gain factor (0 = Luenberger only), -", (0.0, 100.0))
+    model_error_rel: float = param(0.2, "relative bound on the model coefficients: F of the switching-gain "
+                                   "rule K_rate >= F + eta, - (0 = eta only)", (0.0, 10.0))
+    switching_margin: float = param(0.01, "eta of K_rate >= F + eta, rad/s^2", (0.0, 1e3),
+                                    name="switching_margin_rad_s2")
+    max_level: float = param(3.0, "largest level s of the gain family (poles + s (sliding_poles - poles)), -",
+                             (0.0, 4.0))
+
+    #: names of the pole fields, in the order of ``poles`` / ``sliding_poles`` (subclasses)
+    _POLES = ()
+
+    @property
+    def poles(self) -> tuple:
+        """1/s, the Luenberger poles (pole_1, pole_2, ...)."""
+        return tuple(getattr(self, k) for k in self._POLES)
+
+    @property
+    def sliding_poles(self) -> tuple:
+        """1/s, the poles inside the boundary layer (sliding_pole_1, ...)."""
+        return tuple(getattr(self, "sliding_" + k) for k in self._POLES)
+
+    def _check(self):
+        """Validate the shared fields and the poles (ParameterError naming the field)."""
+        _poles(self._POLES, self.poles)
+        _poles(tuple("sliding_" + k for k in self._POLES), self.sliding_poles)
+        for k in self._POLES:
+            object.__setattr__(self, k, float(getattr(self, k)))
+            object.__setattr__(self, "sliding_" + k, float(getattr(self, "sliding_" + k)))
+        for key, hi in (("switching_scale", 100.0), ("model_error_rel", 10.0), ("switching_margin", 1e3),
+                        ("max_level", 4.0)):
+            object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, hi))
+
+
+@dataclass(frozen=True)
+class SteeringGains(SmoGains):
+    """Steering observer [v, r, psi, d_r] gains: the poles, the heading boundary layer, the
+    gain level's innovation filter and dead zone, and the adaptation (``SmoGains``)."""
+
+    _POLES = ("pole_1", "pole_2", "pole_3", "pole_4")
+
+    pole_1: float = _pole(-0.8, "steering", 1, False)
+    pole_2: float = _pole(-1.2, "steering", 2, False)
+    pole_3: float = _pole(-2.0, "steering", 3, False)
+    pole_4: float = _pole(-6.0, "steering", 4, False)
+    sliding_pole_1: float = _pole(-2.0, "steering", 1, True)
+    sliding_pole_2: float = _pole(-2.5, "steering", 2, True)
+    sliding_pole_3: float = _pole(-3.0, "steering", 3, True)
+    sliding_pole_4: float = _pole(-6.0, "steering", 4, True)
+    boundary_layer_rad: float = param(0.5, "heading boundary layer half-width Phi, deg", (1e-3, 45.0),
+                                      name="boundary_layer_deg", deg=True)
+    innovation_tau_s: float = param(0.5, "low-pass time constant of the heading innovation that selects the "
+                                    "gain level, s (0 = level from F only)", (0.0, 1e3))
+    innovation_layer_rad: float = param(0.1, "|low-passed heading innovation| giving level 1, deg", (1e-4, 45.0),
+                                        name="innovation_layer_deg", deg=True)
+    model_noise_time_s: float = param(1e-3, "T of the yaw/sway model-error process noise F^2 T in the "
+                                      "propagated covariance, s (0 = constant floor only)", (0.0, 10.0))
+    deadzone_sigma: float = param(0.0, "dead zone of the gain level: the low-passed heading innovation minus "
+                                  "this many of its noise standard deviations, - (0 = none)", (0.0, 100.0))
+    noise_tau_s: float = param(0.0, "averaging time of the online heading-noise estimate (from innovation "
+                               "differences) for that dead zone, s (0 = heading_noise_deg)", (0.0, 1e4))
+    adapt: bool = param(True, "adapt the rudder effectiveness and the yaw damping (recursive least squares, "
+                        "projected onto +-steering_model_error_rel)")
+    adapt_random_walk: float = param(0.0, "random walk of the adapted relative parameters, 1/sqrt(s) "
+                                     "(0 = constant parameters)", (0.0, 10.0))
+
+    @property
+    def boundary_layer(self) -> tuple:
+        """rad, the boundary layer half-width Phi per output (psi,)."""
+        return (self.boundary_layer_rad,)
+
+    @property
+    def innovation_layer(self) -> tuple:
+        """rad, |filtered innovation| giving level 1, per output (psi,)."""
+        return (self.innovation_layer_rad,)
 
     def __post_init__(self):
-        n = len(tuple(self.poles))
-        object.__setattr__(self, "poles", _poles("poles", self.poles, n))
-        object.__setattr__(self, "sliding_poles", _poles("sliding_poles", self.sliding_poles, n))
-        try:
-            bl = tuple(self.boundary_layer)
-        except TypeError:
-            raise ParameterError("boundary_layer", self.boundary_layer, "must be a list") from None
-        object.__setattr__(self, "boundary_layer",
-                           tuple(_number("boundary_layer", b, 0.0, 1e3, lo_open=True) for b in bl))
-        object.__setattr__(self, "switching_scale",
-                           _number("switching_scale", self.switching_scale, 0.0, 100.0))
-        object.__setattr__(self, "model_error_rel",
-                           _number("model_error_rel", self.model_error_rel, 0.0, 10.0))
-        object.__setattr__(self, "switching_margin",
-                           _number("switching_margin", self.switching_margin, 0.0, 1e3))
-        object.__setattr__(self, "max_level", _number("max_level", self.max_level, 0.0, 4.0))
-        object.__setattr__(self, "innovation_tau_s",
-                           _number("innovation_tau_s", self.innovation_tau_s, 0.0, 1e3))
-        object.__setattr__(self, "model_noise_time_s",
-                           _number("model_noise_time_s", self.model_noise_time_s, 0.0, 10.0))
-        object.__setattr__(self, "deadzone_sigma", _number("deadzone_sigma", self.deadzone_sigma, 0.0, 100.0))
-        object.__setattr__(self, "noise_tau_s", _number("noise_tau_s", self.noise_tau_s, 0.0, 1e4))
+        self._check()
+        for key, hi in (("boundary_layer_rad", 1e3), ("innovation_layer_rad", 1e3)):
+            object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, hi, lo_open=True))
+        for key, hi in (("innovation_tau_s", 1e3), ("model_noise_time_s", 10.0), ("deadzone_sigma", 100.0),
+                        ("noise_tau_s", 1e4), ("adapt_random_walk", 10.0)):
+            object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, hi))
         if not isinstance(self.adapt, (bool, np.bool_)):
             raise ParameterError("adapt", self.adapt, "must be a bool")
         object.__setattr__(self, "adapt", bool(self.adapt))
-        object.__setattr__(self, "adapt_random_walk",
-                           _number("adapt_random_walk", self.adapt_random_walk, 0.0, 10.0))
-        il = tuple(self.innovation_layer) or bl
-        object.__setattr__(self, "innovation_layer",
-                           tuple(_number("innovation_layer", b, 0.0, 1e3, lo_open=True) for b in il))
+
+
+@dataclass(frozen=True)
+class DivingGains(SmoGains):
+    """Diving observer [w, q, theta, z, d_q] gains: the poles and the pitch and depth boundary
+    layers (``SmoGains``)."""
+
+    _POLES = ("pole_1", "pole_2", "pole_3", "pole_4", "pole_5")
+
+    max_level: float = param(1.0, "largest level s of the gain family (poles + s (sliding_poles - poles)), -",
+                             (0.0, 4.0))
+    pole_1: float = _pole(-0.8, "diving", 1, False)
+    pole_2: float = _pole(-2.0, "diving", 2, False)
+    pole_3: float = _pole(-3.0, "diving", 3, False)
+    pole_4: float = _pole(-4.0, "diving", 4, False)
+    pole_5: float = _pole(-6.0, "diving", 5, False)
+    sliding_pole_1: float = _pole(-1.6, "diving", 1, True)
+    sliding_pole_2: float = _pole(-2.5, "diving", 2, True)
+    sliding_pole_3: float = _pole(-3.0, "diving", 3, True)
+    sliding_pole_4: float = _pole(-4.0, "diving", 4, True)
+    sliding_pole_5: float = _pole(-6.0, "diving", 5, True)
+    boundary_layer_pitch_rad: float = param(0.5, "pitch boundary layer half-width Phi_theta, deg", (1e-3, 45.0),
+                                            name="boundary_layer_pitch_deg", deg=True)
+    boundary_layer_depth_m: float = param(0.05, "depth boundary layer half-width Phi_z, m", (1e-4, 100.0))
+
+    @property
+    def boundary_layer(self) -> tuple:
+        """(rad, m), the boundary layer half-widths Phi per output (theta, z)."""
+        return (self.boundary_layer_pitch_rad, self.boundary_layer_depth_m)
+
+    def __post_init__(self):
+        self._check()
+        for key in ("boundary_layer_pitch_rad", "boundary_layer_depth_m"):
+            object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
 
 
 #: node parameter range of the navigation sigmas and the fault gates
@@ -164,30 +247,29 @@ class FaultParams:
                 object.__setattr__(self, f.name, _number(f.name, v, 0.0, 1e6, lo_open=True))
 
 
-# Defaults (the lauv_observer node parameters): the fast poles sit at the open-loop sway/yaw and
-# heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so placing them costs no gain
-# (no noise); the others trade heading-noise (0.5 deg AHRS) against model-error tracking.
-# Steering adaptation on (the observer decision, docs/observer_decision.md); the diving SMO has none.
-def _default_steering() -> SmoGains:
-    return SmoGains(poles=(-0.8, -1.2, -2.0, -6.0), sliding_poles=(-2.0, -2.5, -3.0, -6.0),
-                    boundary_layer=(math.radians(0.5),), innovation_layer=(math.radians(0.1),), adapt=True)
+# Defaults (the lauv_observer node parameters, SteeringGains / DivingGains): the fast poles sit
+# at the open-loop sway/yaw and heave/pitch modes (about -5.8 and -5.7 1/s at 1.2 m/s), so
+# placing them costs no gain (no noise); the others trade heading-noise (0.5 deg AHRS) against
+# model-error tracking. Steering adaptation on (the observer decision, docs/observer_decision.md);
+# the diving SMO has none.
 
 
-def _default_diving() -> SmoGains:
-    return SmoGains(poles=(-0.8, -2.0, -3.0, -4.0, -6.0), sliding_poles=(-1.6, -2.5, -3.0, -4.0, -6.0),
-                    boundary_layer=(math.radians(0.5), 0.05), max_level=1.0, innovation_tau_s=0.0)
+#: the ObserverParams fields of the roll observer's poles
+_ROLL_POLES = ("roll_pole_1", "roll_pole_2", "roll_pole_3")
 
 
 @dataclass(frozen=True)
 class ObserverParams:
     """Everything the estimator core needs besides the vehicle model."""
 
-    steering: SmoGains = field(default_factory=_default_steering)
-    diving: SmoGains = field(default_factory=_default_diving)
+    steering: SteeringGains = field(default_factory=SteeringGains)
+    diving: DivingGains = field(default_factory=DivingGains)
     navigation: NavigationParams = field(default_factory=NavigationParams)
     faults: FaultParams = field(default_factory=FaultParams)
     use_gyro: bool = param(False, "rates from the gyro instead of the observer estimate")
-    roll_poles: tuple = param([-6.0, -7.0, -8.0], "poles of the linear roll observer [phi, p, d] from the AHRS roll, 1/s")
+    roll_pole_1: float = param(-6.0, "pole 1 of the linear roll observer [phi, p, d] from the AHRS roll, 1/s", _POLE)
+    roll_pole_2: float = param(-7.0, "pole 2 of the linear roll observer (distinct from the others), 1/s", _POLE)
+    roll_pole_3: float = param(-8.0, "pole 3 of the linear roll observer (distinct from the others), 1/s", _POLE)
     surge_gain: float = param(0.0, "surge correction from DVL minus current, 1/s (0 = rpm model only, so the "
                               "current stays observable along the body x axis)", (0.0, 100.0))
     surge_coupling: bool = param(True, "surge model with the turn's Coriolis speed loss "
@@ -214,73 +296,30 @@ class ObserverParams:
         for key in ("use_gyro", "surge_coupling"):
             if not isinstance(getattr(self, key), bool):
                 raise ParameterError(key, getattr(self, key), "must be a bool")
-        object.__setattr__(self, "roll_poles", _poles("roll_poles", self.roll_poles, 3))
+        for key, v in zip(_ROLL_POLES, _poles(_ROLL_POLES, self.roll_poles)):
+            object.__setattr__(self, key, v)
         object.__setattr__(self, "surge_gain", _number("surge_gain", self.surge_gain, 0.0, 100.0))
         for key in ("heading_sigma_rad", "pitch_sigma_rad", "rate_sigma_rad_s",
                     "velocity_sigma_mps", "depth_sigma_m", "heading_noise_rad", "pitch_noise_rad",
                     "depth_noise_m", "gyro_noise_rad_s"):
             object.__setattr__(self, key, _number(key, getattr(self, key), 0.0, 1e3, lo_open=True))
-        if len(self.steering.poles) not in (3, 4) or len(self.steering.boundary_layer) != 1:
-            raise ParameterError("steering_poles", self.steering.poles,
-                                 "steering observer has 3 states (v, r, psi; 4 with the yaw "
-                                 "disturbance) and 1 output (psi)")
-        if len(self.diving.poles) not in (4, 5) or len(self.diving.boundary_layer) != 2:
-            raise ParameterError("diving_poles", self.diving.poles,
-                                 "diving observer has 4 states (w, q, theta, z; 5 with the pitch "
-                                 "disturbance) and 2 outputs (theta, z)")
+
+    @property
+    def roll_poles(self) -> tuple:
+        """1/s, the roll observer's poles (roll_pole_1, roll_pole_2, roll_pole_3)."""
+        return (self.roll_pole_1, self.roll_pole_2, self.roll_pole_3)
 
     @classmethod
     def from_mapping(cls, m: dict) -> "ObserverParams":
-        """Build from the flat lauv_observer node parameter names (``lauv config dump lauv_observer``).
+        """Build from the flat lauv_observer node parameter names (``lauv config dump lauv_observer``):
+        the SteeringGains / DivingGains fields under ``steering_`` / ``diving_``.
 
         A ParameterError names the node parameter (``steering_model_error_rel``, not the
-        SmoGains field ``model_error_rel``); its value is in the node parameter's units.
+        field ``model_error_rel``); its value is in the node parameter's units.
         """
-        def pop(key, default):
-            return m.get(key, default)
-
-        deg, rad = math.degrees, math.radians
-        base = cls()
-
-        def gains(prefix: str, g: SmoGains, layer_keys: tuple) -> SmoGains:
-            """SmoGains ``g`` with the ``prefix``_* node parameters applied."""
-            bl = []
-            for (key, is_deg), default in zip(layer_keys, g.boundary_layer):
-                v = _number(key, pop(key, deg(default) if is_deg else default), 0.0, 1e3, lo_open=True)
-                bl.append(rad(v) if is_deg else v)
-            kw = dict(
-                poles=tuple(pop(prefix + "poles", g.poles)),
-                sliding_poles=tuple(pop(prefix + "sliding_poles", g.sliding_poles)),
-                boundary_layer=tuple(bl),
-                switching_scale=pop(prefix + "switching_scale", g.switching_scale),
-                model_error_rel=pop(prefix + "model_error_rel", g.model_error_rel),
-                switching_margin=pop(prefix + "switching_margin_rad_s2", g.switching_margin),
-                max_level=pop(prefix + "max_level", g.max_level))
-            if prefix == "steering_":
-                # only the steering observer selects its gain level from the innovation
-                key = "steering_innovation_layer_deg"
-                kw["innovation_tau_s"] = pop("steering_innovation_tau_s", g.innovation_tau_s)
-                kw["model_noise_time_s"] = pop("steering_model_noise_time_s", g.model_noise_time_s)
-                kw["deadzone_sigma"] = pop("steering_deadzone_sigma", g.deadzone_sigma)
-                kw["noise_tau_s"] = pop("steering_noise_tau_s", g.noise_tau_s)
-                kw["adapt"] = pop("steering_adapt", g.adapt)
-                kw["adapt_random_walk"] = pop("steering_adapt_random_walk", g.adapt_random_walk)
-                kw["innovation_layer"] = (rad(_number(key, pop(key, deg(g.innovation_layer[0])),
-                                                      0.0, 1e3, lo_open=True)),)
-            node_key = {"switching_margin": "switching_margin_rad_s2",
-                        "innovation_layer": "innovation_layer_deg"}
-            try:
-                return replace(g, **kw)
-            except ParameterError as e:
-                key = prefix + node_key.get(e.key, e.key)
-                value = m.get(key, e.value)
-                raise ParameterError(key, value, e.reason) from None
-
-        st = gains("steering_", base.steering, (("steering_boundary_layer_deg", True),))
-        dv = gains("diving_", base.diving, (("diving_boundary_layer_pitch_deg", True),
-                                            ("diving_boundary_layer_depth_m", False)))
-        return schema.build(cls, m, steering=st, diving=dv, navigation=schema.build(NavigationParams, m),
-                            faults=schema.build(FaultParams, m))
+        return schema.build(cls, m, steering=schema.build(SteeringGains, m, "steering_"),
+                            diving=schema.build(DivingGains, m, "diving_"),
+                            navigation=schema.build(NavigationParams, m), faults=schema.build(FaultParams, m))
 
 
 #: lauv_observer node parameters that are not ObserverParams fields
@@ -293,9 +332,6 @@ NON_CORE_KEYS = frozenset({"lockstep", "nav_mode", "origin_lat_deg", "imu_quater
 def observer_params_from(values: dict) -> ObserverParams:
     """ObserverParams from the lauv_observer node's parameter values (raises ParameterError naming the key)."""
     core = {k: v for k, v in values.items() if k not in NON_CORE_KEYS}
-    for k in ("steering_poles", "steering_sliding_poles", "diving_poles", "diving_sliding_poles", "roll_poles"):
-        if k in core:
-            core[k] = [float(x) for x in core[k]]
     try:
         return ObserverParams.from_mapping(core)
     except ParameterError as e:

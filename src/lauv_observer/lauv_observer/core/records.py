@@ -1,8 +1,8 @@
 """``replace`` for the estimator's frozen state records, without ``dataclasses.replace``'s cost.
 
 ``dataclasses.replace(obj, **changes)`` re-runs the generated ``__init__`` with every field
-(a ``getattr`` and a frozen ``object.__setattr__`` per field): for the 29-field
-``EstimatorState`` that is most of the price of an event. For a plain dataclass (every field in
+(a ``getattr`` and a frozen ``object.__setattr__`` per field), for each of the records an event
+writes (``EstimatorState`` and its per-subsystem records). For a plain dataclass (every field in
 ``__init__``, no ``__post_init__``, no ``__slots__``) the result of ``replace`` is the old
 instance dictionary updated with the changes, which is what this does; any other class, or an
 unknown field name, goes to ``dataclasses.replace`` (same result, same errors).

@@ -37,7 +37,7 @@ Discretisation (measurement period dt): predict with RK4 of f (lauv_dynamics int
 Gains are re-designed per 0.05 m/s of estimated speed on the linearisation of
 ``reduced.steering_linear`` / ``diving_linear`` (augmented with the disturbance states).
 
-Adaptation (``SmoGains.adapt``, steering): the two coefficients a constant disturbance state
+Adaptation (``SteeringGains.adapt``): the two coefficients a constant disturbance state
 cannot absorb, because their error follows the manoeuvre, are estimated as relative errors
 theta = (rudder effectiveness, yaw damping), x_dot = f(x, u) + Phi(x, u) theta
 (``steering_regressor``), by the adaptive observer of Zhang (2002, IEEE TAC 47(3)): the
@@ -55,7 +55,7 @@ observer decision over a Monte Carlo set of +-20 % plants, the criteria and the
 comparison with the plain and adapted Luenberger observers and the filtered derivative in
 docs/observer_decision.md (``lauv_observer.core.decision``).
 
-Dead zone of the gain level (``SmoGains.deadzone_sigma``): the level follows
+Dead zone of the gain level (``SteeringGains.deadzone_sigma``): the level follows
 max(0, |e_filtered| - n sigma_f) / innovation_layer, sigma_f the standard deviation white
 heading noise gives the low-passed innovation (sigma sqrt(a / (2 - a)), a the filter's
 coefficient), sigma estimated online from the innovation differences, var(e_k - e_(k-1)) =
@@ -90,7 +90,8 @@ from scipy.signal import place_poles
 from lauv_dynamics.core import reduced
 from lauv_msgs_py.core.errors import ParameterError
 from lauv_msgs_py.core.paths import cache_dir
-from lauv_msgs_py.core.gnc import sat, wrap_angle
+from lauv_msgs_py.core.gnc import (DIVE_D, DIVE_Q, DIVE_THETA, DIVE_W, DIVE_Z, STEER_D, STEER_PSI, STEER_R, STEER_V,
+                                   sat, wrap_angle)
 
 from .params import SmoGains
 
@@ -512,7 +513,7 @@ def steering_regressor(x, rudder: float, u: float, p) -> np.ndarray:
     damping moment ((N_r + N_ur u) r + N_rr |r| r) through the N column of M^-1; rows v, r
     (psi and d_r rows zero). Linear in theta, as an adaptive observer needs (Zhang 2002).
     """
-    v, r = x[0], x[1]
+    v, r = x[STEER_V], x[STEER_R]
     _, g = reduced.steering_accel(v, r, u, p)
     minv = _steering_minv(p)
     nd = (p.N_r + p.N_ur * u) * r + p.N_rr * abs(r) * r
@@ -555,7 +556,7 @@ def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p
     Dynamics from ``reduced.steering_accel``; heading kinematics with the estimated roll, pitch
     and pitch rate, psi_dot = (q sin phi + r cos phi) / cos theta (Fossen 2021, eq. 2.41).
     """
-    v, r = x[0], x[1]
+    v, r = x[STEER_V], x[STEER_R]
     f, g = reduced.steering_accel(v, r, u, p)
     psi_dot = (q * np.sin(phi) + r * np.cos(phi)) / max(np.cos(theta), 0.1)
     if adapt is not None:
@@ -564,7 +565,7 @@ def steering_f(x, rudder: float, u: float, q: float, phi: float, theta: float, p
     else:   # element by element: the same IEEE operations as f + g * rudder
         a0, a1 = f[0] + g[0] * rudder, f[1] + g[1] * rudder
     if len(x) == 4:
-        return np.array([a0, a1 + x[3], psi_dot, 0.0])
+        return np.array([a0, a1 + x[STEER_D], psi_dot, 0.0])
     return np.array([a0, a1, psi_dot])
 
 
@@ -573,11 +574,11 @@ def steering_f_floats(x, rudder: float, u: float, q: float, sphi: float, cphi: f
     """``steering_f`` (without adaptation) on floats: x a sequence of 3 or 4 floats, the sines and
     cosines of the held roll and pitch given (sin phi, cos phi, max(cos theta, 0.1)); returns a
     list. The same IEEE operations in the same order, so the same values."""
-    r = x[1]
-    f0, f1, g0, g1 = reduced.steering_accel_floats(x[0], r, u, p)
+    r = x[STEER_R]
+    f0, f1, g0, g1 = reduced.steering_accel_floats(x[STEER_V], r, u, p)
     psi_dot = (q * sphi + r * cphi) / cth
     if len(x) == 4:
-        return [f0 + g0 * rudder, f1 + g1 * rudder + x[3], psi_dot, 0.0]
+        return [f0 + g0 * rudder, f1 + g1 * rudder + x[STEER_D], psi_dot, 0.0]
     return [f0 + g0 * rudder, f1 + g1 * rudder, psi_dot]
 
 
@@ -585,12 +586,12 @@ def diving_f_floats(x, elevator: float, u: float, v: float, r: float, sphi: floa
                     p) -> list:
     """``diving_f`` on floats (x a sequence of 4 or 5 floats; sin / cos of the held roll given);
     returns a list, the same values as ``diving_f``."""
-    w, q, theta = x[0], x[1], x[2]
+    w, q, theta = x[DIVE_W], x[DIVE_Q], x[DIVE_THETA]
     ct, st = math.cos(theta), math.sin(theta)
     f0, f1, g0, g1 = reduced.diving_accel_floats(w, q, theta, u, p, cos_theta=ct, sin_theta=st)
     z_dot = -u * st + v * ct * sphi + w * ct * cphi
     if len(x) == 5:
-        return [f0 + g0 * elevator, f1 + g1 * elevator + x[4], q * cphi - r * sphi, z_dot, 0.0]
+        return [f0 + g0 * elevator, f1 + g1 * elevator + x[DIVE_D], q * cphi - r * sphi, z_dot, 0.0]
     return [f0 + g0 * elevator, f1 + g1 * elevator, q * cphi - r * sphi, z_dot]
 
 
@@ -601,13 +602,13 @@ def diving_f(x, elevator: float, u: float, v: float, r: float, phi: float, p) ->
     z_dot = -u sin theta + v cos theta sin phi + w cos theta cos phi (Fossen 2021, eqs. 2.19, 2.41);
     ``u, v, w`` water-relative (the irrotational current here is horizontal).
     """
-    w, q, theta = x[0], x[1], x[2]
+    w, q, theta = x[DIVE_W], x[DIVE_Q], x[DIVE_THETA]
     f, g = reduced.diving_accel(w, q, theta, u, p)
     ct, cphi, sphi = np.cos(theta), np.cos(phi), np.sin(phi)
     out = [f[0] + g[0] * elevator, f[1] + g[1] * elevator, q * cphi - r * sphi,
            -u * np.sin(theta) + v * ct * sphi + w * ct * cphi]
     if len(x) == 5:
-        out[1] += x[4]
+        out[DIVE_Q] += x[DIVE_D]
         out.append(0.0)
     return np.array(out)
 
@@ -647,8 +648,8 @@ def steering_rk4_floats(x, dt: float, rudder: float, u: float, q: float, sphi: f
             a1 = a1 + dr
         return a0, a1, (q * sphi + r * cphi) / cth
 
-    v0, r0, p0 = x[0], x[1], x[2]
-    d0 = x[3] if aug else None
+    v0, r0, p0 = x[STEER_V], x[STEER_R], x[STEER_PSI]
+    d0 = x[STEER_D] if aug else None
     d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_r (d_r_dot = 0)
     d4 = d0 + h * 0.0 if aug else None
     k1 = deriv(v0, r0, d0)
@@ -687,8 +688,8 @@ def diving_rk4_floats(x, dt: float, elevator: float, u: float, v: float, r: floa
             a1 = a1 + dq
         return a * Z + b * M + ge0, a1, q * cphi - r * sphi, -u * st + v * ct * sphi + w * ct * cphi
 
-    w0, q0, t0, z0 = x[0], x[1], x[2], x[3]
-    d0 = x[4] if aug else None
+    w0, q0, t0, z0 = x[DIVE_W], x[DIVE_Q], x[DIVE_THETA], x[DIVE_Z]
+    d0 = x[DIVE_D] if aug else None
     d2 = d0 + h2 * 0.0 if aug else None          # the stage values of d_q (d_q_dot = 0)
     d4 = d0 + h * 0.0 if aug else None
     k1 = deriv(w0, q0, t0, d0)
@@ -707,13 +708,13 @@ def diving_rk4_floats(x, dt: float, elevator: float, u: float, v: float, r: floa
 
 def steering_innovation(x, psi_meas: float) -> np.ndarray:
     """Heading innovation (1,), wrapped to [-pi, pi) so it is continuous across +-180 deg."""
-    return np.array([wrap_angle(psi_meas - x[2])])
+    return np.array([wrap_angle(psi_meas - x[STEER_PSI])])
 
 
 def diving_innovation(x, theta_meas: float | None, z_meas: float | None) -> np.ndarray:
     """Innovation (theta, z); a missing measurement contributes zero."""
-    return np.array([0.0 if theta_meas is None else theta_meas - x[2],
-                     0.0 if z_meas is None else z_meas - x[3]])
+    return np.array([0.0 if theta_meas is None else theta_meas - x[DIVE_THETA],
+                     0.0 if z_meas is None else z_meas - x[DIVE_Z]])
 
 
 def secant_gain(e, d: SmoDesign) -> np.ndarray:
@@ -861,7 +862,7 @@ def model_error_noise(bounds, n: int, noise_time_s: float) -> np.ndarray:
 
     The acceleration error of the model (the +-``model_error_rel`` coefficient error, bounded
     by ``bounds`` = (F_v, F_r), ``steering_error_bounds``) enters the two velocity states as
-    white noise of intensity F^2 T, T = ``noise_time_s`` (``SmoGains.model_noise_time_s``).
+    white noise of intensity F^2 T, T = ``noise_time_s`` (``SteeringGains.model_noise_time_s``).
     T is small (1 ms by default) because the disturbance state and the switching term absorb
     almost all of the slowly varying error; it is calibrated so that the reported yaw-rate
     variance is within a factor 3 of the empirical one on the +-20 % plants (scenario 2,

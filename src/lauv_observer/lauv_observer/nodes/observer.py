@@ -187,12 +187,7 @@ class ObserverNode(Node):
     def _validate_parameters(self, vals: dict):
         if vals["nav_mode"] not in ("gps", "dead_reckoning"):
             raise ParameterError("nav_mode", vals["nav_mode"], "must be 'gps' or 'dead_reckoning'")
-        cfg = observer_params_from(vals)
-        if (len(cfg.steering.poles) != len(self.cfg.steering.poles)
-                or len(cfg.diving.poles) != len(self.cfg.diving.poles)):
-            raise ParameterError("steering_poles", cfg.steering.poles,
-                                 "the number of poles (observer order) cannot change at run time")
-        return cfg
+        return observer_params_from(vals)
 
     def _apply_parameters(self, vals: dict, cfg, _changed: tuple) -> None:
         self.cfg = cfg
@@ -234,7 +229,7 @@ class ObserverNode(Node):
         self.get_logger().warning(f"time base reset: {why}; estimator re-initialised at the next valid IMU"
                                   + (f" (estimate was at t = {self.state.t:.3f} s)" if self.state is not None else ""))
         if self.state is not None:
-            for k, n in self.state.dropped.items():
+            for k, n in self.state.health.dropped.items():
                 self.dropped_before[k] = self.dropped_before.get(k, 0) + n
             self.rejected_fixes_before += self.state.nav.fixes_rejected
         self.state = None
@@ -307,13 +302,13 @@ class ObserverNode(Node):
         rejection); a GPS position reset is a WARN with the jump, counted."""
         if self.state is None:
             return
-        before = self.state.dropped
+        before = self.state.health.dropped
         resets, out_of_gate = self.state.nav.position_resets, self.state.nav.fixes_rejected
         self.state = fn(self.state, *args)
-        for key, n in self.state.dropped.items():
+        for key, n in self.state.health.dropped.items():
             if n > before.get(key, 0) and not counted and self.rejections.add(key, "rejected by the estimator")[1]:
                 self.get_logger().warning(f"{key} measurement rejected by the estimator "
-                                          f"(counts {self.state.dropped})")
+                                          f"(counts {self.state.health.dropped})")
         nav = self.state.nav
         if nav.fixes_rejected > out_of_gate:
             n, log = self.rejections.add("gps", "out of gate")
@@ -430,8 +425,8 @@ class ObserverNode(Node):
             eta = np.array([0.0, 0.0, self.first_depth, *euler])
             self.state = self.est.initial(t=t, eta=eta)
         self._apply(self.est.imu, t, euler, omega, counted=bad)
-        if self.state is not None and self.state.t_imu == t and self.state.e_last is not None:
-            self.innovation.add(self.state.e_last)
+        if self.state is not None and self.state.sensors.t_imu == t and self.state.steering.e_last is not None:
+            self.innovation.add(self.state.steering.e_last)
         if self.lockstep and self.state is not None:
             self._publish(self.state, self.state.t)
 
@@ -569,7 +564,7 @@ class ObserverNode(Node):
 
     def summary(self) -> str:
         d = dict(self.dropped_before)
-        for k, n in (self.state.dropped.items() if self.state is not None else ()):
+        for k, n in (self.state.health.dropped.items() if self.state is not None else ()):
             d[k] = d.get(k, 0) + n
         rej = self.rejected_fixes_before + (self.state.nav.fixes_rejected if self.state is not None else 0)
         return (f"observer: {self.counts['imu']} imu, {self.counts['nav']} nav published, "
