@@ -195,11 +195,11 @@ def test_zero_sigmas_keep_the_four_state_filter_and_the_output_blocks():
         s = dataclasses.replace(s, nav=_leg(cfg.navigation, v=(0.8, 0.9), n=2000))
         eta, _, pose, _ = est.output(s)
         base_yaw = cfg.heading_sigma_rad ** 2 + est._covs(s)[0][2, 2]
-        assert eta[5] == s.steer[2]
+        assert eta[5] == s.steering.x[2]
         if on:
             assert pose[5, 5] == pytest.approx(base_yaw + SIG_B ** 2, rel=1e-12)
             s_b = dataclasses.replace(s, nav=dataclasses.replace(s.nav, b=np.array([0.01, 0.0])))
-            assert est.output(s_b)[0][5] == pytest.approx(s.steer[2] - 0.01, abs=1e-15)
+            assert est.output(s_b)[0][5] == pytest.approx(s.steering.x[2] - 0.01, abs=1e-15)
             np.testing.assert_array_equal(pose[:2, 5], -s.nav.P_xb[:2, 0])
             assert abs(pose[1, 5]) > 0.0 and np.all(np.linalg.eigvalsh(pose) > -1e-15)
         else:
