@@ -98,7 +98,7 @@ def test_bad_gains_raise_named_parameter_error(kw, key):
 
 
 def test_from_mapping_converts_degrees_and_names_the_bad_pole():
-    cfg = ObserverParams.from_mapping({"steering_boundary_layer_deg": 1.0, "heading_sigma_deg": 2.0,
+    cfg = ObserverParams.from_mapping({"steering_boundary_layer_deg": 1.0, "heading_floor_sigma_deg": 2.0,
                                        "diving_pole_5": -7, "roll_pole_2": -9.0})
     assert cfg.steering.boundary_layer == (math.radians(1.0),)
     assert cfg.heading_sigma_rad == pytest.approx(math.radians(2.0))

@@ -136,7 +136,7 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
     order Markov with correlation time tau_psi (s), turns the velocity; its cross-track rate
     |v| delta_psi integrates to a random walk of that intensity. sigma_psi^2 = ``heading_var``
     and tau_psi = ``heading_tau_s`` when given (the estimator's propagated heading variance and
-    its observer's slowest time constant), else attitude_sigma_rad^2 and tau_model / 2.
+    its observer's slowest time constant), else dr_heading_sigma_rad^2 and tau_model / 2.
     With the bias states (``P_xb`` not None) the velocity is corrected by b_hat and G b~ is
     carried in the covariance (module docstring).
     """
@@ -152,7 +152,7 @@ def predict(state: NavState, v_ned: np.ndarray, dt: float, p: NavigationParams,
         q_vel = p.dvl_sigma_mps ** 2 * 0.2   # DVL white noise integrated at ~5 Hz
     else:
         q_vel = p.model_velocity_sigma_mps ** 2 * p.model_velocity_tau_s
-    var_psi = p.attitude_sigma_rad ** 2 if heading_var is None else float(heading_var)
+    var_psi = p.dr_heading_sigma_rad ** 2 if heading_var is None else float(heading_var)
     tau_psi = 0.5 * p.model_velocity_tau_s if heading_tau_s is None else float(heading_tau_s)
     q_att = 2.0 * speed * speed * var_psi * tau_psi
     qp = (q_vel + q_att) * dt

@@ -212,7 +212,7 @@ class NavigationParams:
                                             "origin): how well that point is known, not an unknown start (a "
                                             "start away from the origin needs a wider value)", _POS)
     initial_current_sigma_mps: float = param(0.5, "m/s, 1-sigma of the initial (zero) current", _POS)
-    attitude_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
+    dr_heading_sigma_rad: float = param(0.005, "rad, heading error of the dead-reckoning noise when no "
                                       "propagated heading variance is given", _POS)
     # bias states of the navigation filter (navigation.py): sigmas 0 = not modelled
     heading_bias_sigma_rad: float = param(0.0, "1-sigma of the AHRS heading bias b_psi, a state of the "
@@ -295,11 +295,11 @@ class ObserverParams:
                                  "(m - Y_vdot) v r - (m - Z_wdot) w q")
     # nav/odometry covariance: propagated error covariance + these floors; R of the propagation
     heading_sigma_rad: float = param(0.02, "1-sigma floor added to the propagated heading variance, deg",
-                                     (1e-6, 90.0), name="heading_sigma_deg", deg=True)
+                                     (1e-6, 90.0), name="heading_floor_sigma_deg", deg=True)
     pitch_sigma_rad: float = param(0.02, "1-sigma floor added to the propagated pitch variance (and to roll), deg",
-                                   (1e-6, 90.0), name="pitch_sigma_deg", deg=True)
+                                   (1e-6, 90.0), name="pitch_floor_sigma_deg", deg=True)
     rate_sigma_rad_s: float = param(0.02, "1-sigma floor added to the propagated q, r variances (and to p), deg/s",
-                                    (1e-6, 90.0), name="rate_sigma_deg_s", deg=True)
+                                    (1e-6, 90.0), name="rate_floor_sigma_deg_s", deg=True)
     velocity_sigma_mps: float = param(0.05, "u, v, w 1-sigma, added to the current-estimate variance, m/s",
                                       (1e-6, 10.0))
     depth_floor_sigma_m: float = param(0.005, "1-sigma floor added to the propagated depth variance (the "

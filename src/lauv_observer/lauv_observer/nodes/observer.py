@@ -73,7 +73,7 @@ from lauv_msgs_py.qos import qos_profile, sensor_qos
 from lauv_observer.core import smo
 from lauv_observer.core.batch import DEPTH, DVL, GPS, IMU, lockstep_batch
 from lauv_observer.core.estimator import Estimator
-from lauv_observer.core.nodeparams import PARAMS
+from lauv_observer.core.nodeparams import PARAMS, ObserverNodeParams
 from lauv_observer.core.params import observer_params_from
 
 NODE_NAME = lockstep.OBSERVER
@@ -97,8 +97,7 @@ class ObserverNode(Node):
         self.diagnostics = diagnostics.attach(self, "estimator", self._diagnostics)
         check_parameter_names(self)     # before the warm-up: a strict-mode error comes at once
         v = self._values()
-        if v["nav_mode"] not in ("gps", "dead_reckoning"):
-            raise ParameterError("nav_mode", v["nav_mode"], "must be 'gps' or 'dead_reckoning'")
+        sw = schema.build(ObserverNodeParams, v)
         self.cfg = observer_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"])
         self.pressure = schema.build(PressureParams, v)
@@ -106,10 +105,10 @@ class ObserverNode(Node):
             self.vehicle = vehicle_from_parameter(v["vehicle_file"])
         except (OSError, LauvValueError) as e:
             raise ParameterError("vehicle_file", v["vehicle_file"], str(e)) from None
-        self.lockstep = bool(v["lockstep"])
-        self.quat_tol = float(v["imu_quaternion_tolerance"])
+        self.lockstep = sw.lockstep
+        self.quat_tol = sw.imu_quaternion_tolerance
         self.rejections = Rejections(throttle_s=5.0)   # (topic, reason) -> count, log gate
-        self.nav_mode = v["nav_mode"]
+        self.nav_mode = sw.nav_mode
         # pole placements of earlier runs (smo.placement_cache_path; the same numbers, only faster)
         self.placement_cache = smo.placement_cache_path()
         cached = smo.load_placements(self.placement_cache) if self.placement_cache else 0
@@ -144,7 +143,7 @@ class ObserverNode(Node):
         other = replace(gate, max_jump_s=math.inf)
         self.gates = {name: StampGate(gate if name == "imu" else other) for name in SENSOR_NAMES}
         self.stamp_rejected = {name: {r: 0 for r in STAMP_REASONS} for name in SENSOR_NAMES}
-        self.base_window_s = float(v["stamp_base_window_s"])
+        self.base_window_s = schema.build(ObserverNodeParams, v).stamp_base_window_s
         self.prev_now = None         # s, node clock at the previous sensor message
         self.clock_changed = 0.0     # s (steady), when that clock value was first read
         self.offset_warned = False
@@ -185,14 +184,13 @@ class ObserverNode(Node):
         return parameters.values(self, PARAMS)
 
     def _validate_parameters(self, vals: dict):
-        if vals["nav_mode"] not in ("gps", "dead_reckoning"):
-            raise ParameterError("nav_mode", vals["nav_mode"], "must be 'gps' or 'dead_reckoning'")
-        return observer_params_from(vals)
+        return schema.build(ObserverNodeParams, vals), observer_params_from(vals)
 
-    def _apply_parameters(self, vals: dict, cfg, _changed: tuple) -> None:
+    def _apply_parameters(self, vals: dict, built, _changed: tuple) -> None:
+        sw, cfg = built
         self.cfg = cfg
-        self.nav_mode = vals["nav_mode"]
-        self.quat_tol = float(vals["imu_quaternion_tolerance"])
+        self.nav_mode = sw.nav_mode
+        self.quat_tol = sw.imu_quaternion_tolerance
         self.est = Estimator(self.vehicle, cfg)
 
     # ------------------------------------------------------------------ helpers
