@@ -126,7 +126,7 @@ class SteeringGains(SmoGains):
     deadzone_sigma: float = param(0.0, "dead zone of the gain level: the low-passed heading innovation minus "
                                   "this many of its noise standard deviations, - (0 = none)", (0.0, 100.0))
     noise_tau_s: float = param(0.0, "averaging time of the online heading-noise estimate (from innovation "
-                               "differences) for that dead zone, s (0 = heading_noise_deg)", (0.0, 1e4))
+                               "differences) for that dead zone, s (0 = yaw_sigma_deg)", (0.0, 1e4))
     adapt: bool = param(True, "adapt the rudder effectiveness and the yaw damping (recursive least squares, "
                         "projected onto +-steering_model_error_rel)")
     adapt_random_walk: float = param(0.0, "random walk of the adapted relative parameters, 1/sqrt(s) "
