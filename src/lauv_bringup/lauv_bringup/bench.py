@@ -4,6 +4,10 @@ Core figures: ``run_benchmarks(quick)`` of ``lauv_msgs_py.bench``, ``lauv_dynami
 ``lauv_control.bench`` and
 ``lauv_observer.bench`` where those modules exist.
 
+Twin and pool figures: ``twin_benchmarks`` (the in-process twin's simulated / CPU seconds, cold
+and warm) and ``pool_benchmarks`` (the campaign pool's wall-time speed-up on 2 workers against
+the same runs in one process).
+
 Graph figures, measured by the runner on the wall clock (see ``lauv_bringup.run``):
 - ``lockstep``: the default scenario in lockstep at 50 Hz control: real-time factor (simulated
   / wall time from the first to the last truth message) and where a period's wall time goes
@@ -30,6 +34,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -179,6 +184,32 @@ def twin_benchmarks(quick: bool = False, scenario: str = "heading_all") -> dict:
     return out
 
 
+def pool_benchmarks(quick: bool = False, workers: int = 2, scenario: str = "heading_nominal") -> dict:
+    """The campaign pool's speed-up: the same twin runs (every law, two seeds' worth of runs per
+    worker) in this process and on a ``workers``-process pool (``pool.run_pool``, as
+    ``lauv campaign --workers``), wall time of each; the process is warmed by one run first, so
+    the forked workers start as warm as the serial loop. Meaningful on an otherwise idle machine."""
+    from lauv_bringup.campaign import twin_table_run
+    from lauv_bringup.core.scenario import load_scenario
+    from lauv_bringup.pool import run_pool
+    from lauv_control.core.laws import law_names
+
+    sc = load_scenario(scenario).with_changes(duration_s=5.0 if quick else 20.0)
+    laws = law_names()
+    n = max(len(laws), 2 * workers)
+    out = {"scenario": scenario, "sim_s_per_run": sc.duration_s, "runs": n, "workers": workers,
+           "cpus": os.cpu_count(), "load_average_1min_before": os.getloadavg()[0]}
+    with tempfile.TemporaryDirectory() as tmp:
+        twin_table_run((sc, Path(tmp) / "warm"))
+        for label, k in (("serial", 1), ("pool", workers)):
+            todo = [(sc.with_changes(law=laws[i % len(laws)]), Path(tmp) / f"{label}{i}") for i in range(n)]
+            t0 = time.perf_counter()
+            run_pool(twin_table_run, todo, lambda r: None, workers=k)
+            out[f"wall_s_{label}"] = time.perf_counter() - t0
+    out["pool_speedup"] = out["wall_s_serial"] / out["wall_s_pool"]
+    return out
+
+
 def _flatten(d: dict, prefix: str = "") -> list[tuple[str, object]]:
     rows = []
     for k, v in d.items():
@@ -194,6 +225,7 @@ def main(quick: bool = False, as_json: bool = False, realtime_s: float | None = 
          domain_id: int | None = None) -> int:
     res = run_benchmarks(quick=quick)
     res["twin"] = twin_benchmarks(quick=quick)
+    res["pool"] = pool_benchmarks(quick=quick)
     res["graph"] = graph_benchmarks(quick=quick, realtime_s=realtime_s, domain_id=domain_id)
     if as_json:
         print(json.dumps(res, indent=2, default=float))
