@@ -133,7 +133,6 @@ def test_decision_observers_on_the_twin_see_one_trajectory():
     # the derivative baseline wraps smo: the same yaw and pitch, its own yaw rate
     assert rms["lpf_derivative"]["yaw_rms_deg"] == rms["smo"]["yaw_rms_deg"]
     assert rms["lpf_derivative"]["pitch_rms_deg"] == rms["smo"]["pitch_rms_deg"]
-    # measured (seed 0, 20 s): smo 0.114, luenberger 0.155, lpf_derivative 0.802 deg/s
     assert rms["smo"]["yaw_rate_rms_deg_s"] < rms["luenberger"]["yaw_rate_rms_deg_s"]
     assert rms["lpf_derivative"]["yaw_rate_rms_deg_s"] > 3.0 * rms["smo"]["yaw_rate_rms_deg_s"]
     assert all(math.isfinite(v) and v < D.BOUNDS["yaw_rms_deg"] for v in (r["yaw_rms_deg"] for r in rms.values()))
