@@ -46,7 +46,7 @@ def _axis_extra(unit: str) -> tuple:
 EXTRA = {
     "heading": _axis_extra("deg"),
     "pitch": _axis_extra("deg"),
-    "depth": _axis_extra("m"),
+    "depth": _axis_extra("m") + ("pitch_tracking_rms_error_deg", "pitch_tracking_max_abs_error_deg"),
     "observer": ("nees_attitude_fraction_in_95", "nees_attitude_mean",
                  "nees_position_fraction_in_95", "nees_position_mean"),
 }
