@@ -115,8 +115,7 @@ class Twin:
 
     def __init__(self, params: dict, scenario: Scenario, reference: bool = False,
                  feedback: str = "estimate", observer: Callable | None = None):
-        if feedback not in L.FEEDBACKS:
-            raise ValueError(f"feedback {feedback!r}: one of {', '.join(L.FEEDBACKS)}")
+        L.check_feedback(feedback)
         self.sc = scenario
         self.reference = bool(reference)
         self.feedback = feedback

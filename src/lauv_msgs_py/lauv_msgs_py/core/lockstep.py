@@ -39,6 +39,12 @@ ACK_WINDOW = 4
 FEEDBACKS = ("estimate", "truth")
 
 
+def check_feedback(feedback: str) -> None:
+    """ValueError unless ``feedback`` is one of :data:`FEEDBACKS`."""
+    if feedback not in FEEDBACKS:
+        raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
+
+
 @dataclass
 class Stages:
     """The stages of one lockstep period k (see :func:`run_periods`); each records what it wants.
@@ -62,8 +68,7 @@ def run_periods(end_step: int, st: Stages, feedback: str = "estimate", last: str
     (on the estimate, or on the truth with ``feedback="truth"``), step. The run ends after the
     commands answering truth ``end_step`` (``last="command"``) or after its estimate
     (``last="estimate"``: no control in the last period)."""
-    if feedback not in FEEDBACKS:
-        raise ValueError(f"feedback {feedback!r}: one of {', '.join(FEEDBACKS)}")
+    check_feedback(feedback)
     truth_fb = feedback == "truth"
     for k in range(end_step + 1):
         if st.setpoints is not None:

@@ -21,6 +21,11 @@ class DerivativeState:
     t_last: float | None = None    # s
     r: float = 0.0                 # rad/s, filtered derivative
 
+    @property
+    def t(self) -> float:
+        """s, time of the estimate (that of the wrapped estimator's state)."""
+        return self.inner.t
+
 
 class DerivativeBaseline:
     """Wraps an Estimator; replaces its yaw rate with the filtered heading derivative."""

@@ -45,7 +45,7 @@ import json
 import os
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +55,7 @@ from lauv_dynamics.core.params import VehicleParams
 from lauv_dynamics.core.uncertainty import perturb, perturbation_factors
 
 from . import closed_loop as cl
-from .baselines import DerivativeBaseline, DerivativeState
+from .baselines import DerivativeBaseline
 from .estimator import Estimator
 from .params import ObserverParams
 
@@ -115,26 +115,6 @@ def build_estimators(observers, x0, p_nominal: VehicleParams, base: ObserverPara
     return out
 
 
-@dataclass(frozen=True)
-class _TimedDerivativeState(DerivativeState):
-    """A DerivativeState that carries the estimate's time ``t`` (s, of its inner Estimator state),
-    as the twin reads it from an observer's state."""
-
-    @property
-    def t(self) -> float:
-        return self.inner.t
-
-
-class _TwinDerivativeBaseline(DerivativeBaseline):
-    """``DerivativeBaseline`` whose states are :class:`_TimedDerivativeState` (same arithmetic)."""
-
-    def initial(self, *a, **kw) -> _TimedDerivativeState:
-        return _TimedDerivativeState(inner=self.inner.initial(*a, **kw))
-
-    def imu(self, s, t, euler, rates=None):
-        return _TimedDerivativeState(**vars(super().imu(s, t, euler, rates)))
-
-
 #: the twin composition of ``twin_runs``: heading schedule 0/90/-45/180 deg, 2 m deep, +-20 % plant
 TWIN_SCENARIO = "heading_uncertainty"
 
@@ -148,7 +128,7 @@ def twin_observer(name: str):
     def make(vehicle, params: ObserverParams):
         cfgs = observer_configs(params)
         if name == "lpf_derivative":
-            return _TwinDerivativeBaseline(Estimator(vehicle, cfgs["smo"]), LPF_TAU_S)
+            return DerivativeBaseline(Estimator(vehicle, cfgs["smo"]), LPF_TAU_S)
         return Estimator(vehicle, cfgs[name])
     return make
 

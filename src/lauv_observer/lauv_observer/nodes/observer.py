@@ -97,7 +97,7 @@ class ObserverNode(Node):
         self.diagnostics = diagnostics.attach(self, "estimator", self._diagnostics)
         check_parameter_names(self)     # before the warm-up: a strict-mode error comes at once
         v = self._values()
-        sw = schema.build(ObserverNodeParams, v)
+        sw = self.switches = schema.build(ObserverNodeParams, v)
         self.cfg = observer_params_from(v)
         self.origin = GeoOrigin(lat_deg=v["origin_lat_deg"], lon_deg=v["origin_lon_deg"])
         self.pressure = schema.build(PressureParams, v)
@@ -143,7 +143,7 @@ class ObserverNode(Node):
         other = replace(gate, max_jump_s=math.inf)
         self.gates = {name: StampGate(gate if name == "imu" else other) for name in SENSOR_NAMES}
         self.stamp_rejected = {name: {r: 0 for r in STAMP_REASONS} for name in SENSOR_NAMES}
-        self.base_window_s = schema.build(ObserverNodeParams, v).stamp_base_window_s
+        self.base_window_s = self.switches.stamp_base_window_s
         self.prev_now = None         # s, node clock at the previous sensor message
         self.clock_changed = 0.0     # s (steady), when that clock value was first read
         self.offset_warned = False
@@ -188,7 +188,7 @@ class ObserverNode(Node):
 
     def _apply_parameters(self, vals: dict, built, _changed: tuple) -> None:
         sw, cfg = built
-        self.cfg = cfg
+        self.switches, self.cfg = sw, cfg
         self.nav_mode = sw.nav_mode
         self.quat_tol = sw.imu_quaternion_tolerance
         self.est = Estimator(self.vehicle, cfg)
